@@ -1,0 +1,65 @@
+#pragma once
+// Fits one Cook-Torrance material to a list of observations with Ceres.
+//
+// Steps: select pixels (pixel_samples.h), start from a grid scan
+// (initialize.h), minimise the sum of squared pixel residuals
+// (pixel_block_residual.h) with Levenberg-Marquardt inside the parameter
+// bounds, then estimate the parameters' covariance from the Jacobian at the
+// optimum, scaled by the residual variance.
+
+#include <Eigen/Core>
+#include <functional>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "ctfit/fit/initialize.h"
+#include "ctfit/fit/observation.h"
+#include "ctfit/fit/pixel_samples.h"
+#include "ctfit/material/material.h"
+
+namespace ctfit {
+
+struct FitOptions {
+  FresnelAngle fresnel_angle = FresnelAngle::kIncidence;
+  FixedParameters fixed;             // held at the given values
+  std::optional<Material> initial;   // start here instead of the grid scan
+  PixelSelection selection;
+  int max_iterations = 200;
+  int num_threads = 0;               // 0: all cores
+  int pixels_per_block = 256;
+  bool compute_covariance = true;
+  // Called with a progress line (iteration, cost, elapsed) while the fit runs
+  // longer than a second; nothing if empty.
+  std::function<void(const std::string&)> progress;
+
+  // Throws std::invalid_argument naming the offending option.
+  void Check() const;
+};
+
+struct FitResult {
+  Material material;
+  MaterialVector start{};            // where the optimiser started
+  std::vector<int> fixed;            // indices of held parameters
+  // Standard deviations (0 for held parameters) and correlations; valid only
+  // if covariance_ok.
+  MaterialVector sigma{};
+  Eigen::Matrix<double, kNumMaterialParameters, kNumMaterialParameters> correlation;
+  bool covariance_ok = false;
+
+  size_t pixels = 0;
+  int iterations = 0;
+  std::string termination;           // Ceres' termination type, lower case
+  bool usable = false;               // converged (or ran out of iterations) to finite values
+  double initial_cost = 0.0;         // Ceres cost 1/2 sum r^2 at the start
+  double final_cost = 0.0;
+  double rmse = 0.0;                 // sqrt(mean r^2) over all residuals, linear units
+  double seconds = 0.0;              // wall time of selection + scan + solve + covariance
+  int grid_cells = 0;
+  std::vector<std::string> warnings; // each says what is wrong and what to do
+};
+
+// Throws std::invalid_argument for unusable input (no observations, no pixels).
+FitResult FitMaterial(const std::vector<Observation>& observations, const FitOptions& options);
+
+}  // namespace ctfit

@@ -1,0 +1,25 @@
+#pragma once
+// One picture of the sphere: the image, where the sphere is in it, and the
+// light that lit it. A fit takes a list of these and fits one material to all.
+
+#include <Eigen/Core>
+#include <memory>
+#include <string>
+
+#include "ctfit/geometry/sphere.h"
+#include "ctfit/image/image.h"
+
+namespace ctfit {
+
+struct Observation {
+  std::shared_ptr<const Image> image;
+  Circle sphere;
+  Eigen::Vector3d light{0.0, 0.0, 1.0};            // toward the light, camera frame
+  Eigen::Vector3d intensity{1.0, 1.0, 1.0};        // the light's RGB intensity Is
+  std::string label;                                // for messages and the JSON (the path)
+
+  // Throws std::invalid_argument naming `label` if anything is unusable.
+  void Check() const;
+};
+
+}  // namespace ctfit

@@ -1,0 +1,56 @@
+#pragma once
+// The variables the optimiser moves, and how they map to material parameters.
+//
+// Two slots of the material vector are reparameterised, because in the plain
+// variables the least-squares landscape has a curved valley and a plateau
+// that stalled Levenberg-Marquardt (measured on round trips, see the tests):
+//   - eta slot: r = (eta - 1)/(eta + 1) = sqrt(F0), in (0, 1). As eta grows F
+//     flattens and d/d(eta) vanishes (eta = 20 and eta = 100 look alike), so an
+//     optimiser that overshoots to large eta stays there; in r the same range
+//     is compressed into r in [0.9, 0.98] with a gradient that does not vanish.
+//     eta = (1 + r)/(1 - r).
+//   - ks slot: the specular amplitude A = ks F(c_ref, eta), with c_ref = v.h,
+//     the Fresnel cosine at the highlight's peak (there n = h, so n.l = v.h
+//     too). The data fix A directly; eta only shapes F over the sphere. In
+//     (ks, eta) the optimiser crawls along the valley ks F = const.
+// A held (--fix) parameter keeps its own slot, unchanged, so it is held exactly.
+
+#include <Eigen/Core>
+#include <optional>
+
+#include "ctfit/brdf/fresnel.h"
+#include "ctfit/material/material.h"
+
+namespace ctfit {
+
+class Parameterisation {
+ public:
+  // reference_cosine: c_ref; reparameterise_eta / _ks: false where held.
+  Parameterisation(double reference_cosine, bool reparameterise_eta, bool reparameterise_ks)
+      : reference_cosine_(reference_cosine), eta_as_r_(reparameterise_eta), ks_as_amplitude_(reparameterise_ks) {}
+
+  // Optimiser variables x -> material parameters p (any scalar type).
+  template <typename T>
+  void ToMaterial(const T* x, T* p) const {
+    for (int i = 0; i < kNumMaterialParameters; ++i) p[i] = x[i];
+    if (eta_as_r_) p[kParamEta] = (T(1.0) + x[kParamEta]) / (T(1.0) - x[kParamEta]);
+    if (ks_as_amplitude_) {
+      p[kParamKs] = x[kParamKs] / FresnelDielectric(T(reference_cosine_), p[kParamEta]);
+    }
+  }
+
+  MaterialVector ToMaterial(const MaterialVector& x) const;
+  MaterialVector FromMaterial(const MaterialVector& p) const;
+  // d p / d x at x, for carrying a covariance from x to p.
+  Eigen::Matrix<double, kNumMaterialParameters, kNumMaterialParameters> Jacobian(
+      const MaterialVector& x) const;
+  double LowerBound(int i) const;
+  double UpperBound(int i) const;
+
+ private:
+  double reference_cosine_;
+  bool eta_as_r_;
+  bool ks_as_amplitude_;
+};
+
+}  // namespace ctfit

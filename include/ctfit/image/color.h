@@ -1,0 +1,19 @@
+#pragma once
+// sRGB transfer functions (IEC 61966-2-1), per channel, values in [0, 1].
+
+#include <cmath>
+
+namespace ctfit {
+
+// Encoded sRGB value -> linear light.
+inline double SrgbToLinear(double encoded) {
+  return encoded <= 0.04045 ? encoded / 12.92 : std::pow((encoded + 0.055) / 1.055, 2.4);
+}
+
+// Linear light -> encoded sRGB (input clamped to [0, 1]).
+inline double LinearToSrgb(double linear) {
+  const double x = linear < 0.0 ? 0.0 : (linear > 1.0 ? 1.0 : linear);
+  return x <= 0.0031308 ? 12.92 * x : 1.055 * std::pow(x, 1.0 / 2.4) - 0.055;
+}
+
+}  // namespace ctfit

@@ -1,0 +1,49 @@
+#pragma once
+// An RGB image in linear floating point, as every part of ctfit after the
+// reader sees it, with the facts about its source file a fit needs.
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+namespace ctfit {
+
+// How the file stored its pixels.
+enum class PixelFormat { kUint8, kUint16, kHalf, kFloat, kOther };
+
+// How pixel values were turned into linear light.
+enum class Colorspace {
+  kAuto,    // 8-bit: sRGB; 16-bit, half, float: already linear
+  kSrgb,    // decode the sRGB transfer function
+  kLinear,  // take values as they are (integer formats scaled to [0, 1])
+};
+
+const char* ColorspaceName(Colorspace c);
+// "auto", "srgb" or "linear"; throws std::invalid_argument otherwise.
+Colorspace ParseColorspace(const std::string& name);
+const char* PixelFormatName(PixelFormat f);
+
+struct Image {
+  int width = 0;
+  int height = 0;
+  // Row-major, row 0 at the top, 3 floats (R, G, B) per pixel, linear light.
+  std::vector<float> rgb;
+  // 1 where any channel of the source pixel reached the saturation threshold
+  // (a clipped highlight); such pixels carry no usable value.
+  std::vector<uint8_t> saturated;
+
+  std::string path;                       // source file, "" if made in memory
+  PixelFormat source_format = PixelFormat::kFloat;
+  int source_channels = 3;
+  Colorspace decoded_as = Colorspace::kLinear;  // never kAuto once read
+
+  Image() = default;
+  Image(int w, int h) : width(w), height(h), rgb(size_t(w) * h * 3, 0.0f), saturated(size_t(w) * h, 0) {}
+
+  size_t PixelIndex(int col, int row) const { return size_t(row) * width + col; }
+  float* At(int col, int row) { return &rgb[PixelIndex(col, row) * 3]; }
+  const float* At(int col, int row) const { return &rgb[PixelIndex(col, row) * 3]; }
+  bool IsSaturated(int col, int row) const { return saturated[PixelIndex(col, row)] != 0; }
+};
+
+}  // namespace ctfit

@@ -1,0 +1,35 @@
+#pragma once
+// The convention choices ctfit makes, written down once. Every JSON ctfit
+// writes records them (material_json.cc), and docs/conventions.md explains them.
+
+#include <string>
+
+#include "ctfit/brdf/cook_torrance.h"
+
+namespace ctfit {
+
+inline constexpr const char* kModelName = "cook-torrance";
+inline constexpr const char* kDistributionName = "beckmann";
+inline constexpr const char* kGeometryTermName = "blinn";
+inline constexpr const char* kFresnelName = "dielectric-exact";
+inline constexpr const char* kModelFormula =
+    "I = ambient + kd*max(n.l,0) + ks*Is*S; S = F*D*G/(n.v) (no 1/pi, no 4); "
+    "D = exp(-(tan(d)/m)^2)/(m^2 cos^4 d) (Beckmann without 1/pi, D(0)=1/m^2); "
+    "G = min(1, 2(n.h)(n.l)/(h.l), 2(n.h)(n.v)/(h.l)) (Blinn); "
+    "F = exact unpolarised dielectric Fresnel of eta at c (c = n.l for fresnel_angle "
+    "'incidence', c = v.h for 'half'); Is = 1 (pixels divided by the light's intensity)";
+inline constexpr const char* kPixelConvention =
+    "pixel (col,row) centre at (col+0.5,row+0.5); circle (cx,cy,radius) in those units";
+inline constexpr const char* kCameraConvention =
+    "camera frame x right, y up, z toward the camera; orthographic, v = (0,0,1); "
+    "n = ((x-cx)/r, -(y-cy)/r, sqrt(1-rho^2)); light = unit vector toward the light";
+inline constexpr const char* kColourConvention =
+    "per-channel linear RGB; 8-bit inputs decoded as sRGB unless told otherwise; ks one "
+    "scalar for all channels";
+
+// "incidence" or "half".
+const char* FresnelAngleName(FresnelAngle angle);
+// Throws std::invalid_argument unless name is "incidence" or "half".
+FresnelAngle ParseFresnelAngle(const std::string& name);
+
+}  // namespace ctfit

@@ -1,0 +1,41 @@
+# Library targets, one per folder of include/ctfit (see ../shared/STYLE.md).
+set(CTFIT_INCLUDE
+  $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/include>
+  $<BUILD_INTERFACE:${PROJECT_BINARY_DIR}/include>
+  $<INSTALL_INTERFACE:include>)
+
+# The model: pure templates over the scalar type, Eigen only.
+add_library(ctfit_brdf INTERFACE)
+target_include_directories(ctfit_brdf INTERFACE ${CTFIT_INCLUDE})
+target_link_libraries(ctfit_brdf INTERFACE Eigen3::Eigen)
+add_library(ctfit::brdf ALIAS ctfit_brdf)
+
+function(ctfit_library name)
+  cmake_parse_arguments(ARG "" "" "SOURCES;PUBLIC;PRIVATE" ${ARGN})
+  add_library(ctfit_${name} STATIC ${ARG_SOURCES})
+  target_include_directories(ctfit_${name} PUBLIC ${CTFIT_INCLUDE})
+  target_link_libraries(ctfit_${name} PUBLIC ${ARG_PUBLIC} PRIVATE ctfit_warnings ${ARG_PRIVATE})
+  add_library(ctfit::${name} ALIAS ctfit_${name})
+endfunction()
+
+ctfit_library(util SOURCES util/atomic_file.cc util/parse.cc PUBLIC Eigen3::Eigen)
+ctfit_library(geometry SOURCES geometry/sphere.cc PUBLIC Eigen3::Eigen)
+ctfit_library(image SOURCES image/image_io.cc PUBLIC ctfit_util PRIVATE OpenImageIO::OpenImageIO)
+ctfit_library(material SOURCES material/material.cc PUBLIC ctfit_brdf ctfit_geometry)
+ctfit_library(render SOURCES render/render_sphere.cc PUBLIC ctfit_material ctfit_image)
+ctfit_library(fit
+  SOURCES fit/pixel_samples.cc fit/initialize.cc fit/parameterisation.cc fit/fit_material.cc
+  PUBLIC ctfit_material ctfit_image Ceres::ceres)
+ctfit_library(material_json
+  SOURCES material/material_json.cc
+  PUBLIC ctfit_fit ctfit_render PRIVATE nlohmann_json::nlohmann_json)
+
+# Everything, for applications.
+add_library(ctfit INTERFACE)
+target_link_libraries(ctfit INTERFACE ctfit_brdf ctfit_util ctfit_geometry ctfit_image
+  ctfit_material ctfit_render ctfit_fit ctfit_material_json)
+add_library(ctfit::ctfit ALIAS ctfit)
+
+add_executable(ctfit_cli cli/main.cc cli/cli_common.cc cli/render_command.cc cli/fit_command.cc)
+set_target_properties(ctfit_cli PROPERTIES OUTPUT_NAME ctfit RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)
+target_link_libraries(ctfit_cli PRIVATE ctfit ctfit_warnings CLI11::CLI11 glog::glog)

@@ -1,0 +1,29 @@
+#include "cli_common.h"
+
+#include <iostream>
+
+namespace ctfit::cli {
+
+int RunGuarded(const std::string& command, const std::function<int()>& body) {
+  auto fail = [&](const char* what, int code) {
+    std::cerr << "ctfit " << command << ": error: " << what << std::endl;
+    return code;
+  };
+  try {
+    return body();
+  } catch (const FitFailure& e) {
+    return fail(e.what(), kExitFitFailed);
+  } catch (const std::invalid_argument& e) {
+    return fail(e.what(), kExitUsage);
+  } catch (const std::bad_alloc&) {
+    return fail("out of memory", kExitBadInput);
+  } catch (const std::exception& e) {
+    return fail(e.what(), kExitBadInput);
+  }
+}
+
+void Log(const std::string& command, const std::string& message) {
+  std::cerr << "ctfit " << command << ": " << message << std::endl;
+}
+
+}  // namespace ctfit::cli

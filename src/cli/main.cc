@@ -1,0 +1,44 @@
+// ctfit: measures a Cook-Torrance material from pictures of a sphere.
+// A thin dispatcher: each subcommand lives in its own file.
+#include <CLI/CLI.hpp>
+#include <glog/logging.h>
+#include <iostream>
+
+#include "cli_common.h"
+#include "fit_command.h"
+#include "render_command.h"
+#include "ctfit/version.h"
+
+int main(int argc, char** argv) {
+  // Ceres logs through glog; ctfit reports problems itself (warnings in the
+  // JSON and on stderr), so keep glog to fatal errors only.
+  FLAGS_minloglevel = google::GLOG_FATAL;
+  FLAGS_logtostderr = true;
+  google::InitGoogleLogging(argv[0]);
+  CLI::App app{"ctfit: fit the Cook-Torrance reflectance model to pictures of a sphere"};
+  app.set_version_flag("--version", ctfit::kCtfitVersion);
+  app.require_subcommand(1);
+  const std::vector<std::pair<std::string, std::function<int()>>> commands = {
+      {"render", ctfit::cli::SetupRenderCommand(app)},
+      {"fit", ctfit::cli::SetupFitCommand(app)},
+  };
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::CallForHelp& e) {
+    return app.exit(e);
+  } catch (const CLI::CallForAllHelp& e) {
+    return app.exit(e);
+  } catch (const CLI::CallForVersion& e) {
+    return app.exit(e);
+  } catch (const CLI::ParseError& e) {
+    std::string name = "";
+    for (CLI::App* sub : app.get_subcommands()) name = sub->get_name();
+    std::cerr << "ctfit" << (name.empty() ? "" : " " + name) << ": error: " << e.what() << std::endl;
+    std::cerr << "Run with --help for more information." << std::endl;
+    return ctfit::cli::kExitUsage;
+  }
+  for (const auto& [name, run] : commands) {
+    if (app.got_subcommand(name)) return run();
+  }
+  return ctfit::cli::kExitUsage;
+}

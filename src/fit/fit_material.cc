@@ -1,0 +1,318 @@
+#include "ctfit/fit/fit_material.h"
+
+#include <ceres/ceres.h>
+
+#include <algorithm>
+#include <chrono>
+#include <limits>
+#include <cmath>
+#include <cstdio>
+#include <memory>
+#include <sstream>
+#include <stdexcept>
+#include <thread>
+
+#include "ctfit/fit/pixel_block_residual.h"
+
+namespace ctfit {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+double SecondsSince(Clock::time_point t0) {
+  return std::chrono::duration<double>(Clock::now() - t0).count();
+}
+
+// Progress lines for fits that run longer than a second.
+class ProgressCallback : public ceres::IterationCallback {
+ public:
+  ProgressCallback(std::function<void(const std::string&)> sink, Clock::time_point t0)
+      : sink_(std::move(sink)), t0_(t0) {}
+  ceres::CallbackReturnType operator()(const ceres::IterationSummary& it) override {
+    const double elapsed = SecondsSince(t0_);
+    if (elapsed > 1.0 && elapsed - last_ > 0.5) {
+      last_ = elapsed;
+      char line[160];
+      std::snprintf(line, sizeof(line), "iteration %d  cost %.6g  elapsed %.1f s",
+                    it.iteration, it.cost, elapsed);
+      sink_(line);
+    }
+    return ceres::SOLVER_CONTINUE;
+  }
+
+ private:
+  std::function<void(const std::string&)> sink_;
+  Clock::time_point t0_;
+  double last_ = 0.0;
+};
+
+// The least-squares problem over a set of pixels, in the optimiser's variables.
+class MaterialProblem {
+ public:
+  struct Settings {
+    FresnelAngle angle;
+    size_t pixels_per_block;
+    int threads;
+  };
+
+  MaterialProblem(const std::vector<PixelSamples>& samples,
+                  const Parameterisation& parameterisation,
+                  const std::vector<int>& fixed,
+                  const Settings& settings,
+                  double* variables)
+      : settings_(settings) {
+    for (const PixelSamples& s : samples) {
+      for (size_t begin = 0; begin < s.size(); begin += settings.pixels_per_block) {
+        const size_t end = std::min(s.size(), begin + settings.pixels_per_block);
+        problem_.AddResidualBlock(
+            PixelBlockResidual::Create(&s, begin, end, settings.angle, parameterisation), nullptr, variables);
+      }
+    }
+    for (int i = 0; i < kNumMaterialParameters; ++i) {
+      problem_.SetParameterLowerBound(variables, i, parameterisation.LowerBound(i));
+      if (std::isfinite(parameterisation.UpperBound(i))) {
+        problem_.SetParameterUpperBound(variables, i, parameterisation.UpperBound(i));
+      }
+    }
+    if (int(fixed.size()) == kNumMaterialParameters) {
+      problem_.SetParameterBlockConstant(variables);
+    } else if (!fixed.empty()) {
+      problem_.SetManifold(variables, new ceres::SubsetManifold(kNumMaterialParameters, fixed));
+    }
+  }
+
+  ceres::Solver::Summary Solve(int max_iterations, ceres::IterationCallback* callback) {
+    ceres::Solver::Options solver;
+    solver.linear_solver_type = ceres::DENSE_NORMAL_CHOLESKY;  // tall, 9 columns
+    solver.max_num_iterations = max_iterations;
+    solver.num_threads = settings_.threads;
+    // Tight tolerances: noiseless round trips must recover parameters to 1e-4,
+    // and an iteration is cheap next to a second fit.
+    solver.function_tolerance = 1e-12;
+    solver.gradient_tolerance = 1e-30;
+    solver.parameter_tolerance = 1e-14;
+    solver.logging_type = ceres::SILENT;
+    if (callback) solver.callbacks.push_back(callback);
+    ceres::Solver::Summary summary;
+    ceres::Solve(solver, &problem_, &summary);
+    return summary;
+  }
+
+  ceres::Problem& problem() { return problem_; }
+
+ private:
+  Settings settings_;
+  ceres::Problem problem_;
+};
+
+std::string Lower(std::string s) {
+  for (char& c : s) c = char(std::tolower(static_cast<unsigned char>(c)));
+  return s;
+}
+
+void AddWarnings(const std::vector<Observation>& observations,
+                 const FitOptions& options,
+                 FitResult* result) {
+  const MaterialVector p = result->material.ToVector();
+  auto is_fixed = [&](int i) { return options.fixed[i].has_value(); };
+  if (options.fresnel_angle == FresnelAngle::kHalf && observations.size() == 1 &&
+      !is_fixed(kParamEta)) {
+    result->warnings.push_back(
+        "eta is not determined: with one light and fresnel angle 'half', v.h is the same at "
+        "every pixel, so only ks*F is measured; hold eta with --fix eta=1.5 or add lights");
+  }
+  for (int i = 0; i < kNumMaterialParameters; ++i) {
+    if (is_fixed(i)) continue;
+    const double lo = MaterialLowerBound(i), hi = MaterialUpperBound(i);
+    const double span = std::isfinite(hi) ? hi - lo : 1.0;
+    if ((std::abs(p[i] - lo) < 1e-9 * span && lo > 0) || (std::isfinite(hi) && hi - p[i] < 1e-9 * span)) {
+      result->warnings.push_back(std::string(MaterialParameterName(i)) +
+                                 " ended at its bound; the data do not support a value inside "
+                                 "the model's range: check the light, the circle and the colorspace");
+    }
+  }
+  if (result->termination == "no_convergence") {
+    result->warnings.push_back("the optimiser stopped at --max-iterations before converging; "
+                               "raise --max-iterations");
+  }
+  if (options.compute_covariance && !result->covariance_ok) {
+    result->warnings.push_back("the covariance is rank deficient: some parameters are not "
+                               "determined by these pixels; hold them with --fix or add lights");
+  }
+  if (result->covariance_ok) {
+    // Strong correlation alone is normal here (eta and ks always trade off
+    // somewhat); it matters when it leaves a parameter poorly determined.
+    constexpr double kCorrelationLimit = 0.99;
+    constexpr double kRelativeSigmaLimit = 0.05;
+    auto loose = [&](int i) { return p[i] != 0 && result->sigma[i] > kRelativeSigmaLimit * std::abs(p[i]); };
+    for (int i = 0; i < kNumMaterialParameters; ++i) {
+      for (int j = i + 1; j < kNumMaterialParameters; ++j) {
+        if (std::abs(result->correlation(i, j)) > kCorrelationLimit && (loose(i) || loose(j))) {
+          std::ostringstream s;
+          s << MaterialParameterName(i) << " and " << MaterialParameterName(j) << " are correlated "
+            << result->correlation(i, j) << " and not both determined to 5% (sigma " << result->sigma[i]
+            << ", " << result->sigma[j] << "): hold one with --fix or add lights";
+          result->warnings.push_back(s.str());
+        }
+      }
+    }
+  }
+}
+
+}  // namespace
+
+void FitOptions::Check() const {
+  if (max_iterations < 0) throw std::invalid_argument("max iterations must be >= 0");
+  if (pixels_per_block < 1) throw std::invalid_argument("pixels per block must be >= 1");
+  if (!(selection.rim_fraction > 0.0 && selection.rim_fraction <= 1.0)) {
+    throw std::invalid_argument("rim fraction must be in (0, 1]");
+  }
+  for (int i = 0; i < kNumMaterialParameters; ++i) {
+    if (!fixed[i]) continue;
+    const double v = *fixed[i];
+    if (!std::isfinite(v) || v < MaterialLowerBound(i) || v > MaterialUpperBound(i)) {
+      std::ostringstream s;
+      s << "--fix " << MaterialParameterName(i) << "=" << v << " is outside ["
+        << MaterialLowerBound(i) << ", " << MaterialUpperBound(i) << "]";
+      throw std::invalid_argument(s.str());
+    }
+  }
+  if (initial) initial->Check();
+}
+
+FitResult FitMaterial(const std::vector<Observation>& observations, const FitOptions& options) {
+  const Clock::time_point t0 = Clock::now();
+  options.Check();
+  if (observations.empty()) throw std::invalid_argument("no observations to fit");
+
+  std::vector<PixelSamples> samples;
+  size_t total = 0;
+  for (size_t k = 0; k < observations.size(); ++k) {
+    samples.push_back(SelectPixels(observations[k], int(k), options.selection));
+    total += samples.back().size();
+  }
+  if (total < kNumMaterialParameters) {
+    throw std::invalid_argument("only " + std::to_string(total) +
+                                " usable pixels inside the sphere (saturated, outside the "
+                                "image or non-finite); check the circle and the exposure");
+  }
+
+  FitResult result;
+  result.pixels = total;
+  for (int i = 0; i < kNumMaterialParameters; ++i) {
+    if (options.fixed[i]) result.fixed.push_back(i);
+  }
+
+  std::vector<MaterialVector> starts;
+  if (options.initial) {
+    starts.push_back(options.initial->ToVector());
+  } else {
+    const GridScanResult scan = InitializeByGridScan(samples, options.fixed, options.fresnel_angle);
+    result.grid_cells = scan.cells;
+    constexpr size_t kMaxStarts = 3;
+    for (size_t k = 0; k < std::min(kMaxStarts, scan.candidates.size()); ++k) {
+      starts.push_back(scan.candidates[k].second);
+    }
+  }
+  for (MaterialVector& start : starts) {
+    for (int i = 0; i < kNumMaterialParameters; ++i) {
+      if (options.fixed[i]) start[i] = *options.fixed[i];
+      start[i] = std::min(std::max(start[i], MaterialLowerBound(i)), MaterialUpperBound(i));
+    }
+  }
+
+  const Parameterisation parameterisation(
+      samples.front().v_dot_h, !options.fixed[kParamEta], !options.fixed[kParamKs]);
+  const int threads = options.num_threads > 0
+                          ? options.num_threads
+                          : std::max(1, int(std::thread::hardware_concurrency()));
+  MaterialProblem::Settings settings{options.fresnel_angle, size_t(options.pixels_per_block), threads};
+
+  // Several basins: polish each candidate on a subsample and keep the best,
+  // then solve at full resolution from it.
+  size_t best_start = 0;
+  if (starts.size() > 1) {
+    constexpr size_t kPolishPixels = 8000;
+    const std::vector<PixelSamples> polish_samples = Subsample(samples, kPolishPixels);
+    double best_cost = std::numeric_limits<double>::infinity();
+    for (size_t k = 0; k < starts.size(); ++k) {
+      MaterialVector x = parameterisation.FromMaterial(starts[k]);
+      MaterialProblem polish(polish_samples, parameterisation, result.fixed, settings, x.data());
+      const ceres::Solver::Summary summary = polish.Solve(50, nullptr);
+      if (summary.final_cost < best_cost) {
+        best_cost = summary.final_cost;
+        best_start = k;
+        starts[k] = parameterisation.ToMaterial(x);
+      }
+    }
+  }
+  result.start = starts[best_start];
+  MaterialVector variables = parameterisation.FromMaterial(starts[best_start]);
+  MaterialProblem full(samples, parameterisation, result.fixed, settings, variables.data());
+  std::unique_ptr<ProgressCallback> callback;
+  if (options.progress) callback = std::make_unique<ProgressCallback>(options.progress, t0);
+  const ceres::Solver::Summary summary = full.Solve(options.max_iterations, callback.get());
+  ceres::Problem& problem = full.problem();
+  double* block = variables.data();
+
+  MaterialVector params = parameterisation.ToMaterial(variables);
+  for (int i = 0; i < kNumMaterialParameters; ++i) {
+    if (options.fixed[i]) params[i] = *options.fixed[i];  // exactly, whatever the mapping
+  }
+  result.material = Material::FromVector(params, options.fresnel_angle);
+  result.iterations = int(summary.iterations.size()) - 1;
+  result.termination = Lower(ceres::TerminationTypeToString(summary.termination_type));
+  result.initial_cost = summary.initial_cost;
+  result.final_cost = summary.final_cost;
+  const double residual_count = 3.0 * double(total);
+  result.rmse = std::sqrt(2.0 * summary.final_cost / residual_count);
+  bool finite = std::isfinite(result.final_cost);
+  for (double v : params) finite = finite && std::isfinite(v);
+  result.usable = finite && (summary.termination_type == ceres::CONVERGENCE ||
+                             summary.termination_type == ceres::NO_CONVERGENCE ||
+                             summary.termination_type == ceres::USER_SUCCESS);
+
+  result.correlation.setZero();
+  const int free_count = kNumMaterialParameters - int(result.fixed.size());
+  if (options.compute_covariance && result.usable && free_count > 0 && residual_count > free_count) {
+    ceres::Covariance::Options cov_options;
+    cov_options.algorithm_type = ceres::DENSE_SVD;  // 9x9: robust to rank deficiency, cheap
+    cov_options.num_threads = threads;
+    cov_options.null_space_rank = 0;
+    ceres::Covariance covariance(cov_options);
+    std::vector<std::pair<const double*, const double*>> blocks = {{block, block}};
+    if (covariance.Compute(blocks, &problem)) {
+      double c[kNumMaterialParameters * kNumMaterialParameters];
+      covariance.GetCovarianceBlock(block, block, c);
+      {
+        // From the optimiser's variables x to the material p: C_p = J C_x J^T.
+        Eigen::Map<Eigen::Matrix<double, kNumMaterialParameters, kNumMaterialParameters, Eigen::RowMajor>> cm(c);
+        const auto jac = parameterisation.Jacobian(variables);
+        const Eigen::Matrix<double, kNumMaterialParameters, kNumMaterialParameters> transformed =
+            jac * cm * jac.transpose();
+        cm = transformed;
+      }
+      // Ceres' covariance assumes unit residual variance; scale by the
+      // estimated variance of one residual.
+      const double variance = 2.0 * summary.final_cost / (residual_count - free_count);
+      bool ok = true;
+      for (int i = 0; i < kNumMaterialParameters; ++i) {
+        const double var = c[i * kNumMaterialParameters + i] * variance;
+        result.sigma[i] = var > 0 ? std::sqrt(var) : 0.0;
+        ok = ok && std::isfinite(var) && (options.fixed[i] || var > 0);
+      }
+      for (int i = 0; i < kNumMaterialParameters; ++i) {
+        for (int j = 0; j < kNumMaterialParameters; ++j) {
+          const double d = c[i * kNumMaterialParameters + i] * c[j * kNumMaterialParameters + j];
+          result.correlation(i, j) = d > 0 ? c[i * kNumMaterialParameters + j] / std::sqrt(d) : 0.0;
+        }
+      }
+      result.covariance_ok = ok;
+    }
+  }
+  result.seconds = SecondsSince(t0);
+  AddWarnings(observations, options, &result);
+  return result;
+}
+
+}  // namespace ctfit

@@ -1,0 +1,231 @@
+#include "ctfit/fit/initialize.h"
+
+#include <Eigen/Dense>
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <stdexcept>
+
+#include "ctfit/brdf/cook_torrance.h"
+
+namespace ctfit {
+namespace {
+
+// Linear unknowns x = (ks, kd_r, kd_g, kd_b, ambient_r, ambient_g, ambient_b):
+// material parameters kParamKs .. kParamAmbientB, contiguous.
+constexpr int kNumLinear = 7;
+constexpr int kFirstLinear = kParamKs;
+static_assert(kParamAmbientB - kParamKs + 1 == kNumLinear, "linear parameters are contiguous");
+
+using Matrix7 = Eigen::Matrix<double, kNumLinear, kNumLinear>;
+using Vector7 = Eigen::Matrix<double, kNumLinear, 1>;
+
+// Sums from which the normal equations of every cell follow.
+struct Moments {
+  double n = 0, d = 0, dd = 0, s = 0, ss = 0, sd = 0;
+  double i[3] = {0, 0, 0}, di[3] = {0, 0, 0}, si[3] = {0, 0, 0};
+  double ii = 0;
+};
+
+void NormalEquations(const Moments& mo, Matrix7* a, Vector7* b) {
+  a->setZero();
+  b->setZero();
+  (*a)(0, 0) = 3 * mo.ss;
+  for (int c = 0; c < 3; ++c) {
+    (*a)(0, 1 + c) = (*a)(1 + c, 0) = mo.sd;
+    (*a)(0, 4 + c) = (*a)(4 + c, 0) = mo.s;
+    (*a)(1 + c, 1 + c) = mo.dd;
+    (*a)(1 + c, 4 + c) = (*a)(4 + c, 1 + c) = mo.d;
+    (*a)(4 + c, 4 + c) = mo.n;
+    (*b)(0) += mo.si[c];
+    (*b)(1 + c) = mo.di[c];
+    (*b)(4 + c) = mo.i[c];
+  }
+}
+
+// min x'Ax - 2b'x + ii with x >= 0 and held entries, by an active set: solve
+// the free entries, clamp the most negative to 0, repeat.
+double SolveNonNegative(const Matrix7& a, const Vector7& b, double ii,
+                        const std::array<std::optional<double>, kNumLinear>& held, Vector7* x) {
+  std::array<bool, kNumLinear> is_free;
+  for (int j = 0; j < kNumLinear; ++j) {
+    is_free[j] = !held[j].has_value();
+    (*x)(j) = held[j].value_or(0.0);
+  }
+  for (int round = 0; round <= kNumLinear; ++round) {
+    std::vector<int> f;
+    for (int j = 0; j < kNumLinear; ++j) if (is_free[j]) f.push_back(j);
+    if (f.empty()) break;
+    Eigen::MatrixXd af(f.size(), f.size());
+    Eigen::VectorXd bf(f.size());
+    for (size_t p = 0; p < f.size(); ++p) {
+      bf(p) = b(f[p]);
+      for (int k = 0; k < kNumLinear; ++k) if (!is_free[k]) bf(p) -= a(f[p], k) * (*x)(k);
+      for (size_t q = 0; q < f.size(); ++q) af(p, q) = a(f[p], f[q]);
+    }
+    // A tiny ridge keeps the solve defined when a column vanishes (e.g. no
+    // specular anywhere for this cell).
+    const double ridge = 1e-12 * std::max(1.0, af.diagonal().cwiseAbs().maxCoeff());
+    af.diagonal().array() += ridge;
+    const Eigen::VectorXd xf = af.ldlt().solve(bf);
+    int worst = -1;
+    double worst_value = 0.0;
+    for (size_t p = 0; p < f.size(); ++p) {
+      (*x)(f[p]) = xf(p);
+      if (!(xf(p) >= worst_value)) {
+        worst = f[p];
+        worst_value = std::isfinite(xf(p)) ? xf(p) : -std::numeric_limits<double>::infinity();
+      }
+    }
+    if (worst < 0) break;
+    is_free[worst] = false;
+    (*x)(worst) = 0.0;
+  }
+  return std::max(0.0, ii - 2.0 * b.dot(*x) + x->dot(a * (*x)));
+}
+
+std::array<std::optional<double>, kNumLinear> HeldLinear(const FixedParameters& fixed) {
+  std::array<std::optional<double>, kNumLinear> held;
+  for (int j = 0; j < kNumLinear; ++j) held[j] = fixed[kFirstLinear + j];
+  return held;
+}
+
+std::vector<double> Grid(const std::optional<double>& fixed, std::vector<double> values) {
+  if (fixed) return {*fixed};
+  return values;
+}
+
+}  // namespace
+
+double SolveLinearPart(const std::vector<double>& diffuse,
+                       const std::vector<double>& specular,
+                       const std::vector<double>& value,
+                       const FixedParameters& fixed,
+                       MaterialVector* params) {
+  Moments mo;
+  for (size_t i = 0; i < diffuse.size(); ++i) {
+    const double d = diffuse[i], s = specular[i];
+    mo.n += 1; mo.d += d; mo.dd += d * d; mo.s += s; mo.ss += s * s; mo.sd += s * d;
+    for (int c = 0; c < 3; ++c) {
+      const double v = value[3 * i + c];
+      mo.i[c] += v; mo.di[c] += d * v; mo.si[c] += s * v; mo.ii += v * v;
+    }
+  }
+  Matrix7 a;
+  Vector7 b;
+  NormalEquations(mo, &a, &b);
+  Vector7 x;
+  const double sse = SolveNonNegative(a, b, mo.ii, HeldLinear(fixed), &x);
+  for (int j = 0; j < kNumLinear; ++j) (*params)[kFirstLinear + j] = x(j);
+  return sse;
+}
+
+GridScanResult InitializeByGridScan(const std::vector<PixelSamples>& samples,
+                                    const FixedParameters& fixed,
+                                    FresnelAngle angle) {
+  size_t total = 0;
+  for (const auto& s : samples) total += s.size();
+  if (total == 0) throw std::invalid_argument("no usable pixels to fit");
+  constexpr size_t kScanPixels = 40000;
+  const std::vector<PixelSamples> scanned = Subsample(samples, kScanPixels);
+
+  // S = F(c, eta) D(n.h, m) G / (n.v) factorises into a part that depends on
+  // eta only, one that depends on m only, and one that depends on neither;
+  // tabulating the parts makes each (m, eta) cell a product per pixel. The
+  // factors are the same templates CookTorranceS evaluates, with its guards.
+  std::vector<double> diffuse, value, n_dot_h, fresnel_cosine, geometry;
+  for (const auto& s : scanned) {
+    for (size_t i = 0; i < s.size(); ++i) {
+      const ShadingCosines<double> c{s.n_dot_l[i], s.nz[i], s.n_dot_h[i], s.v_dot_h};
+      const bool lit = c.n_dot_l > 0 && c.n_dot_v > 0 && c.n_dot_h > 0;
+      diffuse.push_back(DiffuseCosine(c));
+      n_dot_h.push_back(c.n_dot_h);
+      fresnel_cosine.push_back(angle == FresnelAngle::kIncidence ? c.n_dot_l : c.v_dot_h);
+      geometry.push_back(lit ? BlinnG(c.n_dot_h, c.n_dot_l, c.n_dot_v, c.v_dot_h) / c.n_dot_v : 0.0);
+      for (int ch = 0; ch < 3; ++ch) value.push_back(s.value[3 * i + ch]);
+    }
+  }
+  const size_t n = diffuse.size();
+
+  // Roughness log-spaced (ratio 1.12) over the range real materials take;
+  // eta from nearly index-matched to metal-like.
+  std::vector<double> m_grid;
+  for (int j = 0; j < 45; ++j) m_grid.push_back(0.01 * std::pow(150.0, j / 44.0));
+  const std::vector<double> ms = Grid(fixed[kParamM], m_grid);
+  const std::vector<double> etas = Grid(
+      fixed[kParamEta], {1.05, 1.15, 1.3, 1.45, 1.6, 1.8, 2.0, 2.4, 3.0, 4.0, 5.5, 8.0, 12.0, 20.0, 40.0});
+
+  GridScanResult result;
+  result.pixels = n;
+  std::vector<double> specular(n), d_of_m(n), f_of_eta(n);
+  auto fill_d = [&](double m) {
+    for (size_t i = 0; i < n; ++i) d_of_m[i] = BeckmannD(n_dot_h[i], m) * geometry[i];
+  };
+  auto fill_f = [&](double eta) {
+    for (size_t i = 0; i < n; ++i) f_of_eta[i] = FresnelDielectric(fresnel_cosine[i], eta);
+  };
+  // Squared error of the best linear part for the current tables.
+  auto cell = [&](double m, double eta, MaterialVector* params) {
+    for (size_t i = 0; i < n; ++i) specular[i] = f_of_eta[i] * d_of_m[i];
+    (*params)[kParamM] = m;
+    (*params)[kParamEta] = eta;
+    ++result.cells;
+    return SolveLinearPart(diffuse, specular, value, fixed, params);
+  };
+
+  std::vector<std::vector<double>> fresnel_table(etas.size());
+  for (size_t j = 0; j < etas.size(); ++j) {
+    fill_f(etas[j]);
+    fresnel_table[j] = f_of_eta;
+  }
+  std::vector<std::vector<double>> sse(ms.size(), std::vector<double>(etas.size()));
+  MaterialVector scratch{};
+  for (size_t a = 0; a < ms.size(); ++a) {
+    fill_d(ms[a]);
+    for (size_t j = 0; j < etas.size(); ++j) {
+      f_of_eta = fresnel_table[j];
+      sse[a][j] = cell(ms[a], etas[j], &scratch);
+    }
+  }
+
+  // The profile over eta: for each eta the best m on the grid, refined by a
+  // parabola through its neighbours in log m (the m grid is too coarse for a
+  // sharp highlight, and a wrong m makes the wrong eta look best).
+  std::vector<std::pair<double, MaterialVector>> profile(etas.size());
+  for (size_t j = 0; j < etas.size(); ++j) {
+    profile[j].first = std::numeric_limits<double>::infinity();
+    size_t best = 0;
+    for (size_t a = 1; a < ms.size(); ++a) if (sse[a][j] < sse[best][j]) best = a;
+    std::vector<double> m_candidates = {ms[best]};
+    if (best > 0 && best + 1 < ms.size()) {
+      const double y0 = sse[best - 1][j], y1 = sse[best][j], y2 = sse[best + 1][j];
+      const double curvature = y0 - 2 * y1 + y2;
+      if (curvature > 0) {
+        const double offset = 0.5 * (y0 - y2) / curvature;  // in grid steps, |offset| <= 0.5
+        m_candidates.push_back(ms[best] * std::pow(ms[best + 1] / ms[best], offset));
+      }
+    }
+    f_of_eta = fresnel_table[j];
+    for (double m : m_candidates) {
+      fill_d(m);
+      MaterialVector params{};
+      const double e = cell(m, etas[j], &params);
+      if (e < profile[j].first) profile[j] = {e, params};
+    }
+  }
+  // The profile over eta can have more than one basin (a broad highlight can
+  // be matched by a moderate or by a metal-like eta): keep each local minimum
+  // as a candidate start, best first.
+  for (size_t j = 0; j < etas.size(); ++j) {
+    const bool left = j == 0 || profile[j].first <= profile[j - 1].first;
+    const bool right = j + 1 == etas.size() || profile[j].first <= profile[j + 1].first;
+    if (left && right) result.candidates.push_back(profile[j]);
+  }
+  std::sort(result.candidates.begin(), result.candidates.end(),
+            [](const auto& a, const auto& b) { return a.first < b.first; });
+  result.sse = result.candidates.front().first;
+  result.start = result.candidates.front().second;
+  return result;
+}
+
+}  // namespace ctfit

@@ -1,0 +1,44 @@
+#include "ctfit/fit/parameterisation.h"
+
+#include <ceres/jet.h>
+
+namespace ctfit {
+namespace {
+double EtaToR(double eta) { return (eta - 1.0) / (eta + 1.0); }
+}  // namespace
+
+MaterialVector Parameterisation::ToMaterial(const MaterialVector& x) const {
+  MaterialVector p;
+  ToMaterial(x.data(), p.data());
+  return p;
+}
+
+MaterialVector Parameterisation::FromMaterial(const MaterialVector& p) const {
+  MaterialVector x = p;
+  if (eta_as_r_) x[kParamEta] = EtaToR(p[kParamEta]);
+  if (ks_as_amplitude_) x[kParamKs] = p[kParamKs] * FresnelDielectric(reference_cosine_, p[kParamEta]);
+  return x;
+}
+
+Eigen::Matrix<double, kNumMaterialParameters, kNumMaterialParameters> Parameterisation::Jacobian(
+    const MaterialVector& x) const {
+  using Jet = ceres::Jet<double, kNumMaterialParameters>;
+  Jet xj[kNumMaterialParameters], pj[kNumMaterialParameters];
+  for (int i = 0; i < kNumMaterialParameters; ++i) xj[i] = Jet(x[i], i);
+  ToMaterial(xj, pj);
+  Eigen::Matrix<double, kNumMaterialParameters, kNumMaterialParameters> j;
+  for (int i = 0; i < kNumMaterialParameters; ++i) j.row(i) = pj[i].v.transpose();
+  return j;
+}
+
+double Parameterisation::LowerBound(int i) const {
+  if (i == kParamEta && eta_as_r_) return EtaToR(kMinEta);
+  return MaterialLowerBound(i);  // A >= 0 as ks >= 0
+}
+
+double Parameterisation::UpperBound(int i) const {
+  if (i == kParamEta && eta_as_r_) return EtaToR(kMaxEta);
+  return MaterialUpperBound(i);
+}
+
+}  // namespace ctfit

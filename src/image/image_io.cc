@@ -1,0 +1,204 @@
+// Image reading and writing through OpenImageIO 2.4. Every OIIO error is
+// fetched (geterror) and reported with the file name.
+#include "ctfit/image/image_io.h"
+
+#include <OpenImageIO/imageio.h>
+
+#include <algorithm>
+#include <cmath>
+#include <filesystem>
+#include <stdexcept>
+
+#include "ctfit/image/color.h"
+#include "ctfit/util/atomic_file.h"
+
+namespace ctfit {
+namespace {
+
+std::string Lower(std::string s) {
+  std::transform(s.begin(), s.end(), s.begin(), [](unsigned char c) { return std::tolower(c); });
+  return s;
+}
+
+PixelFormat FormatOf(const OIIO::TypeDesc& t) {
+  if (t == OIIO::TypeDesc::UINT8) return PixelFormat::kUint8;
+  if (t == OIIO::TypeDesc::UINT16) return PixelFormat::kUint16;
+  if (t == OIIO::TypeDesc::HALF) return PixelFormat::kHalf;
+  if (t == OIIO::TypeDesc::FLOAT) return PixelFormat::kFloat;
+  return PixelFormat::kOther;
+}
+
+bool IsIntegerFormat(const OIIO::TypeDesc& t) {
+  return t.basetype != OIIO::TypeDesc::FLOAT && t.basetype != OIIO::TypeDesc::HALF &&
+         t.basetype != OIIO::TypeDesc::DOUBLE;
+}
+
+}  // namespace
+
+const char* ColorspaceName(Colorspace c) {
+  switch (c) {
+    case Colorspace::kAuto: return "auto";
+    case Colorspace::kSrgb: return "srgb";
+    case Colorspace::kLinear: return "linear";
+  }
+  return "?";
+}
+
+Colorspace ParseColorspace(const std::string& name) {
+  if (name == "auto") return Colorspace::kAuto;
+  if (name == "srgb") return Colorspace::kSrgb;
+  if (name == "linear") return Colorspace::kLinear;
+  throw std::invalid_argument("colorspace '" + name + "' is not one of auto, srgb, linear");
+}
+
+const char* PixelFormatName(PixelFormat f) {
+  switch (f) {
+    case PixelFormat::kUint8: return "uint8";
+    case PixelFormat::kUint16: return "uint16";
+    case PixelFormat::kHalf: return "half";
+    case PixelFormat::kFloat: return "float";
+    case PixelFormat::kOther: return "other";
+  }
+  return "?";
+}
+
+Image ReadImage(const std::string& path, const ReadOptions& options) {
+  std::error_code ec;
+  if (!std::filesystem::exists(path, ec)) {
+    throw std::runtime_error(path + ": no such file");
+  }
+  if (std::filesystem::is_directory(path, ec)) {
+    throw std::runtime_error(path + ": is a directory, not an image");
+  }
+  OIIO::ImageSpec config;
+  // Keep RGB as stored in files with alpha (OIIO would otherwise premultiply).
+  config.attribute("oiio:UnassociatedAlpha", 1);
+  auto in = OIIO::ImageInput::open(path, &config);
+  if (!in) {
+    std::string why = OIIO::geterror();
+    if (why.empty()) why = "not an image OpenImageIO can read";
+    throw std::runtime_error(path + ": " + why);
+  }
+  const OIIO::ImageSpec spec = in->spec();
+  const int64_t w = spec.width;
+  const int64_t h = spec.height;
+  const int nch = spec.nchannels;
+  if (w <= 0 || h <= 0 || nch <= 0) {
+    throw std::runtime_error(path + ": image has no pixels (" + std::to_string(w) + "x" +
+                             std::to_string(h) + ", " + std::to_string(nch) + " channels)");
+  }
+  if (w * h > options.max_pixels) {
+    throw std::runtime_error(path + ": image is " + std::to_string(w) + "x" + std::to_string(h) +
+                             ", more than the limit of " + std::to_string(options.max_pixels) +
+                             " pixels (--max-pixels)");
+  }
+  std::vector<float> raw(size_t(w) * h * nch);
+  if (!in->read_image(0, 0, 0, nch, OIIO::TypeDesc::FLOAT, raw.data())) {
+    std::string why = in->geterror();
+    if (why.empty()) why = "cannot decode pixels";
+    throw std::runtime_error(path + ": " + why);
+  }
+  in->close();
+
+  Image image(static_cast<int>(w), static_cast<int>(h));
+  image.path = path;
+  image.source_format = FormatOf(spec.format);
+  image.source_channels = nch;
+  const bool integer = IsIntegerFormat(spec.format);
+  Colorspace cs = options.colorspace;
+  if (cs == Colorspace::kAuto) {
+    cs = spec.format.basetype == OIIO::TypeDesc::UINT8 ? Colorspace::kSrgb : Colorspace::kLinear;
+  }
+  image.decoded_as = cs;
+  const double saturation = integer ? options.integer_saturation : options.float_saturation;
+  const bool check_saturation = integer || options.float_saturation > 0.0;
+  // Grey (+ alpha) images replicate their first channel.
+  const int channel_of[3] = {0, nch >= 3 ? 1 : 0, nch >= 3 ? 2 : 0};
+  const size_t count = size_t(w) * h;
+  for (size_t i = 0; i < count; ++i) {
+    bool saturated = false;
+    for (int c = 0; c < 3; ++c) {
+      const float v = raw[i * nch + channel_of[c]];
+      if (check_saturation && v >= saturation) saturated = true;
+      image.rgb[i * 3 + c] = cs == Colorspace::kSrgb ? float(SrgbToLinear(v)) : v;
+    }
+    image.saturated[i] = saturated ? 1 : 0;
+  }
+  return image;
+}
+
+OutputEncoding EncodingForPath(const std::string& path, const WriteOptions& options) {
+  const std::string ext = Lower(std::filesystem::path(path).extension().string());
+  const int depth = options.bit_depth;
+  if (depth != 0 && depth != 8 && depth != 16 && depth != 32) {
+    throw std::invalid_argument("bit depth " + std::to_string(depth) + " is not 8, 16 or 32");
+  }
+  if (ext == ".exr" || ext == ".hdr") {
+    if (depth == 8 || depth == 16) {
+      throw std::invalid_argument(path + ": " + ext + " files are float; --bit-depth does not apply");
+    }
+    return {PixelFormat::kFloat, false};
+  }
+  if (ext == ".tif" || ext == ".tiff") {
+    if (depth == 8) return {PixelFormat::kUint8, true};
+    if (depth == 16) return {PixelFormat::kUint16, false};
+    return {PixelFormat::kFloat, false};
+  }
+  if (ext == ".png") {
+    if (depth == 16) return {PixelFormat::kUint16, false};
+    if (depth == 32) throw std::invalid_argument(path + ": PNG has no 32-bit format");
+    return {PixelFormat::kUint8, true};
+  }
+  if (ext == ".jpg" || ext == ".jpeg") {
+    if (depth != 0 && depth != 8) throw std::invalid_argument(path + ": JPEG is 8-bit only");
+    return {PixelFormat::kUint8, true};
+  }
+  throw std::invalid_argument(path + ": unknown output type '" + ext +
+                              "' (expected .exr, .hdr, .tif, .png or .jpg)");
+}
+
+void WriteImage(const std::string& path, const Image& image, const WriteOptions& options) {
+  const OutputEncoding enc = EncodingForPath(path, options);
+  TemporaryFile temp(path);
+  auto out = OIIO::ImageOutput::create(temp.path());
+  if (!out) {
+    throw std::runtime_error(path + ": " + OIIO::geterror());
+  }
+  const size_t count = size_t(image.width) * image.height * 3;
+  OIIO::TypeDesc type = OIIO::TypeDesc::FLOAT;
+  std::vector<uint8_t> u8;
+  std::vector<uint16_t> u16;
+  const void* data = image.rgb.data();
+  // Quantise here (round to nearest, clamp) rather than leave it to OIIO, so
+  // the encoding is explicit and the same for every writer.
+  if (enc.format == PixelFormat::kUint8) {
+    type = OIIO::TypeDesc::UINT8;
+    u8.resize(count);
+    for (size_t i = 0; i < count; ++i) {
+      const double v = enc.srgb ? LinearToSrgb(image.rgb[i]) : std::clamp<double>(image.rgb[i], 0, 1);
+      u8[i] = uint8_t(std::lround(v * 255.0));
+    }
+    data = u8.data();
+  } else if (enc.format == PixelFormat::kUint16) {
+    type = OIIO::TypeDesc::UINT16;
+    u16.resize(count);
+    for (size_t i = 0; i < count; ++i) {
+      const double v = enc.srgb ? LinearToSrgb(image.rgb[i]) : std::clamp<double>(image.rgb[i], 0, 1);
+      u16[i] = uint16_t(std::lround(v * 65535.0));
+    }
+    data = u16.data();
+  }
+  OIIO::ImageSpec spec(image.width, image.height, 3, type);
+  spec.attribute("oiio:ColorSpace", enc.srgb ? "sRGB" : "Linear");
+  spec.attribute("Software", "ctfit");
+  spec.attribute("CompressionQuality", 95);
+  if (!out->open(temp.path(), spec) || !out->write_image(type, data)) {
+    throw std::runtime_error(path + ": " + out->geterror());
+  }
+  if (!out->close()) {
+    throw std::runtime_error(path + ": " + out->geterror());
+  }
+  temp.Commit();
+}
+
+}  // namespace ctfit

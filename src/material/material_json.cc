@@ -1,0 +1,212 @@
+#include "ctfit/material/material_json.h"
+
+#include <cmath>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <sstream>
+#include <stdexcept>
+
+#include "ctfit/material/conventions.h"
+#include "ctfit/version.h"
+
+namespace ctfit {
+namespace {
+using json = nlohmann::ordered_json;
+
+json Vec(const Eigen::Vector3d& v) { return json::array({v.x(), v.y(), v.z()}); }
+
+json ModelBlock(FresnelAngle angle) {
+  return {{"name", kModelName},
+          {"distribution", kDistributionName},
+          {"geometry_term", kGeometryTermName},
+          {"fresnel", kFresnelName},
+          {"fresnel_angle", FresnelAngleName(angle)},
+          {"formula", kModelFormula},
+          {"conventions",
+           {{"pixel", kPixelConvention},
+            {"camera", kCameraConvention},
+            {"colour", kColourConvention},
+            {"distribution_normalisation", "none (no 1/pi): D(0) = 1/m^2"},
+            {"specular_denominator", "n.v only (no pi, no 4)"},
+            {"diffuse", "kd*max(n.l,0), no 1/pi"},
+            {"light_intensity", "pixel values divided by each light's RGB intensity, so Is = 1"}}}};
+}
+
+json ParametersBlock(const Material& m) {
+  return {{"m", m.m}, {"eta", m.eta}, {"ks", m.ks}, {"kd", Vec(m.kd)}, {"ambient", Vec(m.ambient)}};
+}
+
+json DerivedBlock(const Material& m) {
+  return {{"F0", FresnelNormalIncidence(m.eta)},
+          {"note", "F0 = ((eta-1)/(eta+1))^2, the reflectance at normal incidence"}};
+}
+
+bool AllFinite(const json& j) {
+  if (j.is_number_float()) return std::isfinite(j.get<double>());
+  if (j.is_array() || j.is_object()) {
+    for (const auto& e : j) if (!AllFinite(e)) return false;
+  }
+  return true;
+}
+
+std::string Dump(const json& j) {
+  if (!AllFinite(j)) throw std::runtime_error("the result contains NaN or Inf");
+  return j.dump(2) + "\n";
+}
+
+// Parameter names grouped as the JSON writes them (kd and ambient as RGB).
+json PerParameter(const MaterialVector& v) {
+  return {{"m", v[kParamM]},
+          {"eta", v[kParamEta]},
+          {"ks", v[kParamKs]},
+          {"kd", {v[kParamKdR], v[kParamKdG], v[kParamKdB]}},
+          {"ambient", {v[kParamAmbientR], v[kParamAmbientG], v[kParamAmbientB]}}};
+}
+
+double Number(const json& j, const std::string& key, const std::string& label) {
+  if (!j.contains(key)) throw std::runtime_error(label + ": missing key parameters." + key);
+  const json& v = j.at(key);
+  if (!v.is_number()) throw std::runtime_error(label + ": parameters." + key + " is not a number");
+  return v.get<double>();
+}
+
+Eigen::Vector3d Rgb(const json& j, const std::string& key, const std::string& label) {
+  if (!j.contains(key)) throw std::runtime_error(label + ": missing key parameters." + key);
+  const json& v = j.at(key);
+  if (v.is_number()) return Eigen::Vector3d::Constant(v.get<double>());
+  if (!v.is_array() || v.size() != 3 || !v[0].is_number() || !v[1].is_number() || !v[2].is_number()) {
+    throw std::runtime_error(label + ": parameters." + key + " is not a number or [r, g, b]");
+  }
+  return {v[0].get<double>(), v[1].get<double>(), v[2].get<double>()};
+}
+
+}  // namespace
+
+std::string FitResultJson(const FitResult& r,
+                          const std::vector<Observation>& observations,
+                          const FitOptions& options) {
+  json j;
+  j["schema"] = kMaterialSchema;
+  j["ctfit_version"] = kCtfitVersion;
+  j["model"] = ModelBlock(r.material.fresnel_angle);
+  j["parameters"] = ParametersBlock(r.material);
+  j["derived"] = DerivedBlock(r.material);
+  json fixed = json::array();
+  for (int i : r.fixed) fixed.push_back(MaterialParameterName(i));
+  j["fixed"] = fixed;
+  if (r.covariance_ok) {
+    j["uncertainty"] = PerParameter(r.sigma);
+    json corr;
+    corr["order"] = json::array();
+    for (int i = 0; i < kNumMaterialParameters; ++i) corr["order"].push_back(MaterialParameterName(i));
+    corr["matrix"] = json::array();
+    for (int i = 0; i < kNumMaterialParameters; ++i) {
+      json row = json::array();
+      for (int k = 0; k < kNumMaterialParameters; ++k) row.push_back(r.correlation(i, k));
+      corr["matrix"].push_back(row);
+    }
+    j["correlation"] = corr;
+  } else {
+    j["uncertainty"] = nullptr;
+    j["correlation"] = nullptr;
+  }
+  j["fit"] = {{"rmse", r.rmse},
+              {"pixels", r.pixels},
+              {"iterations", r.iterations},
+              {"termination", r.termination},
+              {"initial_cost", r.initial_cost},
+              {"final_cost", r.final_cost},
+              {"start", PerParameter(r.start)},
+              {"initialisation", options.initial ? "given" : "grid scan of (m, eta), linear least squares for ks, kd, ambient"},
+              {"grid_cells", r.grid_cells},
+              {"rim_fraction", options.selection.rim_fraction},
+              {"seconds", r.seconds}};
+  j["warnings"] = r.warnings;
+  json inputs = json::array();
+  for (const Observation& o : observations) {
+    const Eigen::Vector3d l = o.light.normalized();
+    inputs.push_back({{"path", o.label},
+                      {"sphere", {{"cx", o.sphere.cx_px}, {"cy", o.sphere.cy_px}, {"radius", o.sphere.radius_px}}},
+                      {"light", Vec(l)},
+                      {"intensity", Vec(o.intensity)},
+                      {"colorspace", o.image ? ColorspaceName(o.image->decoded_as) : "unknown"},
+                      {"format", o.image ? PixelFormatName(o.image->source_format) : "unknown"}});
+  }
+  j["inputs"] = inputs;
+  return Dump(j);
+}
+
+std::string RenderTruthJson(const Material& material,
+                            const RenderOptions& o,
+                            const std::string& image_path,
+                            const std::string& encoding) {
+  json j;
+  j["schema"] = kMaterialSchema;
+  j["ctfit_version"] = kCtfitVersion;
+  j["model"] = ModelBlock(material.fresnel_angle);
+  j["parameters"] = ParametersBlock(material);
+  j["derived"] = DerivedBlock(material);
+  j["render"] = {{"image", image_path},
+                 {"encoding", encoding},
+                 {"width", o.width},
+                 {"height", o.height},
+                 {"sphere", {{"cx", o.circle.cx_px}, {"cy", o.circle.cy_px}, {"radius", o.circle.radius_px}}},
+                 {"light", Vec(o.light.normalized())},
+                 {"light_intensity", Vec(o.light_intensity)},
+                 {"background", Vec(o.background)},
+                 {"supersamples", o.supersamples},
+                 {"edge_supersamples", o.edge_supersamples},
+                 {"noise_sigma", o.noise_sigma},
+                 {"seed", o.seed}};
+  return Dump(j);
+}
+
+Material ParseMaterialJson(const std::string& text, const std::string& label) {
+  json j;
+  try {
+    j = json::parse(text);
+  } catch (const json::parse_error& e) {
+    throw std::runtime_error(label + ": not valid JSON (" + std::string(e.what()) + ")");
+  }
+  if (!j.is_object()) throw std::runtime_error(label + ": not a JSON object");
+  if (j.contains("schema") && j["schema"] != kMaterialSchema) {
+    throw std::runtime_error(label + ": schema is not " + std::string(kMaterialSchema));
+  }
+  if (!j.contains("parameters") || !j["parameters"].is_object()) {
+    throw std::runtime_error(label + ": missing object 'parameters'");
+  }
+  const json& p = j["parameters"];
+  Material m;
+  m.m = Number(p, "m", label);
+  m.eta = Number(p, "eta", label);
+  m.ks = Number(p, "ks", label);
+  m.kd = Rgb(p, "kd", label);
+  m.ambient = p.contains("ambient") ? Rgb(p, "ambient", label) : Eigen::Vector3d::Zero();
+  m.fresnel_angle = FresnelAngle::kIncidence;
+  if (j.contains("model") && j["model"].is_object() && j["model"].contains("fresnel_angle")) {
+    const json& a = j["model"]["fresnel_angle"];
+    if (!a.is_string()) throw std::runtime_error(label + ": model.fresnel_angle is not a string");
+    try {
+      m.fresnel_angle = ParseFresnelAngle(a.get<std::string>());
+    } catch (const std::invalid_argument& e) {
+      throw std::runtime_error(label + ": " + e.what());
+    }
+  }
+  try {
+    m.Check();
+  } catch (const std::invalid_argument& e) {
+    throw std::runtime_error(label + ": " + e.what());
+  }
+  return m;
+}
+
+Material ReadMaterialJson(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw std::runtime_error(path + ": cannot open");
+  std::ostringstream s;
+  s << in.rdbuf();
+  if (in.bad()) throw std::runtime_error(path + ": cannot read");
+  return ParseMaterialJson(s.str(), path);
+}
+
+}  // namespace ctfit

@@ -1,0 +1,80 @@
+#include "ctfit/util/atomic_file.h"
+
+#include <unistd.h>
+
+#include <cerrno>
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <stdexcept>
+
+namespace ctfit {
+namespace fs = std::filesystem;
+
+TemporaryFile::TemporaryFile(const std::string& target_path) : target_path_(target_path) {
+  const fs::path target(target_path);
+  if (target.filename().empty()) {
+    throw std::runtime_error(target_path + ": not a file name");
+  }
+  const fs::path folder = target.has_parent_path() ? target.parent_path() : fs::path(".");
+  std::error_code ec;
+  if (!fs::is_directory(folder, ec)) {
+    throw std::runtime_error(target_path + ": folder " + folder.string() + " does not exist");
+  }
+  if (fs::is_directory(target, ec)) {
+    throw std::runtime_error(target_path + ": is a directory");
+  }
+  const std::string ext = target.extension().string();
+  std::string name = (folder / ("." + target.stem().string() + ".XXXXXX" + ext)).string();
+  std::vector<char> buf(name.begin(), name.end());
+  buf.push_back('\0');
+  const int fd = mkstemps(buf.data(), static_cast<int>(ext.size()));
+  if (fd < 0) {
+    throw std::runtime_error(target_path + ": cannot create a file in " + folder.string() + " (" +
+                             std::strerror(errno) + ")");
+  }
+  close(fd);
+  temp_path_ = buf.data();
+}
+
+TemporaryFile::~TemporaryFile() {
+  if (!committed_ && !temp_path_.empty()) {
+    std::remove(temp_path_.c_str());
+  }
+}
+
+void TemporaryFile::Commit() {
+  if (std::rename(temp_path_.c_str(), target_path_.c_str()) != 0) {
+    throw std::runtime_error(target_path_ + ": cannot write (" + std::strerror(errno) + ")");
+  }
+  committed_ = true;
+}
+
+void WriteTextFileAtomically(const std::string& path, const std::string& text) {
+  TemporaryFile temp(path);
+  {
+    std::ofstream out(temp.path(), std::ios::binary | std::ios::trunc);
+    out << text;
+    out.flush();
+    if (!out) {
+      throw std::runtime_error(path + ": write failed");
+    }
+  }
+  temp.Commit();
+}
+
+void CheckOutputIsNotAnInput(const std::string& output, const std::vector<std::string>& inputs) {
+  std::error_code ec;
+  for (const std::string& input : inputs) {
+    if (fs::exists(output, ec) && fs::equivalent(output, input, ec)) {
+      throw std::invalid_argument(output + ": is an input; refusing to overwrite it");
+    }
+    if (fs::weakly_canonical(output, ec) == fs::weakly_canonical(input, ec)) {
+      throw std::invalid_argument(output + ": is an input; refusing to overwrite it");
+    }
+  }
+}
+
+}  // namespace ctfit

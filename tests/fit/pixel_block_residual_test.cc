@@ -1,0 +1,81 @@
+// The autodiff Jacobian of the pixel-block residual against a numeric one
+// (Ceres GradientChecker with Ridders' method).
+#include "ctfit/fit/pixel_block_residual.h"
+
+#include <ceres/gradient_checker.h>
+#include <gtest/gtest.h>
+
+#include "../support/test_scenes.h"
+
+namespace ctfit {
+namespace {
+
+PixelSamples SamplesFor(const Material& truth, const Eigen::Vector3d& light) {
+  RenderOptions o;
+  o.width = o.height = 48;
+  o.circle = {24, 24, 20};
+  o.light = light;
+  Observation obs;
+  obs.image = std::make_shared<Image>(RenderSphere(truth, o));
+  obs.sphere = o.circle;
+  obs.light = light;
+  obs.label = "memory";
+  return SelectPixels(obs, 0, {});
+}
+
+void CheckJacobian(FresnelAngle angle, const MaterialVector& at) {
+  const Material truth = testing::MakeMaterial(0.25, 1.6, 0.5, {0.4, 0.3, 0.2}, {0.01, 0.01, 0.01}, angle);
+  const PixelSamples samples = SamplesFor(truth, {0.4, 0.3, 1.0});
+  ASSERT_GT(samples.size(), 300u);
+  for (const bool reparameterise : {false, true}) {
+  SCOPED_TRACE(reparameterise ? "r and amplitude variables" : "plain variables");
+  const Parameterisation parameterisation(0.93, reparameterise, reparameterise);
+  std::unique_ptr<ceres::CostFunction> cost(
+      PixelBlockResidual::Create(&samples, 100, 300, angle, parameterisation));
+  ceres::NumericDiffOptions numeric;
+  numeric.ridders_relative_initial_step_size = 1e-4;
+  ceres::GradientChecker checker(cost.get(), static_cast<const std::vector<const ceres::Manifold*>*>(nullptr), numeric);
+  ceres::GradientChecker::ProbeResults results;
+  MaterialVector p = reparameterise ? parameterisation.FromMaterial(at) : at;
+  const double* blocks[] = {p.data()};
+  checker.Probe(blocks, 1e-7, &results);
+  // Ceres' per-entry relative error flags entries of 1e-13 whose numeric
+  // estimate is at round-off (far from the highlight the specular derivatives
+  // underflow); compare each entry against its column's scale instead.
+  const ceres::Matrix& autodiff = results.jacobians[0];
+  const ceres::Matrix& numeric_jacobian = results.numeric_jacobians[0];
+  ASSERT_EQ(autodiff.cols(), kNumMaterialParameters);
+  for (int col = 0; col < autodiff.cols(); ++col) {
+    const double scale = numeric_jacobian.col(col).cwiseAbs().maxCoeff();
+    ASSERT_TRUE(std::isfinite(scale));
+    for (int row = 0; row < autodiff.rows(); ++row) {
+      EXPECT_NEAR(autodiff(row, col), numeric_jacobian(row, col), 1e-8 * scale + 1e-11)
+          << "d r" << row << " / d " << MaterialParameterName(col);
+    }
+  }
+  }
+}
+
+TEST(PixelBlockResidual, AutodiffJacobianMatchesNumericForIncidenceFresnel) {
+  CheckJacobian(FresnelAngle::kIncidence, {0.3, 1.8, 0.4, 0.5, 0.2, 0.3, 0.02, 0.0, 0.01});
+  CheckJacobian(FresnelAngle::kIncidence, {0.08, 4.0, 0.1, 0.9, 0.9, 0.1, 0.1, 0.2, 0.3});
+}
+
+TEST(PixelBlockResidual, AutodiffJacobianMatchesNumericForHalfFresnel) {
+  CheckJacobian(FresnelAngle::kHalf, {0.3, 1.8, 0.4, 0.5, 0.2, 0.3, 0.02, 0.0, 0.01});
+}
+
+TEST(PixelBlockResidual, IsZeroAtTheTruth) {
+  const Material truth = testing::MakeMaterial(0.25, 1.6, 0.5, {0.4, 0.3, 0.2});
+  const PixelSamples samples = SamplesFor(truth, {-0.5, 0.2, 1.0});
+  std::unique_ptr<ceres::CostFunction> cost(
+      PixelBlockResidual::Create(&samples, 0, samples.size(), FresnelAngle::kIncidence, Parameterisation(1.0, false, false)));
+  MaterialVector p = truth.ToVector();
+  const double* blocks[] = {p.data()};
+  std::vector<double> r(3 * samples.size());
+  ASSERT_TRUE(cost->Evaluate(blocks, r.data(), nullptr));
+  for (double x : r) EXPECT_NEAR(x, 0.0, 1e-6);  // float32 image storage
+}
+
+}  // namespace
+}  // namespace ctfit

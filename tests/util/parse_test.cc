@@ -1,0 +1,40 @@
+#include "ctfit/util/parse.h"
+
+#include <gtest/gtest.h>
+
+namespace ctfit {
+namespace {
+
+TEST(Parse, ReadsVectorsWithLeadingMinus) {
+  const Eigen::Vector3d v = ParseVector3("-0.5,0.2,1", "--light");
+  EXPECT_EQ(v, Eigen::Vector3d(-0.5, 0.2, 1));
+  EXPECT_EQ(ParseVector3(" 1, -2e-1 ,3 ", "x"), Eigen::Vector3d(1, -0.2, 3));
+}
+
+TEST(Parse, RejectsMalformedNumbersNamingTheOption) {
+  for (const char* bad : {"", "1,2", "1,2,3,4", "a,b,c", "1,,2", "1,2,nan", "1,2,inf", "1e999,0,0", "1,2,3x"}) {
+    try {
+      ParseVector3(bad, "--light");
+      ADD_FAILURE() << "accepted '" << bad << "'";
+    } catch (const std::invalid_argument& e) {
+      EXPECT_NE(std::string(e.what()).find("--light"), std::string::npos) << e.what();
+    }
+  }
+}
+
+TEST(Parse, RgbTakesOneValueForAllChannels) {
+  EXPECT_EQ(ParseRgb("0.25", "--kd"), Eigen::Vector3d::Constant(0.25));
+  EXPECT_EQ(ParseRgb("0.1,0.2,0.3", "--kd"), Eigen::Vector3d(0.1, 0.2, 0.3));
+}
+
+TEST(Parse, ImageSizeIsSquareOrWidthByHeight) {
+  EXPECT_EQ(ParseImageSize("256", "--size"), std::make_pair(256, 256));
+  EXPECT_EQ(ParseImageSize("640x480", "--size"), std::make_pair(640, 480));
+  EXPECT_THROW(ParseImageSize("0", "--size"), std::invalid_argument);
+  EXPECT_THROW(ParseImageSize("12.5", "--size"), std::invalid_argument);
+  EXPECT_THROW(ParseImageSize("-3x4", "--size"), std::invalid_argument);
+  EXPECT_THROW(ParseImageSize("4x", "--size"), std::invalid_argument);
+}
+
+}  // namespace
+}  // namespace ctfit

@@ -1,2 +1,88 @@
+// Fit speed against image size: renders a sphere (radius 0.4 of the image,
+// 8-bit-like noise), fits it, and prints one table row per size.
+//
+// Columns: used pixels, LM iterations of the final solve, wall seconds of the
+// whole fit (selection, grid scan, polish, solve, covariance), ns per pixel
+// per iteration, and the time of one pass of the model and its Jacobian over
+// the used pixels (the lower bound an iteration cannot beat), so
+// iterations x pass shows how much of the fit is the solver's own work.
+//
+// Usage: fit_bench [--sizes 256,512,1024,2048] [--threads N]
+#include <algorithm>
+#include <chrono>
 #include <cstdio>
-int main(){return 0;}
+#include <cstring>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "ctfit/fit/fit_material.h"
+#include "ctfit/fit/parameterisation.h"
+#include "ctfit/fit/pixel_block_residual.h"
+#include "ctfit/render/render_sphere.h"
+#include "ctfit/util/parse.h"
+
+namespace {
+using Clock = std::chrono::steady_clock;
+double Seconds(Clock::time_point t0) { return std::chrono::duration<double>(Clock::now() - t0).count(); }
+
+// One evaluation of residuals and Jacobian over every used pixel, single thread.
+double JacobianPassSeconds(const ctfit::Observation& obs) {
+  using namespace ctfit;
+  const PixelSamples s = SelectPixels(obs, 0, {});
+  const Parameterisation param(s.v_dot_h, true, true);
+  Material guess;
+  MaterialVector x = param.FromMaterial(guess.ToVector());
+  const double* blocks[] = {x.data()};
+  std::vector<double> residuals(3 * 256), jac(3 * 256 * kNumMaterialParameters);
+  double* jacobians[] = {jac.data()};
+  std::vector<std::unique_ptr<ceres::CostFunction>> costs;
+  for (size_t b = 0; b < s.size(); b += 256) {
+    costs.emplace_back(PixelBlockResidual::Create(&s, b, std::min(s.size(), b + 256), FresnelAngle::kIncidence, param));
+  }
+  const Clock::time_point t0 = Clock::now();
+  for (auto& c : costs) c->Evaluate(blocks, residuals.data(), jacobians);
+  return Seconds(t0);
+}
+}  // namespace
+
+int main(int argc, char** argv) {
+  using namespace ctfit;
+  std::vector<int> sizes = {256, 512, 1024, 2048};
+  int threads = 0;
+  for (int i = 1; i + 1 < argc; i += 2) {
+    if (!std::strcmp(argv[i], "--sizes")) {
+      sizes.clear();
+      for (double v : ParseNumbers(argv[i + 1], std::count(argv[i + 1], argv[i + 1] + std::strlen(argv[i + 1]), ',') + 1, "--sizes")) sizes.push_back(int(v));
+    } else if (!std::strcmp(argv[i], "--threads")) {
+      threads = std::atoi(argv[i + 1]);
+    }
+  }
+  Material truth;
+  truth.m = 0.2; truth.eta = 1.6; truth.ks = 0.4; truth.kd = {0.5, 0.3, 0.2}; truth.ambient = {0.02, 0.02, 0.02};
+  std::printf("%-8s %10s %6s %9s %14s %12s %10s\n", "image", "pixels", "iters", "fit_s", "ns/px/iter",
+              "jac_pass_ms", "iters*pass");
+  for (int size : sizes) {
+    RenderOptions o;
+    o.width = o.height = size;
+    o.circle = {size / 2.0, size / 2.0, 0.4 * size};
+    o.light = {-0.4, 0.5, 1.0};
+    o.noise_sigma = 0.004;
+    Observation obs;
+    obs.image = std::make_shared<Image>(RenderSphere(truth, o));
+    obs.sphere = o.circle;
+    obs.light = o.light;
+    obs.label = "render";
+    FitOptions options;
+    options.num_threads = threads;
+    const Clock::time_point t0 = Clock::now();
+    const FitResult r = FitMaterial({obs}, options);
+    const double fit_s = Seconds(t0);
+    const double pass = JacobianPassSeconds(obs);
+    const int iters = std::max(1, r.iterations);
+    std::printf("%-8s %10zu %6d %9.3f %14.1f %12.2f %10.3f\n", (std::to_string(size) + "^2").c_str(), r.pixels,
+                r.iterations, fit_s, 1e9 * fit_s / (double(r.pixels) * iters), 1e3 * pass, iters * pass);
+    std::fflush(stdout);
+  }
+  return 0;
+}

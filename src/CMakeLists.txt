@@ -24,7 +24,7 @@ ctfit_library(image SOURCES image/image_io.cc PUBLIC ctfit_util PRIVATE OpenImag
 ctfit_library(material SOURCES material/material.cc PUBLIC ctfit_brdf ctfit_geometry)
 ctfit_library(render SOURCES render/render_sphere.cc PUBLIC ctfit_material ctfit_image)
 ctfit_library(fit
-  SOURCES fit/pixel_samples.cc fit/initialize.cc fit/parameterisation.cc fit/fit_material.cc
+  SOURCES fit/pixel_samples.cc fit/initialize.cc fit/parameterisation.cc fit/covariance.cc fit/fit_material.cc
   PUBLIC ctfit_material ctfit_image Ceres::ceres)
 ctfit_library(material_json
   SOURCES material/material_json.cc

@@ -12,6 +12,7 @@
 #include <stdexcept>
 #include <thread>
 
+#include "ctfit/fit/covariance.h"
 #include "ctfit/fit/pixel_block_residual.h"
 
 namespace ctfit {
@@ -275,25 +276,14 @@ FitResult FitMaterial(const std::vector<Observation>& observations, const FitOpt
   result.correlation.setZero();
   const int free_count = kNumMaterialParameters - int(result.fixed.size());
   if (options.compute_covariance && result.usable && free_count > 0 && residual_count > free_count) {
-    ceres::Covariance::Options cov_options;
-    cov_options.algorithm_type = ceres::DENSE_SVD;  // 9x9: robust to rank deficiency, cheap
-    cov_options.num_threads = threads;
-    cov_options.null_space_rank = 0;
-    ceres::Covariance covariance(cov_options);
-    std::vector<std::pair<const double*, const double*>> blocks = {{block, block}};
-    if (covariance.Compute(blocks, &problem)) {
-      double c[kNumMaterialParameters * kNumMaterialParameters];
-      covariance.GetCovarianceBlock(block, block, c);
-      {
-        // From the optimiser's variables x to the material p: C_p = J C_x J^T.
-        Eigen::Map<Eigen::Matrix<double, kNumMaterialParameters, kNumMaterialParameters, Eigen::RowMajor>> cm(c);
-        const auto jac = parameterisation.Jacobian(variables);
-        const Eigen::Matrix<double, kNumMaterialParameters, kNumMaterialParameters> transformed =
-            jac * cm * jac.transpose();
-        cm = transformed;
-      }
-      // Ceres' covariance assumes unit residual variance; scale by the
-      // estimated variance of one residual.
+    const VariableCovariance cov = ComputeVariableCovariance(problem, block, result.fixed, threads);
+    if (cov.ok) {
+      // From the optimiser's variables x to the material p: C_p = J C_x J^T.
+      const auto jac = parameterisation.Jacobian(variables);
+      const MaterialMatrix cp = jac * cov.covariance * jac.transpose();
+      const double* c = cp.data();  // symmetric: storage order does not matter
+      // The covariance is for unit residual variance; scale by the estimated
+      // variance of one residual.
       const double variance = 2.0 * summary.final_cost / (residual_count - free_count);
       bool ok = true;
       for (int i = 0; i < kNumMaterialParameters; ++i) {

@@ -1,0 +1,36 @@
+#pragma once
+// The Gauss-Newton covariance of the optimiser's variables at a least-squares
+// optimum: C = (J^T J)^-1 over the free variables (zero rows and columns for
+// held ones), for unit residual variance; the caller scales it by the
+// residual variance and maps it to the material parameters.
+//
+// Why not ceres::Covariance: in Ceres 2.1 its DENSE_SVD algorithm takes a
+// dense SVD of the whole (3 x pixels) x 9 Jacobian, which took 0.63 s of a
+// 1.1 s fit of a 512^2 image (SPARSE_QR: 1.4 s); J^T J is 9 x 9 and holds the
+// same information. J comes from the problem's own autodiff cost functions.
+
+#include <ceres/ceres.h>
+
+#include <Eigen/Core>
+#include <vector>
+
+#include "ctfit/material/material.h"
+
+namespace ctfit {
+
+using MaterialMatrix = Eigen::Matrix<double, kNumMaterialParameters, kNumMaterialParameters>;
+
+struct VariableCovariance {
+  bool ok = false;                  // false if J^T J is (nearly) singular on the free variables
+  MaterialMatrix covariance = MaterialMatrix::Zero();
+  double reciprocal_condition = 0;  // of the free block of J^T J, after Jacobi scaling
+};
+
+// `problem` must have the one parameter block `variables`. Evaluates every
+// residual block's Jacobian once, on `threads` threads.
+VariableCovariance ComputeVariableCovariance(ceres::Problem& problem,
+                                             const double* variables,
+                                             const std::vector<int>& fixed,
+                                             int threads);
+
+}  // namespace ctfit

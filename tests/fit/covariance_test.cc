@@ -1,0 +1,73 @@
+// The normal-equation covariance against ceres::Covariance (dense SVD) on a
+// problem small enough for the latter.
+#include "ctfit/fit/covariance.h"
+
+#include <gtest/gtest.h>
+
+#include "../support/test_scenes.h"
+#include "ctfit/fit/parameterisation.h"
+#include "ctfit/fit/pixel_block_residual.h"
+
+namespace ctfit {
+namespace {
+
+TEST(Covariance, MatchesCeresDenseSvdCovariance) {
+  const Material truth = testing::MakeMaterial(0.2, 1.7, 0.4, {0.5, 0.3, 0.2});
+  RenderOptions o;
+  o.width = o.height = 64;
+  o.circle = {32, 32, 25};
+  o.noise_sigma = 0.01;
+  Observation obs;
+  obs.image = std::make_shared<Image>(RenderSphere(truth, o));
+  obs.sphere = o.circle;
+  obs.light = o.light;
+  const PixelSamples s = SelectPixels(obs, 0, {});
+  for (const std::vector<int>& fixed : {std::vector<int>{}, std::vector<int>{kParamEta, kParamAmbientG}}) {
+    const Parameterisation param(s.v_dot_h, true, true);
+    MaterialVector x = param.FromMaterial(truth.ToVector());
+    ceres::Problem problem;
+    for (size_t b = 0; b < s.size(); b += 100) {
+      problem.AddResidualBlock(
+          PixelBlockResidual::Create(&s, b, std::min(s.size(), b + 100), FresnelAngle::kIncidence, param),
+          nullptr, x.data());
+    }
+    if (!fixed.empty()) problem.SetManifold(x.data(), new ceres::SubsetManifold(kNumMaterialParameters, fixed));
+    const VariableCovariance ours = ComputeVariableCovariance(problem, x.data(), fixed, 2);
+    ASSERT_TRUE(ours.ok);
+    ceres::Covariance::Options options;
+    options.algorithm_type = ceres::DENSE_SVD;
+    ceres::Covariance reference(options);
+    const std::vector<std::pair<const double*, const double*>> blocks = {{x.data(), x.data()}};
+    ASSERT_TRUE(reference.Compute(blocks, &problem));
+    double c[kNumMaterialParameters * kNumMaterialParameters];
+    reference.GetCovarianceBlock(x.data(), x.data(), c);
+    for (int i = 0; i < kNumMaterialParameters; ++i) {
+      for (int j = 0; j < kNumMaterialParameters; ++j) {
+        const double want = c[i * kNumMaterialParameters + j];
+        const double scale = std::sqrt(c[i * kNumMaterialParameters + i] * c[j * kNumMaterialParameters + j]);
+        EXPECT_NEAR(ours.covariance(i, j), want, 1e-8 * scale + 1e-300) << i << "," << j;
+      }
+    }
+  }
+}
+
+TEST(Covariance, ReportsRankDeficiencyInsteadOfInventingSigmas) {
+  // Half Fresnel, one light: F is constant, eta is not determined.
+  const Material truth = testing::MakeMaterial(0.2, 1.7, 0.4, {0.5, 0.3, 0.2}, {0.01, 0.01, 0.01}, FresnelAngle::kHalf);
+  RenderOptions o;
+  o.width = o.height = 64;
+  o.circle = {32, 32, 25};
+  Observation obs;
+  obs.image = std::make_shared<Image>(RenderSphere(truth, o));
+  obs.sphere = o.circle;
+  obs.light = o.light;
+  const PixelSamples s = SelectPixels(obs, 0, {});
+  const Parameterisation param(s.v_dot_h, true, true);
+  MaterialVector x = param.FromMaterial(truth.ToVector());
+  ceres::Problem problem;
+  problem.AddResidualBlock(PixelBlockResidual::Create(&s, 0, s.size(), FresnelAngle::kHalf, param), nullptr, x.data());
+  EXPECT_FALSE(ComputeVariableCovariance(problem, x.data(), {}, 1).ok);
+}
+
+}  // namespace
+}  // namespace ctfit

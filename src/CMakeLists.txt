@@ -20,12 +20,15 @@ endfunction()
 
 ctfit_library(util SOURCES util/atomic_file.cc util/parse.cc PUBLIC Eigen3::Eigen)
 ctfit_library(geometry SOURCES geometry/sphere.cc PUBLIC Eigen3::Eigen)
-ctfit_library(image SOURCES image/image_io.cc PUBLIC ctfit_util PRIVATE OpenImageIO::OpenImageIO)
+ctfit_library(image SOURCES image/image_io.cc image/tone_map.cc PUBLIC ctfit_util PRIVATE OpenImageIO::OpenImageIO)
 ctfit_library(material SOURCES material/material.cc PUBLIC ctfit_brdf ctfit_geometry)
 ctfit_library(render SOURCES render/render_sphere.cc PUBLIC ctfit_material ctfit_image)
 ctfit_library(fit
   SOURCES fit/pixel_samples.cc fit/initialize.cc fit/parameterisation.cc fit/covariance.cc fit/fit_material.cc
   PUBLIC ctfit_material ctfit_image Ceres::ceres)
+ctfit_library(detect
+  SOURCES detect/circle_fit.cc detect/edge_model.cc detect/sphere_detector.cc detect/overlay.cc
+  PUBLIC ctfit_geometry ctfit_image Ceres::ceres PRIVATE opencv_core opencv_imgproc)
 ctfit_library(material_json
   SOURCES material/material_json.cc
   PUBLIC ctfit_fit ctfit_render PRIVATE nlohmann_json::nlohmann_json)
@@ -33,9 +36,10 @@ ctfit_library(material_json
 # Everything, for applications.
 add_library(ctfit INTERFACE)
 target_link_libraries(ctfit INTERFACE ctfit_brdf ctfit_util ctfit_geometry ctfit_image
-  ctfit_material ctfit_render ctfit_fit ctfit_material_json)
+  ctfit_material ctfit_render ctfit_fit ctfit_detect ctfit_material_json)
 add_library(ctfit::ctfit ALIAS ctfit)
 
-add_executable(ctfit_cli cli/main.cc cli/cli_common.cc cli/render_command.cc cli/fit_command.cc)
+add_executable(ctfit_cli cli/main.cc cli/cli_common.cc cli/render_command.cc cli/fit_command.cc
+  cli/detect_command.cc)
 set_target_properties(ctfit_cli PROPERTIES OUTPUT_NAME ctfit RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)
-target_link_libraries(ctfit_cli PRIVATE ctfit ctfit_warnings CLI11::CLI11 glog::glog)
+target_link_libraries(ctfit_cli PRIVATE ctfit ctfit_warnings CLI11::CLI11 glog::glog nlohmann_json::nlohmann_json)

@@ -5,6 +5,7 @@
 #include <iostream>
 
 #include "cli_common.h"
+#include "detect_command.h"
 #include "fit_command.h"
 #include "render_command.h"
 #include "ctfit/version.h"
@@ -21,6 +22,7 @@ int main(int argc, char** argv) {
   const std::vector<std::pair<std::string, std::function<int()>>> commands = {
       {"render", ctfit::cli::SetupRenderCommand(app)},
       {"fit", ctfit::cli::SetupFitCommand(app)},
+      {"detect", ctfit::cli::SetupDetectCommand(app)},
   };
   try {
     app.parse(argc, argv);

@@ -27,6 +27,7 @@ struct RenderArgs {
   double noise = 0.0;
   uint64_t seed = 1;
   std::string background = "0";
+  std::string backdrop = "flat";
   int bit_depth = 0;
   int supersample = 1;
 };
@@ -68,6 +69,7 @@ int Run(const RenderArgs& a) {
   options.light = ParseVector3(a.light, "--light");
   options.light = NormalizedDirection(options.light, "--light");
   options.background = ParseRgb(a.background, "--background");
+  options.backdrop = ParseBackdrop(a.backdrop);
   options.noise_sigma = a.noise;
   options.seed = a.seed;
   options.supersamples = a.supersample;
@@ -119,6 +121,10 @@ std::function<int()> SetupRenderCommand(CLI::App& app) {
       ->check(CLI::NonNegativeNumber);
   sub->add_option("--seed", args->seed, "Noise seed")->capture_default_str();
   sub->add_option("--background", args->background, "Background R,G,B linear (or one value)")->capture_default_str();
+  sub->add_option("--backdrop", args->backdrop,
+                  "flat (--background), gradient, noise, bright or floor")
+      ->capture_default_str()
+      ->check(CLI::IsMember({"flat", "gradient", "noise", "bright", "floor"}));
   sub->add_option("--bit-depth", args->bit_depth, "8 or 16 for .png/.tif (16-bit is linear)")
       ->check(CLI::IsMember({8, 16}));
   sub->add_option("--supersample", args->supersample,

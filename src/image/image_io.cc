@@ -157,13 +157,40 @@ OutputEncoding EncodingForPath(const std::string& path, const WriteOptions& opti
                               "' (expected .exr, .hdr, .tif, .png or .jpg)");
 }
 
-void WriteImage(const std::string& path, const Image& image, const WriteOptions& options) {
-  const OutputEncoding enc = EncodingForPath(path, options);
+namespace {
+
+void WritePixels(const std::string& path, int width, int height, OIIO::TypeDesc type, const void* data, bool srgb) {
   TemporaryFile temp(path);
   auto out = OIIO::ImageOutput::create(temp.path());
   if (!out) {
     throw std::runtime_error(path + ": " + OIIO::geterror());
   }
+  OIIO::ImageSpec spec(width, height, 3, type);
+  spec.attribute("oiio:ColorSpace", srgb ? "sRGB" : "Linear");
+  spec.attribute("Software", "ctfit");
+  spec.attribute("CompressionQuality", 95);
+  if (!out->open(temp.path(), spec) || !out->write_image(type, data)) {
+    throw std::runtime_error(path + ": " + out->geterror());
+  }
+  if (!out->close()) {
+    throw std::runtime_error(path + ": " + out->geterror());
+  }
+  temp.Commit();
+}
+
+}  // namespace
+
+void WriteDisplayImage(const std::string& path, int width, int height, const std::vector<uint8_t>& srgb8) {
+  const OutputEncoding enc = EncodingForPath(path, {});
+  if (enc.format != PixelFormat::kUint8) {
+    throw std::invalid_argument(path + ": pictures are written as .png or .jpg");
+  }
+  if (srgb8.size() != size_t(width) * height * 3) throw std::invalid_argument(path + ": picture size mismatch");
+  WritePixels(path, width, height, OIIO::TypeDesc::UINT8, srgb8.data(), true);
+}
+
+void WriteImage(const std::string& path, const Image& image, const WriteOptions& options) {
+  const OutputEncoding enc = EncodingForPath(path, options);
   const size_t count = size_t(image.width) * image.height * 3;
   OIIO::TypeDesc type = OIIO::TypeDesc::FLOAT;
   std::vector<uint8_t> u8;
@@ -188,17 +215,7 @@ void WriteImage(const std::string& path, const Image& image, const WriteOptions&
     }
     data = u16.data();
   }
-  OIIO::ImageSpec spec(image.width, image.height, 3, type);
-  spec.attribute("oiio:ColorSpace", enc.srgb ? "sRGB" : "Linear");
-  spec.attribute("Software", "ctfit");
-  spec.attribute("CompressionQuality", 95);
-  if (!out->open(temp.path(), spec) || !out->write_image(type, data)) {
-    throw std::runtime_error(path + ": " + out->geterror());
-  }
-  if (!out->close()) {
-    throw std::runtime_error(path + ": " + out->geterror());
-  }
-  temp.Commit();
+  WritePixels(path, image.width, image.height, type, data, enc.srgb);
 }
 
 }  // namespace ctfit

@@ -7,6 +7,74 @@
 
 namespace ctfit {
 
+const char* BackdropName(Backdrop b) {
+  switch (b) {
+    case Backdrop::kFlat: return "flat";
+    case Backdrop::kGradient: return "gradient";
+    case Backdrop::kNoise: return "noise";
+    case Backdrop::kBright: return "bright";
+    case Backdrop::kFloor: return "floor";
+  }
+  return "?";
+}
+
+Backdrop ParseBackdrop(const std::string& name) {
+  for (Backdrop b : {Backdrop::kFlat, Backdrop::kGradient, Backdrop::kNoise, Backdrop::kBright, Backdrop::kFloor}) {
+    if (name == BackdropName(b)) return b;
+  }
+  throw std::invalid_argument("backdrop '" + name + "' is not flat, gradient, noise, bright or floor");
+}
+
+namespace {
+
+// The backdrop's linear value at image point (x, y).
+class BackdropSampler {
+ public:
+  explicit BackdropSampler(const RenderOptions& o) : o_(o) {
+    if (o.backdrop == Backdrop::kNoise) {
+      cells_x_ = o.width / kCell + 3;
+      cells_y_ = o.height / kCell + 3;
+      std::mt19937_64 rng(o.seed + 1000);
+      std::uniform_real_distribution<double> u(0.05, 0.5);
+      grid_.resize(size_t(cells_x_) * cells_y_);
+      for (double& g : grid_) g = u(rng);
+    }
+  }
+
+  Eigen::Vector3d operator()(double x, double y) const {
+    switch (o_.backdrop) {
+      case Backdrop::kFlat: return o_.background;
+      case Backdrop::kGradient: return Eigen::Vector3d::Constant(0.05 + 0.55 * x / o_.width);
+      case Backdrop::kBright: return Eigen::Vector3d::Constant(0.95);
+      case Backdrop::kFloor: {
+        const double horizon = o_.circle.cy_px + 0.5 * o_.circle.radius_px;
+        if (y < horizon) return o_.background;
+        return Eigen::Vector3d::Constant(0.25 + 0.2 * std::min(1.0, (y - horizon) / (o_.height - horizon + 1)));
+      }
+      case Backdrop::kNoise: {
+        // Bilinear value noise on a coarse random grid: smooth at the scale
+        // of a few pixels, like out-of-focus texture.
+        const double gx = x / kCell, gy = y / kCell;
+        const int ix = int(gx), iy = int(gy);
+        const double fx = gx - ix, fy = gy - iy;
+        auto at = [&](int cx, int cy) { return grid_[size_t(cy) * cells_x_ + cx]; };
+        const double v = (1 - fy) * ((1 - fx) * at(ix, iy) + fx * at(ix + 1, iy)) +
+                         fy * ((1 - fx) * at(ix, iy + 1) + fx * at(ix + 1, iy + 1));
+        return Eigen::Vector3d::Constant(v);
+      }
+    }
+    return o_.background;
+  }
+
+ private:
+  static constexpr int kCell = 16;
+  const RenderOptions& o_;
+  int cells_x_ = 0, cells_y_ = 0;
+  std::vector<double> grid_;
+};
+
+}  // namespace
+
 void RenderOptions::Check() const {
   if (width < 1 || height < 1 || int64_t(width) * height > 400'000'000) {
     throw std::invalid_argument("size " + std::to_string(width) + "x" + std::to_string(height) +
@@ -32,6 +100,7 @@ Image RenderSphere(const Material& material, const RenderOptions& options) {
   const Eigen::Vector3d l = NormalizedDirection(options.light, "light");
   const Circle& circle = options.circle;
   Image image(options.width, options.height);
+  const BackdropSampler backdrop(options);
 
   // Average of the shading (sphere) or background at k x k sub-pixel points.
   auto sample_pixel = [&](int col, int row, int k) {
@@ -41,7 +110,7 @@ Image RenderSphere(const Material& material, const RenderOptions& options) {
         const double x = col + (sx + 0.5) / k;
         const double y = row + (sy + 0.5) / k;
         const auto n = SphereNormalAt(circle, x, y);
-        sum += n ? ShadeMaterial(material, *n, l, options.light_intensity) : options.background;
+        sum += n ? ShadeMaterial(material, *n, l, options.light_intensity) : backdrop(x, y);
       }
     }
     return Eigen::Vector3d(sum / double(k * k));
@@ -53,7 +122,7 @@ Image RenderSphere(const Material& material, const RenderOptions& options) {
       const double dist = NormalizedRadius(circle, p.x(), p.y()) * circle.radius_px;
       Eigen::Vector3d value;
       if (dist > circle.radius_px + kHalfPixelDiagonal) {
-        value = options.background;
+        value = options.backdrop == Backdrop::kFlat ? options.background : sample_pixel(col, row, 2);
       } else if (dist < circle.radius_px - kHalfPixelDiagonal) {
         value = sample_pixel(col, row, options.supersamples);
       } else {

@@ -26,6 +26,12 @@ TemporaryFile::TemporaryFile(const std::string& target_path) : target_path_(targ
   if (fs::is_directory(target, ec)) {
     throw std::runtime_error(target_path + ": is a directory");
   }
+  // Renaming over a device or pipe (/dev/null, /dev/stdout) would replace it
+  // with a regular file; such targets are written in place by the callers
+  // that can (WriteTextFileAtomically) and refused by the others.
+  if (fs::exists(target, ec) && !fs::is_regular_file(target, ec)) {
+    throw std::runtime_error(target_path + ": is not a regular file");
+  }
   const std::string ext = target.extension().string();
   std::string name = (folder / ("." + target.stem().string() + ".XXXXXX" + ext)).string();
   std::vector<char> buf(name.begin(), name.end());
@@ -53,6 +59,16 @@ void TemporaryFile::Commit() {
 }
 
 void WriteTextFileAtomically(const std::string& path, const std::string& text) {
+  std::error_code ec;
+  if (fs::exists(path, ec) && !fs::is_regular_file(path, ec) && !fs::is_directory(path, ec)) {
+    // A device or pipe (/dev/stdout, /dev/null): there is no file to
+    // replace, so write straight into it.
+    std::ofstream out(path, std::ios::binary);
+    out << text;
+    out.flush();
+    if (!out) throw std::runtime_error(path + ": write failed");
+    return;
+  }
   TemporaryFile temp(path);
   {
     std::ofstream out(temp.path(), std::ios::binary | std::ios::trunc);

@@ -44,6 +44,12 @@ TEST(AtomicFile, FailsClearlyForAMissingFolder) {
   EXPECT_THROW(WriteTextFileAtomically("/nonexistent-folder/x.json", "x"), std::runtime_error);
 }
 
+TEST(AtomicFile, WritesIntoDevicesInsteadOfReplacingThem) {
+  WriteTextFileAtomically("/dev/null", "discarded");
+  EXPECT_TRUE(fs::is_character_file("/dev/null"));
+  EXPECT_THROW(TemporaryFile("/dev/null"), std::runtime_error);
+}
+
 TEST(AtomicFile, RefusesToOverwriteAnInput) {
   const fs::path d = FreshDir("input");
   WriteTextFileAtomically((d / "in.png").string(), "x");

@@ -4,6 +4,7 @@
 
 #include <cstdint>
 #include <string>
+#include <vector>
 
 #include "ctfit/image/image.h"
 
@@ -44,5 +45,9 @@ OutputEncoding EncodingForPath(const std::string& path, const WriteOptions& opti
 // folder is written and renamed, so a failure leaves no partial file and an
 // existing file untouched. Throws std::runtime_error on failure.
 void WriteImage(const std::string& path, const Image& image, const WriteOptions& options = {});
+
+// Writes an 8-bit display picture (3 bytes per pixel, sRGB-encoded, row-major)
+// atomically, for overlays and reports. Throws std::runtime_error.
+void WriteDisplayImage(const std::string& path, int width, int height, const std::vector<uint8_t>& srgb8);
 
 }  // namespace ctfit

@@ -6,12 +6,26 @@
 
 #include <Eigen/Core>
 #include <cstdint>
+#include <string>
 
 #include "ctfit/geometry/sphere.h"
 #include "ctfit/image/image.h"
 #include "ctfit/material/material.h"
 
 namespace ctfit {
+
+// What lies behind the sphere, for testing detection on the backgrounds real
+// photographs have. All values are linear and multiply `background` (flat).
+enum class Backdrop {
+  kFlat,      // `background` everywhere
+  kGradient,  // a horizontal ramp from 0.05 to 0.6
+  kNoise,     // smooth random texture in [0.05, 0.5] (16 px cells, seeded)
+  kBright,    // 0.95, brighter than most spheres
+  kFloor,     // dark wall (`background`) above, a lit floor (0.25 .. 0.45) below
+              // a horizon at cy + 0.5 r that the sphere stands on
+};
+const char* BackdropName(Backdrop b);
+Backdrop ParseBackdrop(const std::string& name);  // throws std::invalid_argument
 
 struct RenderOptions {
   int width = 256;
@@ -20,6 +34,7 @@ struct RenderOptions {
   Eigen::Vector3d light{0.3, 0.4, 1.0};            // toward the light; normalised here
   Eigen::Vector3d light_intensity{1.0, 1.0, 1.0};  // Is per channel
   Eigen::Vector3d background{0.0, 0.0, 0.0};       // linear value off the sphere
+  Backdrop backdrop = Backdrop::kFlat;
   // Samples per pixel side for pixels wholly inside the sphere: 1 takes the
   // pixel centre (what the fitter's centre-sampled model predicts exactly).
   int supersamples = 1;

@@ -1,0 +1,32 @@
+#pragma once
+// Fitting a circle to edge points.
+//
+// Algebraic first (Kasa 1976: least squares on x^2 + y^2 + D x + E y + F = 0,
+// linear, no start needed), then geometric: minimise sum rho(|p_i - c| - r)
+// with Ceres and a Huber loss, drop points whose distance residual exceeds
+// max(3 sigma_MAD, 0.3 px) and refit. The geometric residual is the distance
+// in pixels, so the fit is unbiased for arcs (the algebraic one is not).
+
+#include <Eigen/Core>
+#include <optional>
+#include <vector>
+
+#include "ctfit/geometry/sphere.h"
+
+namespace ctfit {
+
+struct CircleFit {
+  Circle circle;
+  std::vector<uint8_t> inlier;  // per input point
+  int inliers = 0;
+  double residual_px = 0.0;     // RMS distance of inliers to the circle
+};
+
+// Nothing if fewer than 3 points or they are collinear.
+std::optional<Circle> FitCircleAlgebraic(const std::vector<Eigen::Vector2d>& points);
+
+// Robust geometric fit from `initial` (or the algebraic fit if none).
+std::optional<CircleFit> FitCircleRobust(const std::vector<Eigen::Vector2d>& points,
+                                         std::optional<Circle> initial = std::nullopt);
+
+}  // namespace ctfit

@@ -1,0 +1,16 @@
+#pragma once
+// A picture of what the detector found: the tone-mapped image with each
+// circle, its centre and its rank drawn on it.
+
+#include <string>
+#include <vector>
+
+#include "ctfit/detect/sphere_detector.h"
+#include "ctfit/image/image.h"
+
+namespace ctfit {
+
+// Writes the overlay to `path` (.png or .jpg) atomically.
+void WriteDetectionOverlay(const std::string& path, const Image& image, const std::vector<DetectedSphere>& spheres);
+
+}  // namespace ctfit

@@ -1,0 +1,63 @@
+#pragma once
+// Finding spheres in an image, to sub-pixel accuracy.
+//
+// Candidates: cv::HoughCircles on an 8-bit tone-mapped copy, downscaled so its
+// longer side is at most DetectOptions::hough_max_side (Hough alone is good to
+// about a pixel of that copy). Refinement at full resolution: along rays from
+// the candidate centre, the sub-pixel peak of the radial derivative of the
+// (lightly smoothed) linear luminance marks the silhouette; rays without
+// contrast (the unlit side against a dark background) give no point. A robust
+// geometric circle fit (circle_fit.h) of the points, repeated from the refined
+// centre, gives the circle. Candidates are scored by edge support (the share
+// of rays whose edge lies on the circle) and fit residual; poorly supported
+// ones are rejected, and a circle that duplicates or lies inside a better one
+// is dropped (spheres do not nest). OpenCV stays behind this interface.
+
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "ctfit/geometry/sphere.h"
+#include "ctfit/image/image.h"
+
+namespace ctfit {
+
+struct DetectOptions {
+  double min_radius_px = 0.0;  // 0: 2% of the shorter image side, at least 8 px
+  double max_radius_px = 0.0;  // 0: 60% of the shorter image side
+  int max_spheres = 16;
+  // Longer side of the copy Hough and the first refinement run on: Hough's
+  // cost grows with pixels times the radius range (2.4 s at 800 px for radii
+  // up to 400 px, measured), and the refinement at full resolution only
+  // needs a start within a few copy pixels.
+  int hough_max_side = 480;
+  double min_support = 0.3;    // share of rays with an edge on the circle
+  double max_residual_px = 1.0;
+  // The same for every sphere after the best one.
+  double min_support_extra = 0.5;
+  double max_residual_extra_px = 0.5;
+
+  void Check() const;  // throws std::invalid_argument
+};
+
+struct DetectedSphere {
+  Circle circle;
+  double score = 0.0;       // support / (1 + residual_px), in (0, 1]
+  int edge_points = 0;      // edge points on the circle (inliers of the fit)
+  int rays = 0;             // rays cast
+  double residual_px = 0.0; // RMS distance of the edge points to the circle
+};
+
+// Every sphere found, best first; empty if none.
+std::vector<DetectedSphere> DetectSpheres(const Image& image, const DetectOptions& options = {});
+
+// Refines a rough circle (within ~15% of the radius) against `image`.
+std::optional<DetectedSphere> RefineSphere(const Image& image, const Circle& guess);
+
+// The circle whose disc a mask image marks (values > 0.5 of the format's
+// range are inside): its largest region's centroid and area give a start,
+// then the same sub-pixel refinement runs on the mask. Throws
+// std::runtime_error naming `mask.path` if no circle-like region is found.
+DetectedSphere SphereFromMask(const Image& mask);
+
+}  // namespace ctfit

@@ -1,0 +1,83 @@
+// `ctfit detect`: finds the spheres in an image and prints them as JSON.
+#include "detect_command.h"
+
+#include <nlohmann/json.hpp>
+#include <iostream>
+
+#include "cli_common.h"
+#include "ctfit/detect/overlay.h"
+#include "ctfit/detect/sphere_detector.h"
+#include "ctfit/image/image_io.h"
+#include "ctfit/util/atomic_file.h"
+
+namespace ctfit::cli {
+namespace {
+
+struct DetectArgs {
+  std::string image;
+  std::string overlay;
+  std::string output;
+  std::string mask;
+  double min_radius = 0;
+  double max_radius = 0;
+};
+
+int Run(const DetectArgs& a) {
+  DetectOptions options;
+  options.min_radius_px = a.min_radius;
+  options.max_radius_px = a.max_radius;
+  options.Check();
+  std::vector<std::string> inputs = {a.image};
+  if (!a.mask.empty()) inputs.push_back(a.mask);
+  for (const std::string& out : {a.overlay, a.output}) {
+    if (!out.empty()) CheckOutputIsNotAnInput(out, inputs);
+  }
+  const Image image = ReadImage(a.image);
+  std::vector<DetectedSphere> spheres;
+  if (!a.mask.empty()) {
+    ReadOptions linear;
+    linear.colorspace = Colorspace::kLinear;
+    spheres.push_back(SphereFromMask(ReadImage(a.mask, linear)));
+  } else {
+    spheres = DetectSpheres(image, options);
+  }
+  nlohmann::ordered_json list = nlohmann::ordered_json::array();
+  for (const DetectedSphere& s : spheres) {
+    list.push_back({{"cx", s.circle.cx_px}, {"cy", s.circle.cy_px}, {"radius", s.circle.radius_px},
+                    {"score", s.score}, {"edge_points", s.edge_points}, {"residual_px", s.residual_px}});
+  }
+  if (!a.overlay.empty()) WriteDetectionOverlay(a.overlay, image, spheres);
+  if (spheres.empty()) {
+    throw FitFailure(a.image + ": no sphere found; give the circle with --circle CX,CY,R or a --mask");
+  }
+  const std::string text = list.dump(2) + "\n";
+  if (a.output.empty()) {
+    std::cout << text;
+  } else {
+    WriteTextFileAtomically(a.output, text);
+  }
+  char line[200];
+  std::snprintf(line, sizeof(line), "%zu sphere%s; best (%.2f, %.2f) r %.2f px, %d edge points, residual %.3f px",
+                spheres.size(), spheres.size() == 1 ? "" : "s", spheres[0].circle.cx_px, spheres[0].circle.cy_px,
+                spheres[0].circle.radius_px, spheres[0].edge_points, spheres[0].residual_px);
+  Log("detect", line);
+  return kExitOk;
+}
+
+}  // namespace
+
+std::function<int()> SetupDetectCommand(CLI::App& app) {
+  auto args = std::make_shared<DetectArgs>();
+  CLI::App* sub = app.add_subcommand("detect", "Find the spheres in an image (sub-pixel circles, best first)");
+  sub->add_option("image", args->image, "Image to search")->required()->check(CLI::ExistingPath);
+  sub->add_option("--overlay", args->overlay, "Write a picture with the circles drawn (.png/.jpg)");
+  sub->add_option("-o,--output", args->output, "Write the JSON list here (default: stdout)");
+  sub->add_option("--mask", args->mask, "Take the circle from this mask's boundary instead")->check(CLI::ExistingPath);
+  sub->add_option("--min-radius", args->min_radius, "Smallest radius sought, px (0: 2% of the shorter side)")
+      ->check(CLI::NonNegativeNumber);
+  sub->add_option("--max-radius", args->max_radius, "Largest radius sought, px (0: 60% of the shorter side)")
+      ->check(CLI::NonNegativeNumber);
+  return [args] { return RunGuarded("detect", [args] { return Run(*args); }); };
+}
+
+}  // namespace ctfit::cli

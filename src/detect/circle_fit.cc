@@ -1,0 +1,127 @@
+#include "ctfit/detect/circle_fit.h"
+
+#include <ceres/ceres.h>
+
+#include <Eigen/Dense>
+#include <algorithm>
+#include <cmath>
+
+namespace ctfit {
+namespace {
+
+// Signed distance of a point from the circle (cx, cy, r), in pixels.
+struct CircleDistanceResidual {
+  CircleDistanceResidual(double x, double y) : x_(x), y_(y) {}
+  template <typename T>
+  bool operator()(const T* const circle, T* residual) const {
+    using std::sqrt;
+    const T dx = T(x_) - circle[0];
+    const T dy = T(y_) - circle[1];
+    // The radius is a free parameter (not r^2): the residual is then exactly
+    // the geometric distance. The guard keeps the derivative finite at the centre.
+    residual[0] = sqrt(dx * dx + dy * dy + T(1e-18)) - circle[2];
+    return true;
+  }
+  static ceres::CostFunction* Create(double x, double y) {
+    return new ceres::AutoDiffCostFunction<CircleDistanceResidual, 1, 3>(new CircleDistanceResidual(x, y));
+  }
+  double x_, y_;
+};
+
+double Median(std::vector<double> v) {
+  if (v.empty()) return 0.0;
+  const size_t mid = v.size() / 2;
+  std::nth_element(v.begin(), v.begin() + mid, v.end());
+  return v[mid];
+}
+
+void GeometricFit(const std::vector<Eigen::Vector2d>& points,
+                  const std::vector<uint8_t>& use,
+                  double huber_px,
+                  double* circle) {
+  ceres::Problem problem;
+  for (size_t i = 0; i < points.size(); ++i) {
+    if (!use[i]) continue;
+    problem.AddResidualBlock(CircleDistanceResidual::Create(points[i].x(), points[i].y()),
+                             new ceres::HuberLoss(huber_px), circle);
+  }
+  problem.SetParameterLowerBound(circle, 2, 1e-3);
+  ceres::Solver::Options options;
+  options.linear_solver_type = ceres::DENSE_QR;
+  options.max_num_iterations = 50;
+  options.logging_type = ceres::SILENT;
+  options.function_tolerance = 1e-12;
+  options.parameter_tolerance = 1e-12;
+  ceres::Solver::Summary summary;
+  ceres::Solve(options, &problem, &summary);
+}
+
+}  // namespace
+
+std::optional<Circle> FitCircleAlgebraic(const std::vector<Eigen::Vector2d>& points) {
+  if (points.size() < 3) return std::nullopt;
+  // Centre the data first for conditioning.
+  Eigen::Vector2d mean = Eigen::Vector2d::Zero();
+  for (const auto& p : points) mean += p;
+  mean /= double(points.size());
+  Eigen::MatrixXd a(points.size(), 3);
+  Eigen::VectorXd b(points.size());
+  for (size_t i = 0; i < points.size(); ++i) {
+    const Eigen::Vector2d q = points[i] - mean;
+    a.row(i) << q.x(), q.y(), 1.0;
+    b(i) = -(q.squaredNorm());
+  }
+  const Eigen::Vector3d s = a.colPivHouseholderQr().solve(b);
+  const Eigen::Vector2d c = -0.5 * s.head<2>();
+  const double r2 = c.squaredNorm() - s(2);
+  if (!std::isfinite(r2) || r2 <= 0) return std::nullopt;
+  return Circle{c.x() + mean.x(), c.y() + mean.y(), std::sqrt(r2)};
+}
+
+std::optional<CircleFit> FitCircleRobust(const std::vector<Eigen::Vector2d>& points,
+                                         std::optional<Circle> initial) {
+  if (!initial) initial = FitCircleAlgebraic(points);
+  if (!initial || points.size() < 3) return std::nullopt;
+  double circle[3] = {initial->cx_px, initial->cy_px, initial->radius_px};
+  std::vector<uint8_t> use(points.size(), 1);
+  std::vector<double> distance(points.size());
+  auto measure = [&] {
+    for (size_t i = 0; i < points.size(); ++i) {
+      distance[i] = std::abs(std::hypot(points[i].x() - circle[0], points[i].y() - circle[1]) - circle[2]);
+    }
+  };
+  for (int round = 0; round < 4; ++round) {
+    GeometricFit(points, use, 0.5, circle);
+    measure();
+    std::vector<double> used;
+    for (size_t i = 0; i < points.size(); ++i) if (use[i]) used.push_back(distance[i]);
+    // 1.4826 MAD estimates sigma for Gaussian scatter; the floor keeps a
+    // near-perfect fit from discarding good points over round-off.
+    const double limit = std::max(3.0 * 1.4826 * Median(used), 0.3);
+    bool changed = false;
+    for (size_t i = 0; i < points.size(); ++i) {
+      const uint8_t keep = distance[i] <= limit ? 1 : 0;
+      changed = changed || keep != use[i];
+      use[i] = keep;
+    }
+    if (!changed) break;
+    if (round == 3) {
+      GeometricFit(points, use, 0.5, circle);
+      measure();
+    }
+  }
+  CircleFit fit;
+  fit.circle = {circle[0], circle[1], circle[2]};
+  fit.inlier = use;
+  double sum2 = 0;
+  for (size_t i = 0; i < points.size(); ++i) {
+    if (!use[i]) continue;
+    ++fit.inliers;
+    sum2 += distance[i] * distance[i];
+  }
+  if (fit.inliers < 3 || !std::isfinite(circle[0]) || !std::isfinite(circle[2])) return std::nullopt;
+  fit.residual_px = std::sqrt(sum2 / fit.inliers);
+  return fit;
+}
+
+}  // namespace ctfit

@@ -1,0 +1,92 @@
+#include "ctfit/detect/edge_model.h"
+
+#include <Eigen/Dense>
+#include <cmath>
+#include <limits>
+
+namespace ctfit {
+namespace {
+double Phi(double z) { return 0.5 * std::erfc(-z / std::sqrt(2.0)); }
+double GaussianPdf(double z) { return std::exp(-0.5 * z * z) / std::sqrt(2.0 * M_PI); }
+}  // namespace
+
+EdgeModel::EdgeModel(double sigma_px) : sigma_(sigma_px), table_x0_(-12.0), table_step_(0.01) {
+  // g(x) = int_0^inf sqrt(u) N(x + u; sigma) du by the midpoint rule on a
+  // fine grid: smooth and finite, unlike the kink it blurs.
+  const int n = int(24.0 / table_step_) + 1;
+  sqrt_table_.resize(n);
+  const double du = 0.005;
+  for (int i = 0; i < n; ++i) {
+    const double x = table_x0_ + i * table_step_;
+    // The Gaussian is negligible beyond 8 sigma of u = -x.
+    const double u0 = std::max(0.0, -x - 8 * sigma_), u1 = std::max(0.0, -x + 8 * sigma_);
+    double sum = 0.0;
+    for (double u = u0 + 0.5 * du; u < u1; u += du) {
+      sum += std::sqrt(u) * GaussianPdf((x + u) / sigma_) / sigma_ * du;
+    }
+    sqrt_table_[i] = sum;
+  }
+}
+
+void EdgeModel::Basis(double x, double out[kNumBasis]) const {
+  const double z = x / sigma_;
+  out[0] = 1.0;
+  out[1] = Phi(z);                                      // K * H(x)
+  out[2] = x * Phi(z) + sigma_ * GaussianPdf(z);        // K * x H(x)
+  const double f = (x - table_x0_) / table_step_;
+  if (f <= 0) {
+    out[3] = std::sqrt(std::max(0.0, -x));
+  } else if (f >= double(sqrt_table_.size() - 1)) {
+    out[3] = 0.0;
+  } else {
+    const int i = int(f);
+    const double a = f - i;
+    out[3] = (1 - a) * sqrt_table_[i] + a * sqrt_table_[i + 1];  // K * sqrt(-x) H(-x)
+  }
+  out[4] = -x * Phi(-z) + sigma_ * GaussianPdf(z);      // K * (-x) H(-x)
+}
+
+double EdgeModel::LocateEdge(const std::vector<double>& profile, double t0, double step, double center,
+                             double search, double window) const {
+  const double kScanStep = 0.05;
+  const int scans = int(std::round(2 * search / kScanStep)) + 1;
+  std::vector<double> sse(scans, std::numeric_limits<double>::infinity());
+  Eigen::Matrix<double, kNumBasis, kNumBasis> ata;
+  Eigen::Matrix<double, kNumBasis, 1> atb;
+  double b[kNumBasis];
+  for (int k = 0; k < scans; ++k) {
+    const double e = center - search + k * kScanStep;
+    ata.setZero();
+    atb.setZero();
+    double bb = 0.0;
+    int used = 0;
+    for (size_t i = 0; i < profile.size(); ++i) {
+      const double t = t0 + double(i) * step;
+      if (std::abs(t - e) > window || !std::isfinite(profile[i])) continue;
+      Basis(t - e, b);
+      const Eigen::Map<const Eigen::Matrix<double, kNumBasis, 1>> v(b);
+      ata.noalias() += v * v.transpose();
+      atb.noalias() += v * profile[i];
+      bb += profile[i] * profile[i];
+      ++used;
+    }
+    if (used < 2 * kNumBasis) continue;
+    // A small ridge: a term the data do not excite (no step, no slope) must
+    // not make the solve singular.
+    const double ridge = 1e-9 * ata.diagonal().maxCoeff();
+    ata.diagonal().array() += ridge;
+    const Eigen::Matrix<double, kNumBasis, 1> a = ata.ldlt().solve(atb);
+    sse[k] = bb - 2 * a.dot(atb) + a.dot(ata * a);
+  }
+  int best = -1;
+  for (int k = 0; k < scans; ++k) {
+    if (std::isfinite(sse[k]) && (best < 0 || sse[k] < sse[best])) best = k;
+  }
+  if (best <= 0 || best >= scans - 1) return std::numeric_limits<double>::quiet_NaN();
+  const double ym = sse[best - 1], y0 = sse[best], yp = sse[best + 1];
+  const double curvature = ym - 2 * y0 + yp;
+  const double offset = curvature > 0 ? 0.5 * (ym - yp) / curvature : 0.0;
+  return center - search + (best + std::max(-0.5, std::min(0.5, offset))) * kScanStep;
+}
+
+}  // namespace ctfit

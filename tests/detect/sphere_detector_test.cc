@@ -1,0 +1,101 @@
+// Detection accuracy on the renderer's anti-aliased spheres: radii 30-1000 px,
+// the backgrounds photographs have, lit and partly lit, noise up to 0.02.
+#include "ctfit/detect/sphere_detector.h"
+
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <random>
+
+#include "../support/test_scenes.h"
+#include "ctfit/detect/circle_fit.h"
+
+namespace ctfit {
+namespace {
+
+struct Scene {
+  double radius;
+  Backdrop backdrop;
+  Eigen::Vector3d light;
+  double noise;
+};
+
+Image RenderScene(const Scene& s, std::mt19937& rng, Circle* truth) {
+  std::uniform_real_distribution<double> jitter(-0.5, 0.5);
+  RenderOptions o;
+  const int margin = int(std::max(12.0, 0.3 * s.radius));
+  o.width = int(2 * s.radius) + 2 * margin + 17;
+  o.height = int(2 * s.radius) + 2 * margin;
+  o.circle = {margin + s.radius + 3 + jitter(rng), margin + s.radius + jitter(rng), s.radius + jitter(rng)};
+  o.light = s.light;
+  o.backdrop = s.backdrop;
+  o.background = {0.0, 0.0, 0.0};
+  o.noise_sigma = s.noise;
+  o.seed = rng();
+  *truth = o.circle;
+  return RenderSphere(testing::MakeMaterial(0.25, 1.5, 0.4, {0.55, 0.35, 0.25}, {0.01, 0.01, 0.01}), o);
+}
+
+TEST(CircleFit, RecoversAnExactArcGeometrically) {
+  std::vector<Eigen::Vector2d> pts;
+  for (int i = 0; i < 60; ++i) {
+    const double a = 0.1 + 1.8 * i / 59.0;  // a 100-degree arc
+    pts.emplace_back(40.3 + 25.7 * std::cos(a), -12.1 + 25.7 * std::sin(a));
+  }
+  pts.emplace_back(0.0, 0.0);  // an outlier
+  const auto fit = FitCircleRobust(pts);
+  ASSERT_TRUE(fit);
+  EXPECT_NEAR(fit->circle.cx_px, 40.3, 1e-6);
+  EXPECT_NEAR(fit->circle.cy_px, -12.1, 1e-6);
+  EXPECT_NEAR(fit->circle.radius_px, 25.7, 1e-6);
+  EXPECT_EQ(fit->inliers, 60);
+  EXPECT_FALSE(fit->inlier.back());
+}
+
+TEST(SphereDetector, IsSubPixelAccurateOverRadiiBackdropsLightsAndNoise) {
+  const double radii[] = {30, 55, 100, 240, 500, 1000};
+  const Backdrop backdrops[] = {Backdrop::kFlat, Backdrop::kGradient, Backdrop::kNoise, Backdrop::kBright,
+                                Backdrop::kFloor};
+  // Frontal, side, and from behind-left (a lit crescent, most of the disc in shadow).
+  const Eigen::Vector3d lights[] = {{0.0, 0.0, 1.0}, {0.8, 0.3, 0.5}, {-0.9, 0.35, -0.15}};
+  const double noises[] = {0.0, 0.01, 0.02};
+  std::mt19937 rng(2024);
+  std::vector<double> centre_errors, radius_errors;
+  int k = 0;
+  for (double r : radii) {
+    const int per_radius = r >= 500 ? 4 : 8;
+    for (int j = 0; j < per_radius; ++j, ++k) {
+      const Scene s{r, backdrops[k % 5], lights[(k / 5 + j) % 3], noises[(k + j) % 3]};
+      Circle truth;
+      const Image img = RenderScene(s, rng, &truth);
+      const auto found = DetectSpheres(img);
+      if (found.empty()) WriteImage(testing::TempPath("undetected" + std::to_string(k) + ".exr"), img);
+      EXPECT_FALSE(found.empty()) << "r " << r << " backdrop " << BackdropName(s.backdrop) << " light "
+                                  << s.light.transpose() << " noise " << s.noise;
+      if (found.empty()) continue;
+      const Circle& c = found.front().circle;
+      const double ec = std::hypot(c.cx_px - truth.cx_px, c.cy_px - truth.cy_px);
+      const double er = std::abs(c.radius_px - truth.radius_px);
+      centre_errors.push_back(ec);
+      radius_errors.push_back(er);
+      EXPECT_LE(ec, 0.3) << "centre, r " << r << " " << BackdropName(s.backdrop) << " light " << s.light.transpose()
+                         << " noise " << s.noise;
+      EXPECT_LE(er, 0.3) << "radius, r " << r << " " << BackdropName(s.backdrop) << " light "
+                         << s.light.transpose() << " noise " << s.noise;
+      EXPECT_EQ(found.size(), 1u) << "r " << r << " " << BackdropName(s.backdrop);
+    }
+  }
+  auto median = [](std::vector<double> v) {
+    std::nth_element(v.begin(), v.begin() + v.size() / 2, v.end());
+    return v[v.size() / 2];
+  };
+  std::printf("detection over %zu scenes: centre error median %.4f max %.4f px; radius error median %.4f max %.4f px\n",
+              centre_errors.size(), median(centre_errors),
+              *std::max_element(centre_errors.begin(), centre_errors.end()), median(radius_errors),
+              *std::max_element(radius_errors.begin(), radius_errors.end()));
+  EXPECT_LE(median(centre_errors), 0.1);
+  EXPECT_LE(median(radius_errors), 0.1);
+}
+
+}  // namespace
+}  // namespace ctfit

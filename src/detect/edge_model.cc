@@ -62,7 +62,10 @@ double EdgeModel::LocateEdge(const std::vector<double>& profile, double t0, doub
     int used = 0;
     for (size_t i = 0; i < profile.size(); ++i) {
       const double t = t0 + double(i) * step;
-      if (std::abs(t - e) > window || !std::isfinite(profile[i])) continue;
+      // The window stays where the search started: every e is judged on the
+      // same samples, or a window sliding onto flat background would lower
+      // the error by itself.
+      if (std::abs(t - center) > window || !std::isfinite(profile[i])) continue;
       Basis(t - e, b);
       const Eigen::Map<const Eigen::Matrix<double, kNumBasis, 1>> v(b);
       ata.noalias() += v * v.transpose();

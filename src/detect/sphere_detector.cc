@@ -88,11 +88,12 @@ const double kProfileSigma = std::sqrt(kSmoothingSigma * kSmoothingSigma + 1.0 /
 // Sub-pixel silhouette points along rays from the circle's centre, searched
 // within +-band_px of its radius, on the smoothed luminance. Each ray's edge is
 // the peak of the radial derivative, refined by a parabola, and then, given an
-// EdgeModel, by fitting the profile around it. The derivative's noise level is
+// EdgeModel, by fitting the profile of `model_image` around it (which rays
+// carry an edge is still decided on `smooth`). The derivative's noise level is
 // measured beyond each ray's edge (on the background) unless given: a narrow
 // band has too few such samples.
 EdgeScan RadialEdges(const cv::Mat1f& smooth, const Circle& c, double band_px, double noise,
-                     const EdgeModel* model) {
+                     const EdgeModel* model, const cv::Mat1f* model_image) {
   EdgeScan scan;
   constexpr double kStep = 0.25;  // px along the ray
   const double margin = model ? 4.0 : 0.0;  // room for the model's window
@@ -100,7 +101,7 @@ EdgeScan RadialEdges(const cv::Mat1f& smooth, const Circle& c, double band_px, d
   scan.rays = std::clamp(int(std::round(2 * M_PI * c.radius_px / 1.5)), 90, 2400);
   struct Peak { double t, strength; };
   std::vector<Peak> peaks(scan.rays, {0, 0});
-  std::vector<double> profile(samples + 2), d(samples + 2), away_derivatives;
+  std::vector<double> profile(samples + 2), d(samples + 2), model_profile(samples + 2), away_derivatives;
   const double t0 = c.radius_px - band_px - margin - kStep;
   const int first = 1 + int(margin / kStep), last = samples - int(margin / kStep);
   for (int k = 0; k < scan.rays; ++k) {
@@ -111,6 +112,7 @@ EdgeScan RadialEdges(const cv::Mat1f& smooth, const Circle& c, double band_px, d
       const double x = c.cx_px + t * ux, y = c.cy_px + t * uy;
       const bool inside = x >= 0.5 && y >= 0.5 && x <= smooth.cols - 0.5 && y <= smooth.rows - 0.5;
       profile[s] = inside ? Bilinear(smooth, x, y) : NAN;  // outside the image: no evidence
+      if (model) model_profile[s] = inside ? Bilinear(*model_image, x, y) : NAN;
     }
     int best = -1;
     double best_d = 0;
@@ -131,7 +133,7 @@ EdgeScan RadialEdges(const cv::Mat1f& smooth, const Circle& c, double band_px, d
     const double offset = curvature < 0 ? 0.5 * (ym - yp) / curvature : 0.0;
     double t = t0 + (best + std::clamp(offset, -0.5, 0.5)) * kStep;
     if (model) {
-      t = model->LocateEdge(profile, t0, kStep, t, 1.0, 3.5);
+      t = model->LocateEdge(model_profile, t0, kStep, t, 1.0, 4.0);
       if (!std::isfinite(t)) continue;
     }
     peaks[k] = {t, best_d};
@@ -160,16 +162,22 @@ EdgeScan RadialEdges(const cv::Mat1f& smooth, const Circle& c, double band_px, d
   return scan;
 }
 
-// Refines `guess` against a smoothed luminance image through searches of
-// decreasing band width; the last uses the edge model if given.
-std::optional<DetectedSphere> Refine(const cv::Mat1f& smooth, const Circle& guess, std::vector<double> bands,
-                                     const EdgeModel* model) {
+// Refines `guess` through searches of decreasing band width on `search`; with
+// an edge model, the last search places each edge by fitting the model to
+// the linear `smooth` (the model is linear in light, the log is not).
+// `search` is the smoothed log luminance: there the step from a dim rim to a
+// dark backdrop outweighs the shading's falloff from a bright face to the dim
+// rim, which in linear values is the stronger edge and drags the circle
+// inward on the unlit side (seen on DiLiGenT's ball).
+std::optional<DetectedSphere> Refine(const cv::Mat1f& search, const cv::Mat1f& smooth, const Circle& guess,
+                                     std::vector<double> bands, const EdgeModel* model) {
   Circle c = guess;
   std::optional<CircleFit> fit;
   int rays = 0;
   double noise = 0.0;
   for (size_t i = 0; i < bands.size(); ++i) {
-    const EdgeScan scan = RadialEdges(smooth, c, bands[i], noise, i + 1 == bands.size() ? model : nullptr);
+    const bool last = i + 1 == bands.size();
+    const EdgeScan scan = RadialEdges(search, c, bands[i], noise, last ? model : nullptr, &smooth);
     noise = scan.noise;
     rays = scan.rays;
     auto next = FitCircleRobust(scan.points, c);
@@ -191,12 +199,35 @@ std::optional<DetectedSphere> Refine(const cv::Mat1f& smooth, const Circle& gues
 // more), then narrow ones from the refined centre, where rays cross the edge
 // squarely.
 std::vector<double> CoarseBands(double radius) {
-  return {std::max(4.0, 0.15 * radius), std::max(3.0, 0.04 * radius), std::max(2.5, 0.02 * radius)};
+  return {std::max(4.0, 0.15 * radius), std::max(4.0, 0.1 * radius), std::max(3.0, 0.04 * radius),
+          std::max(2.5, 0.02 * radius)};
 }
 
 cv::Mat1f Smooth(const cv::Mat1f& m) {
   cv::Mat1f out;
   cv::GaussianBlur(m, out, cv::Size(0, 0), kSmoothingSigma, kSmoothingSigma, cv::BORDER_REPLICATE);
+  return out;
+}
+
+// Noise standard deviation of an image (J. Immerkaer, "Fast noise variance
+// estimation", CVIU 64(2), 1996): the mean |response| to a mask that cancels
+// planes and quadratics, times sqrt(pi/2)/6.
+double NoiseSigma(const cv::Mat1f& m) {
+  if (m.rows < 3 || m.cols < 3) return 0.0;
+  const cv::Mat1f mask = (cv::Mat1f(3, 3) << 1, -2, 1, -2, 4, -2, 1, -2, 1);
+  cv::Mat1f response;
+  cv::filter2D(m, response, CV_32F, mask, cv::Point(-1, -1), 0, cv::BORDER_REPLICATE);
+  const double mean_abs = cv::mean(cv::abs(response))[0];
+  return std::sqrt(M_PI / 2) / 6.0 * mean_abs;
+}
+
+// log(L + eps) of a linear luminance. eps keeps the noise of dark regions
+// from dominating: at least 3 noise sigmas, and 0.2% of the white level.
+cv::Mat1f LogLuminance(const cv::Mat1f& lum, double white) {
+  cv::Mat1f out;
+  cv::max(lum, 0.0f, out);
+  out += float(std::max(2e-3 * white, 3.0 * NoiseSigma(lum)));
+  cv::log(out, out);
   return out;
 }
 
@@ -245,6 +276,13 @@ std::vector<Circle> HoughProposals(const cv::Mat1b& image, double min_r, double 
   return out;
 }
 
+// Ranking: the amount of edge evidence (points on the circle, discounted by
+// their scatter), not the share of rays: a small highlight or blob is a
+// perfect little circle, while a dark chrome ball shows only part of its rim.
+bool MoreEvidence(const DetectedSphere& a, const DetectedSphere& b) {
+  return a.edge_points / (1.0 + a.residual_px) > b.edge_points / (1.0 + b.residual_px);
+}
+
 // Spheres do not nest or overlap much: a circle that mostly lies inside a
 // better one, or shares its centre, is the same sphere or a feature on it.
 bool Duplicates(const Circle& s, const Circle& a) {
@@ -268,7 +306,8 @@ std::optional<DetectedSphere> RefineSphere(const Image& image, const Circle& gue
   const EdgeModel model(kProfileSigma);
   std::vector<double> bands = CoarseBands(guess.radius_px);
   bands.push_back(2.0);
-  return Refine(Smooth(Luminance(image)), guess, bands, &model);
+  const cv::Mat1f lum = Luminance(image);
+  return Refine(Smooth(LogLuminance(lum, std::max(1e-6, Percentile(lum, 0.995)))), Smooth(lum), guess, bands, &model);
 }
 
 std::vector<DetectedSphere> DetectSpheres(const Image& image, const DetectOptions& options) {
@@ -323,8 +362,8 @@ std::vector<DetectedSphere> DetectSpheres(const Image& image, const DetectOption
   for (const Circle& c : proposals) {
     bool fresh = true;
     for (const Circle& k : candidates) {
-      fresh = fresh && !(std::hypot(c.cx_px - k.cx_px, c.cy_px - k.cy_px) < 0.3 * k.radius_px &&
-                         std::abs(c.radius_px - k.radius_px) < 0.25 * k.radius_px);
+      fresh = fresh && !(std::hypot(c.cx_px - k.cx_px, c.cy_px - k.cy_px) < 0.08 * k.radius_px &&
+                         std::abs(c.radius_px - k.radius_px) < 0.08 * k.radius_px);
     }
     if (fresh) candidates.push_back(c);
     if (candidates.size() >= max_candidates) break;
@@ -332,18 +371,21 @@ std::vector<DetectedSphere> DetectSpheres(const Image& image, const DetectOption
 
   // Stage 1, on the copy: refine every candidate, keep the supported ones,
   // drop duplicates. Cheap, since the copy is small.
-  const cv::Mat1f small_smooth = Smooth(small_lum);
+  const double white = std::max(1e-6, Percentile(lum, 0.995));
+  const cv::Mat1f small_search = Smooth(LogLuminance(small_lum, white));
   std::vector<DetectedSphere> coarse;
   for (const Circle& guess : candidates) {
-    auto s = Refine(small_smooth, guess, CoarseBands(guess.radius_px), nullptr);
+    auto s = Refine(small_search, small_search, guess, CoarseBands(guess.radius_px), nullptr);
     if (!s) continue;
     const double support = double(s->edge_points) / s->rays;
-    if (support >= options.min_support && s->residual_px <= options.max_residual_px &&
+    // Loose here: the copy only has to bring the search within reach of
+    // the full-resolution refinement, which applies the real limits.
+    if (support >= options.min_support && s->residual_px <= 2 * options.max_residual_px &&
         s->circle.radius_px * scale >= 0.8 * min_r && s->circle.radius_px * scale <= 1.2 * max_r) {
       coarse.push_back(*s);
     }
   }
-  std::sort(coarse.begin(), coarse.end(), [](const auto& a, const auto& b) { return a.score > b.score; });
+  std::sort(coarse.begin(), coarse.end(), MoreEvidence);
   std::vector<DetectedSphere> survivors;
   for (const DetectedSphere& s : coarse) {
     bool keep = true;
@@ -354,7 +396,8 @@ std::vector<DetectedSphere> DetectSpheres(const Image& image, const DetectOption
 
   // Stage 2, at full resolution: a copy pixel covers [i s, (i + 1) s) here,
   // so coordinates scale directly; narrow searches, the last with the model.
-  const cv::Mat1f full_smooth = scale > 1.0 ? Smooth(lum) : small_smooth;
+  const cv::Mat1f full_smooth = Smooth(lum);
+  const cv::Mat1f full_search = scale > 1.0 ? Smooth(LogLuminance(lum, white)) : small_search;
   const EdgeModel model(kProfileSigma);
   std::vector<DetectedSphere> accepted;
   for (const DetectedSphere& s : survivors) {
@@ -362,7 +405,7 @@ std::vector<DetectedSphere> DetectSpheres(const Image& image, const DetectOption
     // The first band must reach well past the edge: the derivative's noise
     // is measured there, at least 4.5 px beyond each ray's edge.
     const double band = std::max(8.0, 1.5 * scale);
-    auto refined = Refine(full_smooth, guess, {band, 3.0, 2.0}, &model);
+    auto refined = Refine(full_search, full_smooth, guess, {band, 3.0, 2.0}, &model);
     if (!refined) continue;
     const double support = double(refined->edge_points) / refined->rays;
     if (support < options.min_support || refined->residual_px > options.max_residual_px) continue;
@@ -370,7 +413,7 @@ std::vector<DetectedSphere> DetectSpheres(const Image& image, const DetectOption
     for (const DetectedSphere& a : accepted) keep = keep && !Duplicates(refined->circle, a.circle);
     if (keep) accepted.push_back(*refined);
   }
-  std::sort(accepted.begin(), accepted.end(), [](const auto& a, const auto& b) { return a.score > b.score; });
+  std::sort(accepted.begin(), accepted.end(), MoreEvidence);
   // The best circle is what the user photographed; a further one must look
   // like a sphere beyond doubt, since textured backgrounds hold circle-like
   // blobs with fair support (measured on the noise backdrop).
@@ -404,7 +447,8 @@ DetectedSphere SphereFromMask(const Image& mask) {
   for (int row = 0; row < mask.height; ++row)
     for (int col = 0; col < mask.width; ++col) region(row, col) = labels.at<int>(row, col) == best ? 1.0f : 0.0f;
   const EdgeModel model(kProfileSigma);
-  auto refined = Refine(Smooth(region), guess, {std::max(3.0, 0.05 * guess.radius_px), 2.5, 2.0}, &model);
+  const cv::Mat1f smooth_region = Smooth(region);
+  auto refined = Refine(smooth_region, smooth_region, guess, {std::max(3.0, 0.05 * guess.radius_px), 2.5, 2.0}, &model);
   if (!refined || double(refined->edge_points) / refined->rays < 0.5) {
     throw std::runtime_error(mask.path + ": the mask's region is not a disc");
   }

@@ -48,7 +48,8 @@ struct DetectedSphere {
   double residual_px = 0.0; // RMS distance of the edge points to the circle
 };
 
-// Every sphere found, best first; empty if none.
+// Every sphere found, best (most edge points on the circle, discounted by
+// their scatter) first; empty if none.
 std::vector<DetectedSphere> DetectSpheres(const Image& image, const DetectOptions& options = {});
 
 // Refines a rough circle (within ~15% of the radius) against `image`.

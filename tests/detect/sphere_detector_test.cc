@@ -99,3 +99,69 @@ TEST(SphereDetector, IsSubPixelAccurateOverRadiiBackdropsLightsAndNoise) {
 
 }  // namespace
 }  // namespace ctfit
+
+namespace ctfit {
+namespace {
+
+// Two spheres in one picture (a grey ball beside a darker glossy one), made
+// by pasting two renders on the same backdrop side by side.
+TEST(SphereDetector, FindsEverySphereInAComposite) {
+  for (Backdrop backdrop : {Backdrop::kFlat, Backdrop::kGradient}) {
+    RenderOptions a;
+    a.width = 720;
+    a.height = 360;
+    a.backdrop = backdrop;
+    a.background = {0.02, 0.02, 0.02};
+    a.circle = {180.3, 175.6, 120.2};
+    a.light = {0.4, 0.5, 1.0};
+    a.noise_sigma = 0.005;
+    RenderOptions b = a;
+    b.circle = {530.7, 190.2, 95.4};
+    b.seed = 9;
+    const Image left = RenderSphere(testing::MakeMaterial(0.6, 1.5, 0.05, {0.5, 0.5, 0.5}), a);
+    const Image right = RenderSphere(testing::MakeMaterial(0.05, 2.0, 0.8, {0.05, 0.05, 0.06}), b);
+    Image both = left;
+    for (int row = 0; row < both.height; ++row)
+      for (int col = 360; col < both.width; ++col)
+        for (int c = 0; c < 3; ++c) both.At(col, row)[c] = right.At(col, row)[c];
+    const auto found = DetectSpheres(both);
+    ASSERT_EQ(found.size(), 2u) << BackdropName(backdrop);
+    for (const Circle& truth : {a.circle, b.circle}) {
+      const auto match = std::find_if(found.begin(), found.end(), [&](const DetectedSphere& s) {
+        return std::hypot(s.circle.cx_px - truth.cx_px, s.circle.cy_px - truth.cy_px) < 0.3 &&
+               std::abs(s.circle.radius_px - truth.radius_px) < 0.3;
+      });
+      EXPECT_NE(match, found.end()) << "sphere at " << truth.cx_px << "," << truth.cy_px << " on "
+                                    << BackdropName(backdrop);
+    }
+  }
+}
+
+TEST(SphereDetector, FindsNothingInAnImageWithoutASphere) {
+  RenderOptions o;
+  o.width = 300;
+  o.height = 200;
+  o.backdrop = Backdrop::kGradient;
+  o.circle = {-1000, -1000, 10};  // off the picture
+  o.noise_sigma = 0.01;
+  EXPECT_TRUE(DetectSpheres(RenderSphere(testing::MakeMaterial(0.3, 1.5, 0.3, {0.5, 0.5, 0.5}), o)).empty());
+}
+
+TEST(SphereDetector, MaskGivesItsDiscToSubPixelAccuracy) {
+  // A mask marking the pixels whose centres lie inside a known circle.
+  const Circle truth{60.37, 55.81, 40.26};
+  Image mask(128, 120);
+  for (int row = 0; row < mask.height; ++row)
+    for (int col = 0; col < mask.width; ++col)
+      if (NormalizedRadius(truth, col + 0.5, row + 0.5) < 1.0)
+        for (int c = 0; c < 3; ++c) mask.At(col, row)[c] = 1.0f;
+  const DetectedSphere s = SphereFromMask(mask);
+  EXPECT_NEAR(s.circle.cx_px, truth.cx_px, 0.05);
+  EXPECT_NEAR(s.circle.cy_px, truth.cy_px, 0.05);
+  EXPECT_NEAR(s.circle.radius_px, truth.radius_px, 0.1);
+  Image empty(64, 64);
+  EXPECT_THROW(SphereFromMask(empty), std::runtime_error);
+}
+
+}  // namespace
+}  // namespace ctfit

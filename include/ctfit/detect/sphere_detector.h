@@ -35,7 +35,7 @@ struct DetectOptions {
   double max_residual_px = 1.0;
   // The same for every sphere after the best one.
   double min_support_extra = 0.5;
-  double max_residual_extra_px = 0.5;
+  double max_residual_extra_px = 0.75;
 
   void Check() const;  // throws std::invalid_argument
 };

@@ -1,25 +1,36 @@
 // `ctfit fit`: fits the material of a sphere to one or more images of it.
 #include "fit_command.h"
 
+#include <algorithm>
 #include <cstdio>
+#include <filesystem>
 #include <iostream>
 #include <memory>
 
 #include "cli_common.h"
+#include "ctfit/detect/sphere_detector.h"
 #include "ctfit/fit/fit_material.h"
 #include "ctfit/image/image_io.h"
 #include "ctfit/material/conventions.h"
 #include "ctfit/material/material_json.h"
 #include "ctfit/util/atomic_file.h"
 #include "ctfit/util/parse.h"
+#include "ctfit/util/vectors_file.h"
 
 namespace ctfit::cli {
 namespace {
 
+std::string CircleText(const Circle& c);
+
 struct FitArgs {
   std::vector<std::string> images;
   std::vector<std::string> lights;
+  std::string lights_file;
+  std::string intensities_file;
+  std::string dataset;
   std::string circle;
+  std::string mask;
+  int sphere = 0;  // 1-based choice among detected spheres; 0 = the best
   std::string output;
   std::string colorspace = "auto";
   std::string fresnel_angle = "incidence";
@@ -28,6 +39,121 @@ struct FitArgs {
   int threads = 0;
   bool quiet = false;
 };
+
+// The images, lights and intensities a fit takes, from the options or a
+// DiLiGenT-layout folder.
+struct Capture {
+  std::vector<std::string> images;
+  std::vector<Eigen::Vector3d> lights;
+  std::vector<Eigen::Vector3d> intensities;  // empty: all 1
+  std::string mask;
+};
+
+Capture GatherCapture(const FitArgs& a) {
+  Capture c;
+  c.images = a.images;
+  c.mask = a.mask;
+  std::string lights_file = a.lights_file, intensities_file = a.intensities_file;
+  if (!a.dataset.empty()) {
+    if (!c.images.empty()) throw UsageError("--dataset " + a.dataset + ": give images or a dataset, not both");
+    const std::filesystem::path dir(a.dataset);
+    for (const std::string& name : ReadLines((dir / "filenames.txt").string())) c.images.push_back((dir / name).string());
+    if (lights_file.empty()) lights_file = (dir / "light_directions.txt").string();
+    if (intensities_file.empty() && std::filesystem::exists(dir / "light_intensities.txt")) {
+      intensities_file = (dir / "light_intensities.txt").string();
+    }
+    if (c.mask.empty() && a.circle.empty() && std::filesystem::exists(dir / "mask.png")) c.mask = (dir / "mask.png").string();
+  }
+  if (c.images.empty()) throw UsageError("no images: give image files or --dataset DIR");
+  if (!lights_file.empty() && !a.lights.empty()) throw UsageError("--light and --lights: give one of them");
+  if (!lights_file.empty()) {
+    c.lights = ReadVectorsFile(lights_file);
+    if (c.lights.size() != c.images.size()) {
+      throw std::runtime_error(lights_file + ": " + std::to_string(c.lights.size()) + " light directions for " +
+                               std::to_string(c.images.size()) + " images");
+    }
+  } else {
+    if (a.lights.empty()) throw UsageError("--light X,Y,Z (or --lights FILE) is required");
+    if (a.lights.size() != 1 && a.lights.size() != c.images.size()) {
+      throw UsageError("--light: give one direction for all images or one per image (" +
+                       std::to_string(c.images.size()) + " images, " + std::to_string(a.lights.size()) + " lights)");
+    }
+    for (const std::string& l : a.lights) c.lights.push_back(ParseVector3(l, "--light"));
+    if (c.lights.size() == 1) c.lights.resize(c.images.size(), c.lights[0]);
+  }
+  for (size_t k = 0; k < c.lights.size(); ++k) {
+    const std::string what = lights_file.empty() ? "--light" : lights_file + ": light " + std::to_string(k + 1);
+    NormalizedDirection(c.lights[k], what.c_str());
+    if (c.lights[k].head<2>().norm() < 1e-12 && c.lights[k].z() < 0) {
+      throw UsageError(what + " points straight away from the camera; nothing it lights is visible");
+    }
+  }
+  if (!intensities_file.empty()) {
+    c.intensities = ReadVectorsFile(intensities_file);
+    if (c.intensities.size() != c.images.size()) {
+      throw std::runtime_error(intensities_file + ": " + std::to_string(c.intensities.size()) + " intensities for " +
+                               std::to_string(c.images.size()) + " images");
+    }
+    for (size_t k = 0; k < c.intensities.size(); ++k) {
+      if (!(c.intensities[k].array() > 0).all()) {
+        throw std::runtime_error(intensities_file + ": intensity " + std::to_string(k + 1) + " is not positive");
+      }
+    }
+  }
+  return c;
+}
+
+// The sphere: given, from a mask, or detected (per image, then the median
+// circle of the images where it was found: one camera, one sphere).
+Circle FindSphere(const FitArgs& a, const Capture& c, const std::vector<std::shared_ptr<Image>>& images) {
+  if (!a.circle.empty()) {
+    const auto v = ParseNumbers(a.circle, 3, "--circle");
+    const Circle circle{v[0], v[1], v[2]};
+    try {
+      circle.Check();
+    } catch (const std::invalid_argument& e) {
+      throw UsageError(std::string("--circle: ") + e.what());
+    }
+    return circle;
+  }
+  if (!c.mask.empty()) {
+    ReadOptions linear;
+    linear.colorspace = Colorspace::kLinear;
+    const DetectedSphere s = SphereFromMask(ReadImage(c.mask, linear));
+    Log("fit", "sphere from mask " + c.mask + ": " + CircleText(s.circle));
+    return s.circle;
+  }
+  std::vector<double> cx, cy, r;
+  size_t most = 0;
+  for (size_t k = 0; k < images.size(); ++k) {
+    const auto found = DetectSpheres(*images[k]);
+    most = std::max(most, found.size());
+    if (a.sphere > 0 && int(found.size()) < a.sphere) continue;
+    if (found.empty()) continue;
+    const Circle& s = found[a.sphere > 0 ? a.sphere - 1 : 0].circle;
+    cx.push_back(s.cx_px);
+    cy.push_back(s.cy_px);
+    r.push_back(s.radius_px);
+  }
+  if (r.empty()) {
+    if (a.sphere > 0 && most > 0) {
+      throw UsageError("--sphere " + std::to_string(a.sphere) + ": only " + std::to_string(most) + " spheres found");
+    }
+    throw FitFailure(c.images.front() + ": no sphere found; give the circle with --circle CX,CY,R or a --mask");
+  }
+  auto median = [](std::vector<double> v) {
+    std::nth_element(v.begin(), v.begin() + v.size() / 2, v.end());
+    return v[v.size() / 2];
+  };
+  const Circle circle{median(cx), median(cy), median(r)};
+  std::string line = "sphere detected in " + std::to_string(r.size()) + " of " + std::to_string(images.size()) +
+                     " images: " + CircleText(circle);
+  if (most > 1 && a.sphere == 0) {
+    line += "; " + std::to_string(most) + " spheres in view, fitting the best (choose with --sphere K, see ctfit detect)";
+  }
+  Log("fit", line);
+  return circle;
+}
 
 // "--fix eta=1.5", "--fix kd=0.5,0.3,0.2", "--fix kd_r=0.5".
 void ApplyFix(const std::string& text, FixedParameters* fixed) {
@@ -51,6 +177,12 @@ void ApplyFix(const std::string& text, FixedParameters* fixed) {
   (*fixed)[*index] = ParseNumber(value, "--fix " + name);
 }
 
+std::string CircleText(const Circle& c) {
+  char text[96];
+  std::snprintf(text, sizeof(text), "(%.2f, %.2f) r %.2f px", c.cx_px, c.cy_px, c.radius_px);
+  return text;
+}
+
 std::string Summary(const FitResult& r) {
   char line[512];
   const Material& m = r.material;
@@ -71,42 +203,34 @@ int Run(const FitArgs& a) {
   for (const std::string& f : a.fix) ApplyFix(f, &options.fixed);
   options.Check();
   if (!a.quiet) options.progress = [](const std::string& line) { Log("fit", line); };
-
-  if (a.circle.empty()) {
-    throw UsageError("--circle CX,CY,R is required (sphere detection comes with `ctfit detect`)");
+  const Capture capture = GatherCapture(a);
+  if (!a.output.empty()) {
+    std::vector<std::string> inputs = capture.images;
+    if (!capture.mask.empty()) inputs.push_back(capture.mask);
+    CheckOutputIsNotAnInput(a.output, inputs);
   }
-  const auto c = ParseNumbers(a.circle, 3, "--circle");
-  const Circle circle{c[0], c[1], c[2]};
-  try {
-    circle.Check();
-  } catch (const std::invalid_argument& e) {
-    throw UsageError(std::string("--circle: ") + e.what());
-  }
-  if (a.lights.size() != 1 && a.lights.size() != a.images.size()) {
-    throw UsageError("--light: give one direction for all images or one per image (" +
-                     std::to_string(a.images.size()) + " images, " +
-                     std::to_string(a.lights.size()) + " lights)");
-  }
-  std::vector<Eigen::Vector3d> lights;
-  for (const std::string& l : a.lights) {
-    const Eigen::Vector3d d = ParseVector3(l, "--light");
-    NormalizedDirection(d, "--light");
-    if (d.z() <= 0 && d.head<2>().norm() < 1e-12) {
-      throw UsageError("--light " + l + ": points away from the camera; nothing it lights is visible");
-    }
-    lights.push_back(d);
-  }
-  if (!a.output.empty()) CheckOutputIsNotAnInput(a.output, a.images);
 
   ReadOptions read;
   read.colorspace = ParseColorspace(a.colorspace);
+  std::vector<std::shared_ptr<Image>> images;
+  for (const std::string& path : capture.images) images.push_back(std::make_shared<Image>(ReadImage(path, read)));
+  for (size_t k = 1; k < images.size(); ++k) {
+    if (images[k]->width != images[0]->width || images[k]->height != images[0]->height) {
+      throw std::runtime_error(capture.images[k] + ": is " + std::to_string(images[k]->width) + "x" +
+                               std::to_string(images[k]->height) + ", the first image " +
+                               std::to_string(images[0]->width) + "x" + std::to_string(images[0]->height) +
+                               " (one camera, one sphere)");
+    }
+  }
+  const Circle circle = FindSphere(a, capture, images);
   std::vector<Observation> observations;
-  for (size_t k = 0; k < a.images.size(); ++k) {
+  for (size_t k = 0; k < images.size(); ++k) {
     Observation o;
-    o.image = std::make_shared<Image>(ReadImage(a.images[k], read));
+    o.image = images[k];
     o.sphere = circle;
-    o.light = lights.size() == 1 ? lights[0] : lights[k];
-    o.label = a.images[k];
+    o.light = capture.lights[k];
+    if (!capture.intensities.empty()) o.intensity = capture.intensities[k];
+    o.label = capture.images[k];
     observations.push_back(std::move(o));
   }
 
@@ -115,17 +239,17 @@ int Run(const FitArgs& a) {
     result = FitMaterial(observations, options);
   } catch (const std::invalid_argument& e) {
     // No pixels etc.: the input does not allow a fit.
-    throw FitFailure(a.images.front() + ": " + e.what());
+    throw FitFailure(capture.images.front() + ": " + e.what());
   }
   if (!result.usable) {
-    throw FitFailure(a.images.front() + ": the fit did not converge to a usable result (" +
+    throw FitFailure(capture.images.front() + ": the fit did not converge to a usable result (" +
                      result.termination + ")");
   }
   std::string text;
   try {
     text = FitResultJson(result, observations, options);
   } catch (const std::runtime_error& e) {
-    throw FitFailure(a.images.front() + ": " + e.what());
+    throw FitFailure(capture.images.front() + ": " + e.what());
   }
   if (a.output.empty()) {
     std::cout << text;
@@ -142,11 +266,21 @@ int Run(const FitArgs& a) {
 std::function<int()> SetupFitCommand(CLI::App& app) {
   auto args = std::make_shared<FitArgs>();
   CLI::App* sub = app.add_subcommand("fit", "Fit the Cook-Torrance material of a sphere to its image(s)");
-  sub->add_option("images", args->images, "Image(s) of the sphere")->required()->check(CLI::ExistingPath);
+  sub->add_option("images", args->images, "Image(s) of the sphere, one camera")->check(CLI::ExistingPath);
   sub->add_option("--light", args->lights,
-                  "Direction toward the light X,Y,Z, camera frame (once, or once per image)")
-      ->required();
-  sub->add_option("--circle", args->circle, "Sphere in the image CX,CY,R in pixels");
+                  "Direction toward the light X,Y,Z, camera frame (once, or once per image)");
+  sub->add_option("--lights", args->lights_file, "File of light directions, one 'x y z' line per image")
+      ->check(CLI::ExistingFile);
+  sub->add_option("--intensities", args->intensities_file,
+                  "File of light RGB intensities, one 'r g b' line per image (images are divided by them)")
+      ->check(CLI::ExistingFile);
+  sub->add_option("--dataset", args->dataset,
+                  "DiLiGenT-layout folder: filenames.txt, light_directions.txt, light_intensities.txt, mask.png")
+      ->check(CLI::ExistingDirectory);
+  sub->add_option("--circle", args->circle, "Sphere in the image CX,CY,R in pixels (default: detected)");
+  sub->add_option("--mask", args->mask, "Take the sphere's circle from this mask image")->check(CLI::ExistingFile);
+  sub->add_option("--sphere", args->sphere, "Fit the K-th detected sphere (1 = best; see ctfit detect)")
+      ->check(CLI::PositiveNumber);
   sub->add_option("-o,--output", args->output, "Material JSON to write (default: stdout)");
   sub->add_option("--colorspace", args->colorspace,
                   "auto (8-bit sRGB, 16-bit/float linear), srgb or linear")->capture_default_str()

@@ -136,6 +136,7 @@ GridScanResult InitializeByGridScan(const std::vector<PixelSamples>& samples,
   std::vector<double> diffuse, value, n_dot_h, fresnel_cosine, geometry;
   for (const auto& s : scanned) {
     for (size_t i = 0; i < s.size(); ++i) {
+      if (s.censored[i]) continue;  // a lower bound, not a value: no place in a least-squares start
       const ShadingCosines<double> c{s.n_dot_l[i], s.nz[i], s.n_dot_h[i], s.v_dot_h};
       const bool lit = c.n_dot_l > 0 && c.n_dot_v > 0 && c.n_dot_h > 0;
       diffuse.push_back(DiffuseCosine(c));
@@ -146,6 +147,7 @@ GridScanResult InitializeByGridScan(const std::vector<PixelSamples>& samples,
     }
   }
   const size_t n = diffuse.size();
+  if (n == 0) throw std::invalid_argument("every usable pixel is saturated");
 
   // Roughness log-spaced (ratio 1.12) over the range real materials take;
   // eta from nearly index-matched to metal-like.

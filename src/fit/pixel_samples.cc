@@ -46,7 +46,7 @@ PixelSamples SelectPixels(const Observation& observation,
     for (int col = col0; col <= col1; ++col) {
       const Eigen::Vector2d p = PixelCenter(col, row);
       if (!(NormalizedRadius(circle, p.x(), p.y()) < selection.rim_fraction) ||
-          !PixelInsideCircle(circle, col, row) || image.IsSaturated(col, row)) {
+          !PixelInsideCircle(circle, col, row) || (image.IsSaturated(col, row) && !selection.censor_saturated)) {
         continue;
       }
       const float* px = image.At(col, row);
@@ -61,6 +61,7 @@ PixelSamples SelectPixels(const Observation& observation,
       out.n_dot_l.push_back(n->dot(l));
       out.n_dot_h.push_back(n->dot(h));
       for (int c = 0; c < 3; ++c) out.value.push_back(px[c] / observation.intensity[c]);
+      out.censored.push_back(image.IsSaturated(col, row) ? 1 : 0);
     }
   }
   return out;
@@ -97,6 +98,7 @@ std::vector<PixelSamples> Subsample(const std::vector<PixelSamples>& samples, si
       sub.n_dot_l.push_back(s.n_dot_l[i]);
       sub.n_dot_h.push_back(s.n_dot_h[i]);
       for (int c = 0; c < 3; ++c) sub.value.push_back(s.value[3 * i + c]);
+      sub.censored.push_back(s.censored[i]);
     }
     out.push_back(std::move(sub));
   }

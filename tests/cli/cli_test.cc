@@ -1,6 +1,7 @@
 // End to end through the real binary: render -> fit -> compare with the truth.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <array>
 #include <cstdio>
 #include <filesystem>
@@ -110,6 +111,86 @@ TEST(Cli, SphereOutsideTheImageIsAFitFailure) {
                       (d / "c.json").string());
   EXPECT_EQ(r.code, 4) << r.output;
   EXPECT_FALSE(fs::exists(d / "c.json"));
+}
+
+}  // namespace
+
+namespace {
+
+TEST(Cli, DetectPrintsTheSphereAndDrawsAnOverlay) {
+  const fs::path d = Dir();
+  ASSERT_EQ(Ctfit("render -o " + (d / "det.png").string() +
+                  " --m 0.3 --eta 1.5 --ks 0.3 --kd 0.5,0.4,0.3 --size 300x240 --circle 140.3,118.6,80.4 --backdrop gradient")
+                .code,
+            0);
+  const RunResult r = Ctfit("detect " + (d / "det.png").string() + " -o " + (d / "spheres.json").string() +
+                            " --overlay " + (d / "overlay.png").string());
+  ASSERT_EQ(r.code, 0) << r.output;
+  const auto list = Load(d / "spheres.json");
+  ASSERT_EQ(list.size(), 1u);
+  EXPECT_NEAR(list[0]["cx"].get<double>(), 140.3, 0.1);
+  EXPECT_NEAR(list[0]["radius"].get<double>(), 80.4, 0.1);
+  for (const char* key : {"score", "edge_points", "residual_px", "cy"}) EXPECT_TRUE(list[0].contains(key)) << key;
+  EXPECT_TRUE(fs::exists(d / "overlay.png"));
+}
+
+TEST(Cli, DetectWithoutASphereExitsFourWithAHint) {
+  const fs::path d = Dir();
+  ASSERT_EQ(Ctfit("render -o " + (d / "empty.png").string() +
+                  " --m 0.3 --eta 1.5 --ks 0.3 --kd 0.5 --circle -500,-500,10 --backdrop gradient")
+                .code,
+            0);
+  const RunResult r = Ctfit("detect " + (d / "empty.png").string());
+  EXPECT_EQ(r.code, 4) << r.output;
+  EXPECT_NE(r.output.find("--circle"), std::string::npos) << r.output;
+  const RunResult f = Ctfit("fit " + (d / "empty.png").string() + " --light 0,0,1 -o " + (d / "e.json").string());
+  EXPECT_EQ(f.code, 4) << f.output;
+  EXPECT_FALSE(fs::exists(d / "e.json"));
+}
+
+TEST(Cli, FitFindsTheSphereItselfAndReadsALightsFile) {
+  const fs::path d = Dir();
+  const std::string material = " --m 0.2 --eta 1.6 --ks 0.5 --kd 0.5,0.3,0.2 --ambient 0.01";
+  const char* lights[] = {"0.3,0.4,1", "-0.5,0.2,1", "0.1,-0.6,0.8"};
+  std::ofstream list(d / "lights.txt");
+  for (int k = 0; k < 3; ++k) {
+    ASSERT_EQ(Ctfit("render -o " + (d / ("multi" + std::to_string(k) + ".exr")).string() + material +
+                    " --size 220 --circle 108.2,112.7,85.3 --light " + lights[k])
+                  .code,
+              0);
+    std::string l = lights[k];
+    std::replace(l.begin(), l.end(), ',', ' ');
+    list << l << "\n";
+  }
+  list.close();
+  const RunResult r = Ctfit("fit " + (d / "multi0.exr").string() + " " + (d / "multi1.exr").string() + " " +
+                            (d / "multi2.exr").string() + " --lights " + (d / "lights.txt").string() + " -o " +
+                            (d / "multi.json").string());
+  ASSERT_EQ(r.code, 0) << r.output;
+  EXPECT_NE(r.output.find("sphere detected in 3 of 3 images"), std::string::npos) << r.output;
+  const auto j = Load(d / "multi.json");
+  EXPECT_NEAR(j["inputs"][0]["sphere"]["radius"].get<double>(), 85.3, 0.1);
+  EXPECT_EQ(j["inputs"].size(), 3u);
+  // The detected circle is good to a few hundredths of a pixel, which is what
+  // limits these parameters here.
+  EXPECT_NEAR(j["parameters"]["m"].get<double>(), 0.2, 0.002);
+  EXPECT_NEAR(j["parameters"]["eta"].get<double>(), 1.6, 0.05);
+  EXPECT_NEAR(j["parameters"]["kd"][0].get<double>(), 0.5, 0.005);
+}
+
+TEST(Cli, LightsFileWithTheWrongNumberOfRowsIsRefusedByName) {
+  const fs::path d = Dir();
+  ASSERT_EQ(Ctfit("render -o " + (d / "one.exr").string() + " --m 0.3 --eta 1.5 --ks 0.3 --kd 0.4").code, 0);
+  std::ofstream(d / "two_lights.txt") << "0 0 1\n0.1 0.2 0.9\n";
+  const RunResult r = Ctfit("fit " + (d / "one.exr").string() + " --lights " + (d / "two_lights.txt").string() +
+                            " --circle 128,128,102.4");
+  EXPECT_EQ(r.code, 3) << r.output;
+  EXPECT_NE(r.output.find("two_lights.txt: 2 light directions for 1 images"), std::string::npos) << r.output;
+  std::ofstream(d / "bad_lights.txt") << "0 0 x\n";
+  const RunResult b = Ctfit("fit " + (d / "one.exr").string() + " --lights " + (d / "bad_lights.txt").string() +
+                            " --circle 128,128,102.4");
+  EXPECT_EQ(b.code, 3) << b.output;
+  EXPECT_NE(b.output.find("bad_lights.txt:1"), std::string::npos) << b.output;
 }
 
 }  // namespace

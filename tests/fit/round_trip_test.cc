@@ -115,9 +115,20 @@ TEST(RoundTrip, NoisySrgb8RecoversRoughnessDiffuseAndSpecular) {
     const Observation obs =
         testing::RenderThroughFile(c.truth, o, testing::TempPath("noisy" + std::to_string(trial++) + ".png"));
     ASSERT_EQ(obs.image->decoded_as, Colorspace::kSrgb);
-    const FitResult r = FitMaterial({obs}, {});
-    ASSERT_TRUE(r.usable);
     const std::string where = Describe(c);
+    // With one light, eta and ks trade off almost perfectly (correlation
+    // -0.99999 here; the highlight sits where n.l = v.h for every pixel), so
+    // at this noise ks alone is known to about 30% (its sigma says so): with
+    // eta free only m and kd are held to the bounds; with eta held,
+    // ks must come within 10% too.
+    const FitResult free = FitMaterial({obs}, {});
+    ASSERT_TRUE(free.usable);
+    ExpectRelative(free.material.m, c.truth.m, 0.03, "m (eta free)", where);
+    for (int ch = 0; ch < 3; ++ch) ExpectRelative(free.material.kd[ch], c.truth.kd[ch], 0.02, "kd (eta free)", where);
+    FitOptions held;
+    held.fixed[kParamEta] = c.truth.eta;
+    const FitResult r = FitMaterial({obs}, held);
+    ASSERT_TRUE(r.usable);
     ExpectRelative(r.material.m, c.truth.m, 0.03, "m", where);
     ExpectRelative(r.material.ks, c.truth.ks, 0.10, "ks", where);
     for (int ch = 0; ch < 3; ++ch) ExpectRelative(r.material.kd[ch], c.truth.kd[ch], 0.02, "kd", where);

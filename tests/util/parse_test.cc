@@ -38,3 +38,34 @@ TEST(Parse, ImageSizeIsSquareOrWidthByHeight) {
 
 }  // namespace
 }  // namespace ctfit
+
+#include "ctfit/util/vectors_file.h"
+
+namespace ctfit {
+namespace {
+
+TEST(VectorsFile, ReadsDiligentAndUwLayouts) {
+  const auto d = ParseVectorsText("-0.0635 -0.4317 0.8998\n0.1 0.2 0.97\n", "lights.txt");
+  ASSERT_EQ(d.size(), 2u);
+  EXPECT_EQ(d[0], Eigen::Vector3d(-0.0635, -0.4317, 0.8998));
+  const auto uw = ParseVectorsText("2\n0.1,0.2,0.9\n\n# comment\n0 0 1\r\n", "uw.txt");
+  ASSERT_EQ(uw.size(), 2u);
+  EXPECT_EQ(uw[1], Eigen::Vector3d(0, 0, 1));
+}
+
+TEST(VectorsFile, NamesTheLineOfEveryProblem) {
+  const std::pair<const char*, const char*> bad[] = {
+      {"", "no vectors"}, {"1 2\n", "l.txt:1: expected three numbers"}, {"1 2 x\n", "l.txt:1"},
+      {"3\n1 2 3\n", "header"}, {"1 2 3\n4 5 6 7\n", "l.txt:2"}, {"1 2 nan\n", "l.txt:1"}};
+  for (const auto& [text, expect] : bad) {
+    try {
+      ParseVectorsText(text, "l.txt");
+      ADD_FAILURE() << "accepted '" << text << "'";
+    } catch (const std::runtime_error& e) {
+      EXPECT_NE(std::string(e.what()).find(expect), std::string::npos) << e.what();
+    }
+  }
+}
+
+}  // namespace
+}  // namespace ctfit

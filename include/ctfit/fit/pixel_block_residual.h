@@ -3,7 +3,8 @@
 //
 // Model (brdf/cook_torrance.h): for pixel i and channel c
 //   r_ic = ambient_c + kd_c max(n.l, 0) + ks S(m, eta) - I_ic
-// with I the pixel value divided by the light's intensity (so Is = 1).
+// with I the pixel value divided by the light's intensity (so Is = 1); for a
+// saturated pixel only r_ic = min(r_ic, 0) (pixel_samples.h).
 // One residual block evaluates a few hundred pixels: a block per pixel would
 // spend most of the time in Ceres' per-block bookkeeping.
 //
@@ -45,13 +46,17 @@ class PixelBlockResidual {
       const T specular = CookTorranceS(cosines, m, eta, angle_);
       const T diffuse = DiffuseCosine(cosines);
       for (int c = 0; c < 3; ++c) {
-        *r++ = CookTorranceChannel(diffuse,
-                                   specular,
-                                   ks,
-                                   material[kParamKdR + c],
-                                   material[kParamAmbientR + c],
-                                   one) -
-               T(s.value[3 * i + c]);
+        const T residual = CookTorranceChannel(diffuse,
+                                               specular,
+                                               ks,
+                                               material[kParamKdR + c],
+                                               material[kParamAmbientR + c],
+                                               one) -
+                           T(s.value[3 * i + c]);
+        // A saturated pixel only says the truth is not darker than its value:
+        // a prediction above it costs nothing (a one-sided, censored residual).
+        using std::fmin;
+        *r++ = s.censored[i] ? fmin(residual, T(0.0)) : residual;
       }
     }
     return true;

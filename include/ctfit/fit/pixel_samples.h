@@ -3,6 +3,7 @@
 // on the pixel computed once (normals, cosines, validity), structure of arrays.
 
 #include <cstddef>
+#include <cstdint>
 #include <vector>
 
 #include "ctfit/fit/observation.h"
@@ -14,6 +15,11 @@ struct PixelSelection {
   // is where circle errors tilt normals most and the silhouette mixes in
   // background) and whose whole square lies inside the circle.
   double rim_fraction = 0.98;
+  // Keep saturated pixels as censored observations: the true value is at
+  // least what the sensor clipped at, so the fit is told "not darker than
+  // this" instead of nothing. Without them a fit may put an arbitrarily tall,
+  // narrow peak inside a clipped highlight (seen on DiLiGenT: ks 26, m 0.03).
+  bool censor_saturated = true;
 };
 
 struct PixelSamples {
@@ -24,6 +30,8 @@ struct PixelSamples {
   double v_dot_h = 1.0;         // the same for every pixel: orthographic view, one light
   // 3 per pixel: linear RGB divided by the light's intensity.
   std::vector<double> value;
+  // 1 where the pixel was saturated: its values are lower bounds.
+  std::vector<uint8_t> censored;
 
   size_t size() const { return col.size(); }
 };

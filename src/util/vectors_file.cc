@@ -1,0 +1,86 @@
+#include "ctfit/util/vectors_file.h"
+
+#include <cmath>
+#include <fstream>
+#include <sstream>
+#include <stdexcept>
+
+#include "ctfit/util/parse.h"
+
+namespace ctfit {
+namespace {
+
+std::string Slurp(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw std::runtime_error(path + ": cannot open");
+  std::ostringstream s;
+  s << in.rdbuf();
+  if (in.bad()) throw std::runtime_error(path + ": cannot read");
+  return s.str();
+}
+
+std::vector<std::string> Tokens(std::string line) {
+  for (char& c : line) if (c == ',' || c == '\t' || c == '\r') c = ' ';
+  std::istringstream s(line);
+  std::vector<std::string> out;
+  std::string t;
+  while (s >> t) out.push_back(t);
+  return out;
+}
+
+}  // namespace
+
+std::vector<Eigen::Vector3d> ParseVectorsText(const std::string& text, const std::string& label) {
+  std::istringstream in(text);
+  std::string line;
+  std::vector<std::pair<int, std::vector<std::string>>> rows;
+  int number = 0;
+  while (std::getline(in, line)) {
+    ++number;
+    const auto tokens = Tokens(line);
+    if (tokens.empty() || tokens[0][0] == '#') continue;
+    rows.emplace_back(number, tokens);
+  }
+  if (rows.empty()) throw std::runtime_error(label + ": no vectors (expected lines of three numbers)");
+  size_t first = 0;
+  if (rows[0].second.size() == 1) {
+    const std::string where = label + ":" + std::to_string(rows[0].first);
+    const double count = ParseNumber(rows[0].second[0], where);
+    if (count != std::floor(count) || count != double(rows.size() - 1)) {
+      throw std::runtime_error(where + ": a header line must give the number of vectors that follow (" +
+                               std::to_string(rows.size() - 1) + ")");
+    }
+    first = 1;
+  }
+  std::vector<Eigen::Vector3d> out;
+  for (size_t i = first; i < rows.size(); ++i) {
+    const std::string where = label + ":" + std::to_string(rows[i].first);
+    if (rows[i].second.size() != 3) {
+      throw std::runtime_error(where + ": expected three numbers, found " + std::to_string(rows[i].second.size()));
+    }
+    Eigen::Vector3d v;
+    try {
+      for (int k = 0; k < 3; ++k) v[k] = ParseNumber(rows[i].second[k], where);
+    } catch (const std::invalid_argument& e) {
+      throw std::runtime_error(e.what());
+    }
+    out.push_back(v);
+  }
+  if (out.empty()) throw std::runtime_error(label + ": no vectors after the header");
+  return out;
+}
+
+std::vector<Eigen::Vector3d> ReadVectorsFile(const std::string& path) { return ParseVectorsText(Slurp(path), path); }
+
+std::vector<std::string> ReadLines(const std::string& path) {
+  std::istringstream in(Slurp(path));
+  std::vector<std::string> out;
+  std::string line;
+  while (std::getline(in, line)) {
+    while (!line.empty() && (line.back() == '\r' || line.back() == ' ' || line.back() == '\t')) line.pop_back();
+    if (!line.empty()) out.push_back(line);
+  }
+  return out;
+}
+
+}  // namespace ctfit

@@ -26,9 +26,27 @@ EdgeModel::EdgeModel(double sigma_px) : sigma_(sigma_px), table_x0_(-12.0), tabl
     }
     sqrt_table_[i] = sum;
   }
+  // Tabulate all basis functions: LocateEdge evaluates them for every sample
+  // at every trial edge, and erfc/exp there were a tenth of a detection.
+  basis_table_.resize(size_t(n) * kNumBasis);
+  for (int i = 0; i < n; ++i) ExactBasis(table_x0_ + i * table_step_, &basis_table_[size_t(i) * kNumBasis]);
 }
 
 void EdgeModel::Basis(double x, double out[kNumBasis]) const {
+  const double f = (x - table_x0_) / table_step_;
+  const int last = int(sqrt_table_.size()) - 1;
+  if (f <= 0 || f >= last) {
+    ExactBasis(x, out);
+    return;
+  }
+  const int i = int(f);
+  const double a = f - i;
+  const double* lo = &basis_table_[size_t(i) * kNumBasis];
+  const double* hi = lo + kNumBasis;
+  for (int k = 0; k < kNumBasis; ++k) out[k] = (1 - a) * lo[k] + a * hi[k];
+}
+
+void EdgeModel::ExactBasis(double x, double out[kNumBasis]) const {
   const double z = x / sigma_;
   out[0] = 1.0;
   out[1] = Phi(z);                                      // K * H(x)

@@ -180,6 +180,9 @@ std::optional<DetectedSphere> Refine(const cv::Mat1f& search, const cv::Mat1f& s
     const EdgeScan scan = RadialEdges(search, c, bands[i], noise, last ? model : nullptr, &smooth);
     noise = scan.noise;
     rays = scan.rays;
+    // Too few edges on the first, widest search: no circle here worth the
+    // narrower ones.
+    if (i == 0 && scan.points.size() < 0.15 * scan.rays) return std::nullopt;
     auto next = FitCircleRobust(scan.points, c);
     if (!next || next->circle.radius_px <= 2 || !std::isfinite(next->circle.cx_px)) return std::nullopt;
     if (std::hypot(next->circle.cx_px - c.cx_px, next->circle.cy_px - c.cy_px) > 0.5 * c.radius_px) return std::nullopt;
@@ -276,6 +279,67 @@ std::vector<Circle> HoughProposals(const cv::Mat1b& image, double min_r, double 
   return out;
 }
 
+// The smoothed linear and log luminance in a ring around a circle, in the
+// circle's bounding box (origin x0, y0), computed only in the 64 px tiles the
+// ring crosses: at 24 MP the whole-image smoothing took 1.3 s, the ring's
+// tiles a few hundredths.
+struct RingImages {
+  cv::Mat1f smooth, search;
+  int x0 = 0, y0 = 0;
+};
+
+RingImages SmoothRing(const cv::Mat1f& lum, const Circle& c, double inner, double outer, double white) {
+  RingImages ring;
+  ring.x0 = std::max(0, int(std::floor(c.cx_px - outer)));
+  ring.y0 = std::max(0, int(std::floor(c.cy_px - outer)));
+  const int x1 = std::min(lum.cols, int(std::ceil(c.cx_px + outer)) + 1);
+  const int y1 = std::min(lum.rows, int(std::ceil(c.cy_px + outer)) + 1);
+  if (x1 <= ring.x0 || y1 <= ring.y0) return ring;
+  ring.smooth = cv::Mat1f::zeros(y1 - ring.y0, x1 - ring.x0);
+  ring.search = cv::Mat1f::zeros(y1 - ring.y0, x1 - ring.x0);
+  constexpr int kTile = 64;
+  const int pad = int(std::ceil(4 * kSmoothingSigma)) + 1;
+  std::vector<cv::Rect> tiles;
+  for (int ty = ring.y0; ty < y1; ty += kTile) {
+    for (int tx = ring.x0; tx < x1; tx += kTile) {
+      const cv::Rect t(tx, ty, std::min(kTile, x1 - tx), std::min(kTile, y1 - ty));
+      // Nearest and farthest points of the tile from the centre.
+      const double nx = std::clamp(c.cx_px, double(t.x), double(t.x + t.width)) - c.cx_px;
+      const double ny = std::clamp(c.cy_px, double(t.y), double(t.y + t.height)) - c.cy_px;
+      const double fx = std::max(std::abs(t.x - c.cx_px), std::abs(t.x + t.width - c.cx_px));
+      const double fy = std::max(std::abs(t.y - c.cy_px), std::abs(t.y + t.height - c.cy_px));
+      if (std::hypot(nx, ny) <= outer && std::hypot(fx, fy) >= inner) tiles.push_back(t);
+    }
+  }
+  std::vector<double> noise;
+  const cv::Rect whole(0, 0, lum.cols, lum.rows);
+  for (const cv::Rect& t : tiles) noise.push_back(NoiseSigma(lum(t)));
+  std::nth_element(noise.begin(), noise.begin() + noise.size() / 2, noise.end());
+  const float eps = float(std::max(2e-3 * white, 3.0 * (noise.empty() ? 0.0 : noise[noise.size() / 2])));
+  for (const cv::Rect& t : tiles) {
+    const cv::Rect padded = cv::Rect(t.x - pad, t.y - pad, t.width + 2 * pad, t.height + 2 * pad) & whole;
+    const cv::Rect inside(t.x - padded.x, t.y - padded.y, t.width, t.height);
+    const cv::Rect target(t.x - ring.x0, t.y - ring.y0, t.width, t.height);
+    cv::Mat1f blurred;
+    cv::GaussianBlur(lum(padded), blurred, cv::Size(0, 0), kSmoothingSigma, kSmoothingSigma, cv::BORDER_REPLICATE);
+    blurred(inside).copyTo(ring.smooth(target));
+    cv::Mat1f logged;
+    cv::max(lum(padded), 0.0f, logged);
+    logged += eps;
+    cv::log(logged, logged);
+    cv::GaussianBlur(logged, blurred, cv::Size(0, 0), kSmoothingSigma, kSmoothingSigma, cv::BORDER_REPLICATE);
+    blurred(inside).copyTo(ring.search(target));
+  }
+  return ring;
+}
+
+// The edge model for the detector's profile blur; its tables take tens of
+// milliseconds to build, so once per process.
+const EdgeModel& ProfileEdgeModel() {
+  static const EdgeModel model(kProfileSigma);
+  return model;
+}
+
 // Ranking: the amount of edge evidence (points on the circle, discounted by
 // their scatter), not the share of rays: a small highlight or blob is a
 // perfect little circle, while a dark chrome ball shows only part of its rim.
@@ -303,7 +367,7 @@ void DetectOptions::Check() const {
 
 std::optional<DetectedSphere> RefineSphere(const Image& image, const Circle& guess) {
   guess.Check();
-  const EdgeModel model(kProfileSigma);
+  const EdgeModel& model = ProfileEdgeModel();
   std::vector<double> bands = CoarseBands(guess.radius_px);
   bands.push_back(2.0);
   const cv::Mat1f lum = Luminance(image);
@@ -353,12 +417,12 @@ std::vector<DetectedSphere> DetectSpheres(const Image& image, const DetectOption
   const std::vector<Circle> fine_hough = HoughProposals(blurred, min_r_small, max_r_small);
   std::vector<Circle> proposals;
   const std::vector<Circle>* sources[] = {&blobs, &coarse_hough, &fine_hough};
-  const size_t quota[] = {8, 8, 24};
+  const size_t quota[] = {6, 6, 16};
   for (int k = 0; k < 3; ++k) {
     for (size_t i = 0; i < std::min(quota[k], sources[k]->size()); ++i) proposals.push_back((*sources[k])[i]);
   }
   std::vector<Circle> candidates;
-  constexpr size_t max_candidates = 32;
+  constexpr size_t max_candidates = 24;
   for (const Circle& c : proposals) {
     bool fresh = true;
     for (const Circle& k : candidates) {
@@ -396,17 +460,23 @@ std::vector<DetectedSphere> DetectSpheres(const Image& image, const DetectOption
 
   // Stage 2, at full resolution: a copy pixel covers [i s, (i + 1) s) here,
   // so coordinates scale directly; narrow searches, the last with the model.
-  const cv::Mat1f full_smooth = Smooth(lum);
-  const cv::Mat1f full_search = scale > 1.0 ? Smooth(LogLuminance(lum, white)) : small_search;
-  const EdgeModel model(kProfileSigma);
+  const EdgeModel& model = ProfileEdgeModel();
   std::vector<DetectedSphere> accepted;
   for (const DetectedSphere& s : survivors) {
     const Circle guess{s.circle.cx_px * scale, s.circle.cy_px * scale, s.circle.radius_px * scale};
     // The first band must reach well past the edge: the derivative's noise
     // is measured there, at least 4.5 px beyond each ray's edge.
     const double band = std::max(8.0, 1.5 * scale);
-    auto refined = Refine(full_search, full_smooth, guess, {band, 3.0, 2.0}, &model);
+    // Room for the model's window and the smoothing, and for the circle
+    // moving a few pixels between searches.
+    const double reach = band + 4.0 + 4 * kSmoothingSigma + 4.0;
+    const RingImages ring = SmoothRing(lum, guess, guess.radius_px - reach, guess.radius_px + reach, white);
+    if (ring.smooth.empty()) continue;
+    const Circle local{guess.cx_px - ring.x0, guess.cy_px - ring.y0, guess.radius_px};
+    auto refined = Refine(ring.search, ring.smooth, local, {band, 3.0, 2.0}, &model);
     if (!refined) continue;
+    refined->circle.cx_px += ring.x0;
+    refined->circle.cy_px += ring.y0;
     const double support = double(refined->edge_points) / refined->rays;
     if (support < options.min_support || refined->residual_px > options.max_residual_px) continue;
     bool keep = true;
@@ -446,7 +516,7 @@ DetectedSphere SphereFromMask(const Image& mask) {
   cv::Mat1f region(mask.height, mask.width);
   for (int row = 0; row < mask.height; ++row)
     for (int col = 0; col < mask.width; ++col) region(row, col) = labels.at<int>(row, col) == best ? 1.0f : 0.0f;
-  const EdgeModel model(kProfileSigma);
+  const EdgeModel& model = ProfileEdgeModel();
   const cv::Mat1f smooth_region = Smooth(region);
   auto refined = Refine(smooth_region, smooth_region, guess, {std::max(3.0, 0.05 * guess.radius_px), 2.5, 2.0}, &model);
   if (!refined || double(refined->edge_points) / refined->rays < 0.5) {

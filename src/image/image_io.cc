@@ -92,38 +92,70 @@ Image ReadImage(const std::string& path, const ReadOptions& options) {
                              ", more than the limit of " + std::to_string(options.max_pixels) +
                              " pixels (--max-pixels)");
   }
-  std::vector<float> raw(size_t(w) * h * nch);
-  if (!in->read_image(0, 0, 0, nch, OIIO::TypeDesc::FLOAT, raw.data())) {
-    std::string why = in->geterror();
-    if (why.empty()) why = "cannot decode pixels";
-    throw std::runtime_error(path + ": " + why);
-  }
-  in->close();
-
   Image image(static_cast<int>(w), static_cast<int>(h));
   image.path = path;
   image.source_format = FormatOf(spec.format);
   image.source_channels = nch;
-  const bool integer = IsIntegerFormat(spec.format);
   Colorspace cs = options.colorspace;
   if (cs == Colorspace::kAuto) {
     cs = spec.format.basetype == OIIO::TypeDesc::UINT8 ? Colorspace::kSrgb : Colorspace::kLinear;
   }
   image.decoded_as = cs;
-  const double saturation = integer ? options.integer_saturation : options.float_saturation;
-  const bool check_saturation = integer || options.float_saturation > 0.0;
   // Grey (+ alpha) images replicate their first channel.
   const int channel_of[3] = {0, nch >= 3 ? 1 : 0, nch >= 3 ? 2 : 0};
   const size_t count = size_t(w) * h;
-  for (size_t i = 0; i < count; ++i) {
-    bool saturated = false;
-    for (int c = 0; c < 3; ++c) {
-      const float v = raw[i * nch + channel_of[c]];
-      if (check_saturation && v >= saturation) saturated = true;
-      image.rgb[i * 3 + c] = cs == Colorspace::kSrgb ? float(SrgbToLinear(v)) : v;
+  auto fail = [&] {
+    std::string why = in->geterror();
+    if (why.empty()) why = "cannot decode pixels";
+    throw std::runtime_error(path + ": " + why);
+  };
+  if (IsIntegerFormat(spec.format)) {
+    // 8- and 16-bit files: decode through a table of every code value (a
+    // pow() per channel took 2 s of a 24 MP JPEG's 2.7 s load, measured).
+    const bool eight = spec.format.basetype == OIIO::TypeDesc::UINT8;
+    const int codes = eight ? 256 : 65536;
+    std::vector<float> table(codes);
+    for (int k = 0; k < codes; ++k) {
+      const double v = double(k) / (codes - 1);
+      table[k] = float(cs == Colorspace::kSrgb ? SrgbToLinear(v) : v);
     }
-    image.saturated[i] = saturated ? 1 : 0;
+    const int saturated_code = int(std::ceil(options.integer_saturation * (codes - 1)));
+    auto convert = [&](const auto* raw) {
+      for (size_t i = 0; i < count; ++i) {
+        bool saturated = false;
+        for (int c = 0; c < 3; ++c) {
+          const int code = raw[i * nch + channel_of[c]];
+          saturated = saturated || code >= saturated_code;
+          image.rgb[i * 3 + c] = table[code];
+        }
+        image.saturated[i] = saturated ? 1 : 0;
+      }
+    };
+    if (eight) {
+      std::vector<uint8_t> raw(count * nch);
+      if (!in->read_image(0, 0, 0, nch, OIIO::TypeDesc::UINT8, raw.data())) fail();
+      convert(raw.data());
+    } else {
+      // Other integer types are read as 16-bit: ample for a measurement.
+      std::vector<uint16_t> raw(count * nch);
+      if (!in->read_image(0, 0, 0, nch, OIIO::TypeDesc::UINT16, raw.data())) fail();
+      convert(raw.data());
+    }
+  } else {
+    std::vector<float> raw(count * nch);
+    if (!in->read_image(0, 0, 0, nch, OIIO::TypeDesc::FLOAT, raw.data())) fail();
+    const bool check_saturation = options.float_saturation > 0.0;
+    for (size_t i = 0; i < count; ++i) {
+      bool saturated = false;
+      for (int c = 0; c < 3; ++c) {
+        const float v = raw[i * nch + channel_of[c]];
+        saturated = saturated || (check_saturation && v >= options.float_saturation);
+        image.rgb[i * 3 + c] = cs == Colorspace::kSrgb ? float(SrgbToLinear(std::clamp(v, 0.0f, 1.0f))) : v;
+      }
+      image.saturated[i] = saturated ? 1 : 0;
+    }
   }
+  in->close();
   return image;
 }
 

@@ -23,8 +23,10 @@ class EdgeModel {
   // sigma_px: total blur of the profile (> 0).
   explicit EdgeModel(double sigma_px);
 
-  // The blurred basis functions at x (px).
+  // The blurred basis functions at x (px), interpolated from a 0.01 px table.
   void Basis(double x, double out[kNumBasis]) const;
+  // The same from the formulas (and the sqrt term's table).
+  void ExactBasis(double x, double out[kNumBasis]) const;
 
   // Edge position within [center - search, center + search] for a profile
   // sampled at t = t0 + i * step; NaN samples are skipped. Returns NaN if the
@@ -35,7 +37,8 @@ class EdgeModel {
  private:
   double sigma_;
   double table_x0_, table_step_;
-  std::vector<double> sqrt_table_;  // K * sqrt(-x) H(-x), tabulated
+  std::vector<double> sqrt_table_;   // K * sqrt(-x) H(-x), tabulated
+  std::vector<double> basis_table_;  // all basis functions, kNumBasis per entry
 };
 
 }  // namespace ctfit

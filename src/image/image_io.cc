@@ -8,6 +8,7 @@
 #include <cmath>
 #include <filesystem>
 #include <stdexcept>
+#include <type_traits>
 
 #include "ctfit/image/color.h"
 #include "ctfit/util/atomic_file.h"
@@ -224,27 +225,27 @@ void WriteDisplayImage(const std::string& path, int width, int height, const std
 void WriteImage(const std::string& path, const Image& image, const WriteOptions& options) {
   const OutputEncoding enc = EncodingForPath(path, options);
   const size_t count = size_t(image.width) * image.height * 3;
+  // Quantise here (round to nearest, clamp) rather than leave it to OIIO, so
+  // the encoding is explicit and the same for every writer.
+  auto quantise = [&](auto* out, double max_code) {
+    for (size_t i = 0; i < count; ++i) {
+      const double v = enc.srgb ? LinearToSrgb(image.rgb[i]) : std::clamp<double>(image.rgb[i], 0, 1);
+      out[i] = static_cast<std::remove_pointer_t<decltype(out)>>(std::lround(v * max_code));
+    }
+  };
   OIIO::TypeDesc type = OIIO::TypeDesc::FLOAT;
   std::vector<uint8_t> u8;
   std::vector<uint16_t> u16;
   const void* data = image.rgb.data();
-  // Quantise here (round to nearest, clamp) rather than leave it to OIIO, so
-  // the encoding is explicit and the same for every writer.
   if (enc.format == PixelFormat::kUint8) {
     type = OIIO::TypeDesc::UINT8;
     u8.resize(count);
-    for (size_t i = 0; i < count; ++i) {
-      const double v = enc.srgb ? LinearToSrgb(image.rgb[i]) : std::clamp<double>(image.rgb[i], 0, 1);
-      u8[i] = uint8_t(std::lround(v * 255.0));
-    }
+    quantise(u8.data(), 255.0);
     data = u8.data();
   } else if (enc.format == PixelFormat::kUint16) {
     type = OIIO::TypeDesc::UINT16;
     u16.resize(count);
-    for (size_t i = 0; i < count; ++i) {
-      const double v = enc.srgb ? LinearToSrgb(image.rgb[i]) : std::clamp<double>(image.rgb[i], 0, 1);
-      u16[i] = uint16_t(std::lround(v * 65535.0));
-    }
+    quantise(u16.data(), 65535.0);
     data = u16.data();
   }
   WritePixels(path, image.width, image.height, type, data, enc.srgb);

@@ -17,10 +17,7 @@ TEST(Covariance, MatchesCeresDenseSvdCovariance) {
   o.width = o.height = 64;
   o.circle = {32, 32, 25};
   o.noise_sigma = 0.01;
-  Observation obs;
-  obs.image = std::make_shared<Image>(RenderSphere(truth, o));
-  obs.sphere = o.circle;
-  obs.light = o.light;
+  const Observation obs = testing::RenderObservation(truth, o);
   const PixelSamples s = SelectPixels(obs, 0, {});
   for (const std::vector<int>& fixed : {std::vector<int>{}, std::vector<int>{kParamEta, kParamAmbientG}}) {
     const Parameterisation param(s.v_dot_h, true, true);
@@ -57,10 +54,7 @@ TEST(Covariance, ReportsRankDeficiencyInsteadOfInventingSigmas) {
   RenderOptions o;
   o.width = o.height = 64;
   o.circle = {32, 32, 25};
-  Observation obs;
-  obs.image = std::make_shared<Image>(RenderSphere(truth, o));
-  obs.sphere = o.circle;
-  obs.light = o.light;
+  const Observation obs = testing::RenderObservation(truth, o);
   const PixelSamples s = SelectPixels(obs, 0, {});
   const Parameterisation param(s.v_dot_h, true, true);
   MaterialVector x = param.FromMaterial(truth.ToVector());

@@ -46,10 +46,7 @@ TEST(GridScan, StartsNearTheTruthOfARender) {
   RenderOptions o;
   o.width = o.height = 128;
   o.circle = {64, 64, 50};
-  Observation obs;
-  obs.image = std::make_shared<Image>(RenderSphere(truth, o));
-  obs.sphere = o.circle;
-  obs.light = o.light;
+  const Observation obs = testing::RenderObservation(truth, o);
   const GridScanResult scan = InitializeByGridScan({SelectPixels(obs, 0, {})}, {}, FresnelAngle::kIncidence);
   EXPECT_NEAR(scan.start[kParamM], 0.12, 0.12 * 0.15);
   EXPECT_NEAR(scan.start[kParamKdG], 0.5, 0.05);

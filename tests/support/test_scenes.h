@@ -26,6 +26,16 @@ inline Material MakeMaterial(double m, double eta, double ks, Eigen::Vector3d kd
   return mat;
 }
 
+// Renders in memory and wraps the result as an observation.
+inline Observation RenderObservation(const Material& material, const RenderOptions& options) {
+  Observation o;
+  o.image = std::make_shared<Image>(RenderSphere(material, options));
+  o.sphere = options.circle;
+  o.light = options.light;
+  o.label = "render";
+  return o;
+}
+
 // Renders, writes through `path` (so the file format is part of the trip),
 // reads back, and wraps the result as an observation.
 inline Observation RenderThroughFile(const Material& material, const RenderOptions& options,

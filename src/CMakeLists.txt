@@ -28,6 +28,7 @@ ctfit_library(fit
   PUBLIC ctfit_material ctfit_image Ceres::ceres)
 ctfit_library(detect
   SOURCES detect/circle_fit.cc detect/edge_model.cc detect/sphere_detector.cc detect/overlay.cc
+    detect/highlight.cc
   PUBLIC ctfit_geometry ctfit_image Ceres::ceres PRIVATE opencv_core opencv_imgproc)
 ctfit_library(material_json
   SOURCES material/material_json.cc
@@ -40,6 +41,6 @@ target_link_libraries(ctfit INTERFACE ctfit_brdf ctfit_util ctfit_geometry ctfit
 add_library(ctfit::ctfit ALIAS ctfit)
 
 add_executable(ctfit_cli cli/main.cc cli/cli_common.cc cli/render_command.cc cli/fit_command.cc
-  cli/detect_command.cc)
+  cli/detect_command.cc cli/lights_command.cc cli/sphere_choice.cc)
 set_target_properties(ctfit_cli PROPERTIES OUTPUT_NAME ctfit RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)
 target_link_libraries(ctfit_cli PRIVATE ctfit ctfit_warnings CLI11::CLI11 glog::glog nlohmann_json::nlohmann_json)

@@ -8,6 +8,7 @@
 #include <memory>
 
 #include "cli_common.h"
+#include "sphere_choice.h"
 #include "ctfit/detect/sphere_detector.h"
 #include "ctfit/fit/fit_material.h"
 #include "ctfit/image/image_io.h"
@@ -19,8 +20,6 @@
 
 namespace ctfit::cli {
 namespace {
-
-std::string CircleText(const Circle& c);
 
 struct FitArgs {
   std::vector<std::string> images;
@@ -103,58 +102,6 @@ Capture GatherCapture(const FitArgs& a) {
   return c;
 }
 
-// The sphere: given, from a mask, or detected (per image, then the median
-// circle of the images where it was found: one camera, one sphere).
-Circle FindSphere(const FitArgs& a, const Capture& c, const std::vector<std::shared_ptr<Image>>& images) {
-  if (!a.circle.empty()) {
-    const auto v = ParseNumbers(a.circle, 3, "--circle");
-    const Circle circle{v[0], v[1], v[2]};
-    try {
-      circle.Check();
-    } catch (const std::invalid_argument& e) {
-      throw UsageError(std::string("--circle: ") + e.what());
-    }
-    return circle;
-  }
-  if (!c.mask.empty()) {
-    ReadOptions linear;
-    linear.colorspace = Colorspace::kLinear;
-    const DetectedSphere s = SphereFromMask(ReadImage(c.mask, linear));
-    Log("fit", "sphere from mask " + c.mask + ": " + CircleText(s.circle));
-    return s.circle;
-  }
-  std::vector<double> cx, cy, r;
-  size_t most = 0;
-  for (size_t k = 0; k < images.size(); ++k) {
-    const auto found = DetectSpheres(*images[k]);
-    most = std::max(most, found.size());
-    if (a.sphere > 0 && int(found.size()) < a.sphere) continue;
-    if (found.empty()) continue;
-    const Circle& s = found[a.sphere > 0 ? a.sphere - 1 : 0].circle;
-    cx.push_back(s.cx_px);
-    cy.push_back(s.cy_px);
-    r.push_back(s.radius_px);
-  }
-  if (r.empty()) {
-    if (a.sphere > 0 && most > 0) {
-      throw UsageError("--sphere " + std::to_string(a.sphere) + ": only " + std::to_string(most) + " spheres found");
-    }
-    throw FitFailure(c.images.front() + ": no sphere found; give the circle with --circle CX,CY,R or a --mask");
-  }
-  auto median = [](std::vector<double> v) {
-    std::nth_element(v.begin(), v.begin() + v.size() / 2, v.end());
-    return v[v.size() / 2];
-  };
-  const Circle circle{median(cx), median(cy), median(r)};
-  std::string line = "sphere detected in " + std::to_string(r.size()) + " of " + std::to_string(images.size()) +
-                     " images: " + CircleText(circle);
-  if (most > 1 && a.sphere == 0) {
-    line += "; " + std::to_string(most) + " spheres in view, fitting the best (choose with --sphere K, see ctfit detect)";
-  }
-  Log("fit", line);
-  return circle;
-}
-
 // "--fix eta=1.5", "--fix kd=0.5,0.3,0.2", "--fix kd_r=0.5".
 void ApplyFix(const std::string& text, FixedParameters* fixed) {
   const size_t eq = text.find('=');
@@ -175,12 +122,6 @@ void ApplyFix(const std::string& text, FixedParameters* fixed) {
                      "' (m, eta, ks, kd, kd_r, kd_g, kd_b, ambient, ambient_r, ...)");
   }
   (*fixed)[*index] = ParseNumber(value, "--fix " + name);
-}
-
-std::string CircleText(const Circle& c) {
-  char text[96];
-  std::snprintf(text, sizeof(text), "(%.2f, %.2f) r %.2f px", c.cx_px, c.cy_px, c.radius_px);
-  return text;
 }
 
 std::string Summary(const FitResult& r) {
@@ -222,7 +163,7 @@ int Run(const FitArgs& a) {
                                " (one camera, one sphere)");
     }
   }
-  const Circle circle = FindSphere(a, capture, images);
+  const Circle circle = ChooseSphere({a.circle, capture.mask, a.sphere}, capture.images, images, "fit");
   std::vector<Observation> observations;
   for (size_t k = 0; k < images.size(); ++k) {
     Observation o;

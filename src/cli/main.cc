@@ -7,6 +7,7 @@
 #include "cli_common.h"
 #include "detect_command.h"
 #include "fit_command.h"
+#include "lights_command.h"
 #include "render_command.h"
 #include "ctfit/version.h"
 
@@ -23,6 +24,7 @@ int main(int argc, char** argv) {
       {"render", ctfit::cli::SetupRenderCommand(app)},
       {"fit", ctfit::cli::SetupFitCommand(app)},
       {"detect", ctfit::cli::SetupDetectCommand(app)},
+      {"lights", ctfit::cli::SetupLightsCommand(app)},
   };
   try {
     app.parse(argc, argv);

@@ -1,0 +1,72 @@
+#include "sphere_choice.h"
+
+#include <algorithm>
+#include <cstdio>
+
+#include "cli_common.h"
+#include "ctfit/detect/sphere_detector.h"
+#include "ctfit/image/image_io.h"
+#include "ctfit/util/parse.h"
+
+namespace ctfit::cli {
+
+std::string CircleText(const Circle& c) {
+  char text[96];
+  std::snprintf(text, sizeof(text), "(%.2f, %.2f) r %.2f px", c.cx_px, c.cy_px, c.radius_px);
+  return text;
+}
+
+Circle ChooseSphere(const SphereChoice& choice,
+                    const std::vector<std::string>& labels,
+                    const std::vector<std::shared_ptr<Image>>& images,
+                    const std::string& command) {
+  if (!choice.circle.empty()) {
+    const auto v = ParseNumbers(choice.circle, 3, "--circle");
+    const Circle circle{v[0], v[1], v[2]};
+    try {
+      circle.Check();
+    } catch (const std::invalid_argument& e) {
+      throw UsageError(std::string("--circle: ") + e.what());
+    }
+    return circle;
+  }
+  if (!choice.mask.empty()) {
+    ReadOptions linear;
+    linear.colorspace = Colorspace::kLinear;
+    const DetectedSphere s = SphereFromMask(ReadImage(choice.mask, linear));
+    Log(command, "sphere from mask " + choice.mask + ": " + CircleText(s.circle));
+    return s.circle;
+  }
+  std::vector<double> cx, cy, r;
+  size_t most = 0;
+  for (size_t k = 0; k < images.size(); ++k) {
+    const auto found = DetectSpheres(*images[k]);
+    most = std::max(most, found.size());
+    if (found.empty() || (choice.sphere > 0 && int(found.size()) < choice.sphere)) continue;
+    const Circle& s = found[choice.sphere > 0 ? choice.sphere - 1 : 0].circle;
+    cx.push_back(s.cx_px);
+    cy.push_back(s.cy_px);
+    r.push_back(s.radius_px);
+  }
+  if (r.empty()) {
+    if (choice.sphere > 0 && most > 0) {
+      throw UsageError("--sphere " + std::to_string(choice.sphere) + ": only " + std::to_string(most) +
+                       " spheres found");
+    }
+    throw FitFailure(labels.front() + ": no sphere found; give the circle with --circle CX,CY,R or a --mask");
+  }
+  auto median = [](std::vector<double> v) {
+    std::nth_element(v.begin(), v.begin() + v.size() / 2, v.end());
+    return v[v.size() / 2];
+  };
+  const Circle circle{median(cx), median(cy), median(r)};
+  std::string line = "sphere detected in " + std::to_string(r.size()) + " of " + std::to_string(images.size()) +
+                     " images: " + CircleText(circle);
+  if (most > 1 && choice.sphere == 0) {
+    line += "; " + std::to_string(most) + " spheres in view, using the best (choose with --sphere K, see ctfit detect)";
+  }
+  Log(command, line);
+  return circle;
+}
+
+}  // namespace ctfit::cli

@@ -1,0 +1,30 @@
+#pragma once
+// Which circle a command works on: --circle, a --mask, or detection.
+
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "ctfit/geometry/sphere.h"
+#include "ctfit/image/image.h"
+
+namespace ctfit::cli {
+
+struct SphereChoice {
+  std::string circle;  // "CX,CY,R" or empty
+  std::string mask;    // mask image or empty
+  int sphere = 0;      // 1-based choice among detected spheres, 0 = best
+};
+
+// The given circle; else the mask's; else the sphere detected in every image
+// (one camera, one sphere: the median circle of the images where it was
+// found), logged with how many images showed it. Throws UsageError or
+// FitFailure (no sphere found) with a hint.
+Circle ChooseSphere(const SphereChoice& choice,
+                    const std::vector<std::string>& labels,
+                    const std::vector<std::shared_ptr<Image>>& images,
+                    const std::string& command);
+
+std::string CircleText(const Circle& c);
+
+}  // namespace ctfit::cli

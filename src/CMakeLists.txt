@@ -30,6 +30,9 @@ ctfit_library(detect
   SOURCES detect/circle_fit.cc detect/edge_model.cc detect/sphere_detector.cc detect/overlay.cc
     detect/highlight.cc
   PUBLIC ctfit_geometry ctfit_image Ceres::ceres PRIVATE opencv_core opencv_imgproc)
+ctfit_library(report
+  SOURCES report/fit_report.cc
+  PUBLIC ctfit_fit PRIVATE opencv_core opencv_imgproc)
 ctfit_library(material_json
   SOURCES material/material_json.cc
   PUBLIC ctfit_fit ctfit_render PRIVATE nlohmann_json::nlohmann_json)
@@ -37,7 +40,7 @@ ctfit_library(material_json
 # Everything, for applications.
 add_library(ctfit INTERFACE)
 target_link_libraries(ctfit INTERFACE ctfit_brdf ctfit_util ctfit_geometry ctfit_image
-  ctfit_material ctfit_render ctfit_fit ctfit_detect ctfit_material_json)
+  ctfit_material ctfit_render ctfit_fit ctfit_detect ctfit_report ctfit_material_json)
 add_library(ctfit::ctfit ALIAS ctfit)
 
 add_executable(ctfit_cli cli/main.cc cli/cli_common.cc cli/render_command.cc cli/fit_command.cc

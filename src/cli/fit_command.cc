@@ -14,6 +14,7 @@
 #include "ctfit/image/image_io.h"
 #include "ctfit/material/conventions.h"
 #include "ctfit/material/material_json.h"
+#include "ctfit/report/fit_report.h"
 #include "ctfit/util/atomic_file.h"
 #include "ctfit/util/parse.h"
 #include "ctfit/util/vectors_file.h"
@@ -37,6 +38,7 @@ struct FitArgs {
   int max_iterations = 200;
   int threads = 0;
   bool quiet = false;
+  std::string report;
 };
 
 // The images, lights and intensities a fit takes, from the options or a
@@ -149,7 +151,9 @@ int Run(const FitArgs& a) {
     std::vector<std::string> inputs = capture.images;
     if (!capture.mask.empty()) inputs.push_back(capture.mask);
     CheckOutputIsNotAnInput(a.output, inputs);
+    if (!a.report.empty()) CheckOutputIsNotAnInput(a.report, inputs);
   }
+  if (!a.report.empty()) EncodingForPath(a.report, {});  // a bad extension fails now, not after the fit
 
   ReadOptions read;
   read.colorspace = ParseColorspace(a.colorspace);
@@ -197,6 +201,10 @@ int Run(const FitArgs& a) {
   } else {
     WriteTextFileAtomically(a.output, text);
   }
+  if (!a.report.empty()) {
+    WriteFitReport(a.report, observations, result, options.selection);
+    Log("fit", "report: " + a.report);
+  }
   Log("fit", Summary(result));
   for (const std::string& w : result.warnings) Log("fit", "warning: " + w);
   return kExitOk;
@@ -233,6 +241,8 @@ std::function<int()> SetupFitCommand(CLI::App& app) {
       ->check(CLI::Range(0, 100000));
   sub->add_option("--threads", args->threads, "Threads (0 = all cores)")->capture_default_str()->check(CLI::Range(0, 256));
   sub->add_flag("-q,--quiet", args->quiet, "No progress lines");
+  sub->add_option("--report", args->report,
+                  "Write a picture of the fit: input, fitted, residual, used pixels, highlight profile (.png)");
   return [args] { return RunGuarded("fit", [args] { return Run(*args); }); };
 }
 

@@ -176,6 +176,15 @@ TEST(Cli, FitFindsTheSphereItselfAndReadsALightsFile) {
   EXPECT_NEAR(j["parameters"]["m"].get<double>(), 0.2, 0.002);
   EXPECT_NEAR(j["parameters"]["eta"].get<double>(), 1.6, 0.05);
   EXPECT_NEAR(j["parameters"]["kd"][0].get<double>(), 0.5, 0.005);
+  // And a report picture a person can judge the fit by.
+  const RunResult rep = Ctfit("fit " + (d / "multi0.exr").string() + " --light 0.3,0.4,1 --circle 108.2,112.7,85.3 -q -o " +
+                              (d / "single.json").string() + " --report " + (d / "report.png").string());
+  ASSERT_EQ(rep.code, 0) << rep.output;
+  EXPECT_GT(fs::file_size(d / "report.png"), 10000u);
+  const RunResult bad = Ctfit("fit " + (d / "multi0.exr").string() + " --light 0.3,0.4,1 --circle 108.2,112.7,85.3 -q -o " +
+                              (d / "never.json").string() + " --report " + (d / "report.bmpx").string());
+  EXPECT_EQ(bad.code, 2) << bad.output;
+  EXPECT_FALSE(fs::exists(d / "never.json"));
 }
 
 TEST(Cli, LightsFileWithTheWrongNumberOfRowsIsRefusedByName) {

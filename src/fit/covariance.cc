@@ -7,14 +7,18 @@
 
 namespace ctfit {
 
-VariableCovariance ComputeVariableCovariance(ceres::Problem& problem,
-                                             const double* variables,
-                                             const std::vector<int>& fixed,
-                                             int threads) {
+namespace {
+
+using MaterialColumn = Eigen::Matrix<double, kNumMaterialParameters, 1>;
+
+// J^T J and J^T r over every residual block, on `threads` threads.
+void NormalEquations(ceres::Problem& problem, const double* variables, int threads, MaterialMatrix* jtj,
+                     MaterialColumn* jtr) {
   std::vector<ceres::ResidualBlockId> blocks;
   problem.GetResidualBlocks(&blocks);
   threads = std::max(1, std::min<int>(threads, int(blocks.size())));
   std::vector<MaterialMatrix> partial(threads, MaterialMatrix::Zero());
+  std::vector<MaterialColumn> partial_r(threads, MaterialColumn::Zero());
   auto accumulate = [&](int t) {
     std::vector<double> residuals, jacobian;
     const double* parameters[] = {variables};
@@ -28,14 +32,37 @@ VariableCovariance ComputeVariableCovariance(ceres::Problem& problem,
       const Eigen::Map<const Eigen::Matrix<double, Eigen::Dynamic, kNumMaterialParameters, Eigen::RowMajor>> j(
           jacobian.data(), rows, kNumMaterialParameters);
       partial[t].noalias() += j.transpose() * j;
+      partial_r[t].noalias() += j.transpose() * Eigen::Map<const Eigen::VectorXd>(residuals.data(), rows);
     }
   };
   std::vector<std::thread> pool;
   for (int t = 1; t < threads; ++t) pool.emplace_back(accumulate, t);
   accumulate(0);
   for (auto& th : pool) th.join();
-  MaterialMatrix jtj = MaterialMatrix::Zero();
-  for (const auto& p : partial) jtj += p;
+  jtj->setZero();
+  jtr->setZero();
+  for (int t = 0; t < threads; ++t) {
+    *jtj += partial[t];
+    *jtr += partial_r[t];
+  }
+}
+
+}  // namespace
+
+MaterialColumn CostGradient(ceres::Problem& problem, const double* variables, int threads) {
+  MaterialMatrix jtj;
+  MaterialColumn jtr;
+  NormalEquations(problem, variables, threads, &jtj, &jtr);
+  return jtr;
+}
+
+VariableCovariance ComputeVariableCovariance(ceres::Problem& problem,
+                                             const double* variables,
+                                             const std::vector<int>& fixed,
+                                             int threads) {
+  MaterialMatrix jtj;
+  MaterialColumn jtr;
+  NormalEquations(problem, variables, threads, &jtj, &jtr);
 
   std::vector<int> free;
   for (int i = 0; i < kNumMaterialParameters; ++i) {

@@ -89,7 +89,7 @@ class MaterialProblem {
     solver.num_threads = settings_.threads;
     // Tight tolerances: noiseless round trips must recover parameters to 1e-4,
     // and an iteration is cheap next to a second fit.
-    solver.function_tolerance = 1e-12;
+    solver.function_tolerance = 1e-10;
     solver.gradient_tolerance = 1e-30;
     solver.parameter_tolerance = 1e-14;
     solver.logging_type = ceres::SILENT;
@@ -249,19 +249,53 @@ FitResult FitMaterial(const std::vector<Observation>& observations, const FitOpt
   }
   result.start = starts[best_start];
   MaterialVector variables = parameterisation.FromMaterial(starts[best_start]);
-  MaterialProblem full(samples, parameterisation, result.fixed, settings, variables.data());
   std::unique_ptr<ProgressCallback> callback;
   if (options.progress) callback = std::make_unique<ProgressCallback>(options.progress, t0);
-  const ceres::Solver::Summary summary = full.Solve(options.max_iterations, callback.get());
-  ceres::Problem& problem = full.problem();
+
+  // An active set for the non-negative linear parameters. Ceres' bounded
+  // Levenberg-Marquardt crawls while a parameter presses on its bound (62
+  // iterations on DiLiGenT's ball with ambient at 0, against 12 with it
+  // held). So a parameter that starts at its bound is held there, and
+  // released only if, at the solution, the cost falls as it rises (its
+  // gradient is negative); then the problem is solved again.
+  std::vector<int> at_bound;
+  for (int i = kParamKs; i < kNumMaterialParameters; ++i) {
+    if (!options.fixed[i] && starts[best_start][i] <= MaterialLowerBound(i)) at_bound.push_back(i);
+  }
+  std::unique_ptr<MaterialProblem> full;
+  ceres::Solver::Summary summary;
+  std::vector<int> held;
+  int total_iterations = 0;
+  for (int round = 0; round < 4; ++round) {
+    held = result.fixed;
+    held.insert(held.end(), at_bound.begin(), at_bound.end());
+    std::sort(held.begin(), held.end());
+    full = std::make_unique<MaterialProblem>(samples, parameterisation, held, settings, variables.data());
+    summary = full->Solve(std::max(1, options.max_iterations - total_iterations), callback.get());
+    total_iterations += int(summary.iterations.size()) - 1;
+    if (at_bound.empty()) break;
+    const auto gradient = CostGradient(full->problem(), variables.data(), threads);
+    const double tolerance = 1e-9 * std::max(1.0, summary.final_cost);
+    const size_t before = at_bound.size();
+    at_bound.erase(std::remove_if(at_bound.begin(), at_bound.end(),
+                                  [&](int i) { return gradient[i] < -tolerance; }),
+                   at_bound.end());
+    if (at_bound.size() == before) break;
+  }
+  ceres::Problem& problem = full->problem();
   double* block = variables.data();
+  for (int i : at_bound) {
+    result.warnings.push_back(std::string(MaterialParameterName(i)) +
+                              " is held at 0: the pixels would have it negative (a black level offset, or "
+                              "light the model does not explain)");
+  }
 
   MaterialVector params = parameterisation.ToMaterial(variables);
   for (int i = 0; i < kNumMaterialParameters; ++i) {
     if (options.fixed[i]) params[i] = *options.fixed[i];  // exactly, whatever the mapping
   }
   result.material = Material::FromVector(params, options.fresnel_angle);
-  result.iterations = int(summary.iterations.size()) - 1;
+  result.iterations = total_iterations;
   result.termination = Lower(ceres::TerminationTypeToString(summary.termination_type));
   result.initial_cost = summary.initial_cost;
   result.final_cost = summary.final_cost;
@@ -274,9 +308,9 @@ FitResult FitMaterial(const std::vector<Observation>& observations, const FitOpt
                              summary.termination_type == ceres::USER_SUCCESS);
 
   result.correlation.setZero();
-  const int free_count = kNumMaterialParameters - int(result.fixed.size());
+  const int free_count = kNumMaterialParameters - int(held.size());
   if (options.compute_covariance && result.usable && free_count > 0 && residual_count > free_count) {
-    const VariableCovariance cov = ComputeVariableCovariance(problem, block, result.fixed, threads);
+    const VariableCovariance cov = ComputeVariableCovariance(problem, block, held, threads);
     if (cov.ok) {
       // From the optimiser's variables x to the material p: C_p = J C_x J^T.
       const auto jac = parameterisation.Jacobian(variables);
@@ -289,7 +323,8 @@ FitResult FitMaterial(const std::vector<Observation>& observations, const FitOpt
       for (int i = 0; i < kNumMaterialParameters; ++i) {
         const double var = c[i * kNumMaterialParameters + i] * variance;
         result.sigma[i] = var > 0 ? std::sqrt(var) : 0.0;
-        ok = ok && std::isfinite(var) && (options.fixed[i] || var > 0);
+        const bool is_held = std::find(held.begin(), held.end(), i) != held.end();
+        ok = ok && std::isfinite(var) && (is_held || var > 0);
       }
       for (int i = 0; i < kNumMaterialParameters; ++i) {
         for (int j = 0; j < kNumMaterialParameters; ++j) {

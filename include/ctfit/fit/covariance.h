@@ -26,6 +26,12 @@ struct VariableCovariance {
   double reciprocal_condition = 0;  // of the free block of J^T J, after Jacobi scaling
 };
 
+// The gradient of the cost 1/2 sum r^2 with respect to all the variables
+// (held ones included), J^T r, from the problem's cost functions.
+Eigen::Matrix<double, kNumMaterialParameters, 1> CostGradient(ceres::Problem& problem,
+                                                              const double* variables,
+                                                              int threads);
+
 // `problem` must have the one parameter block `variables`. Evaluates every
 // residual block's Jacobian once, on `threads` threads.
 VariableCovariance ComputeVariableCovariance(ceres::Problem& problem,

@@ -203,3 +203,26 @@ TEST(Cli, LightsFileWithTheWrongNumberOfRowsIsRefusedByName) {
 }
 
 }  // namespace
+
+namespace {
+
+// The same inputs and options give the same JSON, apart from the timing.
+TEST(Cli, FitIsDeterministicApartFromTiming) {
+  const fs::path d = Dir();
+  ASSERT_EQ(Ctfit("render -o " + (d / "det8.png").string() +
+                  " --m 0.15 --eta 1.6 --ks 0.4 --kd 0.3,0.5,0.2 --noise 0.01 --seed 3 --size 200")
+                .code,
+            0);
+  std::vector<nlohmann::json> runs;
+  for (int k = 0; k < 3; ++k) {
+    const fs::path out = d / ("det" + std::to_string(k) + ".json");
+    ASSERT_EQ(Ctfit("fit " + (d / "det8.png").string() + " --light 0.3,0.4,1 -q -o " + out.string()).code, 0);
+    auto j = Load(out);
+    j["fit"].erase("seconds");
+    runs.push_back(j);
+  }
+  EXPECT_EQ(runs[0].dump(), runs[1].dump());
+  EXPECT_EQ(runs[0].dump(), runs[2].dump());
+}
+
+}  // namespace

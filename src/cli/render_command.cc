@@ -29,7 +29,7 @@ struct RenderArgs {
   std::string background = "0";
   std::string backdrop = "flat";
   int bit_depth = 0;
-  int supersample = 1;
+  int supersample = 4;
 };
 
 // "out/sphere.png" -> "out/sphere.truth.json"
@@ -128,7 +128,7 @@ std::function<int()> SetupRenderCommand(CLI::App& app) {
   sub->add_option("--bit-depth", args->bit_depth, "8 or 16 for .png/.tif (16-bit is linear)")
       ->check(CLI::IsMember({8, 16}));
   sub->add_option("--supersample", args->supersample,
-                  "Samples per pixel side inside the sphere (1 = pixel centres)")->capture_default_str()
+                  "Samples per pixel side inside the sphere, like a camera pixel's area (1 = pixel centres)")->capture_default_str()
       ->check(CLI::Range(1, 64));
   return [args] { return RunGuarded("render", [args] { return Run(*args); }); };
 }

@@ -248,6 +248,12 @@ FitResult FitMaterial(const std::vector<Observation>& observations, const FitOpt
     }
   }
   result.start = starts[best_start];
+  // Pixel footprints are decided at the start material: after the scan, so
+  // the highlight's width is known.
+  const Material start_material = Material::FromVector(starts[best_start], options.fresnel_angle);
+  for (size_t k = 0; k < samples.size(); ++k) {
+    result.footprint_pixels += AddPixelFootprints(observations[k], start_material, options.selection, &samples[k]);
+  }
   MaterialVector variables = parameterisation.FromMaterial(starts[best_start]);
   std::unique_ptr<ProgressCallback> callback;
   if (options.progress) callback = std::make_unique<ProgressCallback>(options.progress, t0);

@@ -5,6 +5,7 @@
 #include <stdexcept>
 
 #include "ctfit/brdf/cook_torrance.h"
+#include "ctfit/material/material.h"
 
 namespace ctfit {
 
@@ -65,6 +66,60 @@ PixelSamples SelectPixels(const Observation& observation,
     }
   }
   return out;
+}
+
+size_t AddPixelFootprints(const Observation& observation,
+                          const Material& material,
+                          const PixelSelection& selection,
+                          PixelSamples* s) {
+  const int k = selection.footprint_samples;
+  s->footprint_begin.assign(s->size() + 1, 0);
+  s->sub_n_dot_l.clear();
+  s->sub_n_dot_h.clear();
+  s->sub_nz.clear();
+  if (k <= 1) {
+    s->footprint_begin.clear();
+    return 0;
+  }
+  const Circle& circle = observation.sphere;
+  const Eigen::Vector3d l = NormalizedDirection(observation.light, "light");
+  const Eigen::Vector3d h = (l + kViewDirection).normalized();
+  const Eigen::Vector3d ones = Eigen::Vector3d::Ones();
+  size_t integrated = 0;
+  std::vector<Eigen::Vector3d> normals(size_t(k) * k);
+  for (size_t i = 0; i < s->size(); ++i) {
+    s->footprint_begin[i] = uint32_t(s->sub_nz.size());
+    // The angle a pixel spans on the sphere, about 1/(r n_z); the centre
+    // sample's error is second order in it, relative to the highlight's width
+    // m (specular) or to 1 (diffuse, which curves fast only at the rim).
+    const double span = 1.0 / (circle.radius_px * std::max(s->nz[i], 0.05));
+    const double off_highlight = std::acos(std::clamp(s->n_dot_h[i], -1.0, 1.0));
+    const bool near_highlight = off_highlight < 6 * material.m + 4 * span && span > 0.02 * material.m;
+    if (!near_highlight && span < 0.01) continue;
+    bool all_inside = true;
+    for (int sy = 0; sy < k; ++sy) {
+      for (int sx = 0; sx < k; ++sx) {
+        const auto n = SphereNormalAt(circle, s->col[i] + (sx + 0.5) / k, s->row[i] + (sy + 0.5) / k);
+        all_inside = all_inside && n.has_value();
+        if (n) normals[size_t(sy) * k + sx] = *n;
+      }
+    }
+    if (!all_inside) continue;
+    const Eigen::Vector3d centre(s->nx[i], s->ny[i], s->nz[i]);
+    const double at_centre = ShadeMaterial(material, centre, l, ones).sum();
+    double mean = 0.0;
+    for (const Eigen::Vector3d& n : normals) mean += ShadeMaterial(material, n, l, ones).sum();
+    mean /= double(normals.size());
+    if (std::abs(mean - at_centre) <= selection.footprint_tolerance * std::max(std::abs(mean), 1e-3)) continue;
+    for (const Eigen::Vector3d& n : normals) {
+      s->sub_n_dot_l.push_back(n.dot(l));
+      s->sub_n_dot_h.push_back(n.dot(h));
+      s->sub_nz.push_back(n.z());
+    }
+    ++integrated;
+  }
+  s->footprint_begin[s->size()] = uint32_t(s->sub_nz.size());
+  return integrated;
 }
 
 std::vector<PixelSamples> Subsample(const std::vector<PixelSamples>& samples, size_t target) {

@@ -120,6 +120,11 @@ std::string FitResultJson(const FitResult& r,
               {"initialisation", options.initial ? "given" : "grid scan of (m, eta), linear least squares for ks, kd, ambient"},
               {"grid_cells", r.grid_cells},
               {"rim_fraction", options.selection.rim_fraction},
+              {"footprint",
+               {{"samples_per_side", options.selection.footprint_samples},
+                {"pixels_integrated", r.footprint_pixels},
+                {"rule", "pixels whose centre value differs from their mean by more than the tolerance at the start"},
+                {"tolerance", options.selection.footprint_tolerance}}},
               {"seconds", r.seconds}};
   j["warnings"] = r.warnings;
   json inputs = json::array();

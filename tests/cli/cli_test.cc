@@ -53,11 +53,14 @@ TEST(Cli, RenderThenFitRecoversTheTruthSidecar) {
   const auto got = Load(d / "fit.json");
   EXPECT_EQ(got["schema"], "ctfit.material/1");
   EXPECT_EQ(got["model"]["fresnel_angle"], "incidence");
+  // A camera-like render (4 x 4 samples per pixel) and the fit's footprint
+  // model agree to its tolerance (1e-4 of a pixel's value), which leaves the
+  // weakly determined eta and ks within a few tenths of a percent.
   for (const char* k : {"m", "eta", "ks"}) {
-    EXPECT_NEAR(got["parameters"][k].get<double>(), truth[k].get<double>(), 1e-4 * truth[k].get<double>()) << k;
+    EXPECT_NEAR(got["parameters"][k].get<double>(), truth[k].get<double>(), 5e-3 * truth[k].get<double>()) << k;
   }
   for (int c = 0; c < 3; ++c) {
-    EXPECT_NEAR(got["parameters"]["kd"][c].get<double>(), truth["kd"][c].get<double>(), 1e-4);
+    EXPECT_NEAR(got["parameters"]["kd"][c].get<double>(), truth["kd"][c].get<double>(), 1e-3);
   }
   EXPECT_TRUE(got["uncertainty"].is_object());
   EXPECT_EQ(got["inputs"][0]["sphere"]["radius"], 60.2);

@@ -12,6 +12,7 @@ namespace {
 
 PixelSamples SamplesFor(const Material& truth, const Eigen::Vector3d& light) {
   RenderOptions o;
+  o.supersamples = 1;
   o.width = o.height = 48;
   o.circle = {24, 24, 20};
   o.light = light;

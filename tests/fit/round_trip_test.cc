@@ -14,6 +14,12 @@ struct Case {
   Eigen::Vector3d light;
 };
 
+FitOptions CentreSampled() {
+  FitOptions options;
+  options.selection.footprint_samples = 1;
+  return options;
+}
+
 std::string Describe(const Case& c) {
   std::ostringstream s;
   s << "m=" << c.truth.m << " eta=" << c.truth.eta << " ks=" << c.truth.ks << " kd=("
@@ -49,8 +55,11 @@ std::vector<Case> MaterialGrid() {
   return cases;
 }
 
+// Renders sample pixel centres and fits predict them: these round trips test
+// the model and the optimiser exactly. Pixel footprints have their own tests.
 RenderOptions SceneFor(const Case& c, int size = 192) {
   RenderOptions o;
+  o.supersamples = 1;
   o.width = o.height = size;
   o.circle = {size / 2.0 + 0.3, size / 2.0 - 0.2, 0.4 * size};
   o.light = c.light;
@@ -69,7 +78,7 @@ TEST(RoundTrip, NoiselessExrRecoversEveryParameterForAGridOfMaterials) {
     const std::string where = Describe(c);
     const Observation obs = testing::RenderThroughFile(
         c.truth, SceneFor(c), testing::TempPath("grid" + std::to_string(index++) + ".exr"));
-    FitOptions options;
+    FitOptions options = CentreSampled();
     options.fresnel_angle = c.truth.fresnel_angle;
     // With one light and c = v.h, F is one constant over the sphere: only ks*F
     // is identifiable, so hold eta (issue 2).
@@ -92,7 +101,7 @@ TEST(RoundTrip, NoiselessExrRecoversEveryParameterForAGridOfMaterials) {
 TEST(RoundTrip, RecoversTheTruthFromADeliberatelyWrongStart) {
   const Case c{testing::MakeMaterial(0.15, 1.7, 0.5, {0.6, 0.4, 0.2}), {0.3, 0.4, 1.0}};
   const Observation obs = testing::RenderThroughFile(c.truth, SceneFor(c, 160), testing::TempPath("wrong.exr"));
-  FitOptions options;
+  FitOptions options = CentreSampled();
   // Every parameter off: m twice the truth, eta and ks off by 30-60%, kd grey.
   options.initial = testing::MakeMaterial(0.3, 2.4, 0.2, {0.3, 0.3, 0.3}, {0.05, 0.05, 0.05});
   const FitResult r = FitMaterial({obs}, options);
@@ -121,11 +130,11 @@ TEST(RoundTrip, NoisySrgb8RecoversRoughnessDiffuseAndSpecular) {
     // at this noise ks alone is known to about 30% (its sigma says so): with
     // eta free only m and kd are held to the issue's bounds; with eta held,
     // ks must come within 10% too.
-    const FitResult free = FitMaterial({obs}, {});
+    const FitResult free = FitMaterial({obs}, CentreSampled());
     ASSERT_TRUE(free.usable);
     ExpectRelative(free.material.m, c.truth.m, 0.03, "m (eta free)", where);
     for (int ch = 0; ch < 3; ++ch) ExpectRelative(free.material.kd[ch], c.truth.kd[ch], 0.02, "kd (eta free)", where);
-    FitOptions held;
+    FitOptions held = CentreSampled();
     held.fixed[kParamEta] = c.truth.eta;
     const FitResult r = FitMaterial({obs}, held);
     ASSERT_TRUE(r.usable);
@@ -141,7 +150,7 @@ TEST(RoundTrip, WarnsThatEtaIsUndeterminedForOneLightWithHalfFresnel) {
   const Case c{testing::MakeMaterial(0.2, 1.6, 0.5, {0.3, 0.3, 0.3}, {0, 0, 0}, FresnelAngle::kHalf),
                {0.3, 0.2, 1.0}};
   const Observation obs = testing::RenderThroughFile(c.truth, SceneFor(c), testing::TempPath("half.exr"));
-  FitOptions options;
+  FitOptions options = CentreSampled();
   options.fresnel_angle = FresnelAngle::kHalf;
   const FitResult r = FitMaterial({obs}, options);
   bool warned = false;
@@ -161,7 +170,7 @@ TEST(RoundTrip, HighIndexUnderFrontalLightHasTwoEtaRoots) {
   const Case c{testing::MakeMaterial(0.1, 10.0, 0.3, {0.5, 0.3, 0.2}), {0.0, 0.0, 1.0}};
   const Observation obs = testing::RenderThroughFile(c.truth, SceneFor(c), testing::TempPath("roots.exr"));
   auto rmse_at = [&](double eta) {
-    FitOptions options;
+    FitOptions options = CentreSampled();
     options.fixed[kParamEta] = eta;
     return FitMaterial({obs}, options).rmse;
   };
@@ -174,7 +183,7 @@ TEST(RoundTrip, HighIndexUnderFrontalLightHasTwoEtaRoots) {
 TEST(RoundTrip, HoldsFixedParametersExactly) {
   const Case c{testing::MakeMaterial(0.2, 1.6, 0.5, {0.3, 0.3, 0.3}), {0.3, 0.2, 1.0}};
   const Observation obs = testing::RenderThroughFile(c.truth, SceneFor(c), testing::TempPath("fixed.exr"));
-  FitOptions options;
+  FitOptions options = CentreSampled();
   options.fixed[kParamEta] = 1.9;
   options.fixed[kParamKdG] = 0.3;
   const FitResult r = FitMaterial({obs}, options);
@@ -182,6 +191,32 @@ TEST(RoundTrip, HoldsFixedParametersExactly) {
   EXPECT_EQ(r.material.kd.y(), 0.3);
   EXPECT_EQ(r.fixed, (std::vector<int>{kParamEta, kParamKdG}));
   EXPECT_EQ(r.sigma[kParamEta], 0.0);
+}
+
+// Issue 4's case: a camera-like render (4 x 4 samples per pixel) of a sharp
+// highlight on a 102 px sphere. Centre samples bias the fit (the SciPy peer
+// measured ks 14% and eta 2% off); the footprint mean must not.
+TEST(PixelFootprint, SupersampledRenderOfASharpHighlightFitsBackWithinOnePercent) {
+  const Case c{testing::MakeMaterial(0.08, 1.4, 0.3, {0.5, 0.35, 0.25}, {0.01, 0.01, 0.01}), {0.3, 0.4, 1.0}};
+  RenderOptions o;
+  o.width = o.height = 256;
+  o.circle = {128.2, 127.7, 102.0};
+  o.light = c.light;
+  o.supersamples = 4;
+  const Observation obs = testing::RenderThroughFile(c.truth, o, testing::TempPath("footprint.exr"));
+  const FitResult integrated = FitMaterial({obs}, {});
+  ASSERT_TRUE(integrated.usable);
+  EXPECT_GT(integrated.footprint_pixels, 100u);
+  const std::string where = Describe(c);
+  for (int i : {int(kParamM), int(kParamEta), int(kParamKs), int(kParamKdR), int(kParamKdG), int(kParamKdB)}) {
+    ExpectRelative(integrated.material.ToVector()[i], c.truth.ToVector()[i], 0.01, MaterialParameterName(i), where);
+  }
+  // The bias the footprint removes is real: centre samples miss by more.
+  const FitResult centre = FitMaterial({obs}, CentreSampled());
+  EXPECT_GT(std::abs(centre.material.ks / c.truth.ks - 1), 0.02);
+  std::printf("footprint: ks %.4f (centre samples %.4f), eta %.4f (%.4f); truth 0.3, 1.4; %zu pixels integrated\n",
+              integrated.material.ks, centre.material.ks, integrated.material.eta, centre.material.eta,
+              integrated.footprint_pixels);
 }
 
 TEST(Fit, RefusesAnImageWithoutUsablePixels) {

@@ -13,6 +13,7 @@ Material Plastic() {
 
 TEST(RenderSphere, InteriorPixelsEqualTheModelAtThePixelCentre) {
   RenderOptions o;
+  o.supersamples = 1;
   o.width = o.height = 64;
   o.circle = {32, 32, 25};
   const Image img = RenderSphere(Plastic(), o);
@@ -25,6 +26,20 @@ TEST(RenderSphere, InteriorPixelsEqualTheModelAtThePixelCentre) {
       for (int c = 0; c < 3; ++c) EXPECT_NEAR(img.At(col, row)[c], expect[c], 1e-6);
     }
   }
+}
+
+TEST(RenderSphere, SupersampledPixelsAverageTheirFootprint) {
+  RenderOptions o;
+  o.width = o.height = 64;
+  o.circle = {32, 32, 25};
+  o.supersamples = 4;
+  const Image img = RenderSphere(Plastic(), o);
+  const Eigen::Vector3d l = o.light.normalized();
+  Eigen::Vector3d mean = Eigen::Vector3d::Zero();
+  for (int sy = 0; sy < 4; ++sy)
+    for (int sx = 0; sx < 4; ++sx) mean += ShadeMaterial(Plastic(), *SphereNormalAt(o.circle, 40 + (sx + 0.5) / 4, 27 + (sy + 0.5) / 4), l, {1, 1, 1});
+  mean /= 16;
+  for (int c = 0; c < 3; ++c) EXPECT_NEAR(img.At(40, 27)[c], mean[c], 1e-6);
 }
 
 TEST(RenderSphere, SilhouetteIsAntiAliased) {

@@ -56,6 +56,7 @@ struct FitResult {
   double rmse = 0.0;                 // sqrt(mean r^2) over all residuals, linear units
   double seconds = 0.0;              // wall time of selection + scan + solve + covariance
   int grid_cells = 0;
+  size_t footprint_pixels = 0;       // pixels predicted as their footprint's mean
   std::vector<std::string> warnings; // each says what is wrong and what to do
 };
 

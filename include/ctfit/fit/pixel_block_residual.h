@@ -3,7 +3,8 @@
 //
 // Model (brdf/cook_torrance.h): for pixel i and channel c
 //   r_ic = ambient_c + kd_c max(n.l, 0) + ks S(m, eta) - I_ic
-// with I the pixel value divided by the light's intensity (so Is = 1); for a
+// with I the pixel value divided by the light's intensity (so Is = 1), S and
+// max(n.l, 0) averaged over the pixel's footprint where it has one; for a
 // saturated pixel only r_ic = min(r_ic, 0) (pixel_samples.h).
 // One residual block evaluates a few hundred pixels: a block per pixel would
 // spend most of the time in Ceres' per-block bookkeeping.
@@ -42,9 +43,25 @@ class PixelBlockResidual {
     const T one(1.0);
     T* r = residuals;
     for (size_t i = begin_; i < end_; ++i) {
-      const ShadingCosines<T> cosines{T(s.n_dot_l[i]), T(s.nz[i]), T(s.n_dot_h[i]), v_dot_h};
-      const T specular = CookTorranceS(cosines, m, eta, angle_);
-      const T diffuse = DiffuseCosine(cosines);
+      T specular, diffuse;
+      if (s.HasFootprint(i)) {
+        // The pixel's mean over its footprint sub-samples (pixel_samples.h).
+        specular = T(0.0);
+        diffuse = T(0.0);
+        const uint32_t first = s.footprint_begin[i], last = s.footprint_begin[i + 1];
+        for (uint32_t j = first; j < last; ++j) {
+          const ShadingCosines<T> sub{T(s.sub_n_dot_l[j]), T(s.sub_nz[j]), T(s.sub_n_dot_h[j]), v_dot_h};
+          specular += CookTorranceS(sub, m, eta, angle_);
+          diffuse += DiffuseCosine(sub);
+        }
+        const T inverse_count(1.0 / double(last - first));
+        specular *= inverse_count;
+        diffuse *= inverse_count;
+      } else {
+        const ShadingCosines<T> cosines{T(s.n_dot_l[i]), T(s.nz[i]), T(s.n_dot_h[i]), v_dot_h};
+        specular = CookTorranceS(cosines, m, eta, angle_);
+        diffuse = DiffuseCosine(cosines);
+      }
       for (int c = 0; c < 3; ++c) {
         const T residual = CookTorranceChannel(diffuse,
                                                specular,

@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "ctfit/fit/observation.h"
+#include "ctfit/material/material.h"
 
 namespace ctfit {
 
@@ -20,6 +21,16 @@ struct PixelSelection {
   // this" instead of nothing. Without them a fit may put an arbitrarily tall,
   // narrow peak inside a clipped highlight (seen on DiLiGenT: ks 26, m 0.03).
   bool censor_saturated = true;
+  // A camera pixel integrates light over its area. Where the shading curves
+  // within a pixel (a sharp highlight, the rim of a small sphere) the value at
+  // its centre is not its average, and fitting centre samples biases the
+  // result (ks 14% and eta 2% off for m 0.08 on a 102 px sphere, issue 4).
+  // Such pixels are predicted as the mean of footprint_samples^2 sub-samples
+  // at (col + (i + 0.5)/k, row + (j + 0.5)/k); 1 turns it off.
+  int footprint_samples = 4;
+  // A pixel is integrated when, at the starting material, its mean and its
+  // centre value differ by more than this fraction of the value.
+  double footprint_tolerance = 1e-4;
 };
 
 struct PixelSamples {
@@ -32,9 +43,28 @@ struct PixelSamples {
   std::vector<double> value;
   // 1 where the pixel was saturated: its values are lower bounds.
   std::vector<uint8_t> censored;
+  // Pixel footprints (see PixelSelection::footprint_samples): pixel i's
+  // sub-samples are [footprint_begin[i], footprint_begin[i + 1]) of the
+  // sub-sample arrays; empty footprint_begin, or an empty range, means the
+  // centre sample stands for the pixel.
+  std::vector<uint32_t> footprint_begin;
+  std::vector<double> sub_n_dot_l, sub_n_dot_h, sub_nz;
+
+  bool HasFootprint(size_t i) const {
+    return !footprint_begin.empty() && footprint_begin[i + 1] > footprint_begin[i];
+  }
 
   size_t size() const { return col.size(); }
 };
+
+// Adds footprint sub-samples to the pixels whose centre value misrepresents
+// their mean at `material` (PixelSelection::footprint_tolerance); returns how
+// many pixels were given one. A cheap bound on the shading's curvature skips
+// the test where a pixel is small next to the highlight's width and the rim.
+size_t AddPixelFootprints(const Observation& observation,
+                          const Material& material,
+                          const PixelSelection& selection,
+                          PixelSamples* samples);
 
 // At most about `target` pixels of `samples`: every k-th pixel, plus every
 // pixel in the brightest percent so a small highlight is never thinned away.

@@ -35,9 +35,10 @@ struct RenderOptions {
   Eigen::Vector3d light_intensity{1.0, 1.0, 1.0};  // Is per channel
   Eigen::Vector3d background{0.0, 0.0, 0.0};       // linear value off the sphere
   Backdrop backdrop = Backdrop::kFlat;
-  // Samples per pixel side for pixels wholly inside the sphere: 1 takes the
-  // pixel centre (what the fitter's centre-sampled model predicts exactly).
-  int supersamples = 1;
+  // Samples per pixel side for pixels wholly inside the sphere, like a
+  // camera's pixel area (and ../shared/peers/render_sphere.py's default); 1
+  // takes the pixel centre. The fitter predicts a 4 x 4 mean where it matters.
+  int supersamples = 4;
   // Samples per pixel side for pixels the silhouette crosses, so the edge is
   // anti-aliased like a camera's.
   int edge_supersamples = 8;

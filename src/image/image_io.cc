@@ -91,7 +91,7 @@ Image ReadImage(const std::string& path, const ReadOptions& options) {
   if (w * h > options.max_pixels) {
     throw std::runtime_error(path + ": image is " + std::to_string(w) + "x" + std::to_string(h) +
                              ", more than the limit of " + std::to_string(options.max_pixels) +
-                             " pixels (--max-pixels)");
+                             " pixels; refusing to allocate it");
   }
   Image image(static_cast<int>(w), static_cast<int>(h));
   image.path = path;

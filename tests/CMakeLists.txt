@@ -20,7 +20,7 @@ ctfit_test(render_test render/render_sphere_test.cc)
 ctfit_test(fit_test fit/pixel_block_residual_test.cc fit/initialize_test.cc fit/round_trip_test.cc
   fit/peer_oracle_test.cc fit/covariance_test.cc)
 ctfit_test(material_test material/material_json_test.cc)
-ctfit_test(cli_test cli/cli_test.cc)
+ctfit_test(cli_test cli/cli_test.cc cli/bad_input_test.cc)
 add_dependencies(cli_test ctfit_cli)
 ctfit_test(detect_test detect/sphere_detector_test.cc detect/highlight_test.cc)
 ctfit_test(real_photos_test data/real_photos_test.cc)

@@ -6,7 +6,11 @@ namespace ctfit::cli {
 
 int RunGuarded(const std::string& command, const std::function<int()>& body) {
   auto fail = [&](const char* what, int code) {
-    std::cerr << "ctfit " << command << ": error: " << what << std::endl;
+    // One line, whatever the libraries put in their messages.
+    std::string line = what;
+    while (!line.empty() && (line.back() == '\n' || line.back() == ' ')) line.pop_back();
+    for (size_t at; (at = line.find('\n')) != std::string::npos;) line.replace(at, 1, "; ");
+    std::cerr << "ctfit " << command << ": error: " << line << std::endl;
     return code;
   };
   try {

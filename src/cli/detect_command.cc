@@ -27,6 +27,8 @@ int Run(const DetectArgs& a) {
   options.min_radius_px = a.min_radius;
   options.max_radius_px = a.max_radius;
   options.Check();
+  if (!a.overlay.empty()) CheckOutputPath(a.overlay);
+  if (!a.output.empty()) CheckOutputPath(a.output);
   std::vector<std::string> inputs = {a.image};
   if (!a.mask.empty()) inputs.push_back(a.mask);
   for (const std::string& out : {a.overlay, a.output}) {
@@ -69,10 +71,10 @@ int Run(const DetectArgs& a) {
 std::function<int()> SetupDetectCommand(CLI::App& app) {
   auto args = std::make_shared<DetectArgs>();
   CLI::App* sub = app.add_subcommand("detect", "Find the spheres in an image (sub-pixel circles, best first)");
-  sub->add_option("image", args->image, "Image to search")->required()->check(CLI::ExistingPath);
+  sub->add_option("image", args->image, "Image to search")->required();
   sub->add_option("--overlay", args->overlay, "Write a picture with the circles drawn (.png/.jpg)");
   sub->add_option("-o,--output", args->output, "Write the JSON list here (default: stdout)");
-  sub->add_option("--mask", args->mask, "Take the circle from this mask's boundary instead")->check(CLI::ExistingPath);
+  sub->add_option("--mask", args->mask, "Take the circle from this mask's boundary instead");
   sub->add_option("--min-radius", args->min_radius, "Smallest radius sought, px (0: 2% of the shorter side)")
       ->check(CLI::NonNegativeNumber);
   sub->add_option("--max-radius", args->max_radius, "Largest radius sought, px (0: 60% of the shorter side)")

@@ -147,6 +147,8 @@ int Run(const FitArgs& a) {
   options.Check();
   if (!a.quiet) options.progress = [](const std::string& line) { Log("fit", line); };
   const Capture capture = GatherCapture(a);
+  if (!a.output.empty()) CheckOutputPath(a.output);
+  if (!a.report.empty()) CheckOutputPath(a.report);
   if (!a.output.empty()) {
     std::vector<std::string> inputs = capture.images;
     if (!capture.mask.empty()) inputs.push_back(capture.mask);
@@ -215,19 +217,19 @@ int Run(const FitArgs& a) {
 std::function<int()> SetupFitCommand(CLI::App& app) {
   auto args = std::make_shared<FitArgs>();
   CLI::App* sub = app.add_subcommand("fit", "Fit the Cook-Torrance material of a sphere to its image(s)");
-  sub->add_option("images", args->images, "Image(s) of the sphere, one camera")->check(CLI::ExistingPath);
+  sub->add_option("images", args->images, "Image(s) of the sphere, one camera");
   sub->add_option("--light", args->lights,
                   "Direction toward the light X,Y,Z, camera frame (once, or once per image)");
   sub->add_option("--lights", args->lights_file, "File of light directions, one 'x y z' line per image")
-      ->check(CLI::ExistingFile);
+      ;
   sub->add_option("--intensities", args->intensities_file,
                   "File of light RGB intensities, one 'r g b' line per image (images are divided by them)")
-      ->check(CLI::ExistingFile);
+      ;
   sub->add_option("--dataset", args->dataset,
                   "DiLiGenT-layout folder: filenames.txt, light_directions.txt, light_intensities.txt, mask.png")
-      ->check(CLI::ExistingDirectory);
+      ;
   sub->add_option("--circle", args->circle, "Sphere in the image CX,CY,R in pixels (default: detected)");
-  sub->add_option("--mask", args->mask, "Take the sphere's circle from this mask image")->check(CLI::ExistingFile);
+  sub->add_option("--mask", args->mask, "Take the sphere's circle from this mask image");
   sub->add_option("--sphere", args->sphere, "Fit the K-th detected sphere (1 = best; see ctfit detect)")
       ->check(CLI::PositiveNumber);
   sub->add_option("-o,--output", args->output, "Material JSON to write (default: stdout)");

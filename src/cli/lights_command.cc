@@ -27,6 +27,7 @@ struct LightsArgs {
 };
 
 int Run(const LightsArgs& a) {
+  if (!a.output.empty()) CheckOutputPath(a.output);
   if (!a.output.empty()) {
     std::vector<std::string> inputs = a.images;
     if (!a.sphere.mask.empty()) inputs.push_back(a.sphere.mask);
@@ -86,13 +87,13 @@ std::function<int()> SetupLightsCommand(CLI::App& app) {
   CLI::App* sub = app.add_subcommand("lights", "Light directions from a chrome (mirror) ball's highlights");
   sub->add_option("images", args->images, "Pictures of the mirror ball, one per light")
       ->required()
-      ->check(CLI::ExistingPath);
+      ;
   sub->add_option("-o,--output", args->output, "Write the directions here, one 'x y z' line per image");
   sub->add_option("--circle", args->sphere.circle, "The ball's circle CX,CY,R (default: detected)");
-  sub->add_option("--mask", args->sphere.mask, "Take the ball's circle from this mask")->check(CLI::ExistingFile);
+  sub->add_option("--mask", args->sphere.mask, "Take the ball's circle from this mask");
   sub->add_option("--sphere", args->sphere.sphere, "Use the K-th detected sphere")->check(CLI::PositiveNumber);
   sub->add_option("--compare", args->compare, "Report the angle to these directions (a lights file)")
-      ->check(CLI::ExistingFile);
+      ;
   return [args] { return RunGuarded("lights", [args] { return Run(*args); }); };
 }
 

@@ -82,6 +82,8 @@ int Run(const RenderArgs& a) {
   if (!a.material_path.empty()) inputs.push_back(a.material_path);
   CheckOutputIsNotAnInput(a.output, inputs);
   const std::string truth_path = TruthPath(a.output);
+  CheckOutputPath(a.output);
+  CheckOutputPath(truth_path);
   CheckOutputIsNotAnInput(truth_path, inputs);
 
   const Image image = RenderSphere(material, options);
@@ -106,7 +108,7 @@ std::function<int()> SetupRenderCommand(CLI::App& app) {
   sub->add_option("-o,--output", args->output,
                   "Output image: .exr/.hdr/.tif float linear, .png/.jpg 8-bit sRGB")->required();
   sub->add_option("--material", args->material_path, "Take the material from a ctfit JSON")
-      ->check(CLI::ExistingFile);
+      ;
   sub->add_option("--m", args->m, "RMS slope m (roughness)");
   sub->add_option("--eta", args->eta, "Relative refractive index eta (> 1)");
   sub->add_option("--ks", args->ks, "Specular weight ks");

@@ -5,6 +5,7 @@
 #include <Eigen/Dense>
 #include <algorithm>
 #include <cmath>
+#include <random>
 
 namespace ctfit {
 namespace {
@@ -78,12 +79,60 @@ std::optional<Circle> FitCircleAlgebraic(const std::vector<Eigen::Vector2d>& poi
   return Circle{c.x() + mean.x(), c.y() + mean.y(), std::sqrt(r2)};
 }
 
+// The circle through three points, if they are not collinear.
+std::optional<Circle> CircleThrough(const Eigen::Vector2d& a, const Eigen::Vector2d& b, const Eigen::Vector2d& c) {
+  const double d = 2 * (a.x() * (b.y() - c.y()) + b.x() * (c.y() - a.y()) + c.x() * (a.y() - b.y()));
+  if (std::abs(d) < 1e-9) return std::nullopt;
+  const double a2 = a.squaredNorm(), b2 = b.squaredNorm(), c2 = c.squaredNorm();
+  const double x = (a2 * (b.y() - c.y()) + b2 * (c.y() - a.y()) + c2 * (a.y() - b.y())) / d;
+  const double y = (a2 * (c.x() - b.x()) + b2 * (a.x() - c.x()) + c2 * (b.x() - a.x())) / d;
+  return Circle{x, y, std::hypot(a.x() - x, a.y() - y)};
+}
+
+// RANSAC (Fischler and Bolles 1981): the circle through three points that
+// most others lie on. Where a large share of the points is not on the
+// circle at all (a sphere's terminator, seen on rays over its unlit side
+// against an equally dark backdrop), a robust loss started from a
+// compromise circle cannot separate the two sets; consensus can.
+std::vector<uint8_t> ConsensusSet(const std::vector<Eigen::Vector2d>& points, double tolerance_px) {
+  std::mt19937 rng(12345);  // fixed: detection must be deterministic
+  std::uniform_int_distribution<size_t> pick(0, points.size() - 1);
+  std::vector<uint8_t> best(points.size(), 1);
+  size_t best_count = 0;
+  for (int trial = 0; trial < 300; ++trial) {
+    const auto c = CircleThrough(points[pick(rng)], points[pick(rng)], points[pick(rng)]);
+    if (!c || !(c->radius_px > 2)) continue;
+    size_t count = 0;
+    for (const auto& p : points) count += std::abs(std::hypot(p.x() - c->cx_px, p.y() - c->cy_px) - c->radius_px) <= tolerance_px;
+    if (count > best_count) {
+      best_count = count;
+      for (size_t i = 0; i < points.size(); ++i) {
+        best[i] = std::abs(std::hypot(points[i].x() - c->cx_px, points[i].y() - c->cy_px) - c->radius_px) <= tolerance_px;
+      }
+    }
+  }
+  return best;
+}
+
 std::optional<CircleFit> FitCircleRobust(const std::vector<Eigen::Vector2d>& points,
                                          std::optional<Circle> initial) {
   if (!initial) initial = FitCircleAlgebraic(points);
   if (!initial || points.size() < 3) return std::nullopt;
   double circle[3] = {initial->cx_px, initial->cy_px, initial->radius_px};
-  std::vector<uint8_t> use(points.size(), 1);
+  // Start from the consensus set of a RANSAC search, then let the geometric
+  // fit's outlier rounds settle which points belong.
+  std::vector<uint8_t> use = ConsensusSet(points, std::max(0.75, 0.01 * initial->radius_px));
+  if (std::count(use.begin(), use.end(), 1) >= 3) {
+    std::vector<Eigen::Vector2d> consensus;
+    for (size_t i = 0; i < points.size(); ++i) if (use[i]) consensus.push_back(points[i]);
+    if (auto a = FitCircleAlgebraic(consensus)) {
+      circle[0] = a->cx_px;
+      circle[1] = a->cy_px;
+      circle[2] = a->radius_px;
+    }
+  } else {
+    use.assign(points.size(), 1);
+  }
   std::vector<double> distance(points.size());
   auto measure = [&] {
     for (size_t i = 0; i < points.size(); ++i) {

@@ -224,12 +224,19 @@ double NoiseSigma(const cv::Mat1f& m) {
   return std::sqrt(M_PI / 2) / 6.0 * mean_abs;
 }
 
+// The log's offset, as a fraction of the white level. It must be large
+// enough that the terminator of a sphere with no ambient light (where the
+// shading rises linearly from 0, an infinite step in log L) does not outweigh
+// the silhouette, and small enough that a dim rim on a black backdrop still
+// does: 3% does both (0.2% found the terminator on a plain 128 px render).
+constexpr double kLogOffset = 0.03;
+
 // log(L + eps) of a linear luminance. eps keeps the noise of dark regions
-// from dominating: at least 3 noise sigmas, and 0.2% of the white level.
+// from dominating: at least 3 noise sigmas, and kLogOffset of the white level.
 cv::Mat1f LogLuminance(const cv::Mat1f& lum, double white) {
   cv::Mat1f out;
   cv::max(lum, 0.0f, out);
-  out += float(std::max(2e-3 * white, 3.0 * NoiseSigma(lum)));
+  out += float(std::max(kLogOffset * white, 3.0 * NoiseSigma(lum)));
   cv::log(out, out);
   return out;
 }
@@ -315,7 +322,7 @@ RingImages SmoothRing(const cv::Mat1f& lum, const Circle& c, double inner, doubl
   const cv::Rect whole(0, 0, lum.cols, lum.rows);
   for (const cv::Rect& t : tiles) noise.push_back(NoiseSigma(lum(t)));
   std::nth_element(noise.begin(), noise.begin() + noise.size() / 2, noise.end());
-  const float eps = float(std::max(2e-3 * white, 3.0 * (noise.empty() ? 0.0 : noise[noise.size() / 2])));
+  const float eps = float(std::max(kLogOffset * white, 3.0 * (noise.empty() ? 0.0 : noise[noise.size() / 2])));
   for (const cv::Rect& t : tiles) {
     const cv::Rect padded = cv::Rect(t.x - pad, t.y - pad, t.width + 2 * pad, t.height + 2 * pad) & whole;
     const cv::Rect inside(t.x - padded.x, t.y - padded.y, t.width, t.height);

@@ -81,6 +81,24 @@ void WriteTextFileAtomically(const std::string& path, const std::string& text) {
   temp.Commit();
 }
 
+void CheckOutputPath(const std::string& path) {
+  const fs::path target(path);
+  const fs::path folder = target.has_parent_path() ? target.parent_path() : fs::path(".");
+  std::error_code ec;
+  if (target.filename().empty()) throw std::runtime_error(path + ": not a file name");
+  if (!fs::is_directory(folder, ec)) {
+    throw std::runtime_error(path + ": folder " + folder.string() + " does not exist");
+  }
+  if (fs::is_directory(target, ec)) throw std::runtime_error(path + ": is a directory");
+  if (fs::exists(target, ec) && !fs::is_regular_file(target, ec)) {
+    if (access(path.c_str(), W_OK) != 0) throw std::runtime_error(path + ": cannot be written");
+    return;  // a device such as /dev/stdout
+  }
+  if (access(folder.c_str(), W_OK) != 0) {
+    throw std::runtime_error(path + ": folder " + folder.string() + " is not writable");
+  }
+}
+
 void CheckOutputIsNotAnInput(const std::string& output, const std::vector<std::string>& inputs) {
   std::error_code ec;
   for (const std::string& input : inputs) {

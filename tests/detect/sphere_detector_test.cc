@@ -165,3 +165,25 @@ TEST(SphereDetector, MaskGivesItsDiscToSubPixelAccuracy) {
 
 }  // namespace
 }  // namespace ctfit
+
+namespace ctfit {
+namespace {
+
+// No ambient light on a black backdrop: the unlit side has no edge at all,
+// and in log luminance the terminator (where shading rises from 0) looks like
+// one. It must not drag the circle (it did before the RANSAC start).
+TEST(SphereDetector, TerminatorOfAnUnlitSideDoesNotDragTheCircle) {
+  for (const Eigen::Vector3d& light : {Eigen::Vector3d(0.3, 0.4, 1.0), Eigen::Vector3d(-0.8, 0.2, 0.5)}) {
+    RenderOptions o;
+    o.width = o.height = 128;
+    o.circle = {64.0, 64.0, 51.2};
+    o.light = light;
+    const auto found = DetectSpheres(RenderSphere(testing::MakeMaterial(0.3, 1.5, 0.3, {0.5, 0.5, 0.5}, {0, 0, 0}), o));
+    ASSERT_FALSE(found.empty()) << light.transpose();
+    EXPECT_LT(std::hypot(found[0].circle.cx_px - 64.0, found[0].circle.cy_px - 64.0), 0.15) << light.transpose();
+    EXPECT_LT(std::abs(found[0].circle.radius_px - 51.2), 0.15) << light.transpose();
+  }
+}
+
+}  // namespace
+}  // namespace ctfit

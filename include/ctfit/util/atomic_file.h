@@ -30,6 +30,11 @@ class TemporaryFile {
 // Writes `text` to `path` atomically. Throws std::runtime_error "PATH: why".
 void WriteTextFileAtomically(const std::string& path, const std::string& text);
 
+// Throws std::runtime_error "PATH: why" unless `path` can be written: its
+// folder exists and is writable, and it is not a directory. Commands call it
+// before any work, so a bad output fails at once rather than after a fit.
+void CheckOutputPath(const std::string& path);
+
 // Throws std::invalid_argument if `output` names the same file as any input
 // (ctfit never overwrites an input).
 void CheckOutputIsNotAnInput(const std::string& output, const std::vector<std::string>& inputs);

@@ -115,14 +115,16 @@ std::vector<uint8_t> ConsensusSet(const std::vector<Eigen::Vector2d>& points, do
 }
 
 std::optional<CircleFit> FitCircleRobust(const std::vector<Eigen::Vector2d>& points,
-                                         std::optional<Circle> initial) {
+                                         std::optional<Circle> initial,
+                                         bool consensus) {
   if (!initial) initial = FitCircleAlgebraic(points);
   if (!initial || points.size() < 3) return std::nullopt;
   double circle[3] = {initial->cx_px, initial->cy_px, initial->radius_px};
   // Start from the consensus set of a RANSAC search, then let the geometric
   // fit's outlier rounds settle which points belong.
-  std::vector<uint8_t> use = ConsensusSet(points, std::max(0.75, 0.01 * initial->radius_px));
-  if (std::count(use.begin(), use.end(), 1) >= 3) {
+  std::vector<uint8_t> use = consensus ? ConsensusSet(points, std::max(0.75, 0.01 * initial->radius_px))
+                                       : std::vector<uint8_t>(points.size(), 1);
+  if (consensus && std::count(use.begin(), use.end(), 1) >= 3) {
     std::vector<Eigen::Vector2d> consensus;
     for (size_t i = 0; i < points.size(); ++i) if (use[i]) consensus.push_back(points[i]);
     if (auto a = FitCircleAlgebraic(consensus)) {

@@ -183,7 +183,7 @@ std::optional<DetectedSphere> Refine(const cv::Mat1f& search, const cv::Mat1f& s
     // Too few edges on the first, widest search: no circle here worth the
     // narrower ones.
     if (i == 0 && scan.points.size() < 0.15 * scan.rays) return std::nullopt;
-    auto next = FitCircleRobust(scan.points, c);
+    auto next = FitCircleRobust(scan.points, c, /*consensus=*/i == 0);
     if (!next || next->circle.radius_px <= 2 || !std::isfinite(next->circle.cx_px)) return std::nullopt;
     if (std::hypot(next->circle.cx_px - c.cx_px, next->circle.cy_px - c.cy_px) > 0.5 * c.radius_px) return std::nullopt;
     fit = next;
@@ -302,8 +302,11 @@ RingImages SmoothRing(const cv::Mat1f& lum, const Circle& c, double inner, doubl
   const int x1 = std::min(lum.cols, int(std::ceil(c.cx_px + outer)) + 1);
   const int y1 = std::min(lum.rows, int(std::ceil(c.cy_px + outer)) + 1);
   if (x1 <= ring.x0 || y1 <= ring.y0) return ring;
-  ring.smooth = cv::Mat1f::zeros(y1 - ring.y0, x1 - ring.x0);
-  ring.search = cv::Mat1f::zeros(y1 - ring.y0, x1 - ring.x0);
+  // Left uninitialised outside the ring's tiles: the rays never sample there
+  // (the caller's reach covers every sample and its bilinear neighbours), and
+  // zeroing the whole box cost a 72 MB memset at 24 MP.
+  ring.smooth.create(y1 - ring.y0, x1 - ring.x0);
+  ring.search.create(y1 - ring.y0, x1 - ring.x0);
   constexpr int kTile = 64;
   const int pad = int(std::ceil(4 * kSmoothingSigma)) + 1;
   std::vector<cv::Rect> tiles;

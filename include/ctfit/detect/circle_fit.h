@@ -25,8 +25,12 @@ struct CircleFit {
 // Nothing if fewer than 3 points or they are collinear.
 std::optional<Circle> FitCircleAlgebraic(const std::vector<Eigen::Vector2d>& points);
 
-// Robust geometric fit from `initial` (or the algebraic fit if none).
+// Robust geometric fit from `initial` (or the algebraic fit if none). With
+// `consensus`, a RANSAC search (300 three-point circles) picks the starting
+// point set first: needed when many points lie off the circle, not once the
+// points come from a search around a good circle.
 std::optional<CircleFit> FitCircleRobust(const std::vector<Eigen::Vector2d>& points,
-                                         std::optional<Circle> initial = std::nullopt);
+                                         std::optional<Circle> initial = std::nullopt,
+                                         bool consensus = true);
 
 }  // namespace ctfit

@@ -40,24 +40,37 @@ double Percentile(const cv::Mat1f& m, double q) {
 
 // 8-bit display copy for Hough: exposure to the 99.5th percentile, gamma 2.2,
 // longer side at most max_side. Returns the scale (full-res px per copy px).
-double ToneMapForHough(const cv::Mat1f& lum, int max_side, cv::Mat1b* out) {
-  const double white = std::max(1e-6, Percentile(lum, 0.995));
-  const double scale = std::max(1.0, double(std::max(lum.cols, lum.rows)) / max_side);
-  cv::Mat1f small;
-  if (scale > 1.0) {
-    cv::resize(lum, small, cv::Size(int(std::round(lum.cols / scale)), int(std::round(lum.rows / scale))), 0, 0,
-               cv::INTER_AREA);
-  } else {
-    small = lum;
+// The luminance averaged over f x f blocks (partial blocks at the right and
+// bottom edges average what they cover), computed straight from the image:
+// at 24 MP a full-resolution luminance image cost more than detection needs.
+// Copy pixel i covers [i f, (i + 1) f) of the image.
+cv::Mat1f BlockLuminance(const Image& image, cv::Rect roi, int f) {
+  const int w = (roi.width + f - 1) / f, h = (roi.height + f - 1) / f;
+  cv::Mat1f sum = cv::Mat1f::zeros(h, w), count = cv::Mat1f::zeros(h, w);
+  for (int row = roi.y; row < roi.y + roi.height; ++row) {
+    float* s = sum.ptr<float>((row - roi.y) / f);
+    float* n = count.ptr<float>((row - roi.y) / f);
+    for (int col = roi.x; col < roi.x + roi.width; ++col) {
+      const float* p = image.At(col, row);
+      const float y = 0.2126f * p[0] + 0.7152f * p[1] + 0.0722f * p[2];
+      if (!std::isfinite(y)) continue;
+      s[(col - roi.x) / f] += y;
+      n[(col - roi.x) / f] += 1.0f;
+    }
   }
-  out->create(small.rows, small.cols);
+  return cv::Mat1f(sum / cv::max(count, 1.0f));
+}
+
+// 8-bit display copy for Hough: exposure to `white`, gamma 2.2.
+cv::Mat1b ToneMapForHough(const cv::Mat1f& small, double white) {
+  cv::Mat1b out(small.rows, small.cols);
   for (int r = 0; r < small.rows; ++r) {
     for (int c = 0; c < small.cols; ++c) {
       const double v = std::min(1.0, std::max(0.0, small(r, c) / white));
-      (*out)(r, c) = cv::saturate_cast<uchar>(255.0 * std::pow(v, 1.0 / 2.2));
+      out(r, c) = cv::saturate_cast<uchar>(255.0 * std::pow(v, 1.0 / 2.2));
     }
   }
-  return scale;
+  return out;
 }
 
 double Bilinear(const cv::Mat1f& m, double x, double y) {
@@ -295,12 +308,13 @@ struct RingImages {
   int x0 = 0, y0 = 0;
 };
 
-RingImages SmoothRing(const cv::Mat1f& lum, const Circle& c, double inner, double outer, double white) {
+RingImages SmoothRing(const Image& image, const Circle& c, double inner, double outer, double white) {
+  const cv::Rect whole(0, 0, image.width, image.height);
   RingImages ring;
   ring.x0 = std::max(0, int(std::floor(c.cx_px - outer)));
   ring.y0 = std::max(0, int(std::floor(c.cy_px - outer)));
-  const int x1 = std::min(lum.cols, int(std::ceil(c.cx_px + outer)) + 1);
-  const int y1 = std::min(lum.rows, int(std::ceil(c.cy_px + outer)) + 1);
+  const int x1 = std::min(image.width, int(std::ceil(c.cx_px + outer)) + 1);
+  const int y1 = std::min(image.height, int(std::ceil(c.cy_px + outer)) + 1);
   if (x1 <= ring.x0 || y1 <= ring.y0) return ring;
   // Left uninitialised outside the ring's tiles: the rays never sample there
   // (the caller's reach covers every sample and its bilinear neighbours), and
@@ -321,20 +335,28 @@ RingImages SmoothRing(const cv::Mat1f& lum, const Circle& c, double inner, doubl
       if (std::hypot(nx, ny) <= outer && std::hypot(fx, fy) >= inner) tiles.push_back(t);
     }
   }
+  // Each tile's luminance with the smoothing's margin, from the image.
+  std::vector<cv::Rect> padded_tiles;
+  std::vector<cv::Mat1f> tile_lum;
   std::vector<double> noise;
-  const cv::Rect whole(0, 0, lum.cols, lum.rows);
-  for (const cv::Rect& t : tiles) noise.push_back(NoiseSigma(lum(t)));
+  for (const cv::Rect& t : tiles) {
+    padded_tiles.push_back(cv::Rect(t.x - pad, t.y - pad, t.width + 2 * pad, t.height + 2 * pad) & whole);
+    tile_lum.push_back(BlockLuminance(image, padded_tiles.back(), 1));
+    noise.push_back(NoiseSigma(tile_lum.back()));
+  }
   std::nth_element(noise.begin(), noise.begin() + noise.size() / 2, noise.end());
   const float eps = float(std::max(kLogOffset * white, 3.0 * (noise.empty() ? 0.0 : noise[noise.size() / 2])));
-  for (const cv::Rect& t : tiles) {
-    const cv::Rect padded = cv::Rect(t.x - pad, t.y - pad, t.width + 2 * pad, t.height + 2 * pad) & whole;
+  for (size_t k = 0; k < tiles.size(); ++k) {
+    const cv::Rect& t = tiles[k];
+    const cv::Rect& padded = padded_tiles[k];
+    const cv::Mat1f& lum = tile_lum[k];
     const cv::Rect inside(t.x - padded.x, t.y - padded.y, t.width, t.height);
     const cv::Rect target(t.x - ring.x0, t.y - ring.y0, t.width, t.height);
     cv::Mat1f blurred;
-    cv::GaussianBlur(lum(padded), blurred, cv::Size(0, 0), kSmoothingSigma, kSmoothingSigma, cv::BORDER_REPLICATE);
+    cv::GaussianBlur(lum, blurred, cv::Size(0, 0), kSmoothingSigma, kSmoothingSigma, cv::BORDER_REPLICATE);
     blurred(inside).copyTo(ring.smooth(target));
     cv::Mat1f logged;
-    cv::max(lum(padded), 0.0f, logged);
+    cv::max(lum, 0.0f, logged);
     logged += eps;
     cv::log(logged, logged);
     cv::GaussianBlur(logged, blurred, cv::Size(0, 0), kSmoothingSigma, kSmoothingSigma, cv::BORDER_REPLICATE);
@@ -386,15 +408,12 @@ std::optional<DetectedSphere> RefineSphere(const Image& image, const Circle& gue
 
 std::vector<DetectedSphere> DetectSpheres(const Image& image, const DetectOptions& options) {
   options.Check();
-  const cv::Mat1f lum = Luminance(image);
-  cv::Mat1b display;
-  const double scale = ToneMapForHough(lum, options.hough_max_side, &display);
-  cv::Mat1f small_lum;
-  if (scale > 1.0) {
-    cv::resize(lum, small_lum, display.size(), 0, 0, cv::INTER_AREA);
-  } else {
-    small_lum = lum;
-  }
+  // The copy Hough and the first refinement run on: whole-pixel blocks, so
+  // copy coordinates map to the image by one factor.
+  const int factor = std::max(1, int(std::floor(double(std::max(image.width, image.height)) / options.hough_max_side)));
+  const double scale = factor;
+  const cv::Mat1f small_lum = BlockLuminance(image, cv::Rect(0, 0, image.width, image.height), factor);
+  const cv::Mat1b display = ToneMapForHough(small_lum, std::max(1e-6, Percentile(small_lum, 0.995)));
   const double shorter = std::min(image.width, image.height);
   const double min_r = options.min_radius_px > 0 ? options.min_radius_px : std::max(8.0, 0.02 * shorter);
   const double max_r = options.max_radius_px > 0 ? options.max_radius_px : 0.6 * shorter;
@@ -445,7 +464,7 @@ std::vector<DetectedSphere> DetectSpheres(const Image& image, const DetectOption
 
   // Stage 1, on the copy: refine every candidate, keep the supported ones,
   // drop duplicates. Cheap, since the copy is small.
-  const double white = std::max(1e-6, Percentile(lum, 0.995));
+  const double white = std::max(1e-6, Percentile(small_lum, 0.995));
   const cv::Mat1f small_search = Smooth(LogLuminance(small_lum, white));
   std::vector<DetectedSphere> coarse;
   for (const Circle& guess : candidates) {
@@ -480,7 +499,7 @@ std::vector<DetectedSphere> DetectSpheres(const Image& image, const DetectOption
     // Room for the model's window and the smoothing, and for the circle
     // moving a few pixels between searches.
     const double reach = band + 4.0 + 4 * kSmoothingSigma + 4.0;
-    const RingImages ring = SmoothRing(lum, guess, guess.radius_px - reach, guess.radius_px + reach, white);
+    const RingImages ring = SmoothRing(image, guess, guess.radius_px - reach, guess.radius_px + reach, white);
     if (ring.smooth.empty()) continue;
     const Circle local{guess.cx_px - ring.x0, guess.cy_px - ring.y0, guess.radius_px};
     auto refined = Refine(ring.search, ring.smooth, local, {band, 3.0, 2.0}, &model);

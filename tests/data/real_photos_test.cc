@@ -58,9 +58,9 @@ TEST(RealPhotos, DiligentBallIsFoundInMostImagesAndItsCircleMatches) {
   const Circle median{Median(cx), Median(cy), Median(r)};
   std::printf("DiLiGenT ball: found in %zu of %d images; median circle (%.3f, %.3f) r %.3f\n", r.size(), images,
               median.cx_px, median.cy_px, median.radius_px);
-  // Missed: images lit from below or behind, where the floor's reflection
-  // and a dim rim leave too little silhouette (001, 009, 065, 089 and one more).
-  EXPECT_GE(r.size(), 18u);
+  // All 24 are found (measured); images lit from below or behind are the
+  // hard ones, where the floor's reflection and a dim rim leave little edge.
+  EXPECT_GE(r.size(), 23u);
   EXPECT_LE(std::hypot(median.cx_px - kDiligentCircle.cx_px, median.cy_px - kDiligentCircle.cy_px), 0.5);
   // The photographed silhouette is about 0.45 px wider than the normals'
   // circle (the rim pixels' coverage puts its edges at 237.15 and 379.6 on
@@ -150,7 +150,7 @@ TEST(RealPhotos, UwChromeBallIsFoundWhereItsRimShows) {
   // images only a sliver of its rim shows against the wall. Those are fitted
   // with the circle found in the others (one detection per capture).
   std::printf("UW chrome ball: found in %d of 12 images on its own\n", found_ok);
-  EXPECT_GE(found_ok, 6);
+  EXPECT_GE(found_ok, 8);
 }
 
 }  // namespace

@@ -27,7 +27,8 @@ ctfit_library(fit
   SOURCES fit/pixel_samples.cc fit/initialize.cc fit/parameterisation.cc fit/covariance.cc fit/fit_material.cc
   PUBLIC ctfit_material ctfit_image Ceres::ceres)
 ctfit_library(detect
-  SOURCES detect/circle_fit.cc detect/edge_model.cc detect/sphere_detector.cc detect/overlay.cc
+  SOURCES detect/circle_fit.cc detect/edge_model.cc detect/luminance_maps.cc detect/radial_refine.cc
+    detect/sphere_detector.cc detect/overlay.cc
     detect/highlight.cc
   PUBLIC ctfit_geometry ctfit_image Ceres::ceres PRIVATE opencv_core opencv_imgproc)
 ctfit_library(report

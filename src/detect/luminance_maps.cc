@@ -1,0 +1,170 @@
+// Luminance images for the sphere detector (luminance_maps.h).
+#include "luminance_maps.h"
+
+#include <algorithm>
+#include <cmath>
+#include <opencv2/imgproc.hpp>
+#include <vector>
+
+namespace ctfit::detect_internal {
+
+// Rec. 709 luminance of the linear image. Refinement works on linear values:
+// a pixel the silhouette crosses is then the coverage-weighted mean of sphere
+// and background, so the edge sits at the middle of the ramp; in a gamma
+// encoding it would not.
+cv::Mat1f Luminance(const Image& image) {
+  cv::Mat1f lum(image.height, image.width);
+  for (int row = 0; row < image.height; ++row) {
+    float* out = lum.ptr<float>(row);
+    for (int col = 0; col < image.width; ++col) {
+      const float* p = image.At(col, row);
+      const float y = 0.2126f * p[0] + 0.7152f * p[1] + 0.0722f * p[2];
+      out[col] = std::isfinite(y) ? y : 0.0f;
+    }
+  }
+  return lum;
+}
+
+double Percentile(const cv::Mat1f& m, double q) {
+  // A strided sample is plenty for an exposure level.
+  std::vector<float> v;
+  const size_t step = std::max<size_t>(1, m.total() / 200000);
+  for (size_t i = 0; i < m.total(); i += step) v.push_back(m(int(i / m.cols), int(i % m.cols)));
+  const size_t k = size_t(q * double(v.size() - 1));
+  std::nth_element(v.begin(), v.begin() + k, v.end());
+  return v[k];
+}
+
+// 8-bit display copy for Hough: exposure to the 99.5th percentile, gamma 2.2,
+// longer side at most max_side. Returns the scale (full-res px per copy px).
+// The luminance averaged over f x f blocks (partial blocks at the right and
+// bottom edges average what they cover), computed straight from the image:
+// at 24 MP a full-resolution luminance image cost more than detection needs.
+// Copy pixel i covers [i f, (i + 1) f) of the image.
+cv::Mat1f BlockLuminance(const Image& image, cv::Rect roi, int f) {
+  const int w = (roi.width + f - 1) / f, h = (roi.height + f - 1) / f;
+  cv::Mat1f sum = cv::Mat1f::zeros(h, w), count = cv::Mat1f::zeros(h, w);
+  for (int row = roi.y; row < roi.y + roi.height; ++row) {
+    float* s = sum.ptr<float>((row - roi.y) / f);
+    float* n = count.ptr<float>((row - roi.y) / f);
+    for (int col = roi.x; col < roi.x + roi.width; ++col) {
+      const float* p = image.At(col, row);
+      const float y = 0.2126f * p[0] + 0.7152f * p[1] + 0.0722f * p[2];
+      if (!std::isfinite(y)) continue;
+      s[(col - roi.x) / f] += y;
+      n[(col - roi.x) / f] += 1.0f;
+    }
+  }
+  return cv::Mat1f(sum / cv::max(count, 1.0f));
+}
+
+// 8-bit display copy for Hough: exposure to `white`, gamma 2.2.
+cv::Mat1b ToneMapForHough(const cv::Mat1f& small, double white) {
+  cv::Mat1b out(small.rows, small.cols);
+  for (int r = 0; r < small.rows; ++r) {
+    for (int c = 0; c < small.cols; ++c) {
+      const double v = std::min(1.0, std::max(0.0, small(r, c) / white));
+      out(r, c) = cv::saturate_cast<uchar>(255.0 * std::pow(v, 1.0 / 2.2));
+    }
+  }
+  return out;
+}
+
+cv::Mat1f Smooth(const cv::Mat1f& m) {
+  cv::Mat1f out;
+  cv::GaussianBlur(m, out, cv::Size(0, 0), kSmoothingSigma, kSmoothingSigma, cv::BORDER_REPLICATE);
+  return out;
+}
+
+// Noise standard deviation of an image (J. Immerkaer, "Fast noise variance
+// estimation", CVIU 64(2), 1996): the mean |response| to a mask that cancels
+// planes and quadratics, times sqrt(pi/2)/6.
+double NoiseSigma(const cv::Mat1f& m) {
+  if (m.rows < 3 || m.cols < 3) return 0.0;
+  const cv::Mat1f mask = (cv::Mat1f(3, 3) << 1, -2, 1, -2, 4, -2, 1, -2, 1);
+  cv::Mat1f response;
+  cv::filter2D(m, response, CV_32F, mask, cv::Point(-1, -1), 0, cv::BORDER_REPLICATE);
+  const double mean_abs = cv::mean(cv::abs(response))[0];
+  return std::sqrt(M_PI / 2) / 6.0 * mean_abs;
+}
+
+// The log's offset, as a fraction of the white level. It must be large
+// enough that the terminator of a sphere with no ambient light (where the
+// shading rises linearly from 0, an infinite step in log L) does not outweigh
+// the silhouette, and small enough that a dim rim on a black backdrop still
+// does: 3% does both (0.2% found the terminator on a plain 128 px render).
+constexpr double kLogOffset = 0.03;
+
+// log(L + eps) of a linear luminance. eps keeps the noise of dark regions
+// from dominating: at least 3 noise sigmas, and kLogOffset of the white level.
+cv::Mat1f LogLuminance(const cv::Mat1f& lum, double white) {
+  cv::Mat1f out;
+  cv::max(lum, 0.0f, out);
+  out += float(std::max(kLogOffset * white, 3.0 * NoiseSigma(lum)));
+  cv::log(out, out);
+  return out;
+}
+
+// The smoothed linear and log luminance in a ring around a circle, in the
+// circle's bounding box (origin x0, y0), computed only in the 64 px tiles the
+// ring crosses: at 24 MP the whole-image smoothing took 1.3 s, the ring's
+// tiles a few hundredths.
+
+RingImages SmoothRing(const Image& image, const Circle& c, double inner, double outer, double white) {
+  const cv::Rect whole(0, 0, image.width, image.height);
+  RingImages ring;
+  ring.x0 = std::max(0, int(std::floor(c.cx_px - outer)));
+  ring.y0 = std::max(0, int(std::floor(c.cy_px - outer)));
+  const int x1 = std::min(image.width, int(std::ceil(c.cx_px + outer)) + 1);
+  const int y1 = std::min(image.height, int(std::ceil(c.cy_px + outer)) + 1);
+  if (x1 <= ring.x0 || y1 <= ring.y0) return ring;
+  // Left uninitialised outside the ring's tiles: the rays never sample there
+  // (the caller's reach covers every sample and its bilinear neighbours), and
+  // zeroing the whole box cost a 72 MB memset at 24 MP.
+  ring.smooth.create(y1 - ring.y0, x1 - ring.x0);
+  ring.search.create(y1 - ring.y0, x1 - ring.x0);
+  constexpr int kTile = 64;
+  const int pad = int(std::ceil(4 * kSmoothingSigma)) + 1;
+  std::vector<cv::Rect> tiles;
+  for (int ty = ring.y0; ty < y1; ty += kTile) {
+    for (int tx = ring.x0; tx < x1; tx += kTile) {
+      const cv::Rect t(tx, ty, std::min(kTile, x1 - tx), std::min(kTile, y1 - ty));
+      // Nearest and farthest points of the tile from the centre.
+      const double nx = std::clamp(c.cx_px, double(t.x), double(t.x + t.width)) - c.cx_px;
+      const double ny = std::clamp(c.cy_px, double(t.y), double(t.y + t.height)) - c.cy_px;
+      const double fx = std::max(std::abs(t.x - c.cx_px), std::abs(t.x + t.width - c.cx_px));
+      const double fy = std::max(std::abs(t.y - c.cy_px), std::abs(t.y + t.height - c.cy_px));
+      if (std::hypot(nx, ny) <= outer && std::hypot(fx, fy) >= inner) tiles.push_back(t);
+    }
+  }
+  // Each tile's luminance with the smoothing's margin, from the image.
+  std::vector<cv::Rect> padded_tiles;
+  std::vector<cv::Mat1f> tile_lum;
+  std::vector<double> noise;
+  for (const cv::Rect& t : tiles) {
+    padded_tiles.push_back(cv::Rect(t.x - pad, t.y - pad, t.width + 2 * pad, t.height + 2 * pad) & whole);
+    tile_lum.push_back(BlockLuminance(image, padded_tiles.back(), 1));
+    noise.push_back(NoiseSigma(tile_lum.back()));
+  }
+  std::nth_element(noise.begin(), noise.begin() + noise.size() / 2, noise.end());
+  const float eps = float(std::max(kLogOffset * white, 3.0 * (noise.empty() ? 0.0 : noise[noise.size() / 2])));
+  for (size_t k = 0; k < tiles.size(); ++k) {
+    const cv::Rect& t = tiles[k];
+    const cv::Rect& padded = padded_tiles[k];
+    const cv::Mat1f& lum = tile_lum[k];
+    const cv::Rect inside(t.x - padded.x, t.y - padded.y, t.width, t.height);
+    const cv::Rect target(t.x - ring.x0, t.y - ring.y0, t.width, t.height);
+    cv::Mat1f blurred;
+    cv::GaussianBlur(lum, blurred, cv::Size(0, 0), kSmoothingSigma, kSmoothingSigma, cv::BORDER_REPLICATE);
+    blurred(inside).copyTo(ring.smooth(target));
+    cv::Mat1f logged;
+    cv::max(lum, 0.0f, logged);
+    logged += eps;
+    cv::log(logged, logged);
+    cv::GaussianBlur(logged, blurred, cv::Size(0, 0), kSmoothingSigma, kSmoothingSigma, cv::BORDER_REPLICATE);
+    blurred(inside).copyTo(ring.search(target));
+  }
+  return ring;
+}
+
+}  // namespace ctfit::detect_internal

@@ -1,0 +1,30 @@
+#pragma once
+// Luminance images the sphere detector works on (internal to src/detect):
+// linear and log luminance, block-averaged copies, noise levels, and the
+// smoothed ring around a circle. OpenCV types; not part of the public API.
+
+#include <opencv2/core.hpp>
+
+#include "ctfit/geometry/sphere.h"
+#include "ctfit/image/image.h"
+
+namespace ctfit::detect_internal {
+
+// The detector's smoothing (Gaussian sigma, px) before it samples profiles.
+inline constexpr double kSmoothingSigma = 1.0;
+
+cv::Mat1f Luminance(const Image& image);
+double Percentile(const cv::Mat1f& m, double q);
+cv::Mat1f BlockLuminance(const Image& image, cv::Rect roi, int f);
+cv::Mat1b ToneMapForHough(const cv::Mat1f& small, double white);
+cv::Mat1f Smooth(const cv::Mat1f& m);
+double NoiseSigma(const cv::Mat1f& m);
+cv::Mat1f LogLuminance(const cv::Mat1f& lum, double white);
+
+struct RingImages {
+  cv::Mat1f smooth, search;
+  int x0 = 0, y0 = 0;
+};
+RingImages SmoothRing(const Image& image, const Circle& c, double inner, double outer, double white);
+
+}  // namespace ctfit::detect_internal

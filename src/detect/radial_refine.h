@@ -1,0 +1,36 @@
+#pragma once
+// Sub-pixel refinement of a circle from radial edge profiles (internal to
+// src/detect): rays from the centre, the peak of the radial derivative, the
+// edge model's placement, and the robust circle fit (sphere_detector.h says
+// how they combine).
+
+#include <Eigen/Core>
+#include <cmath>
+#include <optional>
+#include <opencv2/core.hpp>
+#include <vector>
+
+#include "ctfit/detect/edge_model.h"
+#include "ctfit/detect/sphere_detector.h"
+#include "luminance_maps.h"
+
+namespace ctfit::detect_internal {
+
+// The total blur of a sampled profile: the smoothing, a pixel's footprint
+// (variance 1/12 in any direction) and bilinear interpolation (about 1/6).
+inline const double kProfileSigma = std::sqrt(kSmoothingSigma * kSmoothingSigma + 1.0 / 12 + 1.0 / 6);
+
+struct EdgeScan {
+  std::vector<Eigen::Vector2d> points;
+  int rays = 0;
+  double noise = 0.0;  // median |radial derivative| away from the edges
+};
+
+EdgeScan RadialEdges(const cv::Mat1f& smooth, const Circle& c, double band_px, double noise,
+                     const EdgeModel* model, const cv::Mat1f* model_image);
+std::optional<DetectedSphere> Refine(const cv::Mat1f& search, const cv::Mat1f& smooth, const Circle& guess,
+                                     std::vector<double> bands, const EdgeModel* model);
+std::vector<double> CoarseBands(double radius);
+const EdgeModel& ProfileEdgeModel();
+
+}  // namespace ctfit::detect_internal

@@ -1,5 +1,7 @@
 #include "ctfit/detect/highlight.h"
 
+#include "ctfit/image/color.h"
+
 #include <algorithm>
 #include <cmath>
 #include <vector>
@@ -21,7 +23,7 @@ std::optional<Highlight> FindHighlight(const Image& image, const Circle& circle)
     for (int col = x0; col <= x1; ++col) {
       if (!(NormalizedRadius(circle, col + 0.5, row + 0.5) < 0.98)) continue;
       const float* p = image.At(col, row);
-      float y = 0.2126f * p[0] + 0.7152f * p[1] + 0.0722f * p[2];
+      const float y = Rec709Luminance(p);
       if (!std::isfinite(y)) continue;
       const size_t k = size_t(row - y0) * w + (col - x0);
       lum[k] = y;

@@ -1,29 +1,14 @@
 // Luminance images for the sphere detector (luminance_maps.h).
 #include "luminance_maps.h"
 
+#include "ctfit/image/color.h"
+
 #include <algorithm>
 #include <cmath>
 #include <opencv2/imgproc.hpp>
 #include <vector>
 
 namespace ctfit::detect_internal {
-
-// Rec. 709 luminance of the linear image. Refinement works on linear values:
-// a pixel the silhouette crosses is then the coverage-weighted mean of sphere
-// and background, so the edge sits at the middle of the ramp; in a gamma
-// encoding it would not.
-cv::Mat1f Luminance(const Image& image) {
-  cv::Mat1f lum(image.height, image.width);
-  for (int row = 0; row < image.height; ++row) {
-    float* out = lum.ptr<float>(row);
-    for (int col = 0; col < image.width; ++col) {
-      const float* p = image.At(col, row);
-      const float y = 0.2126f * p[0] + 0.7152f * p[1] + 0.0722f * p[2];
-      out[col] = std::isfinite(y) ? y : 0.0f;
-    }
-  }
-  return lum;
-}
 
 double Percentile(const cv::Mat1f& m, double q) {
   // A strided sample is plenty for an exposure level.
@@ -37,6 +22,11 @@ double Percentile(const cv::Mat1f& m, double q) {
 
 // 8-bit display copy for Hough: exposure to the 99.5th percentile, gamma 2.2,
 // longer side at most max_side. Returns the scale (full-res px per copy px).
+// Rec. 709 luminance of the linear image. Refinement works on linear values:
+// a pixel the silhouette crosses is then the coverage-weighted mean of sphere
+// and background, so the edge sits at the middle of the ramp; in a gamma
+// encoding it would not.
+//
 // The luminance averaged over f x f blocks (partial blocks at the right and
 // bottom edges average what they cover), computed straight from the image:
 // at 24 MP a full-resolution luminance image cost more than detection needs.
@@ -49,7 +39,7 @@ cv::Mat1f BlockLuminance(const Image& image, cv::Rect roi, int f) {
     float* n = count.ptr<float>((row - roi.y) / f);
     for (int col = roi.x; col < roi.x + roi.width; ++col) {
       const float* p = image.At(col, row);
-      const float y = 0.2126f * p[0] + 0.7152f * p[1] + 0.0722f * p[2];
+      const float y = Rec709Luminance(p);
       if (!std::isfinite(y)) continue;
       s[(col - roi.x) / f] += y;
       n[(col - roi.x) / f] += 1.0f;

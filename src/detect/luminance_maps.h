@@ -13,8 +13,8 @@ namespace ctfit::detect_internal {
 // The detector's smoothing (Gaussian sigma, px) before it samples profiles.
 inline constexpr double kSmoothingSigma = 1.0;
 
-cv::Mat1f Luminance(const Image& image);
 double Percentile(const cv::Mat1f& m, double q);
+// Luminance averaged over f x f pixel blocks of `roi` (f = 1: per pixel).
 cv::Mat1f BlockLuminance(const Image& image, cv::Rect roi, int f);
 cv::Mat1b ToneMapForHough(const cv::Mat1f& small, double white);
 cv::Mat1f Smooth(const cv::Mat1f& m);

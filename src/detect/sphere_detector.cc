@@ -88,7 +88,7 @@ std::optional<DetectedSphere> RefineSphere(const Image& image, const Circle& gue
   const EdgeModel& model = ProfileEdgeModel();
   std::vector<double> bands = CoarseBands(guess.radius_px);
   bands.push_back(2.0);
-  const cv::Mat1f lum = Luminance(image);
+  const cv::Mat1f lum = BlockLuminance(image, cv::Rect(0, 0, image.width, image.height), 1);
   return Refine(Smooth(LogLuminance(lum, std::max(1e-6, Percentile(lum, 0.995)))), Smooth(lum), guess, bands, &model);
 }
 

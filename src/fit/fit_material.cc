@@ -14,6 +14,7 @@
 
 #include "ctfit/fit/covariance.h"
 #include "ctfit/fit/pixel_block_residual.h"
+#include "ctfit/util/parse.h"
 
 namespace ctfit {
 namespace {
@@ -106,10 +107,6 @@ class MaterialProblem {
   ceres::Problem problem_;
 };
 
-std::string Lower(std::string s) {
-  for (char& c : s) c = char(std::tolower(static_cast<unsigned char>(c)));
-  return s;
-}
 
 void AddWarnings(const std::vector<Observation>& observations,
                  const FitOptions& options,
@@ -302,7 +299,7 @@ FitResult FitMaterial(const std::vector<Observation>& observations, const FitOpt
   }
   result.material = Material::FromVector(params, options.fresnel_angle);
   result.iterations = total_iterations;
-  result.termination = Lower(ceres::TerminationTypeToString(summary.termination_type));
+  result.termination = ToLower(ceres::TerminationTypeToString(summary.termination_type));
   result.initial_cost = summary.initial_cost;
   result.final_cost = summary.final_cost;
   const double residual_count = 3.0 * double(total);

@@ -12,14 +12,11 @@
 
 #include "ctfit/image/color.h"
 #include "ctfit/util/atomic_file.h"
+#include "ctfit/util/parse.h"
 
 namespace ctfit {
 namespace {
 
-std::string Lower(std::string s) {
-  std::transform(s.begin(), s.end(), s.begin(), [](unsigned char c) { return std::tolower(c); });
-  return s;
-}
 
 PixelFormat FormatOf(const OIIO::TypeDesc& t) {
   if (t == OIIO::TypeDesc::UINT8) return PixelFormat::kUint8;
@@ -161,7 +158,7 @@ Image ReadImage(const std::string& path, const ReadOptions& options) {
 }
 
 OutputEncoding EncodingForPath(const std::string& path, const WriteOptions& options) {
-  const std::string ext = Lower(std::filesystem::path(path).extension().string());
+  const std::string ext = ToLower(std::filesystem::path(path).extension().string());
   const int depth = options.bit_depth;
   if (depth != 0 && depth != 8 && depth != 16 && depth != 32) {
     throw std::invalid_argument("bit depth " + std::to_string(depth) + " is not 8, 16 or 32");

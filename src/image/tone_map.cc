@@ -13,7 +13,7 @@ double AutoExposureWhite(const Image& image) {
   const size_t step = std::max<size_t>(1, count / 200000);
   for (size_t i = 0; i < count; i += step) {
     const float* p = &image.rgb[3 * i];
-    const float y = 0.2126f * p[0] + 0.7152f * p[1] + 0.0722f * p[2];
+    const float y = Rec709Luminance(p);
     if (std::isfinite(y)) lum.push_back(y);
   }
   if (lum.empty()) return 1.0;

@@ -19,8 +19,8 @@ constexpr int kRowExtra = 44;  // title above, colour scale and labels below a p
 const cv::Scalar kText(230, 230, 230);
 const cv::Scalar kBackground(32, 32, 32);
 
-double Luma(const float* p) { return 0.2126 * p[0] + 0.7152 * p[1] + 0.0722 * p[2]; }
-double Luma(const Eigen::Vector3d& p) { return 0.2126 * p[0] + 0.7152 * p[1] + 0.0722 * p[2]; }
+double Luma(const float* p) { return Rec709Luminance(p); }
+double Luma(const Eigen::Vector3d& p) { return Rec709Luminance(p[0], p[1], p[2]); }
 
 cv::Vec3b Srgb(const Eigen::Vector3d& linear, double white) {
   cv::Vec3b out;

@@ -1,5 +1,6 @@
 #include "ctfit/util/parse.h"
 
+#include <cctype>
 #include <cerrno>
 #include <cmath>
 #include <cstdlib>
@@ -14,6 +15,11 @@ std::string Trim(const std::string& s) {
   return s.substr(a, b - a + 1);
 }
 }  // namespace
+
+std::string ToLower(std::string text) {
+  for (char& c : text) c = char(std::tolower(static_cast<unsigned char>(c)));
+  return text;
+}
 
 double ParseNumber(const std::string& raw, const std::string& what) {
   const std::string text = Trim(raw);

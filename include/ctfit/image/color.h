@@ -16,4 +16,12 @@ inline double LinearToSrgb(double linear) {
   return x <= 0.0031308 ? 12.92 * x : 1.055 * std::pow(x, 1.0 / 2.4) - 0.055;
 }
 
+// Luminance of a linear RGB value with the Rec. 709 / sRGB primaries'
+// weights (ITU-R BT.709, the Y row of the RGB -> XYZ matrix): relative units.
+template <typename T>
+inline T Rec709Luminance(T r, T g, T b) {
+  return T(0.2126) * r + T(0.7152) * g + T(0.0722) * b;
+}
+inline float Rec709Luminance(const float* rgb) { return Rec709Luminance(rgb[0], rgb[1], rgb[2]); }
+
 }  // namespace ctfit

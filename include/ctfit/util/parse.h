@@ -21,6 +21,9 @@ Eigen::Vector3d ParseRgb(const std::string& text, const std::string& what);
 // Three numbers exactly.
 Eigen::Vector3d ParseVector3(const std::string& text, const std::string& what);
 
+// ASCII lower case ("PNG" -> "png").
+std::string ToLower(std::string text);
+
 // "W" (square) or "WxH", positive integers.
 std::pair<int, int> ParseImageSize(const std::string& text, const std::string& what);
 

@@ -97,20 +97,36 @@ std::vector<double> Grid(const std::optional<double>& fixed, std::vector<double>
 
 }  // namespace
 
-double SolveLinearPart(const std::vector<double>& diffuse,
-                       const std::vector<double>& specular,
-                       const std::vector<double>& value,
-                       const FixedParameters& fixed,
-                       MaterialVector* params) {
+namespace {
+
+// The sums that do not depend on the specular factor: the same for every
+// (m, eta) cell, so the scan computes them once.
+Moments DiffuseMoments(const std::vector<double>& diffuse, const std::vector<double>& value) {
   Moments mo;
   for (size_t i = 0; i < diffuse.size(); ++i) {
-    const double d = diffuse[i], s = specular[i];
-    mo.n += 1; mo.d += d; mo.dd += d * d; mo.s += s; mo.ss += s * s; mo.sd += s * d;
+    const double d = diffuse[i];
+    mo.n += 1; mo.d += d; mo.dd += d * d;
     for (int c = 0; c < 3; ++c) {
       const double v = value[3 * i + c];
-      mo.i[c] += v; mo.di[c] += d * v; mo.si[c] += s * v; mo.ii += v * v;
+      mo.i[c] += v; mo.di[c] += d * v; mo.ii += v * v;
     }
   }
+  return mo;
+}
+
+// `base` completed with the sums over the specular factor s_i = specular(i).
+template <typename Specular>
+Moments WithSpecular(Moments mo, const std::vector<double>& diffuse, const std::vector<double>& value,
+                     const Specular& specular) {
+  for (size_t i = 0; i < diffuse.size(); ++i) {
+    const double s = specular(i);
+    mo.s += s; mo.ss += s * s; mo.sd += s * diffuse[i];
+    for (int c = 0; c < 3; ++c) mo.si[c] += s * value[3 * i + c];
+  }
+  return mo;
+}
+
+double SolveFromMoments(const Moments& mo, const FixedParameters& fixed, MaterialVector* params) {
   Matrix7 a;
   Vector7 b;
   NormalEquations(mo, &a, &b);
@@ -118,6 +134,18 @@ double SolveLinearPart(const std::vector<double>& diffuse,
   const double sse = SolveNonNegative(a, b, mo.ii, HeldLinear(fixed), &x);
   for (int j = 0; j < kNumLinear; ++j) (*params)[kFirstLinear + j] = x(j);
   return sse;
+}
+
+}  // namespace
+
+double SolveLinearPart(const std::vector<double>& diffuse,
+                       const std::vector<double>& specular,
+                       const std::vector<double>& value,
+                       const FixedParameters& fixed,
+                       MaterialVector* params) {
+  const Moments mo =
+      WithSpecular(DiffuseMoments(diffuse, value), diffuse, value, [&](size_t i) { return specular[i]; });
+  return SolveFromMoments(mo, fixed, params);
 }
 
 GridScanResult InitializeByGridScan(const std::vector<PixelSamples>& samples,
@@ -159,35 +187,30 @@ GridScanResult InitializeByGridScan(const std::vector<PixelSamples>& samples,
 
   GridScanResult result;
   result.pixels = n;
-  std::vector<double> specular(n), d_of_m(n), f_of_eta(n);
+  const Moments diffuse_moments = DiffuseMoments(diffuse, value);
+  std::vector<double> d_of_m(n);
   auto fill_d = [&](double m) {
     for (size_t i = 0; i < n; ++i) d_of_m[i] = BeckmannD(n_dot_h[i], m) * geometry[i];
   };
-  auto fill_f = [&](double eta) {
-    for (size_t i = 0; i < n; ++i) f_of_eta[i] = FresnelDielectric(fresnel_cosine[i], eta);
-  };
-  // Squared error of the best linear part for the current tables.
-  auto cell = [&](double m, double eta, MaterialVector* params) {
-    for (size_t i = 0; i < n; ++i) specular[i] = f_of_eta[i] * d_of_m[i];
-    (*params)[kParamM] = m;
-    (*params)[kParamEta] = eta;
-    ++result.cells;
-    return SolveLinearPart(diffuse, specular, value, fixed, params);
-  };
-
-  std::vector<std::vector<double>> fresnel_table(etas.size());
+  // F per pixel for each eta of the grid, computed once.
+  std::vector<std::vector<double>> fresnel_table(etas.size(), std::vector<double>(n));
   for (size_t j = 0; j < etas.size(); ++j) {
-    fill_f(etas[j]);
-    fresnel_table[j] = f_of_eta;
+    for (size_t i = 0; i < n; ++i) fresnel_table[j][i] = FresnelDielectric(fresnel_cosine[i], etas[j]);
   }
+  // Squared error of the best linear part for eta index j and the current D table.
+  auto cell = [&](double m, size_t j, MaterialVector* params) {
+    (*params)[kParamM] = m;
+    (*params)[kParamEta] = etas[j];
+    ++result.cells;
+    const std::vector<double>& f = fresnel_table[j];
+    const Moments mo = WithSpecular(diffuse_moments, diffuse, value, [&](size_t i) { return f[i] * d_of_m[i]; });
+    return SolveFromMoments(mo, fixed, params);
+  };
   std::vector<std::vector<double>> sse(ms.size(), std::vector<double>(etas.size()));
   MaterialVector scratch{};
   for (size_t a = 0; a < ms.size(); ++a) {
     fill_d(ms[a]);
-    for (size_t j = 0; j < etas.size(); ++j) {
-      f_of_eta = fresnel_table[j];
-      sse[a][j] = cell(ms[a], etas[j], &scratch);
-    }
+    for (size_t j = 0; j < etas.size(); ++j) sse[a][j] = cell(ms[a], j, &scratch);
   }
 
   // The profile over eta: for each eta the best m on the grid, refined by a
@@ -207,11 +230,10 @@ GridScanResult InitializeByGridScan(const std::vector<PixelSamples>& samples,
         m_candidates.push_back(ms[best] * std::pow(ms[best + 1] / ms[best], offset));
       }
     }
-    f_of_eta = fresnel_table[j];
     for (double m : m_candidates) {
       fill_d(m);
       MaterialVector params{};
-      const double e = cell(m, etas[j], &params);
+      const double e = cell(m, j, &params);
       if (e < profile[j].first) profile[j] = {e, params};
     }
   }

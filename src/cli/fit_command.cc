@@ -9,6 +9,7 @@
 
 #include "cli_common.h"
 #include "sphere_choice.h"
+#include "ctfit/detect/light_estimate.h"
 #include "ctfit/detect/sphere_detector.h"
 #include "ctfit/fit/fit_material.h"
 #include "ctfit/image/image_io.h"
@@ -39,6 +40,11 @@ struct FitArgs {
   int threads = 0;
   bool quiet = false;
   std::string report;
+  bool fit_light = false;
+  bool detect_each = false;
+  std::string loss = "none";
+  double loss_scale = 0.02;
+  double saturation = 0.0;  // 0: the format's maximum only
 };
 
 // The images, lights and intensities a fit takes, from the options or a
@@ -73,8 +79,8 @@ Capture GatherCapture(const FitArgs& a) {
       throw std::runtime_error(lights_file + ": " + std::to_string(c.lights.size()) + " light directions for " +
                                std::to_string(c.images.size()) + " images");
     }
-  } else {
-    if (a.lights.empty()) throw UsageError("--light X,Y,Z (or --lights FILE) is required");
+  } else if (!a.lights.empty() || !a.fit_light) {
+    if (a.lights.empty()) throw UsageError("--light X,Y,Z (or --lights FILE, or --fit-light) is required");
     if (a.lights.size() != 1 && a.lights.size() != c.images.size()) {
       throw UsageError("--light: give one direction for all images or one per image (" +
                        std::to_string(c.images.size()) + " images, " + std::to_string(a.lights.size()) + " lights)");
@@ -126,6 +132,39 @@ void ApplyFix(const std::string& text, FixedParameters* fixed) {
   (*fixed)[*index] = ParseNumber(value, "--fix " + name);
 }
 
+// Pixels with any channel at or above `level` (linear, as decoded) are
+// treated as clipped: for sensors that clip below the format's maximum.
+void MarkSaturatedAbove(double level, Image* image) {
+  for (size_t i = 0; i < image->saturated.size(); ++i) {
+    const float* p = &image->rgb[3 * i];
+    if (p[0] >= level || p[1] >= level || p[2] >= level) image->saturated[i] = 1;
+  }
+}
+
+// One line on the fitted lights: their uncertainty and, where directions
+// were given, how far the fit moved from them.
+std::string LightsSummary(const std::vector<Observation>& observations, const FitResult& r) {
+  std::vector<double> angles;
+  for (size_t k = 0; k < observations.size() && k < r.lights.size(); ++k) {
+    if (observations[k].given_light) angles.push_back(AngleBetweenDegrees(r.lights[k], *observations[k].given_light));
+  }
+  std::vector<double> sigmas = r.light_sigma_deg;
+  auto median = [](std::vector<double> v) {
+    if (v.empty()) return 0.0;
+    std::nth_element(v.begin(), v.begin() + v.size() / 2, v.end());
+    return v[v.size() / 2];
+  };
+  char line[256];
+  std::snprintf(line, sizeof(line), "%zu lights fitted, median sigma %.3g deg", observations.size(), median(sigmas));
+  std::string out = line;
+  if (!angles.empty()) {
+    std::snprintf(line, sizeof(line), "; to the given directions: median %.3g deg, max %.3g deg", median(angles),
+                  *std::max_element(angles.begin(), angles.end()));
+    out += line;
+  }
+  return out;
+}
+
 std::string Summary(const FitResult& r) {
   char line[512];
   const Material& m = r.material;
@@ -144,6 +183,9 @@ int Run(const FitArgs& a) {
   options.max_iterations = a.max_iterations;
   options.num_threads = a.threads;
   for (const std::string& f : a.fix) ApplyFix(f, &options.fixed);
+  options.fit_light = a.fit_light;
+  options.loss.kind = ParseLossKind(a.loss);
+  options.loss.scale = a.loss_scale;
   options.Check();
   if (!a.quiet) options.progress = [](const std::string& line) { Log("fit", line); };
   const Capture capture = GatherCapture(a);
@@ -169,13 +211,25 @@ int Run(const FitArgs& a) {
                                " (one camera, one sphere)");
     }
   }
-  const Circle circle = ChooseSphere({a.circle, capture.mask, a.sphere}, capture.images, images, "fit");
+  if (a.saturation > 0) {
+    for (const auto& image : images) MarkSaturatedAbove(a.saturation, image.get());
+  }
+  const std::vector<Circle> circles =
+      ChooseSpheres({a.circle, capture.mask, a.sphere}, capture.images, images, "fit", a.detect_each);
   std::vector<Observation> observations;
   for (size_t k = 0; k < images.size(); ++k) {
     Observation o;
     o.image = images[k];
-    o.sphere = circle;
-    o.light = capture.lights[k];
+    o.sphere = circles[k];
+    if (a.fit_light) {
+      // Start from the picture itself; a given direction is only compared.
+      const LightEstimate start = EstimateLightDirection(*images[k], circles[k]);
+      o.light = start.direction;
+      o.light_source = start.source;
+      if (!capture.lights.empty()) o.given_light = capture.lights[k].normalized();
+    } else {
+      o.light = capture.lights[k];
+    }
     if (!capture.intensities.empty()) o.intensity = capture.intensities[k];
     o.label = capture.images[k];
     observations.push_back(std::move(o));
@@ -192,6 +246,7 @@ int Run(const FitArgs& a) {
     throw FitFailure(capture.images.front() + ": the fit did not converge to a usable result (" +
                      result.termination + ")");
   }
+  if (a.fit_light) Log("fit", LightsSummary(observations, result));
   std::string text;
   try {
     text = FitResultJson(result, observations, options);
@@ -204,6 +259,8 @@ int Run(const FitArgs& a) {
     WriteTextFileAtomically(a.output, text);
   }
   if (!a.report.empty()) {
+    // The report shows the fit: with the lights it found.
+    for (size_t k = 0; k < observations.size() && k < result.lights.size(); ++k) observations[k].light = result.lights[k];
     WriteFitReport(a.report, observations, result, options.selection);
     Log("fit", "report: " + a.report);
   }
@@ -243,6 +300,19 @@ std::function<int()> SetupFitCommand(CLI::App& app) {
       ->check(CLI::Range(0, 100000));
   sub->add_option("--threads", args->threads, "Threads (0 = all cores)")->capture_default_str()->check(CLI::Range(0, 256));
   sub->add_flag("-q,--quiet", args->quiet, "No progress lines");
+  sub->add_flag("--fit-light", args->fit_light,
+                "Fit each image's light direction with the material, starting from the highlight and shading "
+                "(given directions are then only compared)");
+  sub->add_flag("--detect-each", args->detect_each,
+                "Detect the sphere in each image (the camera or sphere moved); default: one circle for all");
+  sub->add_option("--loss", args->loss, "Robust loss per pixel residual: none, huber or cauchy")
+      ->capture_default_str()->check(CLI::IsMember({"none", "huber", "cauchy"}));
+  sub->add_option("--loss-scale", args->loss_scale,
+                  "Residual size (linear, per unit light intensity) where the robust loss sets in")
+      ->capture_default_str()->check(CLI::PositiveNumber);
+  sub->add_option("--saturation", args->saturation,
+                  "Also treat pixels with any channel >= this linear value as clipped (default: the format's maximum)")
+      ->check(CLI::PositiveNumber);
   sub->add_option("--report", args->report,
                   "Write a picture of the fit: input, fitted, residual, used pixels, highlight profile (.png)");
   return [args] { return RunGuarded("fit", [args] { return Run(*args); }); };

@@ -57,7 +57,7 @@ int Run(const LightsArgs& a) {
                   highlight->centroid_px.x(), highlight->centroid_px.y(), highlight->pixels, l.x(), l.y(), l.z());
     std::string message = line;
     if (!reference.empty()) {
-      const double angle = std::acos(std::clamp(l.dot(reference[k].normalized()), -1.0, 1.0)) * 180 / M_PI;
+      const double angle = AngleBetweenDegrees(l, reference[k]);
       angles.push_back(angle);
       std::snprintf(line, sizeof(line), " (%.2f deg from %s)", angle, a.compare.c_str());
       message += line;

@@ -69,4 +69,30 @@ Circle ChooseSphere(const SphereChoice& choice,
   return circle;
 }
 
+std::vector<Circle> ChooseSpheres(const SphereChoice& choice,
+                                  const std::vector<std::string>& labels,
+                                  const std::vector<std::shared_ptr<Image>>& images,
+                                  const std::string& command,
+                                  bool detect_each) {
+  if (!detect_each || !choice.circle.empty() || !choice.mask.empty()) {
+    return std::vector<Circle>(images.size(), ChooseSphere(choice, labels, images, command));
+  }
+  std::vector<Circle> circles;
+  for (size_t k = 0; k < images.size(); ++k) {
+    const auto found = DetectSpheres(*images[k]);
+    const size_t want = choice.sphere > 0 ? size_t(choice.sphere) : 1;
+    if (found.size() < want) {
+      if (!found.empty()) {
+        throw UsageError(labels[k] + ": --sphere " + std::to_string(choice.sphere) + ": only " +
+                         std::to_string(found.size()) + " spheres found");
+      }
+      throw FitFailure(labels[k] + ": no sphere found; give the circle with --circle CX,CY,R or a --mask");
+    }
+    circles.push_back(found[want - 1].circle);
+  }
+  Log(command, "sphere detected in each of " + std::to_string(images.size()) + " images; first " +
+                   CircleText(circles.front()));
+  return circles;
+}
+
 }  // namespace ctfit::cli

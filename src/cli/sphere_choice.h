@@ -25,6 +25,15 @@ Circle ChooseSphere(const SphereChoice& choice,
                     const std::vector<std::shared_ptr<Image>>& images,
                     const std::string& command);
 
+// With detect_each (and no --circle or --mask): each image's own best (or
+// K-th) detection, for captures where the camera or the sphere moved; else
+// ChooseSphere's one circle for every image.
+std::vector<Circle> ChooseSpheres(const SphereChoice& choice,
+                                  const std::vector<std::string>& labels,
+                                  const std::vector<std::shared_ptr<Image>>& images,
+                                  const std::string& command,
+                                  bool detect_each);
+
 std::string CircleText(const Circle& c);
 
 }  // namespace ctfit::cli

@@ -55,20 +55,33 @@ class MaterialProblem {
     FresnelAngle angle;
     size_t pixels_per_block;
     int threads;
+    RobustLoss loss;
   };
 
+  // lights: empty, or one unit 3-vector per observation, fitted on the
+  // sphere.
   MaterialProblem(const std::vector<PixelSamples>& samples,
                   const Parameterisation& parameterisation,
                   const std::vector<int>& fixed,
                   const Settings& settings,
-                  double* variables)
-      : settings_(settings) {
+                  double* variables,
+                  const std::vector<double*>& lights = {})
+      : settings_(settings), variables_(variables), lights_(lights) {
+    const bool fit_light = !lights.empty();
     for (const PixelSamples& s : samples) {
       for (size_t begin = 0; begin < s.size(); begin += settings.pixels_per_block) {
         const size_t end = std::min(s.size(), begin + settings.pixels_per_block);
-        problem_.AddResidualBlock(
-            PixelBlockResidual::Create(&s, begin, end, settings.angle, parameterisation), nullptr, variables);
+        ceres::CostFunction* cost =
+            PixelBlockResidual::Create(&s, begin, end, settings.angle, parameterisation, settings.loss, fit_light);
+        if (fit_light) {
+          problem_.AddResidualBlock(cost, nullptr, variables, lights.at(size_t(s.observation)));
+        } else {
+          problem_.AddResidualBlock(cost, nullptr, variables);
+        }
       }
+    }
+    for (double* light : lights) {
+      if (problem_.HasParameterBlock(light)) problem_.SetManifold(light, new ceres::SphereManifold<3>());
     }
     for (int i = 0; i < kNumMaterialParameters; ++i) {
       problem_.SetParameterLowerBound(variables, i, parameterisation.LowerBound(i));
@@ -86,6 +99,19 @@ class MaterialProblem {
   ceres::Solver::Summary Solve(int max_iterations, ceres::IterationCallback* callback) {
     ceres::Solver::Options solver;
     solver.linear_solver_type = ceres::DENSE_NORMAL_CHOLESKY;  // tall, 9 columns
+    if (!lights_.empty()) {
+      // Each residual block touches one light: eliminate the lights first
+      // (Schur complement), leaving the 9 x 9 material system. A dense
+      // solver would form the whole (3 x pixels) x (9 + 3 x lights)
+      // Jacobian: 1.4 s per iteration on DiLiGenT's 24 images, 10x slower.
+      solver.linear_solver_type = ceres::DENSE_SCHUR;
+      auto ordering = std::make_shared<ceres::ParameterBlockOrdering>();
+      for (double* light : lights_) {
+        if (problem_.HasParameterBlock(light)) ordering->AddElementToGroup(light, 0);
+      }
+      ordering->AddElementToGroup(variables_, 1);
+      solver.linear_solver_ordering = ordering;
+    }
     solver.max_num_iterations = max_iterations;
     solver.num_threads = settings_.threads;
     // Tight tolerances: noiseless round trips must recover parameters to 1e-4,
@@ -104,6 +130,8 @@ class MaterialProblem {
 
  private:
   Settings settings_;
+  double* variables_;
+  std::vector<double*> lights_;
   ceres::Problem problem_;
 };
 
@@ -176,6 +204,7 @@ void FitOptions::Check() const {
     }
   }
   if (initial) initial->Check();
+  loss.Check();
 }
 
 FitResult FitMaterial(const std::vector<Observation>& observations, const FitOptions& options) {
@@ -224,23 +253,40 @@ FitResult FitMaterial(const std::vector<Observation>& observations, const FitOpt
   const int threads = options.num_threads > 0
                           ? options.num_threads
                           : std::max(1, int(std::thread::hardware_concurrency()));
-  MaterialProblem::Settings settings{options.fresnel_angle, size_t(options.pixels_per_block), threads};
+  MaterialProblem::Settings settings{options.fresnel_angle, size_t(options.pixels_per_block), threads,
+                                     options.loss};
 
-  // Several basins: polish each candidate on a subsample and keep the best,
-  // then solve at full resolution from it.
+  // The fitted lights, when they are fitted: unit 3-vectors, one per
+  // observation, starting where the observations say.
+  std::vector<Eigen::Vector3d> lights;
+  for (const Observation& o : observations) lights.push_back(o.light.normalized());
+  auto pointers = [&](std::vector<Eigen::Vector3d>& values) {
+    std::vector<double*> out;
+    if (options.fit_light) {
+      for (Eigen::Vector3d& v : values) out.push_back(v.data());
+    }
+    return out;
+  };
+
+  // Several basins (or lights to settle): polish each candidate on a
+  // subsample and keep the best, then solve at full resolution from it.
   size_t best_start = 0;
-  if (starts.size() > 1) {
+  if (starts.size() > 1 || options.fit_light) {
     constexpr size_t kPolishPixels = 8000;
     const std::vector<PixelSamples> polish_samples = Subsample(samples, kPolishPixels);
     double best_cost = std::numeric_limits<double>::infinity();
+    const std::vector<Eigen::Vector3d> initial_lights = lights;
     for (size_t k = 0; k < starts.size(); ++k) {
       MaterialVector x = parameterisation.FromMaterial(starts[k]);
-      MaterialProblem polish(polish_samples, parameterisation, result.fixed, settings, x.data());
+      std::vector<Eigen::Vector3d> candidate_lights = initial_lights;
+      MaterialProblem polish(polish_samples, parameterisation, result.fixed, settings, x.data(),
+                             pointers(candidate_lights));
       const ceres::Solver::Summary summary = polish.Solve(50, nullptr);
       if (summary.final_cost < best_cost) {
         best_cost = summary.final_cost;
         best_start = k;
         starts[k] = parameterisation.ToMaterial(x);
+        for (size_t o = 0; o < lights.size(); ++o) lights[o] = candidate_lights[o].normalized();
       }
     }
   }
@@ -249,7 +295,9 @@ FitResult FitMaterial(const std::vector<Observation>& observations, const FitOpt
   // the highlight's width is known.
   const Material start_material = Material::FromVector(starts[best_start], options.fresnel_angle);
   for (size_t k = 0; k < samples.size(); ++k) {
-    result.footprint_pixels += AddPixelFootprints(observations[k], start_material, options.selection, &samples[k]);
+    Observation at_start = observations[k];
+    at_start.light = lights[k];  // moved by the polish if the lights are fitted
+    result.footprint_pixels += AddPixelFootprints(at_start, start_material, options.selection, &samples[k]);
   }
   MaterialVector variables = parameterisation.FromMaterial(starts[best_start]);
   std::unique_ptr<ProgressCallback> callback;
@@ -273,7 +321,8 @@ FitResult FitMaterial(const std::vector<Observation>& observations, const FitOpt
     held = result.fixed;
     held.insert(held.end(), at_bound.begin(), at_bound.end());
     std::sort(held.begin(), held.end());
-    full = std::make_unique<MaterialProblem>(samples, parameterisation, held, settings, variables.data());
+    full = std::make_unique<MaterialProblem>(samples, parameterisation, held, settings, variables.data(),
+                                             pointers(lights));
     summary = full->Solve(std::max(1, options.max_iterations - total_iterations), callback.get());
     total_iterations += int(summary.iterations.size()) - 1;
     if (at_bound.empty()) break;
@@ -313,7 +362,7 @@ FitResult FitMaterial(const std::vector<Observation>& observations, const FitOpt
   result.correlation.setZero();
   const int free_count = kNumMaterialParameters - int(held.size());
   if (options.compute_covariance && result.usable && free_count > 0 && residual_count > free_count) {
-    const VariableCovariance cov = ComputeVariableCovariance(problem, block, held, threads);
+    const VariableCovariance cov = ComputeVariableCovariance(problem, block, held, threads, pointers(lights));
     if (cov.ok) {
       // From the optimiser's variables x to the material p: C_p = J C_x J^T.
       const auto jac = parameterisation.Jacobian(variables);
@@ -336,7 +385,16 @@ FitResult FitMaterial(const std::vector<Observation>& observations, const FitOpt
         }
       }
       result.covariance_ok = ok;
+      for (const Eigen::Matrix2d& light : cov.light_covariance) {
+        const double var = light.trace() * variance;
+        result.light_sigma_deg.push_back(var > 0 ? std::sqrt(var) * 180.0 / M_PI : 0.0);
+      }
     }
+  }
+  for (Eigen::Vector3d& l : lights) l.normalize();
+  result.lights = lights;
+  if (options.fit_light && result.light_sigma_deg.size() != lights.size()) {
+    result.light_sigma_deg.assign(lights.size(), 0.0);
   }
   result.seconds = SecondsSince(t0);
   AddWarnings(observations, options, &result);

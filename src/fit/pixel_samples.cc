@@ -76,6 +76,8 @@ size_t AddPixelFootprints(const Observation& observation,
   s->footprint_begin.assign(s->size() + 1, 0);
   s->sub_n_dot_l.clear();
   s->sub_n_dot_h.clear();
+  s->sub_nx.clear();
+  s->sub_ny.clear();
   s->sub_nz.clear();
   if (k <= 1) {
     s->footprint_begin.clear();
@@ -114,6 +116,8 @@ size_t AddPixelFootprints(const Observation& observation,
     for (const Eigen::Vector3d& n : normals) {
       s->sub_n_dot_l.push_back(n.dot(l));
       s->sub_n_dot_h.push_back(n.dot(h));
+      s->sub_nx.push_back(n.x());
+      s->sub_ny.push_back(n.y());
       s->sub_nz.push_back(n.z());
     }
     ++integrated;

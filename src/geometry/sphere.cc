@@ -1,5 +1,6 @@
 #include "ctfit/geometry/sphere.h"
 
+#include <Eigen/Geometry>
 #include <cmath>
 #include <sstream>
 #include <stdexcept>
@@ -45,6 +46,11 @@ Eigen::Vector3d NormalizedDirection(const Eigen::Vector3d& direction, const char
     throw std::invalid_argument(s.str());
   }
   return direction / norm;
+}
+
+double AngleBetweenDegrees(const Eigen::Vector3d& a, const Eigen::Vector3d& b) {
+  // atan2 of |a x b| and a.b: accurate at small angles, where acos is not.
+  return std::atan2(a.cross(b).norm(), a.dot(b)) * 180.0 / M_PI;
 }
 
 }  // namespace ctfit

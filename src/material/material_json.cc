@@ -125,17 +125,32 @@ std::string FitResultJson(const FitResult& r,
                 {"pixels_integrated", r.footprint_pixels},
                 {"rule", "pixels whose centre value differs from their mean by more than the tolerance at the start"},
                 {"tolerance", options.selection.footprint_tolerance}}},
+              {"loss", {{"kind", LossKindName(options.loss.kind)}, {"scale", options.loss.scale}}},
+              {"fit_light", options.fit_light},
               {"seconds", r.seconds}};
   j["warnings"] = r.warnings;
   json inputs = json::array();
-  for (const Observation& o : observations) {
-    const Eigen::Vector3d l = o.light.normalized();
-    inputs.push_back({{"path", o.label},
-                      {"sphere", {{"cx", o.sphere.cx_px}, {"cy", o.sphere.cy_px}, {"radius", o.sphere.radius_px}}},
-                      {"light", Vec(l)},
-                      {"intensity", Vec(o.intensity)},
-                      {"colorspace", o.image ? ColorspaceName(o.image->decoded_as) : "unknown"},
-                      {"format", o.image ? PixelFormatName(o.image->source_format) : "unknown"}});
+  for (size_t k = 0; k < observations.size(); ++k) {
+    const Observation& o = observations[k];
+    const Eigen::Vector3d l = k < r.lights.size() ? r.lights[k] : o.light.normalized();
+    json input = {{"path", o.label},
+                  {"sphere", {{"cx", o.sphere.cx_px}, {"cy", o.sphere.cy_px}, {"radius", o.sphere.radius_px}}},
+                  {"light", Vec(l)},
+                  {"light_source", options.fit_light ? "fitted" : o.light_source},
+                  {"intensity", Vec(o.intensity)},
+                  {"colorspace", o.image ? ColorspaceName(o.image->decoded_as) : "unknown"},
+                  {"format", o.image ? PixelFormatName(o.image->source_format) : "unknown"}};
+    if (options.fit_light) {
+      json fit = {{"start", Vec(o.light.normalized())},
+                  {"start_from", o.light_source},
+                  {"sigma_deg", k < r.light_sigma_deg.size() ? r.light_sigma_deg[k] : 0.0}};
+      if (o.given_light) {
+        fit["given"] = Vec(o.given_light->normalized());
+        fit["angle_to_given_deg"] = AngleBetweenDegrees(l, *o.given_light);
+      }
+      input["light_fit"] = fit;
+    }
+    inputs.push_back(input);
   }
   j["inputs"] = inputs;
   return Dump(j);

@@ -16,6 +16,7 @@
 #include "ctfit/fit/initialize.h"
 #include "ctfit/fit/observation.h"
 #include "ctfit/fit/pixel_samples.h"
+#include "ctfit/fit/robust_loss.h"
 #include "ctfit/material/material.h"
 
 namespace ctfit {
@@ -29,6 +30,10 @@ struct FitOptions {
   int num_threads = 0;               // 0: all cores
   int pixels_per_block = 256;
   bool compute_covariance = true;
+  // Fit each observation's light direction with the material (--fit-light),
+  // starting from Observation::light.
+  bool fit_light = false;
+  RobustLoss loss;                   // applied per pixel residual
   // Called with a progress line (iteration, cost, elapsed) while the fit runs
   // longer than a second; nothing if empty.
   std::function<void(const std::string&)> progress;
@@ -58,6 +63,11 @@ struct FitResult {
   int grid_cells = 0;
   size_t footprint_pixels = 0;       // pixels predicted as their footprint's mean
   std::vector<std::string> warnings; // each says what is wrong and what to do
+  // Per observation: the light direction used (fitted with fit_light, else as
+  // given), and with fit_light its standard deviation, degrees (RMS angle;
+  // 0 if the covariance failed).
+  std::vector<Eigen::Vector3d> lights;
+  std::vector<double> light_sigma_deg;
 };
 
 // Throws std::invalid_argument for unusable input (no observations, no pixels).

@@ -4,6 +4,7 @@
 
 #include <Eigen/Core>
 #include <memory>
+#include <optional>
 #include <string>
 
 #include "ctfit/geometry/sphere.h"
@@ -17,6 +18,11 @@ struct Observation {
   Eigen::Vector3d light{0.0, 0.0, 1.0};            // toward the light, camera frame
   Eigen::Vector3d intensity{1.0, 1.0, 1.0};        // the light's RGB intensity Is
   std::string label;                                // for messages and the JSON (the path)
+  // Where `light` came from: "given", or with a fitted light its start's
+  // source ("highlight", "shading"; light_estimate.h). given_light: a
+  // direction given beside a fitted one, for comparison only.
+  std::string light_source = "given";
+  std::optional<Eigen::Vector3d> given_light;
 
   // Throws std::invalid_argument naming `label` if anything is unusable.
   void Check() const;

@@ -5,19 +5,24 @@
 //   r_ic = ambient_c + kd_c max(n.l, 0) + ks S(m, eta) - I_ic
 // with I the pixel value divided by the light's intensity (so Is = 1), S and
 // max(n.l, 0) averaged over the pixel's footprint where it has one; for a
-// saturated pixel only r_ic = min(r_ic, 0) (pixel_samples.h).
+// saturated pixel only r_ic = min(r_ic, 0) (pixel_samples.h); then the robust
+// loss's transform (robust_loss.h).
 // One residual block evaluates a few hundred pixels: a block per pixel would
 // spend most of the time in Ceres' per-block bookkeeping.
 //
-// Parameter block: the optimiser's variables, laid out as MaterialParameter
-// and mapped to the material by a Parameterisation (parameterisation.h).
+// Parameter blocks: the optimiser's variables, laid out as MaterialParameter
+// and mapped to the material by a Parameterisation (parameterisation.h); and,
+// when the light is fitted (--fit-light), the observation's light direction,
+// a 3-vector kept on the unit sphere by ceres::SphereManifold. Without it the
+// cosines that depend only on the pixel and the given light are read from
+// PixelSamples; with it they are computed from the normals every evaluation.
 
 #include <ceres/ceres.h>
-
 
 #include "ctfit/brdf/cook_torrance.h"
 #include "ctfit/fit/parameterisation.h"
 #include "ctfit/fit/pixel_samples.h"
+#include "ctfit/fit/robust_loss.h"
 #include "ctfit/material/material.h"
 
 namespace ctfit {
@@ -28,18 +33,85 @@ class PixelBlockResidual {
                      size_t begin,
                      size_t end,
                      FresnelAngle angle,
-                     const Parameterisation& parameterisation)
-      : samples_(samples), begin_(begin), end_(end), angle_(angle), parameterisation_(parameterisation) {}
+                     const Parameterisation& parameterisation,
+                     const RobustLoss& loss = {})
+      : samples_(samples),
+        begin_(begin),
+        end_(end),
+        angle_(angle),
+        parameterisation_(parameterisation),
+        loss_(loss) {}
 
+  // The light given: cosines precomputed.
   template <typename T>
   bool operator()(const T* const variables, T* residuals) const {
+    const PixelSamples& s = *samples_;
+    const T v_dot_h(s.v_dot_h);
+    auto centre = [&](size_t i) {
+      return ShadingCosines<T>{T(s.n_dot_l[i]), T(s.nz[i]), T(s.n_dot_h[i]), v_dot_h};
+    };
+    auto sub = [&](size_t j) {
+      return ShadingCosines<T>{T(s.sub_n_dot_l[j]), T(s.sub_nz[j]), T(s.sub_n_dot_h[j]), v_dot_h};
+    };
+    Evaluate(variables, centre, sub, residuals);
+    return true;
+  }
+
+  // The light fitted: `light` is its direction (unit length on the manifold;
+  // normalised again here so a step off it cannot scale the shading).
+  template <typename T>
+  bool operator()(const T* const variables, const T* const light, T* residuals) const {
+    using std::sqrt;
+    const PixelSamples& s = *samples_;
+    const T norm = sqrt(light[0] * light[0] + light[1] * light[1] + light[2] * light[2]);
+    if (!(norm > T(1e-12))) return false;
+    const T l[3] = {light[0] / norm, light[1] / norm, light[2] / norm};
+    // h = normalize(l + v), v = +z (orthographic camera).
+    const T hz_unnormalised = l[2] + T(1.0);
+    const T h_norm2 = l[0] * l[0] + l[1] * l[1] + hz_unnormalised * hz_unnormalised;
+    if (!(h_norm2 > T(kMinHalfVectorNorm2))) return false;
+    const T h_norm = sqrt(h_norm2);
+    const T h[3] = {l[0] / h_norm, l[1] / h_norm, hz_unnormalised / h_norm};
+    const T v_dot_h = h[2];
+    auto cosines = [&](double nx, double ny, double nz) {
+      return ShadingCosines<T>{nx * l[0] + ny * l[1] + nz * l[2], T(nz), nx * h[0] + ny * h[1] + nz * h[2],
+                               v_dot_h};
+    };
+    auto centre = [&](size_t i) { return cosines(s.nx[i], s.ny[i], s.nz[i]); };
+    auto sub = [&](size_t j) { return cosines(s.sub_nx[j], s.sub_ny[j], s.sub_nz[j]); };
+    Evaluate(variables, centre, sub, residuals);
+    return true;
+  }
+
+  int num_residuals() const { return int(3 * (end_ - begin_)); }
+
+  // The only place that spells the block sizes. With fit_light the cost
+  // function takes a second parameter block, the light direction.
+  static ceres::CostFunction* Create(const PixelSamples* samples,
+                                     size_t begin,
+                                     size_t end,
+                                     FresnelAngle angle,
+                                     const Parameterisation& parameterisation,
+                                     const RobustLoss& loss = {},
+                                     bool fit_light = false) {
+    auto* functor = new PixelBlockResidual(samples, begin, end, angle, parameterisation, loss);
+    if (fit_light) {
+      return new ceres::AutoDiffCostFunction<PixelBlockResidual, ceres::DYNAMIC, kNumMaterialParameters, 3>(
+          functor, functor->num_residuals());
+    }
+    return new ceres::AutoDiffCostFunction<PixelBlockResidual, ceres::DYNAMIC, kNumMaterialParameters>(
+        functor, functor->num_residuals());
+  }
+
+ private:
+  template <typename T, typename CentreCosines, typename SubCosines>
+  void Evaluate(const T* const variables, const CentreCosines& centre, const SubCosines& sub, T* residuals) const {
     T material[kNumMaterialParameters];
     parameterisation_.ToMaterial(variables, material);
     const T& m = material[kParamM];
     const T& eta = material[kParamEta];
     const T& ks = material[kParamKs];
     const PixelSamples& s = *samples_;
-    const T v_dot_h(s.v_dot_h);
     const T one(1.0);
     T* r = residuals;
     for (size_t i = begin_; i < end_; ++i) {
@@ -50,54 +122,37 @@ class PixelBlockResidual {
         diffuse = T(0.0);
         const uint32_t first = s.footprint_begin[i], last = s.footprint_begin[i + 1];
         for (uint32_t j = first; j < last; ++j) {
-          const ShadingCosines<T> sub{T(s.sub_n_dot_l[j]), T(s.sub_nz[j]), T(s.sub_n_dot_h[j]), v_dot_h};
-          specular += CookTorranceS(sub, m, eta, angle_);
-          diffuse += DiffuseCosine(sub);
+          const ShadingCosines<T> c = sub(j);
+          specular += CookTorranceS(c, m, eta, angle_);
+          diffuse += DiffuseCosine(c);
         }
         const T inverse_count(1.0 / double(last - first));
         specular *= inverse_count;
         diffuse *= inverse_count;
       } else {
-        const ShadingCosines<T> cosines{T(s.n_dot_l[i]), T(s.nz[i]), T(s.n_dot_h[i]), v_dot_h};
-        specular = CookTorranceS(cosines, m, eta, angle_);
-        diffuse = DiffuseCosine(cosines);
+        const ShadingCosines<T> c = centre(i);
+        specular = CookTorranceS(c, m, eta, angle_);
+        diffuse = DiffuseCosine(c);
       }
       for (int c = 0; c < 3; ++c) {
-        const T residual = CookTorranceChannel(diffuse,
-                                               specular,
-                                               ks,
-                                               material[kParamKdR + c],
-                                               material[kParamAmbientR + c],
-                                               one) -
-                           T(s.value[3 * i + c]);
+        T residual = CookTorranceChannel(diffuse, specular, ks, material[kParamKdR + c],
+                                         material[kParamAmbientR + c], one) -
+                     T(s.value[3 * i + c]);
         // A saturated pixel only says the truth is not darker than its value:
         // a prediction above it costs nothing (a one-sided, censored residual).
         using std::fmin;
-        *r++ = s.censored[i] ? fmin(residual, T(0.0)) : residual;
+        if (s.censored[i]) residual = fmin(residual, T(0.0));
+        *r++ = loss_.Apply(residual);
       }
     }
-    return true;
   }
 
-  int num_residuals() const { return int(3 * (end_ - begin_)); }
-
-  // The only place that spells the block sizes.
-  static ceres::CostFunction* Create(const PixelSamples* samples,
-                                     size_t begin,
-                                     size_t end,
-                                     FresnelAngle angle,
-                                     const Parameterisation& parameterisation) {
-    auto* functor = new PixelBlockResidual(samples, begin, end, angle, parameterisation);
-    return new ceres::AutoDiffCostFunction<PixelBlockResidual, ceres::DYNAMIC, kNumMaterialParameters>(
-        functor, functor->num_residuals());
-  }
-
- private:
   const PixelSamples* samples_;
   size_t begin_;
   size_t end_;
   FresnelAngle angle_;
   Parameterisation parameterisation_;
+  RobustLoss loss_;
 };
 
 }  // namespace ctfit

@@ -48,7 +48,7 @@ struct PixelSamples {
   // sub-sample arrays; empty footprint_begin, or an empty range, means the
   // centre sample stands for the pixel.
   std::vector<uint32_t> footprint_begin;
-  std::vector<double> sub_n_dot_l, sub_n_dot_h, sub_nz;
+  std::vector<double> sub_n_dot_l, sub_n_dot_h, sub_nx, sub_ny, sub_nz;
 
   bool HasFootprint(size_t i) const {
     return !footprint_begin.empty() && footprint_begin[i + 1] > footprint_begin[i];

@@ -47,4 +47,7 @@ bool PixelInsideCircle(const Circle& circle, int col, int row);
 // if it is not finite or has zero length.
 Eigen::Vector3d NormalizedDirection(const Eigen::Vector3d& direction, const char* what);
 
+// The angle between two directions (any length > 0), degrees, in [0, 180].
+double AngleBetweenDegrees(const Eigen::Vector3d& a, const Eigen::Vector3d& b);
+
 }  // namespace ctfit

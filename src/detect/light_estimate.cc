@@ -117,8 +117,14 @@ LightEstimate EstimateLightDirection(const Image& image, const Circle& circle) {
   // the diffuse shading both.
   double peak_excess = 0.0, weight = 0.0;
   Eigen::Vector3d h = Eigen::Vector3d::Zero();
-  for (size_t i = 0; i < pixels.size(); ++i) peak_excess = std::max(peak_excess, pixels[i].y - a - b.dot(pixels[i].n));
+  // Only where Lambert holds: below n.l = 0.15 the clamp makes the linear
+  // prediction too dark, which would look like excess.
+  auto lambert_holds = [&](size_t i) { return pixels[i].n.dot(l) > 0.15; };
   for (size_t i = 0; i < pixels.size(); ++i) {
+    if (lambert_holds(i)) peak_excess = std::max(peak_excess, pixels[i].y - a - b.dot(pixels[i].n));
+  }
+  for (size_t i = 0; i < pixels.size(); ++i) {
+    if (!lambert_holds(i)) continue;
     const double excess = pixels[i].y - a - b.dot(pixels[i].n);
     if (excess > 0.5 * peak_excess) {
       // Weight by the excess above the half-peak level, so the lobe's core

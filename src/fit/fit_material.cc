@@ -212,50 +212,6 @@ FitResult FitMaterial(const std::vector<Observation>& observations, const FitOpt
   options.Check();
   if (observations.empty()) throw std::invalid_argument("no observations to fit");
 
-  std::vector<PixelSamples> samples;
-  size_t total = 0;
-  for (size_t k = 0; k < observations.size(); ++k) {
-    samples.push_back(SelectPixels(observations[k], int(k), options.selection));
-    total += samples.back().size();
-  }
-  if (total < kNumMaterialParameters) {
-    throw std::invalid_argument("only " + std::to_string(total) +
-                                " usable pixels inside the sphere (saturated, outside the "
-                                "image or non-finite); check the circle and the exposure");
-  }
-
-  FitResult result;
-  result.pixels = total;
-  for (int i = 0; i < kNumMaterialParameters; ++i) {
-    if (options.fixed[i]) result.fixed.push_back(i);
-  }
-
-  std::vector<MaterialVector> starts;
-  if (options.initial) {
-    starts.push_back(options.initial->ToVector());
-  } else {
-    const GridScanResult scan = InitializeByGridScan(samples, options.fixed, options.fresnel_angle);
-    result.grid_cells = scan.cells;
-    constexpr size_t kMaxStarts = 3;
-    for (size_t k = 0; k < std::min(kMaxStarts, scan.candidates.size()); ++k) {
-      starts.push_back(scan.candidates[k].second);
-    }
-  }
-  for (MaterialVector& start : starts) {
-    for (int i = 0; i < kNumMaterialParameters; ++i) {
-      if (options.fixed[i]) start[i] = *options.fixed[i];
-      start[i] = std::min(std::max(start[i], MaterialLowerBound(i)), MaterialUpperBound(i));
-    }
-  }
-
-  const Parameterisation parameterisation(
-      samples.front().v_dot_h, !options.fixed[kParamEta], !options.fixed[kParamKs]);
-  const int threads = options.num_threads > 0
-                          ? options.num_threads
-                          : std::max(1, int(std::thread::hardware_concurrency()));
-  MaterialProblem::Settings settings{options.fresnel_angle, size_t(options.pixels_per_block), threads,
-                                     options.loss};
-
   // The fitted lights, when they are fitted: unit 3-vectors, one per
   // observation, starting where the observations say.
   std::vector<Eigen::Vector3d> lights;
@@ -268,28 +224,99 @@ FitResult FitMaterial(const std::vector<Observation>& observations, const FitOpt
     return out;
   };
 
-  // Several basins (or lights to settle): polish each candidate on a
-  // subsample and keep the best, then solve at full resolution from it.
+  std::vector<PixelSamples> samples;
+  size_t total = 0;
+  auto select_pixels = [&] {
+    samples.clear();
+    total = 0;
+    for (size_t k = 0; k < observations.size(); ++k) {
+      Observation o = observations[k];
+      o.light = lights[k];
+      samples.push_back(SelectPixels(o, int(k), options.selection));
+      total += samples.back().size();
+    }
+  };
+  select_pixels();
+  if (total < kNumMaterialParameters) {
+    throw std::invalid_argument("only " + std::to_string(total) +
+                                " usable pixels inside the sphere (saturated, outside the "
+                                "image or non-finite); check the circle and the exposure");
+  }
+
+  FitResult result;
+  result.pixels = total;
+  for (int i = 0; i < kNumMaterialParameters; ++i) {
+    if (options.fixed[i]) result.fixed.push_back(i);
+  }
+  const int threads = options.num_threads > 0
+                          ? options.num_threads
+                          : std::max(1, int(std::thread::hardware_concurrency()));
+  MaterialProblem::Settings settings{options.fresnel_angle, size_t(options.pixels_per_block), threads,
+                                     options.loss};
+  Parameterisation parameterisation(samples.front().v_dot_h, !options.fixed[kParamEta], !options.fixed[kParamKs]);
+
+  // The start. With fitted lights the grid scan sees the pixels under the
+  // starting lights, which may be degrees off (a broad lobe's highlight is not
+  // where n = h exactly); a scan under wrong lights can pick the wrong eta
+  // basin (eta 100 for a truth of 2, measured). So scan, polish material and
+  // lights together, and scan again under the polished lights until they
+  // stop moving.
+  std::vector<MaterialVector> starts;
   size_t best_start = 0;
-  if (starts.size() > 1 || options.fit_light) {
-    constexpr size_t kPolishPixels = 8000;
-    const std::vector<PixelSamples> polish_samples = Subsample(samples, kPolishPixels);
-    double best_cost = std::numeric_limits<double>::infinity();
-    const std::vector<Eigen::Vector3d> initial_lights = lights;
-    for (size_t k = 0; k < starts.size(); ++k) {
-      MaterialVector x = parameterisation.FromMaterial(starts[k]);
-      std::vector<Eigen::Vector3d> candidate_lights = initial_lights;
-      MaterialProblem polish(polish_samples, parameterisation, result.fixed, settings, x.data(),
-                             pointers(candidate_lights));
-      const ceres::Solver::Summary summary = polish.Solve(50, nullptr);
-      if (summary.final_cost < best_cost) {
-        best_cost = summary.final_cost;
-        best_start = k;
-        starts[k] = parameterisation.ToMaterial(x);
-        for (size_t o = 0; o < lights.size(); ++o) lights[o] = candidate_lights[o].normalized();
+  const int passes = options.fit_light && !options.initial ? 3 : 1;
+  for (int pass = 0; pass < passes; ++pass) {
+    if (pass > 0) {
+      select_pixels();
+      parameterisation = Parameterisation(samples.front().v_dot_h, !options.fixed[kParamEta], !options.fixed[kParamKs]);
+    }
+    starts.clear();
+    if (options.initial) {
+      starts.push_back(options.initial->ToVector());
+    } else {
+      const GridScanResult scan = InitializeByGridScan(samples, options.fixed, options.fresnel_angle);
+      result.grid_cells += scan.cells;
+      constexpr size_t kMaxStarts = 3;
+      for (size_t k = 0; k < std::min(kMaxStarts, scan.candidates.size()); ++k) {
+        starts.push_back(scan.candidates[k].second);
       }
     }
+    for (MaterialVector& start : starts) {
+      for (int i = 0; i < kNumMaterialParameters; ++i) {
+        if (options.fixed[i]) start[i] = *options.fixed[i];
+        start[i] = std::min(std::max(start[i], MaterialLowerBound(i)), MaterialUpperBound(i));
+      }
+    }
+    // Several basins (or lights to settle): polish each candidate on a
+    // subsample and keep the best, then solve at full resolution from it.
+    best_start = 0;
+    double moved_deg = 0.0;
+    if (starts.size() > 1 || options.fit_light) {
+      constexpr size_t kPolishPixels = 8000;
+      const std::vector<PixelSamples> polish_samples = Subsample(samples, kPolishPixels);
+      double best_cost = std::numeric_limits<double>::infinity();
+      const std::vector<Eigen::Vector3d> initial_lights = lights;
+      for (size_t k = 0; k < starts.size(); ++k) {
+        MaterialVector x = parameterisation.FromMaterial(starts[k]);
+        std::vector<Eigen::Vector3d> candidate_lights = initial_lights;
+        MaterialProblem polish(polish_samples, parameterisation, result.fixed, settings, x.data(),
+                               pointers(candidate_lights));
+        const ceres::Solver::Summary summary = polish.Solve(50, nullptr);
+        if (summary.final_cost < best_cost) {
+          best_cost = summary.final_cost;
+          best_start = k;
+          starts[k] = parameterisation.ToMaterial(x);
+          for (size_t o = 0; o < lights.size(); ++o) lights[o] = candidate_lights[o].normalized();
+        }
+      }
+      for (size_t o = 0; o < lights.size(); ++o) {
+        moved_deg = std::max(moved_deg, AngleBetweenDegrees(lights[o], initial_lights[o]));
+      }
+    }
+    constexpr double kSettledDegrees = 0.05;
+    if (moved_deg < kSettledDegrees) break;
   }
+  if (options.fit_light) select_pixels();  // under the polished lights
+  result.pixels = total;
   result.start = starts[best_start];
   // Pixel footprints are decided at the start material: after the scan, so
   // the highlight's width is known.

@@ -80,3 +80,70 @@ TEST(PixelBlockResidual, IsZeroAtTheTruth) {
 
 }  // namespace
 }  // namespace ctfit
+
+namespace ctfit {
+namespace {
+
+// The light block (--fit-light) and the robust losses: the same Ridders
+// check, on both parameter blocks, with the light off the sampled one.
+TEST(PixelBlockResidual, AutodiffJacobianMatchesNumericWithTheLightAndARobustLoss) {
+  const Material truth = testing::MakeMaterial(0.25, 1.6, 0.5, {0.4, 0.3, 0.2});
+  const PixelSamples samples = SamplesFor(truth, {0.4, 0.3, 1.0});
+  for (const LossKind kind : {LossKind::kNone, LossKind::kHuber, LossKind::kCauchy}) {
+    SCOPED_TRACE(LossKindName(kind));
+    const Parameterisation parameterisation(0.93, true, true);
+    std::unique_ptr<ceres::CostFunction> cost(PixelBlockResidual::Create(
+        &samples, 100, 300, FresnelAngle::kIncidence, parameterisation, RobustLoss{kind, 0.01}, true));
+    ceres::NumericDiffOptions numeric;
+    numeric.ridders_relative_initial_step_size = 1e-4;
+    ceres::GradientChecker checker(cost.get(), static_cast<const std::vector<const ceres::Manifold*>*>(nullptr),
+                                   numeric);
+    ceres::GradientChecker::ProbeResults results;
+    // A material and light away from the truth, so residuals are large
+    // enough for the robust losses' outer branches.
+    MaterialVector p = parameterisation.FromMaterial({0.3, 1.8, 0.4, 0.5, 0.2, 0.3, 0.02, 0.0, 0.01});
+    Eigen::Vector3d light = Eigen::Vector3d(0.45, 0.25, 1.0).normalized();
+    const double* blocks[] = {p.data(), light.data()};
+    checker.Probe(blocks, 1e-7, &results);
+    ASSERT_EQ(results.jacobians.size(), 2u);
+    for (int block = 0; block < 2; ++block) {
+      const ceres::Matrix& autodiff = results.jacobians[block];
+      const ceres::Matrix& numeric_jacobian = results.numeric_jacobians[block];
+      for (int col = 0; col < autodiff.cols(); ++col) {
+        const double scale = numeric_jacobian.col(col).cwiseAbs().maxCoeff();
+        ASSERT_TRUE(std::isfinite(scale));
+        for (int row = 0; row < autodiff.rows(); ++row) {
+          // Huber's second derivative jumps at |r| = a, and Ridders'
+          // extrapolation across the kink is good to about 1e-4 only.
+          const double tolerance = kind == LossKind::kHuber ? 1e-4 : 1e-7;
+          EXPECT_NEAR(autodiff(row, col), numeric_jacobian(row, col), tolerance * scale + 1e-11)
+              << "block " << block << " d r" << row << " / d x" << col;
+        }
+      }
+    }
+  }
+}
+
+// With the light block at the sampled light, the residuals equal those of
+// the precomputed-cosine path: the two evaluate one model.
+TEST(PixelBlockResidual, LightBlockAgreesWithPrecomputedCosines) {
+  const Material truth = testing::MakeMaterial(0.15, 1.6, 0.5, {0.4, 0.3, 0.2});
+  const Eigen::Vector3d light(-0.5, 0.2, 1.0);
+  const PixelSamples samples = SamplesFor(truth, light);
+  const Parameterisation parameterisation(samples.v_dot_h, true, true);
+  std::unique_ptr<ceres::CostFunction> given(
+      PixelBlockResidual::Create(&samples, 0, samples.size(), FresnelAngle::kIncidence, parameterisation));
+  std::unique_ptr<ceres::CostFunction> fitted(PixelBlockResidual::Create(
+      &samples, 0, samples.size(), FresnelAngle::kIncidence, parameterisation, {}, true));
+  MaterialVector p = parameterisation.FromMaterial({0.2, 1.5, 0.4, 0.5, 0.2, 0.3, 0.02, 0.0, 0.01});
+  Eigen::Vector3d l = light.normalized();
+  const double* one[] = {p.data()};
+  const double* two[] = {p.data(), l.data()};
+  std::vector<double> a(3 * samples.size()), b(3 * samples.size());
+  ASSERT_TRUE(given->Evaluate(one, a.data(), nullptr));
+  ASSERT_TRUE(fitted->Evaluate(two, b.data(), nullptr));
+  for (size_t i = 0; i < a.size(); ++i) EXPECT_NEAR(a[i], b[i], 1e-12) << i;
+}
+
+}  // namespace
+}  // namespace ctfit

@@ -45,15 +45,7 @@ class PixelBlockResidual {
   // The light given: cosines precomputed.
   template <typename T>
   bool operator()(const T* const variables, T* residuals) const {
-    const PixelSamples& s = *samples_;
-    const T v_dot_h(s.v_dot_h);
-    auto centre = [&](size_t i) {
-      return ShadingCosines<T>{T(s.n_dot_l[i]), T(s.nz[i]), T(s.n_dot_h[i]), v_dot_h};
-    };
-    auto sub = [&](size_t j) {
-      return ShadingCosines<T>{T(s.sub_n_dot_l[j]), T(s.sub_nz[j]), T(s.sub_n_dot_h[j]), v_dot_h};
-    };
-    Evaluate(variables, centre, sub, residuals);
+    Evaluate(variables, static_cast<const T*>(nullptr), residuals);
     return true;
   }
 
@@ -62,24 +54,13 @@ class PixelBlockResidual {
   template <typename T>
   bool operator()(const T* const variables, const T* const light, T* residuals) const {
     using std::sqrt;
-    const PixelSamples& s = *samples_;
     const T norm = sqrt(light[0] * light[0] + light[1] * light[1] + light[2] * light[2]);
     if (!(norm > T(1e-12))) return false;
-    const T l[3] = {light[0] / norm, light[1] / norm, light[2] / norm};
     // h = normalize(l + v), v = +z (orthographic camera).
-    const T hz_unnormalised = l[2] + T(1.0);
-    const T h_norm2 = l[0] * l[0] + l[1] * l[1] + hz_unnormalised * hz_unnormalised;
+    const T hz = light[2] / norm + T(1.0);
+    const T h_norm2 = (light[0] * light[0] + light[1] * light[1]) / (norm * norm) + hz * hz;
     if (!(h_norm2 > T(kMinHalfVectorNorm2))) return false;
-    const T h_norm = sqrt(h_norm2);
-    const T h[3] = {l[0] / h_norm, l[1] / h_norm, hz_unnormalised / h_norm};
-    const T v_dot_h = h[2];
-    auto cosines = [&](double nx, double ny, double nz) {
-      return ShadingCosines<T>{nx * l[0] + ny * l[1] + nz * l[2], T(nz), nx * h[0] + ny * h[1] + nz * h[2],
-                               v_dot_h};
-    };
-    auto centre = [&](size_t i) { return cosines(s.nx[i], s.ny[i], s.nz[i]); };
-    auto sub = [&](size_t j) { return cosines(s.sub_nx[j], s.sub_ny[j], s.sub_nz[j]); };
-    Evaluate(variables, centre, sub, residuals);
+    Evaluate(variables, light, residuals);
     return true;
   }
 
@@ -104,14 +85,29 @@ class PixelBlockResidual {
   }
 
  private:
-  template <typename T, typename CentreCosines, typename SubCosines>
-  void Evaluate(const T* const variables, const CentreCosines& centre, const SubCosines& sub, T* residuals) const {
+  // light: nullptr for the precomputed cosines of the given light, else the
+  // fitted light's direction (checked by the caller).
+  template <typename T>
+  void Evaluate(const T* const variables, const T* const light, T* residuals) const {
+    using std::sqrt;
+    const PixelSamples& s = *samples_;
+    T l[3], h[3];
+    T v_dot_h(s.v_dot_h);
+    if (light) {
+      const T norm = sqrt(light[0] * light[0] + light[1] * light[1] + light[2] * light[2]);
+      for (int a = 0; a < 3; ++a) l[a] = light[a] / norm;
+      const T hz = l[2] + T(1.0);
+      const T h_norm = sqrt(l[0] * l[0] + l[1] * l[1] + hz * hz);
+      h[0] = l[0] / h_norm;
+      h[1] = l[1] / h_norm;
+      h[2] = hz / h_norm;
+      v_dot_h = h[2];
+    }
     T material[kNumMaterialParameters];
     parameterisation_.ToMaterial(variables, material);
     const T& m = material[kParamM];
     const T& eta = material[kParamEta];
     const T& ks = material[kParamKs];
-    const PixelSamples& s = *samples_;
     const T one(1.0);
     T* r = residuals;
     for (size_t i = begin_; i < end_; ++i) {
@@ -122,7 +118,10 @@ class PixelBlockResidual {
         diffuse = T(0.0);
         const uint32_t first = s.footprint_begin[i], last = s.footprint_begin[i + 1];
         for (uint32_t j = first; j < last; ++j) {
-          const ShadingCosines<T> c = sub(j);
+          const ShadingCosines<T> c =
+              light ? ShadingCosines<T>{s.sub_nx[j] * l[0] + s.sub_ny[j] * l[1] + s.sub_nz[j] * l[2], T(s.sub_nz[j]),
+                                        s.sub_nx[j] * h[0] + s.sub_ny[j] * h[1] + s.sub_nz[j] * h[2], v_dot_h}
+                    : ShadingCosines<T>{T(s.sub_n_dot_l[j]), T(s.sub_nz[j]), T(s.sub_n_dot_h[j]), v_dot_h};
           specular += CookTorranceS(c, m, eta, angle_);
           diffuse += DiffuseCosine(c);
         }
@@ -130,7 +129,10 @@ class PixelBlockResidual {
         specular *= inverse_count;
         diffuse *= inverse_count;
       } else {
-        const ShadingCosines<T> c = centre(i);
+        const ShadingCosines<T> c =
+            light ? ShadingCosines<T>{s.nx[i] * l[0] + s.ny[i] * l[1] + s.nz[i] * l[2], T(s.nz[i]),
+                                      s.nx[i] * h[0] + s.ny[i] * h[1] + s.nz[i] * h[2], v_dot_h}
+                  : ShadingCosines<T>{T(s.n_dot_l[i]), T(s.nz[i]), T(s.n_dot_h[i]), v_dot_h};
         specular = CookTorranceS(c, m, eta, angle_);
         diffuse = DiffuseCosine(c);
       }
@@ -142,7 +144,7 @@ class PixelBlockResidual {
         // a prediction above it costs nothing (a one-sided, censored residual).
         using std::fmin;
         if (s.censored[i]) residual = fmin(residual, T(0.0));
-        *r++ = loss_.Apply(residual);
+        *r++ = loss_.kind == LossKind::kNone ? residual : loss_.Apply(residual);
       }
     }
   }

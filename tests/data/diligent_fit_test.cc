@@ -1,0 +1,119 @@
+// Fits of the DiLiGenT ball (../shared/data/diligent_ball, see its README):
+// the joint fit, cross-validation between halves of the capture, and fitted
+// light directions against the calibrated ones. Skips, saying why, when the
+// data are absent.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cstdio>
+#include <filesystem>
+
+#include "ctfit/detect/light_estimate.h"
+#include "ctfit/detect/sphere_detector.h"
+#include "ctfit/fit/fit_material.h"
+#include "ctfit/fit/prediction.h"
+#include "ctfit/image/image_io.h"
+#include "ctfit/util/vectors_file.h"
+
+namespace ctfit {
+namespace {
+
+const std::string kDir = std::string(CTFIT_SHARED_DATA) + "/diligent_ball";
+
+// The capture as `ctfit fit --dataset` reads it.
+std::vector<Observation> LoadDiligent() {
+  const auto names = ReadLines(kDir + "/filenames.txt");
+  const auto lights = ReadVectorsFile(kDir + "/light_directions.txt");
+  const auto intensities = ReadVectorsFile(kDir + "/light_intensities.txt");
+  ReadOptions linear;
+  linear.colorspace = Colorspace::kLinear;
+  const Circle circle = SphereFromMask(ReadImage(kDir + "/mask.png", linear)).circle;
+  std::vector<Observation> out;
+  for (size_t k = 0; k < names.size(); ++k) {
+    Observation o;
+    o.image = std::make_shared<Image>(ReadImage(kDir + "/" + names[k]));
+    o.sphere = circle;
+    o.light = lights[k];
+    o.intensity = intensities[k];
+    o.label = names[k];
+    out.push_back(o);
+  }
+  return out;
+}
+
+// eta is not determined by this capture (its lights are within about 30
+// degrees of the view, so F(n.l) barely varies where the sharp highlight is:
+// the cost changes by 0.05% between eta 1.05 and 3). The fits hold it at a
+// plastic's 1.5, as the fit's own warning advises.
+FitOptions Held() {
+  FitOptions options;
+  options.fixed[kParamEta] = 1.5;
+  return options;
+}
+
+class DiligentFit : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    if (!std::filesystem::exists(kDir + "/filenames.txt")) GTEST_SKIP() << kDir << " is absent";
+    if (observations_.empty()) observations_ = LoadDiligent();
+  }
+  static std::vector<Observation> observations_;
+};
+std::vector<Observation> DiligentFit::observations_;
+
+TEST_F(DiligentFit, JointFitConvergesWithFiniteSigmasAndAPlausibleMaterial) {
+  ASSERT_EQ(observations_.size(), 24u);
+  const FitResult r = FitMaterial(observations_, Held());
+  ASSERT_TRUE(r.usable) << r.termination;
+  EXPECT_EQ(r.termination, "convergence");
+  ASSERT_TRUE(r.covariance_ok);
+  for (int i = 0; i < kNumMaterialParameters; ++i) EXPECT_TRUE(std::isfinite(r.sigma[i])) << MaterialParameterName(i);
+  // A sharp plastic highlight: small m, a weak specular, F0 of a plastic.
+  EXPECT_LT(r.material.m, 0.05);
+  EXPECT_GT(r.material.ks, 0.0);
+  const double f0 = std::pow((r.material.eta - 1) / (r.material.eta + 1), 2);
+  EXPECT_GE(f0, 0.02);
+  EXPECT_LE(f0, 0.08);
+  // The ball is red-brown: kd redder than it is blue.
+  EXPECT_GT(r.material.kd.x(), 1.3 * r.material.kd.z());
+  for (int c = 0; c < 3; ++c) EXPECT_LT(r.sigma[kParamKdR + c], 0.01 * r.material.kd[c]);
+}
+
+// Fit every other image, predict the rest (and the other way round): the
+// material must carry over, relative RMS error at most 1.2x the training one.
+TEST_F(DiligentFit, HalfTheImagesPredictTheOtherHalf) {
+  for (int parity = 0; parity < 2; ++parity) {
+    std::vector<Observation> train, test;
+    for (size_t k = 0; k < observations_.size(); ++k) (k % 2 == size_t(parity) ? train : test).push_back(observations_[k]);
+    const FitResult r = FitMaterial(train, Held());
+    ASSERT_TRUE(r.usable);
+    const PredictionError on_train = EvaluatePrediction(train, r.material);
+    const PredictionError on_test = EvaluatePrediction(test, r.material);
+    std::printf("parity %d: train relative rmse %.4f, test %.4f (ratio %.3f)\n", parity, on_train.relative_rmse,
+                on_test.relative_rmse, on_test.relative_rmse / on_train.relative_rmse);
+    EXPECT_NEAR(on_train.rmse, r.rmse, 1e-3 * r.rmse) << "the prediction sees the pixels the fit saw";
+    EXPECT_LE(on_test.relative_rmse, 1.2 * on_train.relative_rmse)
+        << "parity " << parity << ": train " << on_train.relative_rmse << ", test " << on_test.relative_rmse;
+  }
+}
+
+// --fit-light from the highlights alone: within 2 degrees (median) of the
+// calibrated directions.
+TEST_F(DiligentFit, FittedLightsAgreeWithTheCalibratedDirections) {
+  std::vector<Observation> started = observations_;
+  for (Observation& o : started) o.light = EstimateLightDirection(*o.image, o.sphere).direction;
+  FitOptions options = Held();
+  options.fit_light = true;
+  const FitResult r = FitMaterial(started, options);
+  ASSERT_TRUE(r.usable);
+  std::vector<double> angles;
+  for (size_t k = 0; k < observations_.size(); ++k) angles.push_back(AngleBetweenDegrees(r.lights[k], observations_[k].light));
+  std::nth_element(angles.begin(), angles.begin() + angles.size() / 2, angles.end());
+  std::printf("fitted lights: median %.3f deg, max %.3f deg from light_directions.txt\n", angles[angles.size() / 2],
+              *std::max_element(angles.begin(), angles.end()));
+  EXPECT_LE(angles[angles.size() / 2], 2.0);
+  EXPECT_LE(*std::max_element(angles.begin(), angles.end()), 4.0);
+}
+
+}  // namespace
+}  // namespace ctfit

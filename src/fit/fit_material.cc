@@ -317,6 +317,9 @@ FitResult FitMaterial(const std::vector<Observation>& observations, const FitOpt
   }
   if (options.fit_light) select_pixels();  // under the polished lights
   result.pixels = total;
+  for (const PixelSamples& s : samples) {
+    result.saturated_pixels += size_t(std::count(s.censored.begin(), s.censored.end(), uint8_t(1)));
+  }
   result.start = starts[best_start];
   // Pixel footprints are decided at the start material: after the scan, so
   // the highlight's width is known.

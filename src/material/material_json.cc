@@ -112,6 +112,7 @@ std::string FitResultJson(const FitResult& r,
   }
   j["fit"] = {{"rmse", r.rmse},
               {"pixels", r.pixels},
+              {"saturated_pixels", r.saturated_pixels},
               {"iterations", r.iterations},
               {"termination", r.termination},
               {"initial_cost", r.initial_cost},

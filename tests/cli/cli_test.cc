@@ -229,3 +229,60 @@ TEST(Cli, FitIsDeterministicApartFromTiming) {
 }
 
 }  // namespace
+
+namespace {
+
+// A capture where the sphere moved between shots and the lights are
+// unknown: --detect-each finds each image's circle, --fit-light each light;
+// the given directions are only compared. Plus --loss and --saturation.
+TEST(Cli, FitLightWithASphereThatMovesBetweenImages) {
+  const fs::path d = Dir();
+  const std::string material = " --m 0.15 --eta 1.6 --ks 0.6 --kd 0.5,0.3,0.2 --ambient 0.01 --size 200";
+  const char* lights[] = {"0.3,0.4,1", "-0.5,0.2,1", "0.1,-0.6,0.8"};
+  const char* circles[] = {"100.3,98.2,70.4", "92.6,104.1,66.8", "106.9,101.5,74.2"};
+  std::ofstream list(d / "moving_lights.txt");
+  std::string images;
+  for (int k = 0; k < 3; ++k) {
+    const std::string image = (d / ("moving" + std::to_string(k) + ".exr")).string();
+    ASSERT_EQ(Ctfit("render -o " + image + material + " --circle " + circles[k] + " --light " + lights[k]).code, 0);
+    images += " " + image;
+    std::string l = lights[k];
+    std::replace(l.begin(), l.end(), ',', ' ');
+    list << l << "\n";
+  }
+  list.close();
+  const fs::path out = d / "moving.json";
+  const RunResult r = Ctfit("fit" + images + " --detect-each --fit-light --lights " + (d / "moving_lights.txt").string() +
+                            " --loss huber --loss-scale 0.05 -o " + out.string());
+  ASSERT_EQ(r.code, 0) << r.output;
+  EXPECT_NE(r.output.find("3 lights fitted"), std::string::npos) << r.output;
+  const auto j = Load(out);
+  EXPECT_EQ(j["fit"]["loss"]["kind"], "huber");
+  EXPECT_EQ(j["fit"]["fit_light"], true);
+  const double radii[] = {70.4, 66.8, 74.2};
+  for (int k = 0; k < 3; ++k) {
+    const auto& input = j["inputs"][k];
+    EXPECT_NEAR(input["sphere"]["radius"].get<double>(), radii[k], 0.1) << k;
+    EXPECT_EQ(input["light_source"], "fitted");
+    EXPECT_EQ(input["light_fit"]["start_from"], "highlight");
+    EXPECT_LT(input["light_fit"]["angle_to_given_deg"].get<double>(), 0.1) << k;
+  }
+  EXPECT_NEAR(j["parameters"]["m"].get<double>(), 0.15, 0.003);
+  EXPECT_NEAR(j["parameters"]["kd"][0].get<double>(), 0.5, 0.005);
+
+  // --saturation: pixels at or above the level leave the fit (as censored
+  // observations), so the same image fits with fewer ordinary pixels.
+  const std::string one = (d / "moving0.exr").string() + " --light 0.3,0.4,1 --circle 100.3,98.2,70.4 -q";
+  const RunResult plain = Ctfit("fit " + one + " -o " + (d / "plain.json").string());
+  const RunResult clipped = Ctfit("fit " + one + " --saturation 0.4 -o " + (d / "clipped.json").string());
+  ASSERT_EQ(plain.code, 0) << plain.output;
+  ASSERT_EQ(clipped.code, 0) << clipped.output;
+  EXPECT_EQ(Load(d / "plain.json")["fit"]["saturated_pixels"], 0);
+  EXPECT_GT(Load(d / "clipped.json")["fit"]["saturated_pixels"].get<int>(), 50);
+  EXPECT_NEAR(Load(d / "clipped.json")["parameters"]["m"].get<double>(), 0.15, 0.01);
+  EXPECT_EQ(Ctfit("fit " + one + " --saturation -1 -o " + (d / "never.json").string()).code, 2);
+  EXPECT_EQ(Ctfit("fit " + one + " --loss tukey -o " + (d / "never.json").string()).code, 2);
+  EXPECT_FALSE(fs::exists(d / "never.json"));
+}
+
+}  // namespace

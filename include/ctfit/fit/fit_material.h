@@ -53,6 +53,7 @@ struct FitResult {
   bool covariance_ok = false;
 
   size_t pixels = 0;
+  size_t saturated_pixels = 0;       // of `pixels`, saturated ones fitted as censored (lower bounds)
   int iterations = 0;
   std::string termination;           // Ceres' termination type, lower case
   bool usable = false;               // converged (or ran out of iterations) to finite values

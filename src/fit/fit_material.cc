@@ -13,6 +13,7 @@
 #include <thread>
 
 #include "ctfit/fit/covariance.h"
+#include "ctfit/geometry/sphere.h"
 #include "ctfit/fit/pixel_block_residual.h"
 #include "ctfit/util/parse.h"
 
@@ -155,6 +156,28 @@ void AddWarnings(const std::vector<Observation>& observations,
       result->warnings.push_back(std::string(MaterialParameterName(i)) +
                                  " ended at its bound; the data do not support a value inside "
                                  "the model's range: check the light, the circle and the colorspace");
+    }
+  }
+  // Resolution and exposure of the highlight, which alone measures m, eta
+  // and ks (only when there is a specular term to speak of).
+  if (result->material.ks > 0 && !is_fixed(kParamM)) {
+    constexpr double kMinHighlightWidthPx = 4.0;
+    if (result->highlight_width_px < kMinHighlightWidthPx) {
+      std::ostringstream s;
+      s << "the highlight is only " << result->highlight_width_px << " px wide (m = " << result->material.m
+        << "): m, eta and ks rest on a few pixels and on the circle's sub-pixel accuracy; photograph a larger "
+           "sphere (or from closer)";
+      result->warnings.push_back(s.str());
+    }
+    constexpr size_t kMinUnsaturatedHighlightPixels = 20;
+    const size_t unsaturated = result->highlight_pixels - result->highlight_saturated;
+    if (result->highlight_pixels > 0 &&
+        (unsaturated < kMinUnsaturatedHighlightPixels || result->highlight_saturated * 2 > result->highlight_pixels)) {
+      std::ostringstream s;
+      s << "only " << unsaturated << " of the highlight's " << result->highlight_pixels
+        << " core pixels are unsaturated: its peak, and so ks and m, are inferred from lower bounds; lower the "
+           "exposure (or bracket it)";
+      result->warnings.push_back(s.str());
     }
   }
   if (result->termination == "no_convergence") {
@@ -423,6 +446,20 @@ FitResult FitMaterial(const std::vector<Observation>& observations, const FitOpt
   }
   for (Eigen::Vector3d& l : lights) l.normalize();
   result.lights = lights;
+  // The highlight's core, for the warnings on resolution and exposure.
+  const double tan_core = result.material.m;
+  for (const PixelSamples& s : samples) {
+    const Eigen::Vector3d h = (lights[size_t(s.observation)] + kViewDirection).normalized();
+    const Circle& circle = observations[size_t(s.observation)].sphere;
+    result.highlight_width_px = std::max(result.highlight_width_px, 2.0 * result.material.m * circle.radius_px * h.z());
+    for (size_t i = 0; i < s.size(); ++i) {
+      const Eigen::Vector3d n(s.nx[i], s.ny[i], s.nz[i]);
+      const double c = n.dot(h);
+      if (c <= 0 || std::sqrt(std::max(0.0, 1 - c * c)) >= tan_core * c) continue;
+      ++result.highlight_pixels;
+      result.highlight_saturated += s.censored[i];
+    }
+  }
   if (options.fit_light && result.light_sigma_deg.size() != lights.size()) {
     result.light_sigma_deg.assign(lights.size(), 0.0);
   }

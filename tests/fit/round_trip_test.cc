@@ -230,3 +230,55 @@ TEST(Fit, RefusesAnImageWithoutUsablePixels) {
 
 }  // namespace
 }  // namespace ctfit
+
+namespace ctfit {
+namespace {
+
+bool HasWarning(const FitResult& r, const std::string& words) {
+  for (const std::string& w : r.warnings) {
+    if (w.find(words) != std::string::npos) return true;
+  }
+  return false;
+}
+
+TEST(Warnings, SphereTooSmallForItsRoughness) {
+  const Material sharp = testing::MakeMaterial(0.03, 1.5, 0.5, {0.5, 0.3, 0.2});
+  RenderOptions small;
+  small.width = small.height = 64;
+  small.circle = {32.2, 31.7, 25};
+  small.light = {0.3, 0.4, 1.0};
+  const FitResult r = FitMaterial({testing::RenderObservation(sharp, small)}, FitOptions{});
+  EXPECT_LT(r.highlight_width_px, 4.0);
+  EXPECT_TRUE(HasWarning(r, "photograph a larger sphere")) << ::testing::PrintToString(r.warnings);
+  // The same material on a sphere ten times larger is fine.
+  RenderOptions large = small;
+  large.width = large.height = 600;
+  large.circle = {300.2, 299.7, 250};
+  const FitResult big = FitMaterial({testing::RenderObservation(sharp, large)}, FitOptions{});
+  EXPECT_GT(big.highlight_width_px, 10.0);
+  EXPECT_FALSE(HasWarning(big, "photograph a larger sphere")) << ::testing::PrintToString(big.warnings);
+}
+
+TEST(Warnings, HighlightMostlySaturated) {
+  const Material glossy = testing::MakeMaterial(0.1, 1.5, 1.0, {0.3, 0.3, 0.3});
+  RenderOptions o;
+  o.width = o.height = 160;
+  o.circle = {80.2, 79.7, 64};
+  o.light = {0.3, 0.4, 1.0};
+  Observation obs = testing::RenderObservation(glossy, o);
+  auto clipped = std::make_shared<Image>(*obs.image);
+  for (size_t i = 0; i < clipped->saturated.size(); ++i) {
+    float* p = &clipped->rgb[3 * i];
+    if (std::max({p[0], p[1], p[2]}) >= 0.5f) {
+      p[0] = p[1] = p[2] = 0.5f;  // an exposure that clips at 0.5
+      clipped->saturated[i] = 1;
+    }
+  }
+  obs.image = clipped;
+  const FitResult r = FitMaterial({obs}, FitOptions{});
+  EXPECT_GT(r.highlight_saturated * 2, r.highlight_pixels);
+  EXPECT_TRUE(HasWarning(r, "lower the exposure")) << ::testing::PrintToString(r.warnings);
+}
+
+}  // namespace
+}  // namespace ctfit

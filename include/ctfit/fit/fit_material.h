@@ -54,6 +54,13 @@ struct FitResult {
 
   size_t pixels = 0;
   size_t saturated_pixels = 0;       // of `pixels`, saturated ones fitted as censored (lower bounds)
+  // The highlight's core at the fitted material: pixels where D is within
+  // 1/e of its peak (tan d < m, d the angle between n and h), and of those
+  // the saturated ones; and the core's width in pixels, about 2 m r h_z, on
+  // the largest sphere (min over lights of h_z).
+  size_t highlight_pixels = 0;
+  size_t highlight_saturated = 0;
+  double highlight_width_px = 0.0;
   int iterations = 0;
   std::string termination;           // Ceres' termination type, lower case
   bool usable = false;               // converged (or ran out of iterations) to finite values

@@ -11,6 +11,24 @@ set(CMAKE_POSITION_INDEPENDENT_CODE ON)
 
 option(CTFIT_BUILD_TESTS "Build the tests" ON)
 option(CTFIT_BUILD_BENCH "Build the benchmarks" ON)
+# AddressSanitizer + UndefinedBehaviorSanitizer over ctfit's own code and
+# tests (scripts/test-sanitizers, run by .ci/run beside the normal build).
+option(CTFIT_SANITIZE "Build with -fsanitize=address,undefined" OFF)
+# libFuzzer targets (clang only; scripts/fuzz): instruments ctfit's code for
+# coverage and adds fuzz_<target> executables beside the replay tests.
+option(CTFIT_FUZZ "Build the libFuzzer targets (clang)" OFF)
+
+if(CTFIT_SANITIZE OR CTFIT_FUZZ)
+  set(CTFIT_SANITIZERS -fsanitize=address,undefined -fno-sanitize-recover=undefined -fno-omit-frame-pointer)
+  add_compile_options(${CTFIT_SANITIZERS})
+  add_link_options(-fsanitize=address,undefined)
+endif()
+if(CTFIT_FUZZ)
+  if(NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")
+    message(FATAL_ERROR "CTFIT_FUZZ needs clang: cmake -DCMAKE_CXX_COMPILER=clang++ ...")
+  endif()
+  add_compile_options(-fsanitize=fuzzer-no-link)
+endif()
 
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(Ceres 2.1 REQUIRED)

@@ -34,17 +34,48 @@ ctfit_library(detect
 ctfit_library(report
   SOURCES report/fit_report.cc
   PUBLIC ctfit_fit PRIVATE opencv_core opencv_imgproc)
+ctfit_library(export
+  SOURCES export/conversion.cc export/writers.cc
+  PUBLIC ctfit_material Ceres::ceres PRIVATE nlohmann_json::nlohmann_json)
 ctfit_library(material_json
   SOURCES material/material_json.cc
-  PUBLIC ctfit_fit ctfit_render PRIVATE nlohmann_json::nlohmann_json)
+  PUBLIC ctfit_fit ctfit_render ctfit_export PRIVATE nlohmann_json::nlohmann_json)
 
 # Everything, for applications.
 add_library(ctfit INTERFACE)
 target_link_libraries(ctfit INTERFACE ctfit_brdf ctfit_util ctfit_geometry ctfit_image
-  ctfit_material ctfit_render ctfit_fit ctfit_detect ctfit_report ctfit_material_json)
+  ctfit_material ctfit_render ctfit_fit ctfit_detect ctfit_report ctfit_export ctfit_material_json)
 add_library(ctfit::ctfit ALIAS ctfit)
 
 add_executable(ctfit_cli cli/main.cc cli/cli_common.cc cli/render_command.cc cli/fit_command.cc
-  cli/detect_command.cc cli/lights_command.cc cli/sphere_choice.cc)
+  cli/detect_command.cc cli/lights_command.cc cli/sphere_choice.cc cli/export_command.cc)
 set_target_properties(ctfit_cli PROPERTIES OUTPUT_NAME ctfit RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)
 target_link_libraries(ctfit_cli PRIVATE ctfit ctfit_warnings CLI11::CLI11 glog::glog nlohmann_json::nlohmann_json)
+
+# Installation: libraries, headers, the ctfit binary and a CMake package, so
+# another project writes find_package(ctfit) and links ctfit::ctfit
+# (tests/install builds such a consumer against a temporary prefix).
+include(GNUInstallDirs)
+include(CMakePackageConfigHelpers)
+set(CTFIT_INSTALLED_TARGETS ctfit_brdf ctfit_util ctfit_geometry ctfit_image ctfit_material ctfit_render ctfit_fit
+  ctfit_detect ctfit_report ctfit_export ctfit_material_json ctfit ctfit_warnings)
+foreach(t ${CTFIT_INSTALLED_TARGETS})
+  string(REPLACE "ctfit_" "" short ${t})
+  if(NOT t STREQUAL "ctfit")
+    set_target_properties(${t} PROPERTIES EXPORT_NAME ${short})
+  endif()
+endforeach()
+install(TARGETS ${CTFIT_INSTALLED_TARGETS} EXPORT ctfitTargets
+  ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
+  LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}
+  INCLUDES DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+install(TARGETS ctfit_cli RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+install(DIRECTORY ${PROJECT_SOURCE_DIR}/include/ctfit DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}
+  FILES_MATCHING PATTERN "*.h")
+install(FILES ${PROJECT_BINARY_DIR}/include/ctfit/version.h DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/ctfit)
+install(EXPORT ctfitTargets NAMESPACE ctfit:: DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/ctfit)
+configure_package_config_file(${PROJECT_SOURCE_DIR}/cmake/ctfitConfig.cmake.in
+  ${PROJECT_BINARY_DIR}/ctfitConfig.cmake INSTALL_DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/ctfit)
+write_basic_package_version_file(${PROJECT_BINARY_DIR}/ctfitConfigVersion.cmake COMPATIBILITY SameMinorVersion)
+install(FILES ${PROJECT_BINARY_DIR}/ctfitConfig.cmake ${PROJECT_BINARY_DIR}/ctfitConfigVersion.cmake
+  DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/ctfit)

@@ -25,3 +25,30 @@ ctfit_test(cli_test cli/cli_test.cc cli/bad_input_test.cc)
 add_dependencies(cli_test ctfit_cli)
 ctfit_test(detect_test detect/sphere_detector_test.cc detect/highlight_test.cc)
 ctfit_test(real_photos_test data/real_photos_test.cc data/diligent_fit_test.cc)
+
+# Fuzz targets (tests/fuzz): every build replays each over its corpus and
+# its regressions (inputs fuzzing once found a bug with); with CTFIT_FUZZ the
+# libFuzzer executables are built too (scripts/fuzz runs them).
+foreach(target material_json vectors_file image_read)
+  add_executable(fuzz_replay_${target} fuzz/fuzz_${target}.cc fuzz/replay_main.cc)
+  target_link_libraries(fuzz_replay_${target} PRIVATE ctfit ctfit_warnings)
+  set(inputs ${CMAKE_CURRENT_SOURCE_DIR}/fuzz/corpus/${target})
+  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/fuzz/regressions/${target})
+    list(APPEND inputs ${CMAKE_CURRENT_SOURCE_DIR}/fuzz/regressions/${target})
+  endif()
+  add_test(NAME Fuzz.replay_${target} COMMAND fuzz_replay_${target} ${inputs})
+  set_tests_properties(Fuzz.replay_${target} PROPERTIES ENVIRONMENT "CTFIT_FUZZ_TMP=${CMAKE_CURRENT_BINARY_DIR}")
+  if(CTFIT_FUZZ)
+    add_executable(fuzz_${target} fuzz/fuzz_${target}.cc)
+    target_link_libraries(fuzz_${target} PRIVATE ctfit ctfit_warnings)
+    target_link_options(fuzz_${target} PRIVATE -fsanitize=fuzzer)
+  endif()
+endforeach()
+ctfit_test(export_test export/conversion_test.cc export/export_cli_test.cc)
+add_dependencies(export_test ctfit_cli)
+# Test tools scripts/setup installs outside the build (the glTF validator).
+target_compile_definitions(export_test PRIVATE CTFIT_TOOLS_DIR="${PROJECT_SOURCE_DIR}/.tools")
+
+# The installed package, used by another CMake project.
+add_test(NAME Install.ConsumerBuildsAgainstTheInstalledPackage
+  COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/install/consumer_test.sh ${PROJECT_BINARY_DIR} ${PROJECT_SOURCE_DIR})

@@ -6,6 +6,7 @@
 
 #include "cli_common.h"
 #include "detect_command.h"
+#include "export_command.h"
 #include "fit_command.h"
 #include "lights_command.h"
 #include "render_command.h"
@@ -25,6 +26,8 @@ int main(int argc, char** argv) {
       {"fit", ctfit::cli::SetupFitCommand(app)},
       {"detect", ctfit::cli::SetupDetectCommand(app)},
       {"lights", ctfit::cli::SetupLightsCommand(app)},
+      {"export", ctfit::cli::SetupExportCommand(app)},
+      {"preview", ctfit::cli::SetupPreviewCommand(app)},
   };
   try {
     app.parse(argc, argv);

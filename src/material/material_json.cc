@@ -6,6 +6,7 @@
 #include <sstream>
 #include <stdexcept>
 
+#include "ctfit/export/conversion.h"
 #include "ctfit/material/conventions.h"
 #include "ctfit/version.h"
 
@@ -39,6 +40,35 @@ json ParametersBlock(const Material& m) {
 json DerivedBlock(const Material& m) {
   return {{"F0", FresnelNormalIncidence(m.eta)},
           {"note", "F0 = ((eta-1)/(eta+1))^2, the reflectance at normal incidence"}};
+}
+
+// Converted values for people who paste numbers by hand (export/conversion.h,
+// docs/conventions.md "Exports"): the exact constant factors, and each target
+// model's fitted parameters with the mismatch that remains.
+json ExportsBlock(const Material& m) {
+  json out;
+  out["exact"] = {{"albedo", Vec(M_PI * m.kd)},
+                  {"specular_scale", 4.0 * M_PI * m.ks},
+                  {"F0", FresnelNormalIncidence(m.eta)},
+                  {"ior", m.eta},
+                  {"beckmann_alpha", m.m},
+                  {"note", "f = kd + ks F D G/((n.l)(n.v)) is rho/pi + k F D_n G/(4 (n.l)(n.v)) with albedo rho = pi kd, "
+                           "k = 4 pi ks, D_n = D/pi the normalised Beckmann distribution of alpha = m"}};
+  const std::pair<const char*, TargetModel> targets[] = {{"gltf", TargetModel::kGltf},
+                                                         {"standard_surface", TargetModel::kStandardSurface},
+                                                         {"mitsuba_roughplastic", TargetModel::kRoughPlastic}};
+  for (const auto& [key, target] : targets) {
+    const TargetParameters p = ConvertMaterial(m, target);
+    out[key] = {{"model", TargetModelName(target)},
+                {"alpha", p.alpha},
+                {"roughness", p.roughness},
+                {"ior", p.ior},
+                {"F0", p.f0},
+                {"specular", p.specular},
+                {"albedo", Vec(p.albedo)},
+                {"mismatch", p.mismatch}};
+  }
+  return out;
 }
 
 bool AllFinite(const json& j) {
@@ -91,6 +121,7 @@ std::string FitResultJson(const FitResult& r,
   j["model"] = ModelBlock(r.material.fresnel_angle);
   j["parameters"] = ParametersBlock(r.material);
   j["derived"] = DerivedBlock(r.material);
+  j["exports"] = ExportsBlock(r.material);
   json fixed = json::array();
   for (int i : r.fixed) fixed.push_back(MaterialParameterName(i));
   j["fixed"] = fixed;

@@ -1,0 +1,259 @@
+#include "ctfit/export/writers.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdint>
+#include <cstdio>
+#include <cstring>
+#include <nlohmann/json.hpp>
+#include <sstream>
+#include <stdexcept>
+#include <vector>
+
+#include "ctfit/material/conventions.h"
+#include "ctfit/version.h"
+
+namespace ctfit {
+namespace {
+
+using json = nlohmann::ordered_json;
+
+std::string Num(double v) {
+  char b[32];
+  std::snprintf(b, sizeof(b), "%.6g", v);
+  return b;
+}
+
+std::string Rgb(const Eigen::Vector3d& c, const char* sep = ", ") {
+  return Num(c.x()) + sep + Num(c.y()) + sep + Num(c.z());
+}
+
+// Base colours above 1 are not physical and most renderers clamp them; the
+// export clamps and says so.
+Eigen::Vector3d ClampedAlbedo(const TargetParameters& p) { return p.albedo.cwiseMin(1.0).cwiseMax(0.0); }
+
+std::string Provenance(const Material& m, const TargetParameters& p) {
+  std::ostringstream s;
+  s << "ctfit " << kCtfitVersion << ": Cook-Torrance m=" << Num(m.m) << " eta=" << Num(m.eta) << " ks=" << Num(m.ks)
+    << " kd=(" << Rgb(m.kd) << ") fresnel_angle=" << FresnelAngleName(m.fresnel_angle) << "; target "
+    << TargetModelName(p.model) << "; relative RMS mismatch of f*cos " << Num(p.mismatch)
+    << " (docs/conventions.md, Exports)";
+  if ((p.albedo.array() > 1.0).any()) s << "; albedo above 1 clamped";
+  return s.str();
+}
+
+std::string Base64(const std::vector<uint8_t>& data) {
+  static const char* k = "ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
+  std::string out;
+  for (size_t i = 0; i < data.size(); i += 3) {
+    const uint32_t b = (uint32_t(data[i]) << 16) | (i + 1 < data.size() ? uint32_t(data[i + 1]) << 8 : 0) |
+                       (i + 2 < data.size() ? uint32_t(data[i + 2]) : 0);
+    out += k[(b >> 18) & 63];
+    out += k[(b >> 12) & 63];
+    out += i + 1 < data.size() ? k[(b >> 6) & 63] : '=';
+    out += i + 2 < data.size() ? k[b & 63] : '=';
+  }
+  return out;
+}
+
+template <typename T>
+void Append(std::vector<uint8_t>* buffer, const T& value) {
+  uint8_t bytes[sizeof(T)];
+  std::memcpy(bytes, &value, sizeof(T));
+  buffer->insert(buffer->end(), bytes, bytes + sizeof(T));
+}
+
+}  // namespace
+
+ExportFormat ParseExportFormat(const std::string& name) {
+  if (name == "gltf") return ExportFormat::kGltf;
+  if (name == "mitsuba") return ExportFormat::kMitsuba;
+  if (name == "materialx") return ExportFormat::kMaterialX;
+  if (name == "blender") return ExportFormat::kBlender;
+  throw std::invalid_argument("unknown export format '" + name + "' (gltf, mitsuba, materialx, blender)");
+}
+
+const char* ExportFormatName(ExportFormat f) {
+  switch (f) {
+    case ExportFormat::kGltf: return "gltf";
+    case ExportFormat::kMitsuba: return "mitsuba";
+    case ExportFormat::kMaterialX: return "materialx";
+    case ExportFormat::kBlender: return "blender";
+  }
+  return "?";
+}
+
+const char* ExportExtension(ExportFormat f) {
+  switch (f) {
+    case ExportFormat::kGltf: return ".gltf";
+    case ExportFormat::kMitsuba: return ".xml";
+    case ExportFormat::kMaterialX: return ".mtlx";
+    case ExportFormat::kBlender: return ".py";
+  }
+  return "";
+}
+
+TargetModel TargetFor(ExportFormat f) {
+  switch (f) {
+    case ExportFormat::kGltf: return TargetModel::kGltf;
+    case ExportFormat::kMitsuba: return TargetModel::kRoughPlastic;
+    case ExportFormat::kMaterialX:
+    case ExportFormat::kBlender: return TargetModel::kStandardSurface;
+  }
+  return TargetModel::kGltf;
+}
+
+std::string GltfDocument(const Material& material, const TargetParameters& p, const std::string& name) {
+  // A UV sphere of radius 1: positions and normals (float32), triangle
+  // indices (uint16), one buffer.
+  constexpr int kRings = 24, kSegments = 48;
+  std::vector<float> positions;
+  std::vector<uint16_t> indices;
+  for (int r = 0; r <= kRings; ++r) {
+    const double theta = M_PI * r / kRings;
+    for (int s = 0; s <= kSegments; ++s) {
+      const double phi = 2 * M_PI * s / kSegments;
+      positions.push_back(float(std::sin(theta) * std::cos(phi)));
+      positions.push_back(float(std::cos(theta)));
+      positions.push_back(float(std::sin(theta) * std::sin(phi)));
+    }
+  }
+  for (int r = 0; r < kRings; ++r) {
+    for (int s = 0; s < kSegments; ++s) {
+      const uint16_t a = uint16_t(r * (kSegments + 1) + s), b = uint16_t(a + kSegments + 1);
+      // Counter-clockwise seen from outside (glTF front faces).
+      if (r != 0) indices.insert(indices.end(), {a, uint16_t(a + 1), b});
+      if (r != kRings - 1) indices.insert(indices.end(), {uint16_t(a + 1), uint16_t(b + 1), b});
+    }
+  }
+  std::vector<uint8_t> buffer;
+  for (float v : positions) Append(&buffer, v);
+  const size_t normals_offset = buffer.size();
+  for (float v : positions) Append(&buffer, v);  // unit sphere: normal = position
+  const size_t indices_offset = buffer.size();
+  for (uint16_t i : indices) Append(&buffer, i);
+  while (buffer.size() % 4) buffer.push_back(0);
+  const size_t vertices = positions.size() / 3;
+
+  const Eigen::Vector3d base = ClampedAlbedo(p);
+  const double specular_factor = std::min(p.specular, 1.0), specular_color = std::max(p.specular, 1.0);
+  json m;
+  m["name"] = name;
+  m["pbrMetallicRoughness"] = {{"baseColorFactor", {base.x(), base.y(), base.z(), 1.0}},
+                               {"metallicFactor", 0.0},
+                               {"roughnessFactor", std::clamp(p.roughness, 0.0, 1.0)}};
+  m["extensions"]["KHR_materials_ior"] = {{"ior", p.ior}};
+  m["extensions"]["KHR_materials_specular"] = {{"specularFactor", specular_factor},
+                                               {"specularColorFactor", {specular_color, specular_color, specular_color}}};
+  m["extras"]["ctfit"] = {{"provenance", Provenance(material, p)},
+                          {"mismatch", p.mismatch},
+                          {"alpha", p.alpha},
+                          {"f0", p.f0}};
+  json doc;
+  doc["asset"] = {{"version", "2.0"}, {"generator", std::string("ctfit ") + kCtfitVersion}};
+  doc["extensionsUsed"] = {"KHR_materials_ior", "KHR_materials_specular"};
+  doc["scene"] = 0;
+  doc["scenes"] = json::array({{{"nodes", {0}}}});
+  doc["nodes"] = json::array({{{"name", name + "_sphere"}, {"mesh", 0}}});
+  doc["meshes"] = json::array(
+      {{{"name", "sphere"},
+        {"primitives", json::array({{{"attributes", {{"POSITION", 0}, {"NORMAL", 1}}}, {"indices", 2}, {"material", 0}}})}}});
+  doc["materials"] = json::array({m});
+  doc["accessors"] = json::array(
+      {{{"bufferView", 0}, {"componentType", 5126}, {"count", vertices}, {"type", "VEC3"},
+        {"min", {-1.0, -1.0, -1.0}}, {"max", {1.0, 1.0, 1.0}}},
+       {{"bufferView", 1}, {"componentType", 5126}, {"count", vertices}, {"type", "VEC3"}},
+       {{"bufferView", 2}, {"componentType", 5123}, {"count", indices.size()}, {"type", "SCALAR"}}});
+  doc["bufferViews"] = json::array(
+      {{{"buffer", 0}, {"byteOffset", 0}, {"byteLength", normals_offset}, {"target", 34962}},
+       {{"buffer", 0}, {"byteOffset", normals_offset}, {"byteLength", indices_offset - normals_offset}, {"target", 34962}},
+       {{"buffer", 0}, {"byteOffset", indices_offset}, {"byteLength", indices.size() * 2}, {"target", 34963}}});
+  doc["buffers"] = json::array(
+      {{{"byteLength", buffer.size()}, {"uri", "data:application/octet-stream;base64," + Base64(buffer)}}});
+  return doc.dump(2) + "\n";
+}
+
+std::string MitsubaXml(const Material& material, const TargetParameters& p, const std::string& name) {
+  std::ostringstream s;
+  s << "<?xml version=\"1.0\" encoding=\"utf-8\"?>\n"
+    << "<!-- " << Provenance(material, p) << " -->\n"
+    << "<!-- alpha = m exactly (Mitsuba's Beckmann alpha is the RMS slope); specular_reflectance is 4 pi ks ("
+    << Num(4 * M_PI * material.ks) << ") refitted for Smith G and Fresnel at v.h; diffuse_reflectance is pi kd refitted "
+       "for the interface's transmission -->\n"
+    << "<scene version=\"3.0.0\">\n"
+    << "  <bsdf type=\"roughplastic\" id=\"" << name << "\">\n"
+    << "    <string name=\"distribution\" value=\"beckmann\"/>\n"
+    << "    <float name=\"alpha\" value=\"" << Num(p.alpha) << "\"/>\n"
+    << "    <float name=\"int_ior\" value=\"" << Num(p.ior) << "\"/>\n"
+    << "    <float name=\"ext_ior\" value=\"1\"/>\n"
+    << "    <boolean name=\"nonlinear\" value=\"false\"/>\n"
+    << "    <rgb name=\"diffuse_reflectance\" value=\"" << Rgb(ClampedAlbedo(p)) << "\"/>\n"
+    << "    <rgb name=\"specular_reflectance\" value=\"" << Rgb(Eigen::Vector3d::Constant(p.specular)) << "\"/>\n"
+    << "  </bsdf>\n"
+    << "</scene>\n";
+  return s.str();
+}
+
+std::string MaterialXDocument(const Material& material, const TargetParameters& p, const std::string& name) {
+  std::ostringstream s;
+  s << "<?xml version=\"1.0\"?>\n"
+    << "<!-- " << Provenance(material, p) << " -->\n"
+    << "<materialx version=\"1.38\">\n"
+    << "  <standard_surface name=\"SR_" << name << "\" type=\"surfaceshader\">\n"
+    << "    <input name=\"base\" type=\"float\" value=\"1\"/>\n"
+    << "    <input name=\"base_color\" type=\"color3\" value=\"" << Rgb(ClampedAlbedo(p), ",") << "\"/>\n"
+    << "    <input name=\"metalness\" type=\"float\" value=\"0\"/>\n"
+    << "    <input name=\"specular\" type=\"float\" value=\"" << Num(p.specular) << "\"/>\n"
+    << "    <input name=\"specular_color\" type=\"color3\" value=\"1,1,1\"/>\n"
+    << "    <input name=\"specular_roughness\" type=\"float\" value=\"" << Num(std::clamp(p.roughness, 0.0, 1.0)) << "\"/>\n"
+    << "    <input name=\"specular_IOR\" type=\"float\" value=\"" << Num(p.ior) << "\"/>\n"
+    << "  </standard_surface>\n"
+    << "  <surfacematerial name=\"" << name << "\" type=\"material\">\n"
+    << "    <input name=\"surfaceshader\" type=\"surfaceshader\" nodename=\"SR_" << name << "\"/>\n"
+    << "  </surfacematerial>\n"
+    << "</materialx>\n";
+  return s.str();
+}
+
+std::string BlenderScript(const Material& material, const TargetParameters& p, const std::string& name) {
+  const Eigen::Vector3d base = ClampedAlbedo(p);
+  std::ostringstream s;
+  s << "# Creates the ctfit material '" << name << "' (Principled BSDF). Run: blender -b --python THIS.py\n"
+    << "# " << Provenance(material, p) << "\n"
+    << "import bpy\n\n"
+    << "NAME = " << nlohmann::json(name).dump() << "\n"
+    << "BASE_COLOR = (" << Rgb(base) << ", 1.0)\n"
+    << "ROUGHNESS = " << Num(std::clamp(p.roughness, 0.0, 1.0)) << "  # GGX alpha = roughness^2 = " << Num(p.alpha) << "\n"
+    << "IOR = " << Num(p.ior) << "\n"
+    << "SPECULAR_SCALE = " << Num(p.specular) << "  # the specular layer's weight, 1 = physical\n"
+    << "F0 = " << Num(p.f0) << "\n\n"
+    << "material = bpy.data.materials.get(NAME) or bpy.data.materials.new(NAME)\n"
+    << "material.use_nodes = True\n"
+    << "bsdf = material.node_tree.nodes.get(\"Principled BSDF\")\n"
+    << "bsdf.inputs[\"Base Color\"].default_value = BASE_COLOR\n"
+    << "bsdf.inputs[\"Metallic\"].default_value = 0.0\n"
+    << "bsdf.inputs[\"Roughness\"].default_value = ROUGHNESS\n"
+    << "bsdf.inputs[\"IOR\"].default_value = IOR\n"
+    << "if bpy.app.version >= (4, 0, 0):\n"
+    << "    # 4.x: F0 from IOR, scaled by 2 x 'Specular IOR Level' (0.5 leaves it as is).\n"
+    << "    bsdf.inputs[\"Specular IOR Level\"].default_value = 0.5 * SPECULAR_SCALE\n"
+    << "else:\n"
+    << "    # 3.x: 'Specular' sets F0 = 0.08 x Specular for dielectrics (0.5 is F0 = 0.04).\n"
+    << "    bsdf.inputs[\"Specular\"].default_value = F0 * SPECULAR_SCALE / 0.08\n"
+    << "material[\"ctfit\"] = " << nlohmann::json(Provenance(material, p)).dump() << "\n"
+    << "print(\"ctfit: material\", NAME, \"created\")\n";
+  return s.str();
+}
+
+std::string ExportText(ExportFormat f, const Material& material, const std::string& name) {
+  const TargetParameters p = ConvertMaterial(material, TargetFor(f));
+  switch (f) {
+    case ExportFormat::kGltf: return GltfDocument(material, p, name);
+    case ExportFormat::kMitsuba: return MitsubaXml(material, p, name);
+    case ExportFormat::kMaterialX: return MaterialXDocument(material, p, name);
+    case ExportFormat::kBlender: return BlenderScript(material, p, name);
+  }
+  return "";
+}
+
+}  // namespace ctfit

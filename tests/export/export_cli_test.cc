@@ -1,0 +1,127 @@
+// `ctfit export` and `ctfit preview` through the real binary: each format
+// checked by a parser of its own kind (the Khronos validator for glTF, an XML
+// parser for Mitsuba and MaterialX, a stand-in bpy for Blender).
+#include <gtest/gtest.h>
+
+#include <array>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+
+namespace {
+namespace fs = std::filesystem;
+
+struct RunResult {
+  int code;
+  std::string output;
+};
+
+RunResult Shell(const std::string& command) {
+  FILE* pipe = popen((command + " 2>&1").c_str(), "r");
+  std::string out;
+  std::array<char, 4096> buf;
+  size_t n;
+  while ((n = fread(buf.data(), 1, buf.size(), pipe)) > 0) out.append(buf.data(), n);
+  const int status = pclose(pipe);
+  return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, out};
+}
+
+RunResult Ctfit(const std::string& args) { return Shell(std::string(CTFIT_BINARY) + " " + args); }
+
+fs::path Dir() {
+  const fs::path d = fs::temp_directory_path() / ("ctfit_export_" + std::to_string(::getpid()));
+  fs::create_directories(d);
+  return d;
+}
+
+const std::string kMaterial = std::string(CTFIT_SOURCE_DIR) + "/tests/export/plastic.json";
+
+TEST(Export, GltfPassesTheKhronosValidator) {
+  const fs::path out = Dir() / "plastic.gltf";
+  const RunResult r = Ctfit("export " + kMaterial + " --to gltf -o " + out.string());
+  ASSERT_EQ(r.code, 0) << r.output;
+  EXPECT_NE(r.output.find("mismatch"), std::string::npos) << r.output;
+  std::ifstream in(out);
+  const auto j = nlohmann::json::parse(in);
+  const auto& m = j["materials"][0];
+  EXPECT_EQ(m["pbrMetallicRoughness"]["metallicFactor"], 0.0);
+  EXPECT_NEAR(m["extensions"]["KHR_materials_ior"]["ior"].get<double>(), 1.5, 1e-9);
+  EXPECT_GT(m["pbrMetallicRoughness"]["roughnessFactor"].get<double>(), 0.0);
+  EXPECT_TRUE(m["extras"]["ctfit"].contains("mismatch"));
+  const std::string modules = std::string(CTFIT_TOOLS_DIR) + "/node_modules";
+  if (!fs::exists(modules + "/gltf-validator")) {
+    GTEST_SKIP() << "gltf-validator is not installed in " << modules << " (scripts/setup installs it where npm is)";
+  }
+  const RunResult v = Shell("node " + std::string(CTFIT_SOURCE_DIR) + "/tests/export/validate_gltf.js " + modules + " " +
+                          out.string());
+  EXPECT_EQ(v.code, 0) << v.output;
+  EXPECT_NE(v.output.find("errors 0"), std::string::npos) << v.output;
+}
+
+TEST(Export, MitsubaAndMaterialXParseAsXml) {
+  for (const std::string to : {"mitsuba", "materialx"}) {
+    const fs::path out = Dir() / ("plastic_" + to + ".xml");
+    const RunResult r = Ctfit("export " + kMaterial + " --to " + to + " -o " + out.string());
+    ASSERT_EQ(r.code, 0) << r.output;
+    // Python's XML parser; print the element the renderer reads.
+    const std::string query =
+        to == "mitsuba"
+            ? "b=r.find('bsdf'); print(r.tag, b.get('type'), {e.get('name'): e.get('value') for e in b})"
+            : "s=r.find('standard_surface'); print(r.tag, s.get('type'), {e.get('name'): e.get('value') for e in s})";
+    const RunResult p = Shell("/usr/bin/python3 -c \"import xml.etree.ElementTree as E; r=E.parse('" + out.string() +
+                            "').getroot(); " + query + "\"");
+    ASSERT_EQ(p.code, 0) << p.output;
+    if (to == "mitsuba") {
+      EXPECT_NE(p.output.find("scene roughplastic"), std::string::npos) << p.output;
+      EXPECT_NE(p.output.find("'distribution': 'beckmann'"), std::string::npos) << p.output;
+      EXPECT_NE(p.output.find("'alpha': '0.2'"), std::string::npos) << p.output;  // alpha = m exactly
+      EXPECT_NE(p.output.find("'int_ior': '1.5'"), std::string::npos) << p.output;
+    } else {
+      EXPECT_NE(p.output.find("materialx surfaceshader"), std::string::npos) << p.output;
+      EXPECT_NE(p.output.find("'specular_IOR': '1.5'"), std::string::npos) << p.output;
+      EXPECT_NE(p.output.find("'specular_roughness'"), std::string::npos) << p.output;
+    }
+  }
+}
+
+TEST(Export, BlenderScriptSetsThePrincipledBsdfInBlender3And4) {
+  const fs::path out = Dir() / "plastic.py";
+  ASSERT_EQ(Ctfit("export " + kMaterial + " --to blender --name Plastic -o " + out.string()).code, 0);
+  for (const std::string version : {"3.6", "4.2"}) {
+    const RunResult r = Shell("/usr/bin/python3 " + std::string(CTFIT_SOURCE_DIR) + "/tests/export/blender_mock.py " +
+                            out.string() + " " + version + " | tail -1");
+    ASSERT_EQ(r.code, 0) << r.output;
+    const auto j = nlohmann::json::parse(r.output);
+    const auto& inputs = j["Plastic"]["inputs"];
+    EXPECT_TRUE(j["Plastic"]["use_nodes"].get<bool>());
+    EXPECT_NEAR(inputs["IOR"].get<double>(), 1.5, 1e-6) << version;
+    EXPECT_EQ(inputs["Metallic"].get<double>(), 0.0);
+    EXPECT_EQ(inputs["Base Color"].size(), 4u);
+    EXPECT_TRUE(inputs.contains(version[0] == '3' ? "Specular" : "Specular IOR Level")) << r.output;
+  }
+}
+
+TEST(Export, PreviewAloneAndBesideAPhoto) {
+  const fs::path d = Dir();
+  ASSERT_EQ(Ctfit("render --material " + kMaterial + " --size 160 -o " + (d / "photo.png").string()).code, 0);
+  ASSERT_EQ(Ctfit("fit " + (d / "photo.png").string() + " --light 0.3,0.4,1 -q -o " + (d / "fit.json").string()).code,
+            0);
+  const RunResult alone = Ctfit("preview " + (d / "fit.json").string() + " --size 128 -o " + (d / "alone.png").string());
+  ASSERT_EQ(alone.code, 0) << alone.output;
+  const RunResult beside = Ctfit("preview " + (d / "fit.json").string() + " --beside " + (d / "photo.png").string() +
+                                 " -o " + (d / "beside.png").string());
+  ASSERT_EQ(beside.code, 0) << beside.output;
+  // Side by side: twice the photo's width plus a 4 px gap.
+  const RunResult size = Shell("oiiotool --info " + (d / "beside.png").string());
+  EXPECT_NE(size.output.find("324 x  160"), std::string::npos) << size.output;
+  // Refusals: unknown format, output onto the input.
+  EXPECT_EQ(Ctfit("export " + kMaterial + " --to obj").code, 2);
+  EXPECT_NE(Ctfit("export " + kMaterial + " --to gltf -o " + kMaterial).code, 0);
+  EXPECT_NE(Ctfit("preview " + (d / "fit.json").string() + " --beside " + (d / "photo.png").string() + " -o " +
+                  (d / "photo.png").string())
+                .code,
+            0);
+}
+
+}  // namespace

@@ -13,6 +13,7 @@
 #include <thread>
 
 #include "ctfit/fit/covariance.h"
+#include "ctfit/fit/fast_pixel_block_residual.h"
 #include "ctfit/geometry/sphere.h"
 #include "ctfit/fit/pixel_block_residual.h"
 #include "ctfit/util/parse.h"
@@ -72,8 +73,11 @@ class MaterialProblem {
     for (const PixelSamples& s : samples) {
       for (size_t begin = 0; begin < s.size(); begin += settings.pixels_per_block) {
         const size_t end = std::min(s.size(), begin + settings.pixels_per_block);
+        // Given lights: the analytic-linear residual (same values, a third of
+        // the cost); fitted lights: autodiff over both blocks.
         ceres::CostFunction* cost =
-            PixelBlockResidual::Create(&s, begin, end, settings.angle, parameterisation, settings.loss, fit_light);
+            fit_light ? PixelBlockResidual::Create(&s, begin, end, settings.angle, parameterisation, settings.loss, true)
+                      : new FastPixelBlockResidual(&s, begin, end, settings.angle, parameterisation, settings.loss);
         if (fit_light) {
           problem_.AddResidualBlock(cost, nullptr, variables, lights.at(size_t(s.observation)));
         } else {
@@ -259,7 +263,15 @@ FitResult FitMaterial(const std::vector<Observation>& observations, const FitOpt
       total += samples.back().size();
     }
   };
+  Clock::time_point phase = Clock::now();
+  auto lap = [&phase](double* into) {
+    const Clock::time_point now = Clock::now();
+    *into += std::chrono::duration<double>(now - phase).count();
+    phase = now;
+  };
+  FitResult::Timing timing;
   select_pixels();
+  lap(&timing.select);
   if (total < kNumMaterialParameters) {
     throw std::invalid_argument("only " + std::to_string(total) +
                                 " usable pixels inside the sphere (saturated, outside the "
@@ -290,6 +302,7 @@ FitResult FitMaterial(const std::vector<Observation>& observations, const FitOpt
   for (int pass = 0; pass < passes; ++pass) {
     if (pass > 0) {
       select_pixels();
+      lap(&timing.select);
       parameterisation = Parameterisation(samples.front().v_dot_h, !options.fixed[kParamEta], !options.fixed[kParamKs]);
     }
     starts.clear();
@@ -309,6 +322,7 @@ FitResult FitMaterial(const std::vector<Observation>& observations, const FitOpt
         start[i] = std::min(std::max(start[i], MaterialLowerBound(i)), MaterialUpperBound(i));
       }
     }
+    lap(&timing.scan);
     // Several basins (or lights to settle): polish each candidate on a
     // subsample and keep the best, then solve at full resolution from it.
     best_start = 0;
@@ -335,10 +349,12 @@ FitResult FitMaterial(const std::vector<Observation>& observations, const FitOpt
         moved_deg = std::max(moved_deg, AngleBetweenDegrees(lights[o], initial_lights[o]));
       }
     }
+    lap(&timing.polish);
     constexpr double kSettledDegrees = 0.05;
     if (moved_deg < kSettledDegrees) break;
   }
   if (options.fit_light) select_pixels();  // under the polished lights
+  lap(&timing.select);
   result.pixels = total;
   for (const PixelSamples& s : samples) {
     result.saturated_pixels += size_t(std::count(s.censored.begin(), s.censored.end(), uint8_t(1)));
@@ -347,11 +363,27 @@ FitResult FitMaterial(const std::vector<Observation>& observations, const FitOpt
   // Pixel footprints are decided at the start material: after the scan, so
   // the highlight's width is known.
   const Material start_material = Material::FromVector(starts[best_start], options.fresnel_angle);
+  // Beyond about a million pixels, smooth regions are area-averaged in k x k
+  // blocks (AggregateSmoothPixels; the highlight stays at full resolution),
+  // so the solve's cost stops growing with the image.
+  const size_t aggregate_above = options.selection.max_full_resolution_pixels;
+  if (!options.fit_light && aggregate_above > 0 && total > aggregate_above) {
+    const int k = int(std::ceil(std::sqrt(double(total) / double(aggregate_above)) * 1.5));
+    for (size_t o = 0; o < samples.size(); ++o) {
+      result.aggregated_blocks += AggregateSmoothPixels(observations[o], start_material, k,
+                                                       options.selection.footprint_tolerance, &samples[o]);
+    }
+    result.aggregation = k;
+  }
+  size_t sample_count = 0;
+  for (const PixelSamples& s : samples) sample_count += s.size();
+  result.samples = sample_count;
   for (size_t k = 0; k < samples.size(); ++k) {
     Observation at_start = observations[k];
     at_start.light = lights[k];  // moved by the polish if the lights are fitted
     result.footprint_pixels += AddPixelFootprints(at_start, start_material, options.selection, &samples[k]);
   }
+  lap(&timing.footprints);
   MaterialVector variables = parameterisation.FromMaterial(starts[best_start]);
   std::unique_ptr<ProgressCallback> callback;
   if (options.progress) callback = std::make_unique<ProgressCallback>(options.progress, t0);
@@ -387,6 +419,7 @@ FitResult FitMaterial(const std::vector<Observation>& observations, const FitOpt
                    at_bound.end());
     if (at_bound.size() == before) break;
   }
+  lap(&timing.solve);
   ceres::Problem& problem = full->problem();
   double* block = variables.data();
   for (int i : at_bound) {
@@ -404,7 +437,10 @@ FitResult FitMaterial(const std::vector<Observation>& observations, const FitOpt
   result.termination = ToLower(ceres::TerminationTypeToString(summary.termination_type));
   result.initial_cost = summary.initial_cost;
   result.final_cost = summary.final_cost;
-  const double residual_count = 3.0 * double(total);
+  // Independent residuals: one per sample and channel. An aggregated sample
+  // (a block's mean, weighted by its pixel count) carries its pixels'
+  // information in J^T J but only one residual's worth of noise in the cost.
+  const double residual_count = 3.0 * double(sample_count);
   result.rmse = std::sqrt(2.0 * summary.final_cost / residual_count);
   bool finite = std::isfinite(result.final_cost);
   for (double v : params) finite = finite && std::isfinite(v);
@@ -444,6 +480,8 @@ FitResult FitMaterial(const std::vector<Observation>& observations, const FitOpt
       }
     }
   }
+  lap(&timing.covariance);
+  result.timing = timing;
   for (Eigen::Vector3d& l : lights) l.normalize();
   result.lights = lights;
   // The highlight's core, for the warnings on resolution and exposure.

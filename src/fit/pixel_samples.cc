@@ -43,26 +43,46 @@ PixelSamples SelectPixels(const Observation& observation,
   const int row1 = std::min(image.height - 1, int(std::ceil(circle.cy_px + reach)));
   const int col0 = std::max(0, int(std::floor(circle.cx_px - reach)));
   const int col1 = std::min(image.width - 1, int(std::ceil(circle.cx_px + reach)));
-  for (int row = row0; row <= row1; ++row) {
-    for (int col = col0; col <= col1; ++col) {
-      const Eigen::Vector2d p = PixelCenter(col, row);
-      if (!(NormalizedRadius(circle, p.x(), p.y()) < selection.rim_fraction) ||
-          !PixelInsideCircle(circle, col, row) || (image.IsSaturated(col, row) && !selection.censor_saturated)) {
-        continue;
-      }
+  // Reserve once: a 24 MP photo selects about 7M pixels, and growing ten
+  // arrays by doubling spent most of the selection in copies and page faults.
+  const size_t expected = size_t(M_PI * reach * reach) + size_t(8 * reach) + 16;
+  for (auto* v : {&out.nx, &out.ny, &out.nz, &out.n_dot_l, &out.n_dot_h}) v->reserve(expected);
+  out.col.reserve(expected);
+  out.row.reserve(expected);
+  out.value.reserve(3 * expected);
+  out.censored.reserve(expected);
+  // A pixel is used if its centre lies within rim_fraction r of the centre
+  // and its whole square inside the circle (centre distance + half diagonal
+  // < r): together, centre distance < limit. Per row that is one interval of
+  // columns, so the loop visits only those.
+  const double limit = std::min(selection.rim_fraction * circle.radius_px, circle.radius_px - kHalfPixelDiagonal);
+  const double inverse_radius = 1.0 / circle.radius_px;
+  for (int row = row0; row <= row1 && limit > 0; ++row) {
+    const double dy = row + 0.5 - circle.cy_px;
+    const double half_width2 = limit * limit - dy * dy;
+    if (half_width2 <= 0) continue;
+    const double half_width = std::sqrt(half_width2);
+    const int first = std::max(col0, int(std::floor(circle.cx_px - half_width - 0.5)));
+    const int last = std::min(col1, int(std::ceil(circle.cx_px + half_width - 0.5)));
+    for (int col = first; col <= last; ++col) {
+      const double dx = col + 0.5 - circle.cx_px;
+      if (!(dx * dx + dy * dy < limit * limit)) continue;
+      const bool saturated = image.IsSaturated(col, row);
+      if (saturated && !selection.censor_saturated) continue;
       const float* px = image.At(col, row);
       if (!std::isfinite(px[0]) || !std::isfinite(px[1]) || !std::isfinite(px[2])) continue;
-      const auto n = SphereNormalAt(circle, p.x(), p.y());
-      if (!n) continue;
+      // SphereNormalAt, inline (geometry/sphere.h): n = (dx, -dy, nz) / r.
+      const double nx = dx * inverse_radius, ny = -dy * inverse_radius;
+      const double nz = std::sqrt(std::max(0.0, 1.0 - nx * nx - ny * ny));
       out.col.push_back(col);
       out.row.push_back(row);
-      out.nx.push_back(n->x());
-      out.ny.push_back(n->y());
-      out.nz.push_back(n->z());
-      out.n_dot_l.push_back(n->dot(l));
-      out.n_dot_h.push_back(n->dot(h));
+      out.nx.push_back(nx);
+      out.ny.push_back(ny);
+      out.nz.push_back(nz);
+      out.n_dot_l.push_back(nx * l.x() + ny * l.y() + nz * l.z());
+      out.n_dot_h.push_back(nx * h.x() + ny * h.y() + nz * h.z());
       for (int c = 0; c < 3; ++c) out.value.push_back(px[c] / observation.intensity[c]);
-      out.censored.push_back(image.IsSaturated(col, row) ? 1 : 0);
+      out.censored.push_back(saturated ? 1 : 0);
     }
   }
   return out;
@@ -91,6 +111,7 @@ size_t AddPixelFootprints(const Observation& observation,
   std::vector<Eigen::Vector3d> normals(size_t(k) * k);
   for (size_t i = 0; i < s->size(); ++i) {
     s->footprint_begin[i] = uint32_t(s->sub_nz.size());
+    if (s->Weight(i) != 1.0) continue;  // an aggregated block (AggregateSmoothPixels): smooth by construction
     // The angle a pixel spans on the sphere, about 1/(r n_z); the centre
     // sample's error is second order in it, relative to the highlight's width
     // m (specular) or to 1 (diffuse, which curves fast only at the rim).
@@ -126,29 +147,129 @@ size_t AddPixelFootprints(const Observation& observation,
   return integrated;
 }
 
+size_t AggregateSmoothPixels(const Observation& observation,
+                             const Material& material,
+                             int k,
+                             double selection_tolerance,
+                             PixelSamples* s) {
+  if (k <= 1 || s->size() == 0) return 0;
+  const Circle& circle = observation.sphere;
+  const Eigen::Vector3d l = NormalizedDirection(observation.light, "light");
+  const Eigen::Vector3d h = (l + kViewDirection).normalized();
+  // Index of each selected pixel in its bounding box; -1 where not selected.
+  int col0 = s->col[0], col1 = s->col[0], row0 = s->row[0], row1 = s->row[0];
+  for (size_t i = 0; i < s->size(); ++i) {
+    col0 = std::min(col0, s->col[i]);
+    col1 = std::max(col1, s->col[i]);
+    row0 = std::min(row0, s->row[i]);
+    row1 = std::max(row1, s->row[i]);
+  }
+  const int w = col1 - col0 + 1, hgt = row1 - row0 + 1;
+  std::vector<int32_t> index(size_t(w) * hgt, -1);
+  for (size_t i = 0; i < s->size(); ++i) index[size_t(s->row[i] - row0) * w + (s->col[i] - col0)] = int32_t(i);
+  std::vector<uint8_t> taken(s->size(), 0);
+  PixelSamples out;
+  out.observation = s->observation;
+  out.v_dot_h = s->v_dot_h;
+  size_t aggregated = 0;
+  const double tolerance = selection_tolerance;
+  auto specular_at = [&](const Eigen::Vector3d& n) {
+    const ShadingCosines<double> c = ComputeShadingCosines<double>(n, l, kViewDirection);
+    return material.ks * CookTorranceS(c, material.m, material.eta, material.fresnel_angle);
+  };
+  auto push = [&](const Eigen::Vector3d& n_sum, double n_dot_l, const double* value, int col, int row, uint8_t censored,
+                  float weight) {
+    const Eigen::Vector3d n = n_sum.normalized();
+    out.col.push_back(col);
+    out.row.push_back(row);
+    out.nx.push_back(n.x());
+    out.ny.push_back(n.y());
+    out.nz.push_back(n.z());
+    out.n_dot_l.push_back(n_dot_l);
+    out.n_dot_h.push_back(n.dot(h));
+    for (int c = 0; c < 3; ++c) out.value.push_back(value[c]);
+    out.censored.push_back(censored);
+    out.weight.push_back(weight);
+  };
+  std::vector<int32_t> members(size_t(k) * k);
+  for (int by = row0 - (row0 % k); by <= row1; by += k) {
+    for (int bx = col0 - (col0 % k); bx <= col1; bx += k) {
+      bool whole = true;
+      for (int dy = 0; dy < k && whole; ++dy) {
+        for (int dx = 0; dx < k && whole; ++dx) {
+          const int col = bx + dx, row = by + dy;
+          const int32_t i = col < col0 || col > col1 || row < row0 || row > row1
+                                ? -1
+                                : index[size_t(row - row0) * w + (col - col0)];
+          members[size_t(dy) * k + dx] = i;
+          whole = i >= 0 && !s->censored[size_t(i)];
+        }
+      }
+      if (!whole) continue;
+      Eigen::Vector3d n_sum = Eigen::Vector3d::Zero();
+      double n_dot_l = 0.0, value[3] = {0, 0, 0}, specular = 0.0;
+      bool lit = false, dark = false;
+      for (int32_t i : members) {
+        n_sum += Eigen::Vector3d(s->nx[i], s->ny[i], s->nz[i]);
+        n_dot_l += s->n_dot_l[i];
+        (s->n_dot_l[i] > 1e-3 ? lit : dark) = true;
+        specular += specular_at(Eigen::Vector3d(s->nx[i], s->ny[i], s->nz[i]));
+        for (int c = 0; c < 3; ++c) value[c] += s->value[3 * i + c];
+      }
+      // Both sides of the terminator: max(n.l, 0) is not linear there.
+      if (lit && dark) continue;
+      // The specular term at the mean normal must stand for the block's mean
+      // (as a pixel footprint's centre must, AddPixelFootprints).
+      const double count = double(members.size());
+      const double mean_specular = specular / count;
+      const double brightness = (value[0] + value[1] + value[2]) / (3.0 * count);
+      if (std::abs(specular_at(n_sum.normalized()) - mean_specular) > tolerance * std::max(brightness, 1e-3)) continue;
+      for (double& v : value) v /= count;
+      push(n_sum, n_dot_l / count, value, bx, by, 0, float(count));
+      for (int32_t i : members) taken[size_t(i)] = 1;
+      ++aggregated;
+    }
+  }
+  (void)circle;
+  for (size_t i = 0; i < s->size(); ++i) {
+    if (taken[i]) continue;
+    push(Eigen::Vector3d(s->nx[i], s->ny[i], s->nz[i]), s->n_dot_l[i], &s->value[3 * i], s->col[i], s->row[i],
+         s->censored[i], 1.0f);
+  }
+  *s = std::move(out);
+  return aggregated;
+}
+
 std::vector<PixelSamples> Subsample(const std::vector<PixelSamples>& samples, size_t target) {
   size_t total = 0;
   for (const auto& s : samples) total += s.size();
   if (total <= target || total == 0) return samples;
   const size_t stride = (total + target - 1) / target;
-  std::vector<double> brightness;
-  brightness.reserve(total);
+  auto brightness = [](const PixelSamples& s, size_t i) { return s.value[3 * i] + s.value[3 * i + 1] + s.value[3 * i + 2]; };
+  // The 99th percentile of brightness, from every k-th pixel (plenty for a
+  // percentile; sorting all of a 24 MP photo's pixels is not).
+  std::vector<double> sorted;
+  sorted.reserve(2 * target + 16);
+  const size_t sample_stride = std::max<size_t>(1, total / (2 * target));
+  size_t k = 0;
   for (const auto& s : samples)
-    for (size_t i = 0; i < s.size(); ++i)
-      brightness.push_back(s.value[3 * i] + s.value[3 * i + 1] + s.value[3 * i + 2]);
-  std::vector<double> sorted = brightness;
-  const size_t q = size_t(0.99 * double(sorted.size() - 1));
+    for (size_t i = 0; i < s.size(); ++i, ++k)
+      if (k % sample_stride == 0) sorted.push_back(brightness(s, i));
+  // The brightest percent, but never more than half the target (a 24 MP
+  // photo's brightest percent is 68k pixels).
+  const double fraction = std::max(0.99, 1.0 - 0.5 * double(target) / double(total));
+  const size_t q = size_t(fraction * double(sorted.size() - 1));
   std::nth_element(sorted.begin(), sorted.begin() + q, sorted.end());
   const double bright = sorted[q];
 
   std::vector<PixelSamples> out;
-  size_t k = 0;
+  k = 0;
   for (const auto& s : samples) {
     PixelSamples sub;
     sub.observation = s.observation;
     sub.v_dot_h = s.v_dot_h;
     for (size_t i = 0; i < s.size(); ++i, ++k) {
-      if (k % stride != 0 && brightness[k] < bright) continue;
+      if (k % stride != 0 && brightness(s, i) < bright) continue;
       sub.col.push_back(s.col[i]);
       sub.row.push_back(s.row[i]);
       sub.nx.push_back(s.nx[i]);
@@ -158,6 +279,7 @@ std::vector<PixelSamples> Subsample(const std::vector<PixelSamples>& samples, si
       sub.n_dot_h.push_back(s.n_dot_h[i]);
       for (int c = 0; c < 3; ++c) sub.value.push_back(s.value[3 * i + c]);
       sub.censored.push_back(s.censored[i]);
+      if (!s.weight.empty()) sub.weight.push_back(s.weight[i]);
     }
     out.push_back(std::move(sub));
   }

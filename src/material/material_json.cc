@@ -144,6 +144,12 @@ std::string FitResultJson(const FitResult& r,
   j["fit"] = {{"rmse", r.rmse},
               {"pixels", r.pixels},
               {"saturated_pixels", r.saturated_pixels},
+              {"aggregation",
+               {{"block", r.aggregation},
+                {"blocks", r.aggregated_blocks},
+                {"samples", r.samples},
+                {"rule", "above max_full_resolution_pixels, k x k blocks of smooth shading are averaged into one sample "
+                         "weighted by k^2; the highlight and the terminator stay at full resolution"}}},
               {"highlight",
                {{"core_pixels", r.highlight_pixels},
                 {"core_saturated", r.highlight_saturated},
@@ -164,7 +170,14 @@ std::string FitResultJson(const FitResult& r,
                 {"tolerance", options.selection.footprint_tolerance}}},
               {"loss", {{"kind", LossKindName(options.loss.kind)}, {"scale", options.loss.scale}}},
               {"fit_light", options.fit_light},
-              {"seconds", r.seconds}};
+              {"seconds", r.seconds},
+              {"timing",
+               {{"select", r.timing.select},
+                {"scan", r.timing.scan},
+                {"polish", r.timing.polish},
+                {"footprints", r.timing.footprints},
+                {"solve", r.timing.solve},
+                {"covariance", r.timing.covariance}}}};
   j["warnings"] = r.warnings;
   json inputs = json::array();
   for (size_t k = 0; k < observations.size(); ++k) {

@@ -222,6 +222,7 @@ TEST(Cli, FitIsDeterministicApartFromTiming) {
     ASSERT_EQ(Ctfit("fit " + (d / "det8.png").string() + " --light 0.3,0.4,1 -q -o " + out.string()).code, 0);
     auto j = Load(out);
     j["fit"].erase("seconds");
+    j["fit"].erase("timing");
     runs.push_back(j);
   }
   EXPECT_EQ(runs[0].dump(), runs[1].dump());

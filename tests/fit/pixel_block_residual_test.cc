@@ -147,3 +147,55 @@ TEST(PixelBlockResidual, LightBlockAgreesWithPrecomputedCosines) {
 
 }  // namespace
 }  // namespace ctfit
+
+#include "ctfit/fit/fast_pixel_block_residual.h"
+#include "ctfit/material/conventions.h"
+
+namespace ctfit {
+namespace {
+
+// The analytic-linear residual against the autodiff one: values and every
+// Jacobian entry, with footprints, censored pixels, both Fresnel variants,
+// held parameters' mappings and the robust losses.
+TEST(FastPixelBlockResidual, EqualsTheAutodiffResidualAndJacobian) {
+  const Material truth = testing::MakeMaterial(0.12, 1.6, 0.5, {0.4, 0.3, 0.2});
+  RenderOptions o;
+  o.width = o.height = 48;
+  o.circle = {24, 24, 20};
+  o.light = {0.4, 0.3, 1.0};
+  Observation obs = testing::RenderObservation(truth, o);
+  auto clipped = std::make_shared<Image>(*obs.image);
+  for (size_t i = 0; i < clipped->saturated.size(); ++i) clipped->saturated[i] = clipped->rgb[3 * i] > 0.6f;
+  obs.image = clipped;
+  PixelSamples s = SelectPixels(obs, 0, {});
+  ASSERT_GT(AddPixelFootprints(obs, truth, {}, &s), 10u);
+  ASSERT_GT(std::count(s.censored.begin(), s.censored.end(), uint8_t(1)), 3);
+  for (const FresnelAngle angle : {FresnelAngle::kIncidence, FresnelAngle::kHalf}) {
+    for (const bool reparameterise : {false, true}) {
+      for (const LossKind kind : {LossKind::kNone, LossKind::kHuber, LossKind::kCauchy}) {
+        const Parameterisation param(0.93, reparameterise, reparameterise);
+        const RobustLoss loss{kind, 0.02};
+        std::unique_ptr<ceres::CostFunction> reference(PixelBlockResidual::Create(&s, 0, s.size(), angle, param, loss));
+        const FastPixelBlockResidual fast(&s, 0, s.size(), angle, param, loss);
+        ASSERT_EQ(fast.num_residuals(), reference->num_residuals());
+        MaterialVector x = param.FromMaterial({0.15, 1.8, 0.4, 0.5, 0.2, 0.3, 0.02, 0.0, 0.01});
+        const double* blocks[] = {x.data()};
+        const size_t n = size_t(fast.num_residuals());
+        std::vector<double> ra(n), rb(n), ja(n * kNumMaterialParameters), jb(n * kNumMaterialParameters);
+        double* jacobians_a[] = {ja.data()};
+        double* jacobians_b[] = {jb.data()};
+        ASSERT_TRUE(reference->Evaluate(blocks, ra.data(), jacobians_a));
+        ASSERT_TRUE(fast.Evaluate(blocks, rb.data(), jacobians_b));
+        for (size_t i = 0; i < n; ++i) ASSERT_NEAR(ra[i], rb[i], 1e-12) << "residual " << i;
+        for (size_t i = 0; i < ja.size(); ++i) {
+          ASSERT_NEAR(ja[i], jb[i], 1e-10 * std::max(1.0, std::abs(ja[i])))
+              << "row " << i / kNumMaterialParameters << " d/d " << MaterialParameterName(int(i % kNumMaterialParameters))
+              << " " << FresnelAngleName(angle) << " " << LossKindName(kind) << " reparameterised " << reparameterise;
+        }
+      }
+    }
+  }
+}
+
+}  // namespace
+}  // namespace ctfit

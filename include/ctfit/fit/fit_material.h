@@ -52,7 +52,10 @@ struct FitResult {
   Eigen::Matrix<double, kNumMaterialParameters, kNumMaterialParameters> correlation;
   bool covariance_ok = false;
 
-  size_t pixels = 0;
+  size_t pixels = 0;                 // camera pixels used
+  size_t samples = 0;                // residual samples: pixels, or fewer where aggregated
+  int aggregation = 1;               // k of the k x k blocks smooth regions were averaged in (1: none)
+  size_t aggregated_blocks = 0;
   size_t saturated_pixels = 0;       // of `pixels`, saturated ones fitted as censored (lower bounds)
   // The highlight's core at the fitted material: pixels where D is within
   // 1/e of its peak (tan d < m, d the angle between n and h), and of those
@@ -68,6 +71,11 @@ struct FitResult {
   double final_cost = 0.0;
   double rmse = 0.0;                 // sqrt(mean r^2) over all residuals, linear units
   double seconds = 0.0;              // wall time of selection + scan + solve + covariance
+  // Where the time went: pixel selection, grid scan, polish of the
+  // candidates, footprints, the final solve(s), covariance; wall seconds.
+  struct Timing {
+    double select = 0, scan = 0, polish = 0, footprints = 0, solve = 0, covariance = 0;
+  } timing;
   int grid_cells = 0;
   size_t footprint_pixels = 0;       // pixels predicted as their footprint's mean
   std::vector<std::string> warnings; // each says what is wrong and what to do

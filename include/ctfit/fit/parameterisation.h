@@ -45,6 +45,9 @@ class Parameterisation {
   Eigen::Matrix<double, kNumMaterialParameters, kNumMaterialParameters> Jacobian(
       const MaterialVector& x) const;
   double LowerBound(int i) const;
+  double reference_cosine() const { return reference_cosine_; }
+  bool eta_as_r() const { return eta_as_r_; }
+  bool ks_as_amplitude() const { return ks_as_amplitude_; }
   double UpperBound(int i) const;
 
  private:

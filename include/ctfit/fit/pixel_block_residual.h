@@ -136,6 +136,7 @@ class PixelBlockResidual {
         specular = CookTorranceS(c, m, eta, angle_);
         diffuse = DiffuseCosine(c);
       }
+      const double scale = s.weight.empty() ? 1.0 : std::sqrt(double(s.weight[i]));
       for (int c = 0; c < 3; ++c) {
         T residual = CookTorranceChannel(diffuse, specular, ks, material[kParamKdR + c],
                                          material[kParamAmbientR + c], one) -
@@ -144,7 +145,7 @@ class PixelBlockResidual {
         // a prediction above it costs nothing (a one-sided, censored residual).
         using std::fmin;
         if (s.censored[i]) residual = fmin(residual, T(0.0));
-        *r++ = loss_.kind == LossKind::kNone ? residual : loss_.Apply(residual);
+        *r++ = (loss_.kind == LossKind::kNone ? residual : loss_.Apply(residual)) * scale;
       }
     }
   }

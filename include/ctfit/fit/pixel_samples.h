@@ -31,6 +31,9 @@ struct PixelSelection {
   // A pixel is integrated when, at the starting material, its mean and its
   // centre value differ by more than this fraction of the value.
   double footprint_tolerance = 1e-4;
+  // Above this many pixels, smooth regions are averaged in blocks
+  // (AggregateSmoothPixels) so that fit time stays bounded; 0 never.
+  size_t max_full_resolution_pixels = 1'000'000;
 };
 
 struct PixelSamples {
@@ -49,6 +52,19 @@ struct PixelSamples {
   // centre sample stands for the pixel.
   std::vector<uint32_t> footprint_begin;
   std::vector<double> sub_n_dot_l, sub_n_dot_h, sub_nx, sub_ny, sub_nz;
+  // Aggregated samples (AggregateSmoothPixels): how many camera pixels each
+  // sample stands for; empty means one each. A sample's residual is scaled by
+  // sqrt(weight), so its squared residual counts like its pixels' sum.
+  std::vector<float> weight;
+
+  double Weight(size_t i) const { return weight.empty() ? 1.0 : double(weight[i]); }
+  // Camera pixels the samples stand for.
+  double Represented() const {
+    if (weight.empty()) return double(size());
+    double sum = 0;
+    for (float w : weight) sum += w;
+    return sum;
+  }
 
   bool HasFootprint(size_t i) const {
     return !footprint_begin.empty() && footprint_begin[i + 1] > footprint_begin[i];
@@ -66,8 +82,25 @@ size_t AddPixelFootprints(const Observation& observation,
                           const PixelSelection& selection,
                           PixelSamples* samples);
 
+// Large inputs: replaces each aligned k x k block of pixels where the
+// shading is smooth by one sample, the block's mean value predicted at its
+// mean normal: exact for the diffuse term (n.l is linear in n, and the block
+// must lie wholly on the lit or the dark side), and for the specular term
+// where, at `material`, its value at the mean normal and its mean over the
+// block's pixels differ by at most `tolerance` of the block's brightness
+// (so the highlight stays at full resolution). Blocks with saturated or
+// missing pixels stay too. Returns how many blocks were aggregated. Call
+// before AddPixelFootprints; not for fitted lights (n.l comes from the mean
+// of the pixels' n.l, not from the stored normal).
+size_t AggregateSmoothPixels(const Observation& observation,
+                             const Material& material,
+                             int k,
+                             double tolerance,
+                             PixelSamples* samples);
+
 // At most about `target` pixels of `samples`: every k-th pixel, plus every
-// pixel in the brightest percent so a small highlight is never thinned away.
+// pixel in the brightest percent (at most target/2 of them) so a small
+// highlight is never thinned away.
 // Returns the input unchanged if it is small enough.
 std::vector<PixelSamples> Subsample(const std::vector<PixelSamples>& samples, size_t target);
 

@@ -17,6 +17,7 @@
 #include <vector>
 
 #include "ctfit/fit/fit_material.h"
+#include "ctfit/fit/fast_pixel_block_residual.h"
 #include "ctfit/fit/parameterisation.h"
 #include "ctfit/fit/pixel_block_residual.h"
 #include "ctfit/render/render_sphere.h"
@@ -36,9 +37,10 @@ double JacobianPassSeconds(const ctfit::Observation& obs) {
   const double* blocks[] = {x.data()};
   std::vector<double> residuals(3 * 256), jac(3 * 256 * kNumMaterialParameters);
   double* jacobians[] = {jac.data()};
+  // The residual the fit uses with given lights (fast_pixel_block_residual.h).
   std::vector<std::unique_ptr<ceres::CostFunction>> costs;
   for (size_t b = 0; b < s.size(); b += 256) {
-    costs.emplace_back(PixelBlockResidual::Create(&s, b, std::min(s.size(), b + 256), FresnelAngle::kIncidence, param));
+    costs.emplace_back(new FastPixelBlockResidual(&s, b, std::min(s.size(), b + 256), FresnelAngle::kIncidence, param));
   }
   const Clock::time_point t0 = Clock::now();
   for (auto& c : costs) c->Evaluate(blocks, residuals.data(), jacobians);

@@ -45,6 +45,7 @@ struct FitArgs {
   std::string loss = "none";
   double loss_scale = 0.02;
   double saturation = 0.0;  // 0: the format's maximum only
+  bool full_resolution = false;
 };
 
 // The images, lights and intensities a fit takes, from the options or a
@@ -184,6 +185,7 @@ int Run(const FitArgs& a) {
   options.num_threads = a.threads;
   for (const std::string& f : a.fix) ApplyFix(f, &options.fixed);
   options.fit_light = a.fit_light;
+  if (a.full_resolution) options.selection.max_full_resolution_pixels = 0;
   options.loss.kind = ParseLossKind(a.loss);
   options.loss.scale = a.loss_scale;
   options.Check();
@@ -313,6 +315,8 @@ std::function<int()> SetupFitCommand(CLI::App& app) {
   sub->add_option("--saturation", args->saturation,
                   "Also treat pixels with any channel >= this linear value as clipped (default: the format's maximum)")
       ->check(CLI::PositiveNumber);
+  sub->add_flag("--full-resolution", args->full_resolution,
+                "Never average smooth pixels in blocks (done above 1M pixels to bound the fit's time)");
   sub->add_option("--report", args->report,
                   "Write a picture of the fit: input, fitted, residual, used pixels, highlight profile (.png)");
   return [args] { return RunGuarded("fit", [args] { return Run(*args); }); };

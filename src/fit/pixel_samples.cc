@@ -6,6 +6,7 @@
 
 #include "ctfit/brdf/cook_torrance.h"
 #include "ctfit/material/material.h"
+#include "ctfit/util/huge_pages.h"
 
 namespace ctfit {
 
@@ -46,11 +47,11 @@ PixelSamples SelectPixels(const Observation& observation,
   // Reserve once: a 24 MP photo selects about 7M pixels, and growing ten
   // arrays by doubling spent most of the selection in copies and page faults.
   const size_t expected = size_t(M_PI * reach * reach) + size_t(8 * reach) + 16;
-  for (auto* v : {&out.nx, &out.ny, &out.nz, &out.n_dot_l, &out.n_dot_h}) v->reserve(expected);
-  out.col.reserve(expected);
-  out.row.reserve(expected);
-  out.value.reserve(3 * expected);
-  out.censored.reserve(expected);
+  for (auto* v : {&out.nx, &out.ny, &out.nz, &out.n_dot_l, &out.n_dot_h}) ReserveOnHugePages(v, expected);
+  ReserveOnHugePages(&out.col, expected);
+  ReserveOnHugePages(&out.row, expected);
+  ReserveOnHugePages(&out.value, 3 * expected);
+  ReserveOnHugePages(&out.censored, expected);
   // A pixel is used if its centre lies within rim_fraction r of the centre
   // and its whole square inside the circle (centre distance + half diagonal
   // < r): together, centre distance < limit. Per row that is one interval of
@@ -165,7 +166,8 @@ size_t AggregateSmoothPixels(const Observation& observation,
     row1 = std::max(row1, s->row[i]);
   }
   const int w = col1 - col0 + 1, hgt = row1 - row0 + 1;
-  std::vector<int32_t> index(size_t(w) * hgt, -1);
+  std::vector<int32_t> index;
+  AssignOnHugePages(&index, size_t(w) * hgt, int32_t(-1));
   for (size_t i = 0; i < s->size(); ++i) index[size_t(s->row[i] - row0) * w + (s->col[i] - col0)] = int32_t(i);
   std::vector<uint8_t> taken(s->size(), 0);
   PixelSamples out;

@@ -130,12 +130,14 @@ Image ReadImage(const std::string& path, const ReadOptions& options) {
       }
     };
     if (eight) {
-      std::vector<uint8_t> raw(count * nch);
+      std::vector<uint8_t> raw;
+      AssignOnHugePages(&raw, count * nch, uint8_t(0));
       if (!in->read_image(0, 0, 0, nch, OIIO::TypeDesc::UINT8, raw.data())) fail();
       convert(raw.data());
     } else {
       // Other integer types are read as 16-bit: ample for a measurement.
-      std::vector<uint16_t> raw(count * nch);
+      std::vector<uint16_t> raw;
+      AssignOnHugePages(&raw, count * nch, uint16_t(0));
       if (!in->read_image(0, 0, 0, nch, OIIO::TypeDesc::UINT16, raw.data())) fail();
       convert(raw.data());
     }

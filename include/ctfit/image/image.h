@@ -6,6 +6,8 @@
 #include <string>
 #include <vector>
 
+#include "ctfit/util/huge_pages.h"
+
 namespace ctfit {
 
 // How the file stored its pixels.
@@ -38,7 +40,10 @@ struct Image {
   Colorspace decoded_as = Colorspace::kLinear;  // never kAuto once read
 
   Image() = default;
-  Image(int w, int h) : width(w), height(h), rgb(size_t(w) * h * 3, 0.0f), saturated(size_t(w) * h, 0) {}
+  Image(int w, int h) : width(w), height(h) {
+    AssignOnHugePages(&rgb, size_t(w) * h * 3, 0.0f);
+    AssignOnHugePages(&saturated, size_t(w) * h, uint8_t(0));
+  }
 
   size_t PixelIndex(int col, int row) const { return size_t(row) * width + col; }
   float* At(int col, int row) { return &rgb[PixelIndex(col, row) * 3]; }

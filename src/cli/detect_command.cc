@@ -20,6 +20,7 @@ struct DetectArgs {
   std::string mask;
   double min_radius = 0;
   double max_radius = 0;
+  int64_t max_pixels = ReadOptions{}.max_pixels;
 };
 
 int Run(const DetectArgs& a) {
@@ -34,7 +35,9 @@ int Run(const DetectArgs& a) {
   for (const std::string& out : {a.overlay, a.output}) {
     if (!out.empty()) CheckOutputIsNotAnInput(out, inputs);
   }
-  const Image image = ReadImage(a.image);
+  ReadOptions read;
+  read.max_pixels = a.max_pixels;
+  const Image image = ReadImage(a.image, read);
   std::vector<DetectedSphere> spheres;
   if (!a.mask.empty()) {
     ReadOptions linear;
@@ -74,6 +77,8 @@ std::function<int()> SetupDetectCommand(CLI::App& app) {
   sub->add_option("image", args->image, "Image to search")->required();
   sub->add_option("--overlay", args->overlay, "Write a picture with the circles drawn (.png/.jpg)");
   sub->add_option("-o,--output", args->output, "Write the JSON list here (default: stdout)");
+  sub->add_option("--max-pixels", args->max_pixels, "Refuse images with more pixels than this, before allocating them")
+      ->capture_default_str()->check(CLI::PositiveNumber);
   sub->add_option("--mask", args->mask, "Take the circle from this mask's boundary instead");
   sub->add_option("--min-radius", args->min_radius, "Smallest radius sought, px (0: 2% of the shorter side)")
       ->check(CLI::NonNegativeNumber);

@@ -46,6 +46,7 @@ struct FitArgs {
   double loss_scale = 0.02;
   double saturation = 0.0;  // 0: the format's maximum only
   bool full_resolution = false;
+  int64_t max_pixels = ReadOptions{}.max_pixels;
 };
 
 // The images, lights and intensities a fit takes, from the options or a
@@ -203,6 +204,7 @@ int Run(const FitArgs& a) {
 
   ReadOptions read;
   read.colorspace = ParseColorspace(a.colorspace);
+  read.max_pixels = a.max_pixels;
   std::vector<std::shared_ptr<Image>> images;
   for (const std::string& path : capture.images) images.push_back(std::make_shared<Image>(ReadImage(path, read)));
   for (size_t k = 1; k < images.size(); ++k) {
@@ -315,6 +317,9 @@ std::function<int()> SetupFitCommand(CLI::App& app) {
   sub->add_option("--saturation", args->saturation,
                   "Also treat pixels with any channel >= this linear value as clipped (default: the format's maximum)")
       ->check(CLI::PositiveNumber);
+  sub->add_option("--max-pixels", args->max_pixels,
+                  "Refuse images with more pixels than this, before allocating them")
+      ->capture_default_str()->check(CLI::PositiveNumber);
   sub->add_flag("--full-resolution", args->full_resolution,
                 "Never average smooth pixels in blocks (done above 1M pixels to bound the fit's time)");
   sub->add_option("--report", args->report,

@@ -122,3 +122,124 @@ TEST_F(BadInput, EachFailsCleanlyWithItsExitCodeAndNoOutput) {
 }
 
 }  // namespace
+
+namespace {
+
+// A PNG whose header claims width x height, with no pixel data.
+void WritePngHeader(const fs::path& path, uint32_t width, uint32_t height) {
+  auto be32 = [](uint32_t v) {
+    return std::string{char(v >> 24), char((v >> 16) & 255), char((v >> 8) & 255), char(v & 255)};
+  };
+  // CRC-32 of a chunk's type and data (PNG's polynomial).
+  auto crc32 = [](const std::string& chunk) {
+    uint32_t crc = 0xffffffffu;
+    for (unsigned char c : chunk) {
+      crc ^= c;
+      for (int k = 0; k < 8; ++k) crc = (crc >> 1) ^ (0xedb88320u & (0u - (crc & 1u)));
+    }
+    return crc ^ 0xffffffffu;
+  };
+  const std::string ihdr = "IHDR" + be32(width) + be32(height) + std::string{8, 2, 0, 0, 0};
+  // An (empty) IDAT so that a decoder reads the header and stops there.
+  std::ofstream(path, std::ios::binary) << std::string("\x89PNG\r\n\x1a\n", 8) << be32(13) << ihdr
+                                        << be32(crc32(ihdr)) << be32(0) << "IDAT" << be32(crc32("IDAT")) << be32(0)
+                                        << "IEND" << be32(crc32("IEND"));
+}
+
+Outcome Shell(const std::string& command) {
+  FILE* pipe = popen((command + " 2>&1").c_str(), "r");
+  std::string out;
+  std::array<char, 4096> buf;
+  size_t n;
+  while ((n = fread(buf.data(), 1, buf.size(), pipe)) > 0) out.append(buf.data(), n);
+  const int status = pclose(pipe);
+  return {WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status), out};
+}
+
+// Unusual but valid pixel layouts fit; pictures with nothing to fit fail with
+// exit 4 and a hint; a giant header is refused before allocation.
+TEST(BadInputMore, OddFilesFitOrFailCleanly) {
+  const fs::path d = Dir() / "odd";
+  fs::create_directories(d);
+  const std::string sphere = " --m 0.3 --eta 1.5 --ks 0.3 --kd 0.5 --size 96 --light 0,0,1";
+  ASSERT_EQ(Ctfit("render -o " + (d / "rgb.exr").string() + sphere).code, 0);
+  ASSERT_EQ(Ctfit("render -o " + (d / "rgb16.png").string() + sphere + " --bit-depth 16").code, 0);
+  const std::string oiio = "oiiotool " + (d / "rgb.exr").string();
+  ASSERT_EQ(Shell(oiio + " --ch R -d uint8 -o " + (d / "grey.png").string()).code, 0);
+  ASSERT_EQ(Shell(oiio + " --ch R,G=1 -d uint8 -o " + (d / "grey_alpha.png").string()).code, 0);
+  ASSERT_EQ(Shell(oiio + " --ch R,G,B,A=1 -d uint8 -o " + (d / "rgba.png").string()).code, 0);
+  ASSERT_EQ(Shell(oiio + " -d half -o " + (d / "half.exr").string()).code, 0);
+  // NaN and Inf on part of the sphere: those pixels are skipped.
+  ASSERT_EQ(Shell("/usr/bin/python3 -c \"import OpenImageIO as oiio, numpy as np; b=oiio.ImageBuf('" +
+                  (d / "rgb.exr").string() + "'); a=b.get_pixels(oiio.FLOAT); a[40:44,40:60,:]=np.nan; "
+                  "a[50:52,30:60,1]=np.inf; o=oiio.ImageBuf(oiio.ImageSpec(96,96,3,oiio.FLOAT)); o.set_pixels(o.roi, a); "
+                  "o.write('" + (d / "nan.exr").string() + "'); a[:]=np.nan; o.set_pixels(o.roi, a); o.write('" +
+                  (d / "all_nan.exr").string() + "')\"")
+                .code,
+            0);
+  ASSERT_EQ(Shell(oiio + " --fill:color=0,0,0 0,0,96,96 -d uint8 -o " + (d / "black.png").string()).code, 0);
+  ASSERT_EQ(Shell(oiio + " --fill:color=1,1,1 0,0,96,96 -d uint8 -o " + (d / "white.png").string()).code, 0);
+  ASSERT_EQ(Shell("oiiotool --create 1x1 3 -d uint8 -o " + (d / "one.png").string()).code, 0);
+  ASSERT_EQ(Ctfit("render -o " + (d / "cut.png").string() + sphere + " --circle 10,48,38").code, 0);
+  WritePngHeader(d / "giant.png", 100000, 100000);
+
+  const fs::path out = d / "out.json";
+  for (const std::string name : {"grey.png", "grey_alpha.png", "rgba.png", "rgb16.png", "half.exr", "nan.exr"}) {
+    fs::remove(out);
+    const Outcome r = Ctfit("fit " + (d / name).string() + " --light 0,0,1 --circle 48,48,38.4 -q -o " + out.string());
+    EXPECT_EQ(r.code, 0) << name << "\n" << r.output;
+    EXPECT_TRUE(fs::exists(out)) << name;
+  }
+  // A sphere cut by the border: fitted from the part in view.
+  fs::remove(out);
+  const Outcome cut = Ctfit("fit " + (d / "cut.png").string() + " --light 0,0,1 --circle 10,48,38 -q -o " + out.string());
+  EXPECT_EQ(cut.code, 0) << cut.output;
+  const Case failures[] = {
+      {"fit {d}/all_nan.exr --light 0,0,1 --circle 48,48,38.4", 4, "all_nan.exr"},
+      {"fit {d}/black.png --light 0,0,1", 4, "no sphere found"},
+      {"fit {d}/white.png --light 0,0,1", 4, "no sphere found"},
+      {"fit {d}/one.png --light 0,0,1", 4, "one.png"},
+      {"fit {d}/giant.png --light 0,0,1", 3, "refusing to allocate"},
+      {"detect {d}/giant.png", 3, "refusing to allocate"},
+      {"fit {d}/rgb.exr --light 0,0,1 --max-pixels 1000", 3, "more than the limit of 1000"},
+      {"fit {d}/rgb.exr --light 0,0,1 --max-pixels 0", 2, "max-pixels"},
+      {"fit {d}/rgb.exr --light 0,0,1 --circle 48,48,38.4 -o /proc/ctfit_out.json", 3, "ctfit_out.json"},
+  };
+  for (const Case& c : failures) {
+    std::string args = c.args;
+    for (size_t at; (at = args.find("{d}")) != std::string::npos;) args.replace(at, 3, d.string());
+    fs::remove(out);
+    const Outcome r = Ctfit(args + (args.find(" -o ") == std::string::npos ? " -o " + out.string() : ""));
+    EXPECT_EQ(r.code, c.code) << args << "\n" << r.output;
+    EXPECT_NE(r.output.find(c.mentions), std::string::npos) << args << "\n" << r.output;
+    EXPECT_FALSE(fs::exists(out)) << args;
+  }
+}
+
+// Two processes writing the same output at once: the file that remains is
+// one of them whole, never a mix, and no temporary file is left.
+TEST(BadInputMore, ConcurrentWritersLeaveOneWholeFile) {
+  const fs::path d = Dir() / "concurrent";
+  fs::create_directories(d);
+  const std::string a = (d / "a.exr").string(), b = (d / "b.exr").string(), out = (d / "same.json").string();
+  ASSERT_EQ(Ctfit("render -o " + a + " --m 0.2 --eta 1.5 --ks 0.3 --kd 0.5 --size 96 --light 0,0,1").code, 0);
+  ASSERT_EQ(Ctfit("render -o " + b + " --m 0.4 --eta 1.5 --ks 0.3 --kd 0.2 --size 96 --light 0,0,1").code, 0);
+  for (int round = 0; round < 3; ++round) {
+    const std::string fit = std::string(CTFIT_BINARY) + " fit ";
+    const Outcome r = Shell("(" + fit + a + " --light 0,0,1 --circle 48,48,38.4 -q -o " + out + " & " + fit + b +
+                            " --light 0,0,1 --circle 48,48,38.4 -q -o " + out + " & wait)");
+    EXPECT_EQ(r.code, 0) << r.output;
+    std::ifstream in(out);
+    std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+    const bool from_a = text.find("a.exr") != std::string::npos, from_b = text.find("b.exr") != std::string::npos;
+    EXPECT_NE(from_a, from_b) << "one writer's file, whole";
+    EXPECT_EQ(text.back(), '\n');
+    EXPECT_EQ(std::count(text.begin(), text.end(), '{'), std::count(text.begin(), text.end(), '}'));
+  }
+  for (const auto& e : fs::directory_iterator(d)) {
+    EXPECT_EQ(e.path().filename().string().find(".tmp"), std::string::npos) << e.path();
+    EXPECT_NE(e.path().filename().string().rfind(".same.json", 0), 0u) << e.path();
+  }
+}
+
+}  // namespace

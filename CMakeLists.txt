@@ -22,6 +22,11 @@ if(CTFIT_SANITIZE OR CTFIT_FUZZ)
   set(CTFIT_SANITIZERS -fsanitize=address,undefined -fno-sanitize-recover=undefined -fno-omit-frame-pointer)
   add_compile_options(${CTFIT_SANITIZERS})
   add_link_options(-fsanitize=address,undefined)
+  # Eigen turns its malloc-is-aligned assumption off under AddressSanitizer
+  # and then frees with a header the uninstrumented Ceres never wrote (a false
+  # heap-buffer-overflow in ceres::GradientChecker::ProbeResults). glibc's and
+  # ASan's malloc both align to 16 bytes, so keep the assumption on.
+  add_compile_definitions(EIGEN_MALLOC_ALREADY_ALIGNED=1)
 endif()
 if(CTFIT_FUZZ)
   if(NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")

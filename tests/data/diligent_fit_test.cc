@@ -117,3 +117,43 @@ TEST_F(DiligentFit, FittedLightsAgreeWithTheCalibratedDirections) {
 
 }  // namespace
 }  // namespace ctfit
+
+#include "ctfit/detect/highlight.h"
+
+namespace ctfit {
+namespace {
+
+// The UW grey ball lit by the lights its chrome twin shows (issue 4): a
+// matte-looking material, most of its light diffuse.
+TEST(UwGreyFit, LightsFromTheChromeBallGiveAMostlyDiffuseMaterial) {
+  const std::string dir = std::string(CTFIT_SHARED_DATA) + "/uw_gray_chrome";
+  if (!std::filesystem::exists(dir + "/gray/gray.mask.tga")) GTEST_SKIP() << dir << " is absent";
+  ReadOptions linear;
+  linear.colorspace = Colorspace::kLinear;
+  const Circle grey = SphereFromMask(ReadImage(dir + "/gray/gray.mask.tga", linear)).circle;
+  const Circle chrome = SphereFromMask(ReadImage(dir + "/chrome/chrome.mask.tga", linear)).circle;
+  std::vector<Observation> observations;
+  for (int k = 0; k < 12; ++k) {
+    const Image mirror = ReadImage(dir + "/chrome/chrome." + std::to_string(k) + ".tga");
+    const auto highlight = FindHighlight(mirror, chrome);
+    ASSERT_TRUE(highlight) << "chrome." << k;
+    Observation o;
+    o.image = std::make_shared<Image>(ReadImage(dir + "/gray/gray." + std::to_string(k) + ".tga"));
+    o.sphere = grey;
+    o.light = MirrorLightDirection(chrome, highlight->centroid_px);
+    o.label = "gray." + std::to_string(k);
+    observations.push_back(o);
+  }
+  FitOptions options;
+  options.fixed[kParamEta] = 1.5;  // not determined by these lights either (the fit warns when free)
+  const FitResult r = FitMaterial(observations, options);
+  ASSERT_TRUE(r.usable);
+  std::printf("UW grey: m %.3f ks %.3f kd (%.3f, %.3f, %.3f), specular share %.3f\n", r.material.m, r.material.ks,
+              r.material.kd.x(), r.material.kd.y(), r.material.kd.z(), r.specular_fraction);
+  EXPECT_LT(r.specular_fraction, 0.25);
+  // Grey: kd about equal in the three channels.
+  EXPECT_LT((r.material.kd.maxCoeff() - r.material.kd.minCoeff()) / r.material.kd.mean(), 0.05);
+}
+
+}  // namespace
+}  // namespace ctfit

@@ -61,6 +61,9 @@ struct FitResult {
   // 1/e of its peak (tan d < m, d the angle between n and h), and of those
   // the saturated ones; and the core's width in pixels, about 2 m r h_z, on
   // the largest sphere (min over lights of h_z).
+  // Of the light the fitted model sends to the camera over the used pixels
+  // (luminance), the specular term's share: sum ks S / sum (ks S + kd max(n.l, 0)).
+  double specular_fraction = 0.0;
   size_t highlight_pixels = 0;
   size_t highlight_saturated = 0;
   double highlight_width_px = 0.0;

@@ -4,7 +4,11 @@
 
 #include <OpenImageIO/imageio.h>
 
+#include <fcntl.h>
+#include <unistd.h>
+
 #include <algorithm>
+#include <cstdio>
 #include <cmath>
 #include <filesystem>
 #include <stdexcept>
@@ -60,7 +64,47 @@ const char* PixelFormatName(PixelFormat f) {
   return "?";
 }
 
+namespace {
+
+// Decoders print their own complaints (libpng writes "libpng error: ..." to
+// stderr before OpenImageIO reports the same problem), which would break
+// ctfit's one-line error contract. While a file is decoded, stderr goes to
+// /dev/null; the reader's error still comes back as the exception's text.
+class SilencedStderr {
+ public:
+  SilencedStderr() {
+    std::fflush(stderr);
+    saved_ = ::dup(2);
+    const int null = ::open("/dev/null", O_WRONLY);
+    if (saved_ >= 0 && null >= 0) ::dup2(null, 2);
+    if (null >= 0) ::close(null);
+  }
+  ~SilencedStderr() {
+    std::fflush(stderr);
+    if (saved_ >= 0) {
+      ::dup2(saved_, 2);
+      ::close(saved_);
+    }
+  }
+  SilencedStderr(const SilencedStderr&) = delete;
+  SilencedStderr& operator=(const SilencedStderr&) = delete;
+
+ private:
+  int saved_ = -1;
+};
+
+Image ReadImageQuietly(const std::string& path, const ReadOptions& options);
+
+}  // namespace
+
 Image ReadImage(const std::string& path, const ReadOptions& options) {
+  const SilencedStderr quiet;
+  return ReadImageQuietly(path, options);
+}
+
+namespace {
+
+Image ReadImageQuietly(const std::string& path, const ReadOptions& options) {
   std::error_code ec;
   if (!std::filesystem::exists(path, ec)) {
     throw std::runtime_error(path + ": no such file");
@@ -158,6 +202,8 @@ Image ReadImage(const std::string& path, const ReadOptions& options) {
   in->close();
   return image;
 }
+
+}  // namespace
 
 OutputEncoding EncodingForPath(const std::string& path, const WriteOptions& options) {
   const std::string ext = ToLower(std::filesystem::path(path).extension().string());

@@ -220,11 +220,27 @@ int Run(const FitArgs& a) {
   }
   const std::vector<Circle> circles =
       ChooseSpheres({a.circle, capture.mask, a.sphere}, capture.images, images, "fit", a.detect_each);
+  // A mask also keeps its zero area out of the fit (labels, supports, dust).
+  std::shared_ptr<const std::vector<uint8_t>> use;
+  if (!capture.mask.empty()) {
+    ReadOptions linear;
+    linear.colorspace = Colorspace::kLinear;
+    const Image m = ReadImage(capture.mask, linear);
+    if (m.width != images[0]->width || m.height != images[0]->height) {
+      throw std::runtime_error(capture.mask + ": mask is " + std::to_string(m.width) + "x" + std::to_string(m.height) +
+                               ", the images " + std::to_string(images[0]->width) + "x" +
+                               std::to_string(images[0]->height));
+    }
+    auto bytes = std::make_shared<std::vector<uint8_t>>(size_t(m.width) * m.height);
+    for (size_t i = 0; i < bytes->size(); ++i) (*bytes)[i] = m.rgb[3 * i] > 0.5f ? 1 : 0;
+    use = bytes;
+  }
   std::vector<Observation> observations;
   for (size_t k = 0; k < images.size(); ++k) {
     Observation o;
     o.image = images[k];
     o.sphere = circles[k];
+    o.mask = use;
     if (a.fit_light) {
       // Start from the picture itself; a given direction is only compared.
       const LightEstimate start = EstimateLightDirection(*images[k], circles[k]);
@@ -290,7 +306,8 @@ std::function<int()> SetupFitCommand(CLI::App& app) {
                   "DiLiGenT-layout folder: filenames.txt, light_directions.txt, light_intensities.txt, mask.png")
       ;
   sub->add_option("--circle", args->circle, "Sphere in the image CX,CY,R in pixels (default: detected)");
-  sub->add_option("--mask", args->mask, "Take the sphere's circle from this mask image");
+  sub->add_option("--mask", args->mask,
+                  "Mask image: the sphere's circle from its boundary, and only pixels > 0.5 in it are used");
   sub->add_option("--sphere", args->sphere, "Fit the K-th detected sphere (1 = best; see ctfit detect)")
       ->check(CLI::PositiveNumber);
   sub->add_option("-o,--output", args->output, "Material JSON to write (default: stdout)");

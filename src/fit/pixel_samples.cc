@@ -23,6 +23,9 @@ void Observation::Check() const {
   if (!intensity.allFinite() || (intensity.array() <= 0).any()) {
     throw std::invalid_argument(label + ": light intensity must be finite and > 0");
   }
+  if (mask && mask->size() != size_t(image->width) * size_t(image->height)) {
+    throw std::invalid_argument(label + ": the mask is not the image's size");
+  }
 }
 
 PixelSamples SelectPixels(const Observation& observation,
@@ -68,6 +71,7 @@ PixelSamples SelectPixels(const Observation& observation,
     for (int col = first; col <= last; ++col) {
       const double dx = col + 0.5 - circle.cx_px;
       if (!(dx * dx + dy * dy < limit * limit)) continue;
+      if (observation.mask && !(*observation.mask)[image.PixelIndex(col, row)]) continue;
       const bool saturated = image.IsSaturated(col, row);
       if (saturated && !selection.censor_saturated) continue;
       const float* px = image.At(col, row);

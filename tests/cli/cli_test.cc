@@ -287,3 +287,25 @@ TEST(Cli, FitLightWithASphereThatMovesBetweenImages) {
 }
 
 }  // namespace
+
+namespace {
+
+// A user mask keeps its zero area out of the fit (with --circle given, the
+// mask need not be a disc).
+TEST(Cli, MaskZeroAreaIsLeftOut) {
+  const fs::path d = Dir();
+  const std::string img = (d / "masked.png").string(), mask = (d / "half_mask.png").string();
+  ASSERT_EQ(Ctfit("render -o " + img + " --m 0.2 --eta 1.5 --ks 0.3 --kd 0.5 --size 128 --light 0.3,0.4,1").code, 0);
+  FILE* p = popen(("oiiotool --create 128x128 3 --fill:color=1,1,1 0,0,128,128 --fill:color=0,0,0 0,0,64,128 -d uint8 -o " +
+                   mask).c_str(), "r");
+  ASSERT_EQ(pclose(p), 0);
+  const std::string base = "fit " + img + " --light 0.3,0.4,1 --circle 64,64,51.2 -q -o ";
+  ASSERT_EQ(Ctfit(base + (d / "all.json").string()).code, 0);
+  ASSERT_EQ(Ctfit(base + (d / "half.json").string() + " --mask " + mask).code, 0);
+  const int all = Load(d / "all.json")["fit"]["pixels"], half = Load(d / "half.json")["fit"]["pixels"];
+  EXPECT_NEAR(double(half) / all, 0.5, 0.03);
+  EXPECT_NEAR(Load(d / "half.json")["parameters"]["m"].get<double>(), 0.2, 0.005);
+  EXPECT_EQ(Ctfit("fit " + img + " --light 0.3,0.4,1 --mask " + (d / "all.json").string() + " -q").code, 3);
+}
+
+}  // namespace

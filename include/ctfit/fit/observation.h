@@ -5,7 +5,9 @@
 #include <Eigen/Core>
 #include <memory>
 #include <optional>
+#include <cstdint>
 #include <string>
+#include <vector>
 
 #include "ctfit/geometry/sphere.h"
 #include "ctfit/image/image.h"
@@ -22,6 +24,9 @@ struct Observation {
   // source ("highlight", "shading"; light_estimate.h). given_light: a
   // direction given beside a fitted one, for comparison only.
   std::string light_source = "given";
+  // Optional: a user mask of the image's size, 0 where pixels must not be
+  // used (a label, a support, dust); row-major, one byte per pixel.
+  std::shared_ptr<const std::vector<uint8_t>> mask;
   std::optional<Eigen::Vector3d> given_light;
 
   // Throws std::invalid_argument naming `label` if anything is unusable.

@@ -11,6 +11,7 @@
 #include <cstdio>
 #include <cmath>
 #include <filesystem>
+#include <fstream>
 #include <stdexcept>
 #include <type_traits>
 
@@ -95,10 +96,43 @@ class SilencedStderr {
 
 Image ReadImageQuietly(const std::string& path, const ReadOptions& options);
 
+// A PNG's chunks declare their own lengths, and libpng allocates (and
+// zeroes) what a chunk claims before finding the file too short: a 500-byte
+// file whose tEXt chunk claimed 2 GB took 7 s to refuse (found by fuzzing,
+// tests/fuzz/regressions). So the chunk lengths are checked against the file
+// first.
+void CheckPngChunks(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  unsigned char signature[8];
+  if (!in.read(reinterpret_cast<char*>(signature), 8)) return;
+  static const unsigned char kPng[8] = {0x89, 'P', 'N', 'G', '\r', '\n', 0x1a, '\n'};
+  if (!std::equal(signature, signature + 8, kPng)) return;
+  std::error_code ec;
+  const uint64_t size = std::filesystem::file_size(path, ec);
+  if (ec) return;
+  uint64_t at = 8;
+  while (at + 12 <= size) {
+    unsigned char head[8];
+    in.seekg(std::streamoff(at));
+    if (!in.read(reinterpret_cast<char*>(head), 8)) return;
+    const uint64_t length = (uint64_t(head[0]) << 24) | (uint64_t(head[1]) << 16) | (uint64_t(head[2]) << 8) | head[3];
+    const std::string type(reinterpret_cast<const char*>(head + 4), 4);
+    if (at + 12 + length > size) {
+      throw std::runtime_error(path + ": truncated or corrupt PNG: chunk '" + type + "' claims " +
+                               std::to_string(length) + " bytes, the file has " + std::to_string(size - at - 12) +
+                               " left");
+    }
+    if (type == "IEND") return;
+    at += 12 + length;
+  }
+}
+
 }  // namespace
 
 Image ReadImage(const std::string& path, const ReadOptions& options) {
   const SilencedStderr quiet;
+  std::error_code ec;
+  if (std::filesystem::is_regular_file(path, ec)) CheckPngChunks(path);
   return ReadImageQuietly(path, options);
 }
 

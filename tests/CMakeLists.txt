@@ -49,6 +49,10 @@ add_dependencies(export_test ctfit_cli)
 # Test tools scripts/setup installs outside the build (the glTF validator).
 target_compile_definitions(export_test PRIVATE CTFIT_TOOLS_DIR="${PROJECT_SOURCE_DIR}/.tools")
 
-# The installed package, used by another CMake project.
-add_test(NAME Install.ConsumerBuildsAgainstTheInstalledPackage
-  COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/install/consumer_test.sh ${PROJECT_BINARY_DIR} ${PROJECT_SOURCE_DIR})
+# The installed package, used by another CMake project. Not in sanitizer
+# builds: their static libraries need -fsanitize at the consumer's link, which
+# an installed package must not impose.
+if(NOT CTFIT_SANITIZE AND NOT CTFIT_FUZZ)
+  add_test(NAME Install.ConsumerBuildsAgainstTheInstalledPackage
+    COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/install/consumer_test.sh ${PROJECT_BINARY_DIR} ${PROJECT_SOURCE_DIR})
+endif()

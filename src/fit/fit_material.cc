@@ -15,6 +15,7 @@
 #include "ctfit/fit/covariance.h"
 #include "ctfit/fit/fast_pixel_block_residual.h"
 #include "ctfit/geometry/sphere.h"
+#include "ctfit/image/color.h"
 #include "ctfit/fit/pixel_block_residual.h"
 #include "ctfit/util/parse.h"
 
@@ -487,17 +488,18 @@ FitResult FitMaterial(const std::vector<Observation>& observations, const FitOpt
   // The highlight's core, for the warnings on resolution and exposure.
   {
     const Material& fitted = result.material;
-    const double kd_luminance = 0.2126 * fitted.kd.x() + 0.7152 * fitted.kd.y() + 0.0722 * fitted.kd.z();
+    const double kd_luminance = Rec709Luminance(fitted.kd.x(), fitted.kd.y(), fitted.kd.z());
     double specular = 0.0, diffuse = 0.0;
     for (const PixelSamples& s : samples) {
-      const double v_dot_h = (lights[size_t(s.observation)] + kViewDirection).normalized().z();
+      // Per observation, not per pixel: its light and half vector.
+      const Eigen::Vector3d& l = lights[size_t(s.observation)];
+      const Eigen::Vector3d h = (l + kViewDirection).normalized();
       for (size_t i = 0; i < s.size(); ++i) {
         const Eigen::Vector3d n(s.nx[i], s.ny[i], s.nz[i]);
-        const Eigen::Vector3d h = (lights[size_t(s.observation)] + kViewDirection).normalized();
-        const ShadingCosines<double> c{n.dot(lights[size_t(s.observation)]), n.z(), n.dot(h), v_dot_h};
+        const ShadingCosines<double> c{n.dot(l), n.z(), n.dot(h), h.z()};
         const double w = s.Weight(i);
         specular += w * fitted.ks * CookTorranceS(c, fitted.m, fitted.eta, fitted.fresnel_angle);
-        diffuse += w * kd_luminance * std::max(c.n_dot_l, 0.0);
+        diffuse += w * kd_luminance * DiffuseCosine(c);
       }
     }
     result.specular_fraction = specular + diffuse > 0 ? specular / (specular + diffuse) : 0.0;

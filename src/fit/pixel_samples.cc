@@ -158,7 +158,6 @@ size_t AggregateSmoothPixels(const Observation& observation,
                              double selection_tolerance,
                              PixelSamples* s) {
   if (k <= 1 || s->size() == 0) return 0;
-  const Circle& circle = observation.sphere;
   const Eigen::Vector3d l = NormalizedDirection(observation.light, "light");
   const Eigen::Vector3d h = (l + kViewDirection).normalized();
   // Index of each selected pixel in its bounding box; -1 where not selected.
@@ -236,7 +235,6 @@ size_t AggregateSmoothPixels(const Observation& observation,
       ++aggregated;
     }
   }
-  (void)circle;
   for (size_t i = 0; i < s->size(); ++i) {
     if (taken[i]) continue;
     push(Eigen::Vector3d(s->nx[i], s->ny[i], s->nz[i]), s->n_dot_l[i], &s->value[3 * i], s->col[i], s->row[i],

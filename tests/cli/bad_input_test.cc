@@ -7,23 +7,13 @@
 #include <filesystem>
 #include <fstream>
 
+#include "../support/run_command.h"
+
 namespace {
 namespace fs = std::filesystem;
 
-struct Outcome {
-  int code;
-  std::string output;
-};
-
-Outcome Ctfit(const std::string& args) {
-  FILE* pipe = popen((std::string(CTFIT_BINARY) + " " + args + " 2>&1").c_str(), "r");
-  std::string out;
-  std::array<char, 4096> buf;
-  size_t n;
-  while ((n = fread(buf.data(), 1, buf.size(), pipe)) > 0) out.append(buf.data(), n);
-  const int status = pclose(pipe);
-  return {WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status), out};
-}
+using Outcome = ctfit::testing::CommandResult;
+Outcome Ctfit(const std::string& args) { return ctfit::testing::RunCtfit(args); }
 
 fs::path Dir() {
   const fs::path d = fs::temp_directory_path() / ("ctfit_bad_" + std::to_string(::getpid()));
@@ -146,15 +136,7 @@ void WritePngHeader(const fs::path& path, uint32_t width, uint32_t height) {
                                         << "IEND" << be32(crc32("IEND"));
 }
 
-Outcome Shell(const std::string& command) {
-  FILE* pipe = popen((command + " 2>&1").c_str(), "r");
-  std::string out;
-  std::array<char, 4096> buf;
-  size_t n;
-  while ((n = fread(buf.data(), 1, buf.size(), pipe)) > 0) out.append(buf.data(), n);
-  const int status = pclose(pipe);
-  return {WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status), out};
-}
+Outcome Shell(const std::string& command) { return ctfit::testing::RunShell(command); }
 
 // Unusual but valid pixel layouts fit; pictures with nothing to fit fail with
 // exit 4 and a hint; a giant header is refused before allocation.

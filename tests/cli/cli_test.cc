@@ -8,24 +8,13 @@
 #include <fstream>
 #include <nlohmann/json.hpp>
 
+#include "../support/run_command.h"
+
 namespace {
 namespace fs = std::filesystem;
 
-struct RunResult {
-  int code;
-  std::string output;  // stdout and stderr together
-};
-
-RunResult Ctfit(const std::string& args) {
-  const std::string command = std::string(CTFIT_BINARY) + " " + args + " 2>&1";
-  FILE* pipe = popen(command.c_str(), "r");
-  std::string out;
-  std::array<char, 4096> buf;
-  size_t n;
-  while ((n = fread(buf.data(), 1, buf.size(), pipe)) > 0) out.append(buf.data(), n);
-  const int status = pclose(pipe);
-  return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, out};
-}
+using RunResult = ctfit::testing::CommandResult;
+RunResult Ctfit(const std::string& args) { return ctfit::testing::RunCtfit(args); }
 
 fs::path Dir() {
   const fs::path d = fs::temp_directory_path() / ("ctfit_cli_" + std::to_string(::getpid()));
@@ -296,9 +285,9 @@ TEST(Cli, MaskZeroAreaIsLeftOut) {
   const fs::path d = Dir();
   const std::string img = (d / "masked.png").string(), mask = (d / "half_mask.png").string();
   ASSERT_EQ(Ctfit("render -o " + img + " --m 0.2 --eta 1.5 --ks 0.3 --kd 0.5 --size 128 --light 0.3,0.4,1").code, 0);
-  FILE* p = popen(("oiiotool --create 128x128 3 --fill:color=1,1,1 0,0,128,128 --fill:color=0,0,0 0,0,64,128 -d uint8 -o " +
-                   mask).c_str(), "r");
-  ASSERT_EQ(pclose(p), 0);
+  ASSERT_EQ(ctfit::testing::RunShell("oiiotool --create 128x128 3 --fill:color=1,1,1 0,0,128,128 "
+                                     "--fill:color=0,0,0 0,0,64,128 -d uint8 -o " + mask).code,
+            0);
   const std::string base = "fit " + img + " --light 0.3,0.4,1 --circle 64,64,51.2 -q -o ";
   ASSERT_EQ(Ctfit(base + (d / "all.json").string()).code, 0);
   ASSERT_EQ(Ctfit(base + (d / "half.json").string() + " --mask " + mask).code, 0);

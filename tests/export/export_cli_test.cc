@@ -9,25 +9,14 @@
 #include <fstream>
 #include <nlohmann/json.hpp>
 
+#include "../support/run_command.h"
+
 namespace {
 namespace fs = std::filesystem;
 
-struct RunResult {
-  int code;
-  std::string output;
-};
-
-RunResult Shell(const std::string& command) {
-  FILE* pipe = popen((command + " 2>&1").c_str(), "r");
-  std::string out;
-  std::array<char, 4096> buf;
-  size_t n;
-  while ((n = fread(buf.data(), 1, buf.size(), pipe)) > 0) out.append(buf.data(), n);
-  const int status = pclose(pipe);
-  return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, out};
-}
-
-RunResult Ctfit(const std::string& args) { return Shell(std::string(CTFIT_BINARY) + " " + args); }
+using RunResult = ctfit::testing::CommandResult;
+RunResult Shell(const std::string& command) { return ctfit::testing::RunShell(command); }
+RunResult Ctfit(const std::string& args) { return ctfit::testing::RunCtfit(args); }
 
 fs::path Dir() {
   const fs::path d = fs::temp_directory_path() / ("ctfit_export_" + std::to_string(::getpid()));

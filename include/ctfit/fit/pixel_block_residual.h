@@ -45,23 +45,14 @@ class PixelBlockResidual {
   // The light given: cosines precomputed.
   template <typename T>
   bool operator()(const T* const variables, T* residuals) const {
-    Evaluate(variables, static_cast<const T*>(nullptr), residuals);
-    return true;
+    return Evaluate(variables, static_cast<const T*>(nullptr), residuals);
   }
 
   // The light fitted: `light` is its direction (unit length on the manifold;
   // normalised again here so a step off it cannot scale the shading).
   template <typename T>
   bool operator()(const T* const variables, const T* const light, T* residuals) const {
-    using std::sqrt;
-    const T norm = sqrt(light[0] * light[0] + light[1] * light[1] + light[2] * light[2]);
-    if (!(norm > T(1e-12))) return false;
-    // h = normalize(l + v), v = +z (orthographic camera).
-    const T hz = light[2] / norm + T(1.0);
-    const T h_norm2 = (light[0] * light[0] + light[1] * light[1]) / (norm * norm) + hz * hz;
-    if (!(h_norm2 > T(kMinHalfVectorNorm2))) return false;
-    Evaluate(variables, light, residuals);
-    return true;
+    return Evaluate(variables, light, residuals);
   }
 
   int num_residuals() const { return int(3 * (end_ - begin_)); }
@@ -86,18 +77,23 @@ class PixelBlockResidual {
 
  private:
   // light: nullptr for the precomputed cosines of the given light, else the
-  // fitted light's direction (checked by the caller).
+  // fitted light's direction. False (a rejected step) where the light has no
+  // length or points straight away from the camera (no half vector).
   template <typename T>
-  void Evaluate(const T* const variables, const T* const light, T* residuals) const {
+  bool Evaluate(const T* const variables, const T* const light, T* residuals) const {
     using std::sqrt;
     const PixelSamples& s = *samples_;
-    T l[3], h[3];
+    T l[3] = {T(0.0), T(0.0), T(1.0)}, h[3] = {T(0.0), T(0.0), T(1.0)};
     T v_dot_h(s.v_dot_h);
     if (light) {
       const T norm = sqrt(light[0] * light[0] + light[1] * light[1] + light[2] * light[2]);
+      if (!(norm > T(1e-12))) return false;
       for (int a = 0; a < 3; ++a) l[a] = light[a] / norm;
+      // h = normalize(l + v), v = +z (orthographic camera).
       const T hz = l[2] + T(1.0);
-      const T h_norm = sqrt(l[0] * l[0] + l[1] * l[1] + hz * hz);
+      const T h_norm2 = l[0] * l[0] + l[1] * l[1] + hz * hz;
+      if (!(h_norm2 > T(kMinHalfVectorNorm2))) return false;
+      const T h_norm = sqrt(h_norm2);
       h[0] = l[0] / h_norm;
       h[1] = l[1] / h_norm;
       h[2] = hz / h_norm;
@@ -148,6 +144,7 @@ class PixelBlockResidual {
         *r++ = (loss_.kind == LossKind::kNone ? residual : loss_.Apply(residual)) * scale;
       }
     }
+    return true;
   }
 
   const PixelSamples* samples_;

@@ -25,7 +25,7 @@ int main(int argc, char** argv) {
   struct Size { int w, h; };
   const Size sizes[] = {{640, 480}, {1920, 1080}, {4000, 3000}, {6000, 4000}};
   Material m;
-  m.m = 0.2; m.eta = 1.5; m.ks = 0.3; m.kd = {0.5, 0.35, 0.25}; m.ambient = {0.01, 0.01, 0.01};
+  m.m = 0.2; m.eta = 1.5; m.SetScalarKs(0.3); m.kd = {0.5, 0.35, 0.25}; m.ambient = {0.01, 0.01, 0.01};
   std::printf("%-10s %6s %8s %9s %9s %10s %10s\n", "image", "MP", "radius", "read_s", "detect_s", "centre_err",
               "radius_err");
   for (const Size& s : sizes) {

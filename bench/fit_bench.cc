@@ -61,7 +61,7 @@ int main(int argc, char** argv) {
     }
   }
   Material truth;
-  truth.m = 0.2; truth.eta = 1.6; truth.ks = 0.4; truth.kd = {0.5, 0.3, 0.2}; truth.ambient = {0.02, 0.02, 0.02};
+  truth.m = 0.2; truth.eta = 1.6; truth.SetScalarKs(0.4); truth.kd = {0.5, 0.3, 0.2}; truth.ambient = {0.02, 0.02, 0.02};
   std::printf("%-8s %10s %6s %9s %14s %12s %10s\n", "image", "pixels", "iters", "fit_s", "ns/px/iter",
               "jac_pass_ms", "iters*pass");
   for (int size : sizes) {

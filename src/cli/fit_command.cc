@@ -41,6 +41,7 @@ struct FitArgs {
   bool quiet = false;
   std::string report;
   bool fit_light = false;
+  bool colored_specular = false;
   bool detect_each = false;
   std::string loss = "none";
   double loss_scale = 0.02;
@@ -112,17 +113,22 @@ Capture GatherCapture(const FitArgs& a) {
   return c;
 }
 
-// "--fix eta=1.5", "--fix kd=0.5,0.3,0.2", "--fix kd_r=0.5".
-void ApplyFix(const std::string& text, FixedParameters* fixed) {
+// "--fix eta=1.5", "--fix kd=0.5,0.3,0.2", "--fix kd_r=0.5"; with
+// --colored-specular also "--fix ks=0.9,0.6,0.4" and "--fix ks_g=0.6" (and
+// "--fix ks=0.5" holds all three channels).
+void ApplyFix(const std::string& text, bool colored_specular, FixedParameters* fixed) {
   const size_t eq = text.find('=');
   if (eq == std::string::npos) {
     throw UsageError("--fix " + text + ": expected NAME=VALUE (e.g. eta=1.5)");
   }
   const std::string name = text.substr(0, eq);
   const std::string value = text.substr(eq + 1);
-  if (name == "kd" || name == "ambient") {
+  if (name == "ks" && !colored_specular && value.find(',') != std::string::npos) {
+    throw UsageError("--fix " + text + ": ks per channel needs --colored-specular");
+  }
+  if (name == "kd" || name == "ambient" || (name == "ks" && colored_specular)) {
     const Eigen::Vector3d rgb = ParseRgb(value, "--fix " + name);
-    const int first = name == "kd" ? kParamKdR : kParamAmbientR;
+    const int first = name == "kd" ? kParamKdR : name == "ks" ? kParamKs : kParamAmbientR;
     for (int c = 0; c < 3; ++c) (*fixed)[first + c] = rgb[c];
     return;
   }
@@ -130,6 +136,9 @@ void ApplyFix(const std::string& text, FixedParameters* fixed) {
   if (!index) {
     throw UsageError("--fix " + text + ": unknown parameter '" + name +
                      "' (m, eta, ks, kd, kd_r, kd_g, kd_b, ambient, ambient_r, ...)");
+  }
+  if (IsTiedParameter(*index, colored_specular) || (*index == kParamKs && name != "ks" && !colored_specular)) {
+    throw UsageError("--fix " + text + ": ks per channel needs --colored-specular (or fix the scalar ks)");
   }
   (*fixed)[*index] = ParseNumber(value, "--fix " + name);
 }
@@ -171,9 +180,9 @@ std::string Summary(const FitResult& r) {
   char line[512];
   const Material& m = r.material;
   std::snprintf(line, sizeof(line),
-                "m=%.4g eta=%.4g ks=%.4g kd=(%.4g,%.4g,%.4g) ambient=(%.3g,%.3g,%.3g) "
+                "m=%.4g eta=%.4g ks=%s kd=(%.4g,%.4g,%.4g) ambient=(%.3g,%.3g,%.3g) "
                 "rmse=%.3g pixels=%zu iterations=%d (%s) %.2f s",
-                m.m, m.eta, m.ks, m.kd.x(), m.kd.y(), m.kd.z(), m.ambient.x(), m.ambient.y(),
+                m.m, m.eta, FormatKs(m).c_str(), m.kd.x(), m.kd.y(), m.kd.z(), m.ambient.x(), m.ambient.y(),
                 m.ambient.z(), r.rmse, r.pixels, r.iterations, r.termination.c_str(), r.seconds);
   return line;
 }
@@ -184,7 +193,8 @@ int Run(const FitArgs& a) {
   options.fresnel_angle = ParseFresnelAngle(a.fresnel_angle);
   options.max_iterations = a.max_iterations;
   options.num_threads = a.threads;
-  for (const std::string& f : a.fix) ApplyFix(f, &options.fixed);
+  options.colored_specular = a.colored_specular;
+  for (const std::string& f : a.fix) ApplyFix(f, a.colored_specular, &options.fixed);
   options.fit_light = a.fit_light;
   if (a.full_resolution) options.selection.max_full_resolution_pixels = 0;
   options.loss.kind = ParseLossKind(a.loss);
@@ -324,6 +334,8 @@ std::function<int()> SetupFitCommand(CLI::App& app) {
   sub->add_flag("--fit-light", args->fit_light,
                 "Fit each image's light direction with the material, starting from the highlight and shading "
                 "(given directions are then only compared)");
+  sub->add_flag("--colored-specular", args->colored_specular,
+                "Fit ks per colour channel (metals: gold, copper); default one ks for all channels");
   sub->add_flag("--detect-each", args->detect_each,
                 "Detect the sphere in each image (the camera or sphere moved); default: one circle for all");
   sub->add_option("--loss", args->loss, "Robust loss per pixel residual: none, huber or cauchy")

@@ -18,7 +18,8 @@ namespace {
 struct RenderArgs {
   std::string output;
   std::string material_path;
-  std::optional<double> m, eta, ks;
+  std::optional<double> m, eta;
+  std::string ks;  // one number, or r,g,b for a coloured specular (metal)
   std::string kd, ambient;
   std::string light = "0.3,0.4,1";
   std::string size = "256";
@@ -42,12 +43,15 @@ int Run(const RenderArgs& a) {
   Material material;
   if (!a.material_path.empty()) {
     material = ReadMaterialJson(a.material_path);
-  } else if (!a.m || !a.eta || !a.ks || a.kd.empty()) {
+  } else if (!a.m || !a.eta || a.ks.empty() || a.kd.empty()) {
     throw UsageError("--m, --eta, --ks and --kd are required unless --material is given");
   }
   if (a.m) material.m = *a.m;
   if (a.eta) material.eta = *a.eta;
-  if (a.ks) material.ks = *a.ks;
+  if (!a.ks.empty()) {
+    material.ks = ParseRgb(a.ks, "--ks");
+    material.colored_specular = a.ks.find(',') != std::string::npos;
+  }
   if (!a.kd.empty()) material.kd = ParseRgb(a.kd, "--kd");
   if (!a.ambient.empty()) material.ambient = ParseRgb(a.ambient, "--ambient");
   if (!a.fresnel_angle.empty()) material.fresnel_angle = ParseFresnelAngle(a.fresnel_angle);
@@ -111,7 +115,7 @@ std::function<int()> SetupRenderCommand(CLI::App& app) {
       ;
   sub->add_option("--m", args->m, "RMS slope m (roughness)");
   sub->add_option("--eta", args->eta, "Relative refractive index eta (> 1)");
-  sub->add_option("--ks", args->ks, "Specular weight ks");
+  sub->add_option("--ks", args->ks, "Specular weight ks: one number, or R,G,B (a metal's coloured highlight)");
   sub->add_option("--kd", args->kd, "Diffuse weight R,G,B (or one value for all)");
   sub->add_option("--ambient", args->ambient, "Ambient term R,G,B (default 0)");
   sub->add_option("--light", args->light, "Direction toward the light X,Y,Z (camera frame)")->capture_default_str();

@@ -124,7 +124,7 @@ Eigen::Vector3d CtfitReflectance(const Material& material, const Eigen::Vector3d
   const ShadingCosines<double> c = ComputeShadingCosines<double>(n, l, v);
   const double s = CookTorranceS(c, material.m, material.eta, material.fresnel_angle);
   // I = kd (n.l) + ks S for unit light: that is f (n.l) already.
-  return material.kd * c.n_dot_l + Eigen::Vector3d::Constant(material.ks * s);
+  return material.kd * c.n_dot_l + material.ks * s;
 }
 
 Eigen::Vector3d TargetReflectance(const TargetParameters& p, const Eigen::Vector3d& l, const Eigen::Vector3d& v) {
@@ -160,11 +160,15 @@ Eigen::Vector3d TargetReflectance(const TargetParameters& p, const Eigen::Vector
       break;
     }
   }
-  return (p.albedo / M_PI * diffuse_weight + Eigen::Vector3d::Constant(specular)) * nl;
+  return (p.albedo / M_PI * diffuse_weight + specular * p.specular_tint) * nl;
 }
 
-TargetParameters ConvertMaterial(const Material& material, TargetModel target) {
-  material.Check();
+TargetParameters ConvertMaterial(const Material& coloured, TargetModel target) {
+  coloured.Check();
+  // The targets' specular layers are scalar: fit them to the material with
+  // ks at its luminance, then tint each channel (TargetParameters).
+  Material material = coloured;
+  if (coloured.colored_specular) material.SetScalarKs(coloured.ks_luminance());
   constexpr int kFitPairs = 2000;
   const auto pairs = SamplePairs(material.m, kFitPairs, 2);
   auto* functor = new ReflectanceResidual{&material, target, &pairs, {}, 1.0};
@@ -176,7 +180,7 @@ TargetParameters ConvertMaterial(const Material& material, TargetModel target) {
   functor->scale = sum2 > 0 ? 1.0 / std::sqrt(sum2 / double(3 * pairs.size())) : 1.0;
 
   // Start from the exact constant factors and alpha = m.
-  double x[3] = {material.m, 4.0 * M_PI * material.ks, 1.0};
+  double x[3] = {material.m, 4.0 * M_PI * material.ks.x(), 1.0};
   ceres::Problem problem;
   problem.AddResidualBlock(
       new ceres::NumericDiffCostFunction<ReflectanceResidual, ceres::CENTRAL, ceres::DYNAMIC, 3>(
@@ -193,7 +197,7 @@ TargetParameters ConvertMaterial(const Material& material, TargetModel target) {
   options.logging_type = ceres::SILENT;
   options.num_threads = 1;
   ceres::Solver::Summary summary;
-  if (material.ks > 0 || target != TargetModel::kRoughPlastic) ceres::Solve(options, &problem, &summary);
+  if (material.ks.x() > 0 || target != TargetModel::kRoughPlastic) ceres::Solve(options, &problem, &summary);
 
   TargetParameters p = functor->Parameters(x);
   p.roughness = target == TargetModel::kRoughPlastic ? p.alpha : std::sqrt(p.alpha);
@@ -201,7 +205,8 @@ TargetParameters ConvertMaterial(const Material& material, TargetModel target) {
   p.exact_specular_factor = 4.0 * M_PI;
   // The stated mismatch: a fixed, large sample of MeasureMismatch's pairs
   // (tests check it with other seeds).
-  p.mismatch = MeasureMismatch(material, p, kMismatchPairs, 1);
+  if (coloured.colored_specular && material.ks.x() > 0) p.specular_tint = coloured.ks / material.ks.x();
+  p.mismatch = MeasureMismatch(coloured, p, kMismatchPairs, 1);
   return p;
 }
 

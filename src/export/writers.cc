@@ -34,7 +34,8 @@ Eigen::Vector3d ClampedAlbedo(const TargetParameters& p) { return p.albedo.cwise
 
 std::string Provenance(const Material& m, const TargetParameters& p) {
   std::ostringstream s;
-  s << "ctfit " << kCtfitVersion << ": Cook-Torrance m=" << Num(m.m) << " eta=" << Num(m.eta) << " ks=" << Num(m.ks)
+  s << "ctfit " << kCtfitVersion << ": Cook-Torrance m=" << Num(m.m) << " eta=" << Num(m.eta) << " ks="
+    << (m.colored_specular ? "(" + Rgb(m.ks) + ")" : Num(m.ks.x()))
     << " kd=(" << Rgb(m.kd) << ") fresnel_angle=" << FresnelAngleName(m.fresnel_angle) << "; target "
     << TargetModelName(p.model) << "; relative RMS mismatch of f*cos " << Num(p.mismatch)
     << " (docs/conventions.md, Exports)";
@@ -143,8 +144,9 @@ std::string GltfDocument(const Material& material, const TargetParameters& p, co
                                {"metallicFactor", 0.0},
                                {"roughnessFactor", std::clamp(p.roughness, 0.0, 1.0)}};
   m["extensions"]["KHR_materials_ior"] = {{"ior", p.ior}};
+  const Eigen::Vector3d color = specular_color * p.specular_tint;
   m["extensions"]["KHR_materials_specular"] = {{"specularFactor", specular_factor},
-                                               {"specularColorFactor", {specular_color, specular_color, specular_color}}};
+                                               {"specularColorFactor", {color.x(), color.y(), color.z()}}};
   m["extras"]["ctfit"] = {{"provenance", Provenance(material, p)},
                           {"mismatch", p.mismatch},
                           {"alpha", p.alpha},
@@ -178,7 +180,7 @@ std::string MitsubaXml(const Material& material, const TargetParameters& p, cons
   s << "<?xml version=\"1.0\" encoding=\"utf-8\"?>\n"
     << "<!-- " << Provenance(material, p) << " -->\n"
     << "<!-- alpha = m exactly (Mitsuba's Beckmann alpha is the RMS slope); specular_reflectance is 4 pi ks ("
-    << Num(4 * M_PI * material.ks) << ") refitted for Smith G and Fresnel at v.h; diffuse_reflectance is pi kd refitted "
+    << Rgb(4 * M_PI * material.ks) << ") refitted for Smith G and Fresnel at v.h; diffuse_reflectance is pi kd refitted "
        "for the interface's transmission -->\n"
     << "<scene version=\"3.0.0\">\n"
     << "  <bsdf type=\"roughplastic\" id=\"" << name << "\">\n"
@@ -188,7 +190,7 @@ std::string MitsubaXml(const Material& material, const TargetParameters& p, cons
     << "    <float name=\"ext_ior\" value=\"1\"/>\n"
     << "    <boolean name=\"nonlinear\" value=\"false\"/>\n"
     << "    <rgb name=\"diffuse_reflectance\" value=\"" << Rgb(ClampedAlbedo(p)) << "\"/>\n"
-    << "    <rgb name=\"specular_reflectance\" value=\"" << Rgb(Eigen::Vector3d::Constant(p.specular)) << "\"/>\n"
+    << "    <rgb name=\"specular_reflectance\" value=\"" << Rgb(p.specular * p.specular_tint) << "\"/>\n"
     << "  </bsdf>\n"
     << "</scene>\n";
   return s.str();
@@ -204,7 +206,7 @@ std::string MaterialXDocument(const Material& material, const TargetParameters& 
     << "    <input name=\"base_color\" type=\"color3\" value=\"" << Rgb(ClampedAlbedo(p), ",") << "\"/>\n"
     << "    <input name=\"metalness\" type=\"float\" value=\"0\"/>\n"
     << "    <input name=\"specular\" type=\"float\" value=\"" << Num(p.specular) << "\"/>\n"
-    << "    <input name=\"specular_color\" type=\"color3\" value=\"1,1,1\"/>\n"
+    << "    <input name=\"specular_color\" type=\"color3\" value=\"" << Rgb(p.specular_tint, ",") << "\"/>\n"
     << "    <input name=\"specular_roughness\" type=\"float\" value=\"" << Num(std::clamp(p.roughness, 0.0, 1.0)) << "\"/>\n"
     << "    <input name=\"specular_IOR\" type=\"float\" value=\"" << Num(p.ior) << "\"/>\n"
     << "  </standard_surface>\n"
@@ -226,7 +228,8 @@ std::string BlenderScript(const Material& material, const TargetParameters& p, c
     << "ROUGHNESS = " << Num(std::clamp(p.roughness, 0.0, 1.0)) << "  # GGX alpha = roughness^2 = " << Num(p.alpha) << "\n"
     << "IOR = " << Num(p.ior) << "\n"
     << "SPECULAR_SCALE = " << Num(p.specular) << "  # the specular layer's weight, 1 = physical\n"
-    << "F0 = " << Num(p.f0) << "\n\n"
+    << "F0 = " << Num(p.f0) << "\n"
+    << "SPECULAR_TINT = (" << Rgb(p.specular_tint) << ", 1.0)  # ks per channel over its luminance\n\n"
     << "material = bpy.data.materials.get(NAME) or bpy.data.materials.new(NAME)\n"
     << "material.use_nodes = True\n"
     << "bsdf = material.node_tree.nodes.get(\"Principled BSDF\")\n"
@@ -237,9 +240,12 @@ std::string BlenderScript(const Material& material, const TargetParameters& p, c
     << "if bpy.app.version >= (4, 0, 0):\n"
     << "    # 4.x: F0 from IOR, scaled by 2 x 'Specular IOR Level' (0.5 leaves it as is).\n"
     << "    bsdf.inputs[\"Specular IOR Level\"].default_value = 0.5 * SPECULAR_SCALE\n"
+    << "    bsdf.inputs[\"Specular Tint\"].default_value = SPECULAR_TINT\n"
     << "else:\n"
     << "    # 3.x: 'Specular' sets F0 = 0.08 x Specular for dielectrics (0.5 is F0 = 0.04).\n"
     << "    bsdf.inputs[\"Specular\"].default_value = F0 * SPECULAR_SCALE / 0.08\n"
+    << "    # 3.x's 'Specular Tint' only blends toward the base colour: a coloured\n"
+    << "    # ks (SPECULAR_TINT) has no exact input there.\n"
     << "material[\"ctfit\"] = " << nlohmann::json(Provenance(material, p)).dump() << "\n"
     << "print(\"ctfit: material\", NAME, \"created\")\n";
   return s.str();

@@ -153,19 +153,21 @@ void AddWarnings(const std::vector<Observation>& observations,
         "eta is not determined: with one light and fresnel angle 'half', v.h is the same at "
         "every pixel, so only ks*F is measured; hold eta with --fix eta=1.5 or add lights");
   }
+  const bool colored = options.colored_specular;
+  auto name = [&](int i) { return std::string(MaterialParameterName(i, colored)); };
   for (int i = 0; i < kNumMaterialParameters; ++i) {
-    if (is_fixed(i)) continue;
+    if (is_fixed(i) || IsTiedParameter(i, colored)) continue;
     const double lo = MaterialLowerBound(i), hi = MaterialUpperBound(i);
     const double span = std::isfinite(hi) ? hi - lo : 1.0;
     if ((std::abs(p[i] - lo) < 1e-9 * span && lo > 0) || (std::isfinite(hi) && hi - p[i] < 1e-9 * span)) {
-      result->warnings.push_back(std::string(MaterialParameterName(i)) +
+      result->warnings.push_back(name(i) +
                                  " ended at its bound; the data do not support a value inside "
                                  "the model's range: check the light, the circle and the colorspace");
     }
   }
   // Resolution and exposure of the highlight, which alone measures m, eta
   // and ks (only when there is a specular term to speak of).
-  if (result->material.ks > 0 && !is_fixed(kParamM)) {
+  if (result->material.ks.maxCoeff() > 0 && !is_fixed(kParamM)) {
     constexpr double kMinHighlightWidthPx = 4.0;
     if (result->highlight_width_px < kMinHighlightWidthPx) {
       std::ostringstream s;
@@ -200,10 +202,12 @@ void AddWarnings(const std::vector<Observation>& observations,
     constexpr double kRelativeSigmaLimit = 0.05;
     auto loose = [&](int i) { return p[i] != 0 && result->sigma[i] > kRelativeSigmaLimit * std::abs(p[i]); };
     for (int i = 0; i < kNumMaterialParameters; ++i) {
+      if (IsTiedParameter(i, colored)) continue;
       for (int j = i + 1; j < kNumMaterialParameters; ++j) {
+        if (IsTiedParameter(j, colored)) continue;
         if (std::abs(result->correlation(i, j)) > kCorrelationLimit && (loose(i) || loose(j))) {
           std::ostringstream s;
-          s << MaterialParameterName(i) << " and " << MaterialParameterName(j) << " are correlated "
+          s << name(i) << " and " << name(j) << " are correlated "
             << result->correlation(i, j) << " and not both determined to 5% (sigma " << result->sigma[i]
             << ", " << result->sigma[j] << "): hold one with --fix or add lights";
           result->warnings.push_back(s.str());
@@ -223,15 +227,24 @@ void FitOptions::Check() const {
   }
   for (int i = 0; i < kNumMaterialParameters; ++i) {
     if (!fixed[i]) continue;
+    if (IsTiedParameter(i, colored_specular)) {
+      throw std::invalid_argument(std::string("--fix ") + MaterialParameterName(i) +
+                                  " needs --colored-specular (with scalar ks, fix ks)");
+    }
     const double v = *fixed[i];
     if (!std::isfinite(v) || v < MaterialLowerBound(i) || v > MaterialUpperBound(i)) {
       std::ostringstream s;
-      s << "--fix " << MaterialParameterName(i) << "=" << v << " is outside ["
+      s << "--fix " << MaterialParameterName(i, colored_specular) << "=" << v << " is outside ["
         << MaterialLowerBound(i) << ", " << MaterialUpperBound(i) << "]";
       throw std::invalid_argument(s.str());
     }
   }
-  if (initial) initial->Check();
+  if (initial) {
+    initial->Check();
+    if (initial->colored_specular && !colored_specular) {
+      throw std::invalid_argument("the starting material has ks per channel: fit it with --colored-specular");
+    }
+  }
   loss.Check();
 }
 
@@ -281,15 +294,21 @@ FitResult FitMaterial(const std::vector<Observation>& observations, const FitOpt
 
   FitResult result;
   result.pixels = total;
+  const bool colored = options.colored_specular;
+  // Held in the optimiser: the --fix'ed parameters, and with scalar ks the
+  // ks_g and ks_b slots (copies of ks_r, parameterisation.h).
+  std::vector<int> held_always;
   for (int i = 0; i < kNumMaterialParameters; ++i) {
     if (options.fixed[i]) result.fixed.push_back(i);
+    if (options.fixed[i] || IsTiedParameter(i, colored)) held_always.push_back(i);
   }
+  const bool ks_free = !options.fixed[kParamKs] && (!colored || (!options.fixed[kParamKsG] && !options.fixed[kParamKsB]));
   const int threads = options.num_threads > 0
                           ? options.num_threads
                           : std::max(1, int(std::thread::hardware_concurrency()));
   MaterialProblem::Settings settings{options.fresnel_angle, size_t(options.pixels_per_block), threads,
                                      options.loss};
-  Parameterisation parameterisation(samples.front().v_dot_h, !options.fixed[kParamEta], !options.fixed[kParamKs]);
+  Parameterisation parameterisation(samples.front().v_dot_h, !options.fixed[kParamEta], ks_free, colored);
 
   // The start. With fitted lights the grid scan sees the pixels under the
   // starting lights, which may be degrees off (a broad lobe's highlight is not
@@ -304,13 +323,13 @@ FitResult FitMaterial(const std::vector<Observation>& observations, const FitOpt
     if (pass > 0) {
       select_pixels();
       lap(&timing.select);
-      parameterisation = Parameterisation(samples.front().v_dot_h, !options.fixed[kParamEta], !options.fixed[kParamKs]);
+      parameterisation = Parameterisation(samples.front().v_dot_h, !options.fixed[kParamEta], ks_free, colored);
     }
     starts.clear();
     if (options.initial) {
       starts.push_back(options.initial->ToVector());
     } else {
-      const GridScanResult scan = InitializeByGridScan(samples, options.fixed, options.fresnel_angle);
+      const GridScanResult scan = InitializeByGridScan(samples, options.fixed, options.fresnel_angle, colored);
       result.grid_cells += scan.cells;
       constexpr size_t kMaxStarts = 3;
       for (size_t k = 0; k < std::min(kMaxStarts, scan.candidates.size()); ++k) {
@@ -322,6 +341,7 @@ FitResult FitMaterial(const std::vector<Observation>& observations, const FitOpt
         if (options.fixed[i]) start[i] = *options.fixed[i];
         start[i] = std::min(std::max(start[i], MaterialLowerBound(i)), MaterialUpperBound(i));
       }
+      if (!colored) start[kParamKsG] = start[kParamKsB] = start[kParamKs];
     }
     lap(&timing.scan);
     // Several basins (or lights to settle): polish each candidate on a
@@ -336,7 +356,7 @@ FitResult FitMaterial(const std::vector<Observation>& observations, const FitOpt
       for (size_t k = 0; k < starts.size(); ++k) {
         MaterialVector x = parameterisation.FromMaterial(starts[k]);
         std::vector<Eigen::Vector3d> candidate_lights = initial_lights;
-        MaterialProblem polish(polish_samples, parameterisation, result.fixed, settings, x.data(),
+        MaterialProblem polish(polish_samples, parameterisation, held_always, settings, x.data(),
                                pointers(candidate_lights));
         const ceres::Solver::Summary summary = polish.Solve(50, nullptr);
         if (summary.final_cost < best_cost) {
@@ -363,7 +383,7 @@ FitResult FitMaterial(const std::vector<Observation>& observations, const FitOpt
   result.start = starts[best_start];
   // Pixel footprints are decided at the start material: after the scan, so
   // the highlight's width is known.
-  const Material start_material = Material::FromVector(starts[best_start], options.fresnel_angle);
+  const Material start_material = Material::FromVector(starts[best_start], options.fresnel_angle, colored);
   // Beyond about a million pixels, smooth regions are area-averaged in k x k
   // blocks (AggregateSmoothPixels; the highlight stays at full resolution),
   // so the solve's cost stops growing with the image.
@@ -397,14 +417,16 @@ FitResult FitMaterial(const std::vector<Observation>& observations, const FitOpt
   // gradient is negative); then the problem is solved again.
   std::vector<int> at_bound;
   for (int i = kParamKs; i < kNumMaterialParameters; ++i) {
-    if (!options.fixed[i] && starts[best_start][i] <= MaterialLowerBound(i)) at_bound.push_back(i);
+    if (!options.fixed[i] && !IsTiedParameter(i, colored) && starts[best_start][i] <= MaterialLowerBound(i)) {
+      at_bound.push_back(i);
+    }
   }
   std::unique_ptr<MaterialProblem> full;
   ceres::Solver::Summary summary;
   std::vector<int> held;
   int total_iterations = 0;
   for (int round = 0; round < 4; ++round) {
-    held = result.fixed;
+    held = held_always;
     held.insert(held.end(), at_bound.begin(), at_bound.end());
     std::sort(held.begin(), held.end());
     full = std::make_unique<MaterialProblem>(samples, parameterisation, held, settings, variables.data(),
@@ -424,7 +446,7 @@ FitResult FitMaterial(const std::vector<Observation>& observations, const FitOpt
   ceres::Problem& problem = full->problem();
   double* block = variables.data();
   for (int i : at_bound) {
-    result.warnings.push_back(std::string(MaterialParameterName(i)) +
+    result.warnings.push_back(std::string(MaterialParameterName(i, colored)) +
                               " is held at 0: the pixels would have it negative (a black level offset, or "
                               "light the model does not explain)");
   }
@@ -433,7 +455,8 @@ FitResult FitMaterial(const std::vector<Observation>& observations, const FitOpt
   for (int i = 0; i < kNumMaterialParameters; ++i) {
     if (options.fixed[i]) params[i] = *options.fixed[i];  // exactly, whatever the mapping
   }
-  result.material = Material::FromVector(params, options.fresnel_angle);
+  if (!colored) params[kParamKsG] = params[kParamKsB] = params[kParamKs];
+  result.material = Material::FromVector(params, options.fresnel_angle, colored);
   result.iterations = total_iterations;
   result.termination = ToLower(ceres::TerminationTypeToString(summary.termination_type));
   result.initial_cost = summary.initial_cost;
@@ -498,7 +521,7 @@ FitResult FitMaterial(const std::vector<Observation>& observations, const FitOpt
         const Eigen::Vector3d n(s.nx[i], s.ny[i], s.nz[i]);
         const ShadingCosines<double> c{n.dot(l), n.z(), n.dot(h), h.z()};
         const double w = s.Weight(i);
-        specular += w * fitted.ks * CookTorranceS(c, fitted.m, fitted.eta, fitted.fresnel_angle);
+        specular += w * fitted.ks_luminance() * CookTorranceS(c, fitted.m, fitted.eta, fitted.fresnel_angle);
         diffuse += w * kd_luminance * DiffuseCosine(c);
       }
     }

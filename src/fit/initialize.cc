@@ -11,14 +11,17 @@
 namespace ctfit {
 namespace {
 
-// Linear unknowns x = (ks, kd_r, kd_g, kd_b, ambient_r, ambient_g, ambient_b):
-// material parameters kParamKs .. kParamAmbientB, contiguous.
-constexpr int kNumLinear = 7;
+// Linear unknowns x = (ks_r, ks_g, ks_b, kd_r, kd_g, kd_b, ambient_r,
+// ambient_g, ambient_b): material parameters kParamKs .. kParamAmbientB,
+// contiguous. With scalar ks, ks_r serves all three channels and the ks_g and
+// ks_b unknowns are held (their columns are empty) and copied afterwards.
+constexpr int kNumLinear = 9;
 constexpr int kFirstLinear = kParamKs;
 static_assert(kParamAmbientB - kParamKs + 1 == kNumLinear, "linear parameters are contiguous");
+constexpr int kLinearKs = 0, kLinearKd = 3, kLinearAmbient = 6;
 
-using Matrix7 = Eigen::Matrix<double, kNumLinear, kNumLinear>;
-using Vector7 = Eigen::Matrix<double, kNumLinear, 1>;
+using Matrix9 = Eigen::Matrix<double, kNumLinear, kNumLinear>;
+using Vector9 = Eigen::Matrix<double, kNumLinear, 1>;
 
 // Sums from which the normal equations of every cell follow.
 struct Moments {
@@ -27,26 +30,27 @@ struct Moments {
   double ii = 0;
 };
 
-void NormalEquations(const Moments& mo, Matrix7* a, Vector7* b) {
+void NormalEquations(const Moments& mo, bool colored_specular, Matrix9* a, Vector9* b) {
   a->setZero();
   b->setZero();
-  (*a)(0, 0) = 3 * mo.ss;
   for (int c = 0; c < 3; ++c) {
-    (*a)(0, 1 + c) = (*a)(1 + c, 0) = mo.sd;
-    (*a)(0, 4 + c) = (*a)(4 + c, 0) = mo.s;
-    (*a)(1 + c, 1 + c) = mo.dd;
-    (*a)(1 + c, 4 + c) = (*a)(4 + c, 1 + c) = mo.d;
-    (*a)(4 + c, 4 + c) = mo.n;
-    (*b)(0) += mo.si[c];
-    (*b)(1 + c) = mo.di[c];
-    (*b)(4 + c) = mo.i[c];
+    const int ks = kLinearKs + (colored_specular ? c : 0), kd = kLinearKd + c, ambient = kLinearAmbient + c;
+    (*a)(ks, ks) += mo.ss;
+    (*a)(ks, kd) = (*a)(kd, ks) = mo.sd;
+    (*a)(ks, ambient) = (*a)(ambient, ks) = mo.s;
+    (*a)(kd, kd) = mo.dd;
+    (*a)(kd, ambient) = (*a)(ambient, kd) = mo.d;
+    (*a)(ambient, ambient) = mo.n;
+    (*b)(ks) += mo.si[c];
+    (*b)(kd) = mo.di[c];
+    (*b)(ambient) = mo.i[c];
   }
 }
 
 // min x'Ax - 2b'x + ii with x >= 0 and held entries, by an active set: solve
 // the free entries, clamp the most negative to 0, repeat.
-double SolveNonNegative(const Matrix7& a, const Vector7& b, double ii,
-                        const std::array<std::optional<double>, kNumLinear>& held, Vector7* x) {
+double SolveNonNegative(const Matrix9& a, const Vector9& b, double ii,
+                        const std::array<std::optional<double>, kNumLinear>& held, Vector9* x) {
   std::array<bool, kNumLinear> is_free;
   for (int j = 0; j < kNumLinear; ++j) {
     is_free[j] = !held[j].has_value();
@@ -84,9 +88,10 @@ double SolveNonNegative(const Matrix7& a, const Vector7& b, double ii,
   return std::max(0.0, ii - 2.0 * b.dot(*x) + x->dot(a * (*x)));
 }
 
-std::array<std::optional<double>, kNumLinear> HeldLinear(const FixedParameters& fixed) {
+std::array<std::optional<double>, kNumLinear> HeldLinear(const FixedParameters& fixed, bool colored_specular) {
   std::array<std::optional<double>, kNumLinear> held;
   for (int j = 0; j < kNumLinear; ++j) held[j] = fixed[kFirstLinear + j];
+  if (!colored_specular) held[kLinearKs + 1] = held[kLinearKs + 2] = 0.0;  // not unknowns: copies of ks_r
   return held;
 }
 
@@ -126,13 +131,15 @@ Moments WithSpecular(Moments mo, const std::vector<double>& diffuse, const std::
   return mo;
 }
 
-double SolveFromMoments(const Moments& mo, const FixedParameters& fixed, MaterialVector* params) {
-  Matrix7 a;
-  Vector7 b;
-  NormalEquations(mo, &a, &b);
-  Vector7 x;
-  const double sse = SolveNonNegative(a, b, mo.ii, HeldLinear(fixed), &x);
+double SolveFromMoments(const Moments& mo, const FixedParameters& fixed, bool colored_specular,
+                        MaterialVector* params) {
+  Matrix9 a;
+  Vector9 b;
+  NormalEquations(mo, colored_specular, &a, &b);
+  Vector9 x;
+  const double sse = SolveNonNegative(a, b, mo.ii, HeldLinear(fixed, colored_specular), &x);
   for (int j = 0; j < kNumLinear; ++j) (*params)[kFirstLinear + j] = x(j);
+  if (!colored_specular) (*params)[kParamKsG] = (*params)[kParamKsB] = (*params)[kParamKs];
   return sse;
 }
 
@@ -142,15 +149,17 @@ double SolveLinearPart(const std::vector<double>& diffuse,
                        const std::vector<double>& specular,
                        const std::vector<double>& value,
                        const FixedParameters& fixed,
-                       MaterialVector* params) {
+                       MaterialVector* params,
+                       bool colored_specular) {
   const Moments mo =
       WithSpecular(DiffuseMoments(diffuse, value), diffuse, value, [&](size_t i) { return specular[i]; });
-  return SolveFromMoments(mo, fixed, params);
+  return SolveFromMoments(mo, fixed, colored_specular, params);
 }
 
 GridScanResult InitializeByGridScan(const std::vector<PixelSamples>& samples,
                                     const FixedParameters& fixed,
-                                    FresnelAngle angle) {
+                                    FresnelAngle angle,
+                                    bool colored_specular) {
   size_t total = 0;
   for (const auto& s : samples) total += s.size();
   if (total == 0) throw std::invalid_argument("no usable pixels to fit");
@@ -204,7 +213,7 @@ GridScanResult InitializeByGridScan(const std::vector<PixelSamples>& samples,
     ++result.cells;
     const std::vector<double>& f = fresnel_table[j];
     const Moments mo = WithSpecular(diffuse_moments, diffuse, value, [&](size_t i) { return f[i] * d_of_m[i]; });
-    return SolveFromMoments(mo, fixed, params);
+    return SolveFromMoments(mo, fixed, colored_specular, params);
   };
   std::vector<std::vector<double>> sse(ms.size(), std::vector<double>(etas.size()));
   MaterialVector scratch{};

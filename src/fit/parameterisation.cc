@@ -16,7 +16,10 @@ MaterialVector Parameterisation::ToMaterial(const MaterialVector& x) const {
 MaterialVector Parameterisation::FromMaterial(const MaterialVector& p) const {
   MaterialVector x = p;
   if (eta_as_r_) x[kParamEta] = EtaToR(p[kParamEta]);
-  if (ks_as_amplitude_) x[kParamKs] = p[kParamKs] * FresnelDielectric(reference_cosine_, p[kParamEta]);
+  if (ks_as_amplitude_) {
+    const double f = FresnelDielectric(reference_cosine_, p[kParamEta]);
+    for (int c = 0; c < 3; ++c) x[kParamKs + c] = p[kParamKs + c] * f;
+  }
   return x;
 }
 

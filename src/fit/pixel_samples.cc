@@ -180,7 +180,7 @@ size_t AggregateSmoothPixels(const Observation& observation,
   const double tolerance = selection_tolerance;
   auto specular_at = [&](const Eigen::Vector3d& n) {
     const ShadingCosines<double> c = ComputeShadingCosines<double>(n, l, kViewDirection);
-    return material.ks * CookTorranceS(c, material.m, material.eta, material.fresnel_angle);
+    return material.ks.maxCoeff() * CookTorranceS(c, material.m, material.eta, material.fresnel_angle);
   };
   auto push = [&](const Eigen::Vector3d& n_sum, double n_dot_l, const double* value, int col, int row, uint8_t censored,
                   float weight) {

@@ -1,25 +1,29 @@
 #include "ctfit/material/material.h"
 
 #include <cmath>
+#include <cstdio>
 #include <limits>
 #include <sstream>
 #include <stdexcept>
 
 #include "ctfit/geometry/sphere.h"
+#include "ctfit/image/color.h"
 #include "ctfit/material/conventions.h"
 
 namespace ctfit {
 namespace {
 constexpr const char* kNames[kNumMaterialParameters] = {
-    "m", "eta", "ks", "kd_r", "kd_g", "kd_b", "ambient_r", "ambient_g", "ambient_b"};
+    "m", "eta", "ks_r", "ks_g", "ks_b", "kd_r", "kd_g", "kd_b", "ambient_r", "ambient_g", "ambient_b"};
 }
 
-const char* MaterialParameterName(int index) {
+const char* MaterialParameterName(int index, bool colored_specular) {
   if (index < 0 || index >= kNumMaterialParameters) return "?";
+  if (index == kParamKs && !colored_specular) return "ks";
   return kNames[index];
 }
 
 std::optional<int> MaterialParameterFromName(const std::string& name) {
+  if (name == "ks") return int(kParamKs);
   for (int i = 0; i < kNumMaterialParameters; ++i) {
     if (name == kNames[i]) return i;
   }
@@ -43,30 +47,50 @@ double MaterialUpperBound(int index) {
 }
 
 MaterialVector Material::ToVector() const {
-  return {m, eta, ks, kd.x(), kd.y(), kd.z(), ambient.x(), ambient.y(), ambient.z()};
+  return {m, eta, ks.x(), ks.y(), ks.z(), kd.x(), kd.y(), kd.z(), ambient.x(), ambient.y(), ambient.z()};
 }
 
-Material Material::FromVector(const MaterialVector& p, FresnelAngle angle) {
+Material Material::FromVector(const MaterialVector& p, FresnelAngle angle, bool colored_specular) {
   Material mat;
   mat.m = p[kParamM];
   mat.eta = p[kParamEta];
-  mat.ks = p[kParamKs];
+  mat.colored_specular = colored_specular;
+  mat.ks = colored_specular ? Eigen::Vector3d(p[kParamKs], p[kParamKsG], p[kParamKsB])
+                            : Eigen::Vector3d::Constant(p[kParamKs]);
   mat.kd = {p[kParamKdR], p[kParamKdG], p[kParamKdB]};
   mat.ambient = {p[kParamAmbientR], p[kParamAmbientG], p[kParamAmbientB]};
   mat.fresnel_angle = angle;
   return mat;
 }
 
+double Material::ks_luminance() const {
+  // Exactly ks for scalar ks (the weights' sum rounds to 1 - 1e-16).
+  return colored_specular ? Rec709Luminance(ks.x(), ks.y(), ks.z()) : ks.x();
+}
+
 void Material::Check() const {
   const MaterialVector p = ToVector();
+  if (!colored_specular && !(ks.x() == ks.y() && ks.x() == ks.z())) {
+    throw std::invalid_argument("ks differs between channels but the material is not colored_specular");
+  }
   for (int i = 0; i < kNumMaterialParameters; ++i) {
     if (!std::isfinite(p[i]) || p[i] < MaterialLowerBound(i) || p[i] > MaterialUpperBound(i)) {
       std::ostringstream s;
-      s << MaterialParameterName(i) << " = " << p[i] << " is outside [" << MaterialLowerBound(i)
+      s << MaterialParameterName(i, colored_specular) << " = " << p[i] << " is outside [" << MaterialLowerBound(i)
         << ", " << MaterialUpperBound(i) << "]";
       throw std::invalid_argument(s.str());
     }
   }
+}
+
+std::string FormatKs(const Material& m) {
+  char text[96];
+  if (m.colored_specular) {
+    std::snprintf(text, sizeof(text), "(%.4g,%.4g,%.4g)", m.ks.x(), m.ks.y(), m.ks.z());
+  } else {
+    std::snprintf(text, sizeof(text), "%.4g", m.ks.x());
+  }
+  return text;
 }
 
 Eigen::Vector3d ShadeMaterial(const Material& material,
@@ -79,7 +103,7 @@ Eigen::Vector3d ShadeMaterial(const Material& material,
   Eigen::Vector3d out;
   for (int ch = 0; ch < 3; ++ch) {
     out[ch] = CookTorranceChannel(
-        diffuse, s, material.ks, material.kd[ch], material.ambient[ch], light_intensity[ch]);
+        diffuse, s, material.ks[ch], material.kd[ch], material.ambient[ch], light_intensity[ch]);
   }
   return out;
 }

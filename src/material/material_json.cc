@@ -16,12 +16,13 @@ using json = nlohmann::ordered_json;
 
 json Vec(const Eigen::Vector3d& v) { return json::array({v.x(), v.y(), v.z()}); }
 
-json ModelBlock(FresnelAngle angle) {
+json ModelBlock(const Material& material) {
   return {{"name", kModelName},
           {"distribution", kDistributionName},
           {"geometry_term", kGeometryTermName},
           {"fresnel", kFresnelName},
-          {"fresnel_angle", FresnelAngleName(angle)},
+          {"fresnel_angle", FresnelAngleName(material.fresnel_angle)},
+          {"specular_colour", material.colored_specular ? kPerChannelSpecular : kScalarSpecular},
           {"formula", kModelFormula},
           {"conventions",
            {{"pixel", kPixelConvention},
@@ -33,8 +34,11 @@ json ModelBlock(FresnelAngle angle) {
             {"light_intensity", "pixel values divided by each light's RGB intensity, so Is = 1"}}}};
 }
 
+// ks: a number, or [r, g, b] for a material with coloured specular.
+json Ks(const Eigen::Vector3d& ks, bool colored_specular) { return colored_specular ? Vec(ks) : json(ks.x()); }
+
 json ParametersBlock(const Material& m) {
-  return {{"m", m.m}, {"eta", m.eta}, {"ks", m.ks}, {"kd", Vec(m.kd)}, {"ambient", Vec(m.ambient)}};
+  return {{"m", m.m}, {"eta", m.eta}, {"ks", Ks(m.ks, m.colored_specular)}, {"kd", Vec(m.kd)}, {"ambient", Vec(m.ambient)}};
 }
 
 json DerivedBlock(const Material& m) {
@@ -48,7 +52,7 @@ json DerivedBlock(const Material& m) {
 json ExportsBlock(const Material& m) {
   json out;
   out["exact"] = {{"albedo", Vec(M_PI * m.kd)},
-                  {"specular_scale", 4.0 * M_PI * m.ks},
+                  {"specular_scale", Ks(4.0 * M_PI * m.ks, m.colored_specular)},
                   {"F0", FresnelNormalIncidence(m.eta)},
                   {"ior", m.eta},
                   {"beckmann_alpha", m.m},
@@ -85,10 +89,10 @@ std::string Dump(const json& j) {
 }
 
 // Parameter names grouped as the JSON writes them (kd and ambient as RGB).
-json PerParameter(const MaterialVector& v) {
+json PerParameter(const MaterialVector& v, bool colored_specular) {
   return {{"m", v[kParamM]},
           {"eta", v[kParamEta]},
-          {"ks", v[kParamKs]},
+          {"ks", Ks({v[kParamKs], v[kParamKsG], v[kParamKsB]}, colored_specular)},
           {"kd", {v[kParamKdR], v[kParamKdG], v[kParamKdB]}},
           {"ambient", {v[kParamAmbientR], v[kParamAmbientG], v[kParamAmbientB]}}};
 }
@@ -118,22 +122,29 @@ std::string FitResultJson(const FitResult& r,
   json j;
   j["schema"] = kMaterialSchema;
   j["ctfit_version"] = kCtfitVersion;
-  j["model"] = ModelBlock(r.material.fresnel_angle);
+  j["model"] = ModelBlock(r.material);
   j["parameters"] = ParametersBlock(r.material);
   j["derived"] = DerivedBlock(r.material);
   j["exports"] = ExportsBlock(r.material);
   json fixed = json::array();
-  for (int i : r.fixed) fixed.push_back(MaterialParameterName(i));
+  const bool colored = r.material.colored_specular;
+  for (int i : r.fixed) fixed.push_back(MaterialParameterName(i, colored));
   j["fixed"] = fixed;
   if (r.covariance_ok) {
-    j["uncertainty"] = PerParameter(r.sigma);
+    j["uncertainty"] = PerParameter(r.sigma, colored);
+    // Over the parameters proper: with scalar ks the tied ks_g, ks_b slots
+    // are left out (they would be copies of ks's row).
+    std::vector<int> order;
+    for (int i = 0; i < kNumMaterialParameters; ++i) {
+      if (!IsTiedParameter(i, colored)) order.push_back(i);
+    }
     json corr;
     corr["order"] = json::array();
-    for (int i = 0; i < kNumMaterialParameters; ++i) corr["order"].push_back(MaterialParameterName(i));
+    for (int i : order) corr["order"].push_back(MaterialParameterName(i, colored));
     corr["matrix"] = json::array();
-    for (int i = 0; i < kNumMaterialParameters; ++i) {
+    for (int i : order) {
       json row = json::array();
-      for (int k = 0; k < kNumMaterialParameters; ++k) row.push_back(r.correlation(i, k));
+      for (int k : order) row.push_back(r.correlation(i, k));
       corr["matrix"].push_back(row);
     }
     j["correlation"] = corr;
@@ -160,7 +171,7 @@ std::string FitResultJson(const FitResult& r,
               {"termination", r.termination},
               {"initial_cost", r.initial_cost},
               {"final_cost", r.final_cost},
-              {"start", PerParameter(r.start)},
+              {"start", PerParameter(r.start, colored)},
               {"initialisation", options.initial ? "given" : "grid scan of (m, eta), linear least squares for ks, kd, ambient"},
               {"grid_cells", r.grid_cells},
               {"rim_fraction", options.selection.rim_fraction},
@@ -214,7 +225,7 @@ std::string RenderTruthJson(const Material& material,
   json j;
   j["schema"] = kMaterialSchema;
   j["ctfit_version"] = kCtfitVersion;
-  j["model"] = ModelBlock(material.fresnel_angle);
+  j["model"] = ModelBlock(material);
   j["parameters"] = ParametersBlock(material);
   j["derived"] = DerivedBlock(material);
   j["render"] = {{"image", image_path},
@@ -251,7 +262,8 @@ Material ParseMaterialJson(const std::string& text, const std::string& label) {
   Material m;
   m.m = Number(p, "m", label);
   m.eta = Number(p, "eta", label);
-  m.ks = Number(p, "ks", label);
+  m.ks = Rgb(p, "ks", label);
+  m.colored_specular = p.contains("ks") && p["ks"].is_array();
   m.kd = Rgb(p, "kd", label);
   m.ambient = p.contains("ambient") ? Rgb(p, "ambient", label) : Eigen::Vector3d::Zero();
   m.fresnel_angle = FresnelAngle::kIncidence;

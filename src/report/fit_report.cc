@@ -54,8 +54,8 @@ void WriteFitReport(const std::string& path,
   cv::Mat canvas(height, width, CV_8UC3, kBackground);
   char line[256];
   const Material& m = result.material;
-  std::snprintf(line, sizeof(line), "ctfit fit: m %.4g  eta %.4g  ks %.4g  kd (%.3g, %.3g, %.3g)  rmse %.3g  %zu px%s",
-                m.m, m.eta, m.ks, m.kd.x(), m.kd.y(), m.kd.z(), result.rmse, result.pixels,
+  std::snprintf(line, sizeof(line), "ctfit fit: m %.4g  eta %.4g  ks %s  kd (%.3g, %.3g, %.3g)  rmse %.3g  %zu px%s",
+                m.m, m.eta, FormatKs(m).c_str(), m.kd.x(), m.kd.y(), m.kd.z(), result.rmse, result.pixels,
                 rows < int(observations.size()) ? "  (first images only)" : "");
   Label(canvas, line, {kGap, 19}, 0.55);
   const char* titles[] = {"input", "fitted", "residual (input - fit)", "pixels used", "row through highlight"};

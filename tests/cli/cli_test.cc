@@ -298,3 +298,50 @@ TEST(Cli, MaskZeroAreaIsLeftOut) {
 }
 
 }  // namespace
+
+namespace {
+
+TEST(Cli, ColoredSpecularFitsAMetalsHighlightPerChannel) {
+  const fs::path d = Dir();
+  const std::string image = (d / "gold.exr").string();
+  const RunResult render = Ctfit("render -o " + image +
+                                 " --m 0.15 --eta 4 --ks 0.9,0.6,0.25 --kd 0.05,0.04,0.02 --ambient 0.01 "
+                                 "--light 0.3,0.4,1 --size 160 --circle 80.3,79.8,64");
+  ASSERT_EQ(render.code, 0) << render.output;
+  EXPECT_TRUE(Load(d / "gold.truth.json")["parameters"]["ks"].is_array());
+  const std::string out = (d / "gold.json").string();
+  const RunResult fit = Ctfit("fit " + image + " --light 0.3,0.4,1 --circle 80.3,79.8,64 --colored-specular "
+                              "--fix eta=4 -q -o " + out);
+  ASSERT_EQ(fit.code, 0) << fit.output;
+  EXPECT_NE(fit.output.find("ks=("), std::string::npos) << fit.output;
+  const auto j = Load(out);
+  EXPECT_EQ(j["model"]["specular_colour"], "per-channel");
+  const double want[] = {0.9, 0.6, 0.25};
+  for (int c = 0; c < 3; ++c) EXPECT_NEAR(j["parameters"]["ks"][c].get<double>(), want[c], 0.01 * want[c]) << c;
+  // The same image with one scalar ks fits visibly worse.
+  const RunResult scalar = Ctfit("fit " + image + " --light 0.3,0.4,1 --circle 80.3,79.8,64 --fix eta=4 -q -o " +
+                                 (d / "gold_scalar.json").string());
+  ASSERT_EQ(scalar.code, 0) << scalar.output;
+  EXPECT_GT(Load(d / "gold_scalar.json")["fit"]["rmse"].get<double>(), 10 * j["fit"]["rmse"].get<double>());
+  // The export carries the colour: glTF's specularColorFactor is warm.
+  const std::string gltf = (d / "gold.gltf").string();
+  ASSERT_EQ(Ctfit("export " + out + " --to gltf -o " + gltf).code, 0);
+  const auto color = Load(gltf)["materials"][0]["extensions"]["KHR_materials_specular"]["specularColorFactor"];
+  EXPECT_GT(color[0].get<double>(), color[1].get<double>());
+  EXPECT_GT(color[1].get<double>(), color[2].get<double>());
+  // And render --material reads the per-channel ks back.
+  const RunResult again = Ctfit("render -o " + (d / "gold_again.exr").string() + " --material " + out);
+  ASSERT_EQ(again.code, 0) << again.output;
+  EXPECT_TRUE(Load(d / "gold_again.truth.json")["parameters"]["ks"].is_array());
+}
+
+TEST(Cli, PerChannelKsFixNeedsColoredSpecular) {
+  const fs::path d = Dir();
+  const RunResult r = Ctfit("fit " + (d / "none.exr").string() + " --light 0,0,1 --fix ks_g=0.5");
+  EXPECT_EQ(r.code, 2) << r.output;
+  EXPECT_NE(r.output.find("--colored-specular"), std::string::npos) << r.output;
+  const RunResult rgb = Ctfit("fit " + (d / "none.exr").string() + " --light 0,0,1 --fix ks=0.5,0.4,0.3");
+  EXPECT_EQ(rgb.code, 2) << rgb.output;
+}
+
+}  // namespace

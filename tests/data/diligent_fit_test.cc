@@ -70,13 +70,36 @@ TEST_F(DiligentFit, JointFitConvergesWithFiniteSigmasAndAPlausibleMaterial) {
   for (int i = 0; i < kNumMaterialParameters; ++i) EXPECT_TRUE(std::isfinite(r.sigma[i])) << MaterialParameterName(i);
   // A sharp plastic highlight: small m, a weak specular, F0 of a plastic.
   EXPECT_LT(r.material.m, 0.05);
-  EXPECT_GT(r.material.ks, 0.0);
+  EXPECT_GT(r.material.ks.x(), 0.0);
   const double f0 = std::pow((r.material.eta - 1) / (r.material.eta + 1), 2);
   EXPECT_GE(f0, 0.02);
   EXPECT_LE(f0, 0.08);
   // The ball is red-brown: kd redder than it is blue.
   EXPECT_GT(r.material.kd.x(), 1.3 * r.material.kd.z());
   for (int c = 0; c < 3; ++c) EXPECT_LT(r.sigma[kParamKdR + c], 0.01 * r.material.kd[c]);
+}
+
+// "ks is neutral" measured, not assumed: with ks free per channel. A
+// dielectric's highlight has the light's colour, which dividing by the
+// calibrated intensities makes white. Measured: ks (0.0220, 0.0174, 0.0193),
+// ratios to their mean 1.13, 0.89, 0.99, each with sigma near 1e-5: the
+// channels' highlights differ by more than the noise explains (the
+// calibration or the camera's channels; this capture cannot tell which), but
+// far less than a metal's (gold-like 0.9, 0.6, 0.25: ratios 1.55, 1.03, 0.43).
+TEST_F(DiligentFit, KsFittedPerChannelIsNeutral) {
+  FitOptions options = Held();
+  options.colored_specular = true;
+  const FitResult r = FitMaterial(observations_, options);
+  ASSERT_TRUE(r.usable) << r.termination;
+  ASSERT_TRUE(r.covariance_ok);
+  const Eigen::Vector3d ks = r.material.ks;
+  std::printf("DiLiGenT ks per channel: %.4f %.4f %.4f (sigma %.2g %.2g %.2g)\n", ks.x(), ks.y(), ks.z(),
+              r.sigma[kParamKs], r.sigma[kParamKsG], r.sigma[kParamKsB]);
+  for (int c = 0; c < 3; ++c) {
+    EXPECT_NEAR(ks[c] / ks.mean(), 1.0, 0.2) << "channel " << c;
+  }
+  // The diffuse colour is not neutral, so neutrality is not the fit's default.
+  EXPECT_GT(r.material.kd.x() / r.material.kd.z(), 1.3);
 }
 
 // Fit every other image, predict the rest (and the other way round): the
@@ -148,7 +171,7 @@ TEST(UwGreyFit, LightsFromTheChromeBallGiveAMostlyDiffuseMaterial) {
   options.fixed[kParamEta] = 1.5;  // not determined by these lights either (the fit warns when free)
   const FitResult r = FitMaterial(observations, options);
   ASSERT_TRUE(r.usable);
-  std::printf("UW grey: m %.3f ks %.3f kd (%.3f, %.3f, %.3f), specular share %.3f\n", r.material.m, r.material.ks,
+  std::printf("UW grey: m %.3f ks %.3f kd (%.3f, %.3f, %.3f), specular share %.3f\n", r.material.m, r.material.ks.x(),
               r.material.kd.x(), r.material.kd.y(), r.material.kd.z(), r.specular_fraction);
   EXPECT_LT(r.specular_fraction, 0.25);
   // Grey: kd about equal in the three channels.

@@ -22,7 +22,7 @@ class Inputs(dict):
 
 
 COMMON = ["Base Color", "Metallic", "Roughness", "IOR"]
-INPUTS = {3: COMMON + ["Specular"], 4: COMMON + ["Specular IOR Level"]}
+INPUTS = {3: COMMON + ["Specular", "Specular Tint"], 4: COMMON + ["Specular IOR Level", "Specular Tint"]}
 
 
 class Material(dict):

@@ -26,6 +26,31 @@ TEST(Conversion, LambertIsExactWithAlbedoPiKd) {
   }
 }
 
+// Per-channel ks (a metal): the targets' scalar layer is fitted at ks's
+// luminance and tinted per channel, so the scalar parameters are those of
+// the luminance material, the tint is ks / luminance, and the mismatch stays
+// that of the luminance material's conversion (the tint is exact where the
+// specular layer is linear in its scale; within 10% measured).
+TEST(Conversion, ColouredKsIsTintedLuminance) {
+  Material gold = testing::MakeMaterial(0.2, 4.0, 0.5, {0.05, 0.04, 0.02}, {0, 0, 0});
+  gold.ks = {0.9, 0.6, 0.25};
+  gold.colored_specular = true;
+  Material grey = gold;
+  grey.SetScalarKs(gold.ks_luminance());
+  for (const TargetModel t : kTargets) {
+    const TargetParameters coloured = ConvertMaterial(gold, t), plain = ConvertMaterial(grey, t);
+    EXPECT_DOUBLE_EQ(coloured.alpha, plain.alpha) << TargetModelName(t);
+    EXPECT_DOUBLE_EQ(coloured.specular, plain.specular) << TargetModelName(t);
+    for (int c = 0; c < 3; ++c) {
+      EXPECT_NEAR(coloured.specular_tint[c], gold.ks[c] / gold.ks_luminance(), 1e-12) << TargetModelName(t);
+      EXPECT_EQ(plain.specular_tint[c], 1.0);
+    }
+    std::printf("%-70s coloured mismatch %.4f, luminance material %.4f\n", TargetModelName(t), coloured.mismatch,
+                plain.mismatch);
+    EXPECT_LT(coloured.mismatch, 1.1 * plain.mismatch + 0.01) << TargetModelName(t);
+  }
+}
+
 // The specular lobe: with the same distribution (Mitsuba's Beckmann,
 // alpha = m) and the Fresnel cosine ctfit's half variant uses, only Smith
 // against Blinn's G differs: the fitted specular scale is near 4 pi ks.
@@ -35,7 +60,7 @@ TEST(Conversion, BeckmannTargetKeepsAlphaAndFourPiKs) {
   EXPECT_DOUBLE_EQ(p.alpha, m.m);
   // (Smith G loses energy at grazing angles that Blinn G keeps; the fitted
   // scale makes up for it, 16% here.)
-  EXPECT_NEAR(p.specular, 4 * M_PI * m.ks, 0.2 * 4 * M_PI * m.ks);
+  EXPECT_NEAR(p.specular, 4 * M_PI * m.ks.x(), 0.2 * 4 * M_PI * m.ks.x());
   // Same distribution: closer than GGX gets.
   EXPECT_LT(p.mismatch, ConvertMaterial(m, TargetModel::kStandardSurface).mismatch);
 }
@@ -47,7 +72,7 @@ TEST(Conversion, StatedMismatchHoldsOnFreshDirections) {
   for (const Material& m : materials) {
     for (const TargetModel t : kTargets) {
       const TargetParameters p = ConvertMaterial(m, t);
-      std::printf("m %.2f eta %.2f ks %.2f -> %-70s alpha %.4f k %.4f albedo %.3f mismatch %.4f\n", m.m, m.eta, m.ks,
+      std::printf("m %.2f eta %.2f ks %.2f -> %-70s alpha %.4f k %.4f albedo %.3f mismatch %.4f\n", m.m, m.eta, m.ks.x(),
                   TargetModelName(t), p.alpha, p.specular, p.albedo.x(), p.mismatch);
       for (unsigned seed : {7u, 8u}) {
         const double fresh = MeasureMismatch(m, p, 200000, seed);
@@ -56,7 +81,7 @@ TEST(Conversion, StatedMismatchHoldsOnFreshDirections) {
       // A fitted conversion is not worse than the unfitted constant factors.
       TargetParameters plain = p;
       plain.alpha = t == TargetModel::kRoughPlastic ? m.m : m.m;
-      plain.specular = 4 * M_PI * m.ks;
+      plain.specular = 4 * M_PI * m.ks.x();
       plain.albedo = M_PI * m.kd;
       EXPECT_LE(p.mismatch, 1.01 * MeasureMismatch(m, plain, 200000, 1)) << TargetModelName(t);
     }

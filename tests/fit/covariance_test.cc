@@ -19,8 +19,12 @@ TEST(Covariance, MatchesCeresDenseSvdCovariance) {
   o.noise_sigma = 0.01;
   const Observation obs = testing::RenderObservation(truth, o);
   const PixelSamples s = SelectPixels(obs, 0, {});
-  for (const std::vector<int>& fixed : {std::vector<int>{}, std::vector<int>{kParamEta, kParamAmbientG}}) {
-    const Parameterisation param(s.v_dot_h, true, true);
+  // Per-channel ks with nothing held; scalar ks (its ks_g, ks_b slots held,
+  // as the fitter holds them); scalar ks with eta and one ambient held too.
+  const std::pair<bool, std::vector<int>> cases[] = {
+      {true, {}}, {false, {kParamKsG, kParamKsB}}, {false, {kParamEta, kParamKsG, kParamKsB, kParamAmbientG}}};
+  for (const auto& [colored, fixed] : cases) {
+    const Parameterisation param(s.v_dot_h, true, true, colored);
     MaterialVector x = param.FromMaterial(truth.ToVector());
     ceres::Problem problem;
     for (size_t b = 0; b < s.size(); b += 100) {
@@ -60,7 +64,19 @@ TEST(Covariance, ReportsRankDeficiencyInsteadOfInventingSigmas) {
   MaterialVector x = param.FromMaterial(truth.ToVector());
   ceres::Problem problem;
   problem.AddResidualBlock(PixelBlockResidual::Create(&s, 0, s.size(), FresnelAngle::kHalf, param), nullptr, x.data());
-  EXPECT_FALSE(ComputeVariableCovariance(problem, x.data(), {}, 1).ok);
+  // Scalar ks: its tied slots held, so the deficiency found is eta's alone.
+  const std::vector<int> tied = {kParamKsG, kParamKsB};
+  problem.SetManifold(x.data(), new ceres::SubsetManifold(kNumMaterialParameters, tied));
+  EXPECT_FALSE(ComputeVariableCovariance(problem, x.data(), tied, 1).ok);
+  // Control: the same problem under incidence Fresnel is determined.
+  ceres::Problem determined;
+  const Material lit = testing::MakeMaterial(0.2, 1.7, 0.4, {0.5, 0.3, 0.2}, {0.01, 0.01, 0.01});
+  const PixelSamples t = SelectPixels(testing::RenderObservation(lit, o), 0, {});
+  MaterialVector y = param.FromMaterial(lit.ToVector());
+  determined.AddResidualBlock(PixelBlockResidual::Create(&t, 0, t.size(), FresnelAngle::kIncidence, param), nullptr,
+                              y.data());
+  determined.SetManifold(y.data(), new ceres::SubsetManifold(kNumMaterialParameters, tied));
+  EXPECT_TRUE(ComputeVariableCovariance(determined, y.data(), tied, 1).ok);
 }
 
 }  // namespace

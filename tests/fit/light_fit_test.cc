@@ -52,7 +52,7 @@ TEST(LightFit, RecoversKnownLightDirectionsOnNoiselessRenders) {
                                 testing::MakeMaterial(0.4, 2.0, 0.3, {0.2, 0.4, 0.6}),
                                 testing::MakeMaterial(0.3, 1.5, 0.0, {0.6, 0.5, 0.4})};
   for (const Material& truth : materials) {
-    SCOPED_TRACE("m " + std::to_string(truth.m) + " ks " + std::to_string(truth.ks));
+    SCOPED_TRACE("m " + std::to_string(truth.m) + " ks " + std::to_string(truth.ks.x()));
     std::vector<Observation> observations;
     for (const Eigen::Vector3d& light : kLights) {
       Observation o = testing::RenderObservation(truth, Scene(light));
@@ -67,7 +67,7 @@ TEST(LightFit, RecoversKnownLightDirectionsOnNoiselessRenders) {
     FitOptions options;
     options.selection.footprint_samples = 1;  // centre samples, like the render
     options.fit_light = true;
-    if (truth.ks == 0.0) options.fixed[kParamEta] = truth.eta;  // no specular: eta means nothing
+    if (truth.ks.x() == 0.0) options.fixed[kParamEta] = truth.eta;  // no specular: eta means nothing
     const FitResult r = FitMaterial(observations, options);
     ASSERT_TRUE(r.usable);
     ASSERT_EQ(r.lights.size(), 3u);
@@ -75,12 +75,12 @@ TEST(LightFit, RecoversKnownLightDirectionsOnNoiselessRenders) {
       EXPECT_LT(AngleBetweenDegrees(r.lights[k], kLights[k]), 0.1) << "light " << k;
       EXPECT_NEAR(r.lights[k].norm(), 1.0, 1e-12);
     }
-    EXPECT_NEAR(r.material.ks, truth.ks, 1e-3 * truth.ks + 1e-6);
-    if (truth.ks > 0) {  // without a lobe there is no m to measure
+    EXPECT_NEAR(r.material.ks.x(), truth.ks.x(), 1e-3 * truth.ks.x() + 1e-6);
+    if (truth.ks.x() > 0) {  // without a lobe there is no m to measure
       EXPECT_NEAR(r.material.m, truth.m, 1e-3 * truth.m);
     }
     for (int c = 0; c < 3; ++c) EXPECT_NEAR(r.material.kd[c], truth.kd[c], 1e-3 * truth.kd[c]);
-    if (truth.ks > 0) {
+    if (truth.ks.x() > 0) {
       EXPECT_NEAR(r.material.eta, truth.eta, 2e-3 * truth.eta);
     }
     ASSERT_EQ(r.light_sigma_deg.size(), 3u);
@@ -102,7 +102,8 @@ TEST(LightFit, CovarianceWithLightsMatchesCeres) {
     samples.push_back(SelectPixels(obs, k, {}));
     lights.push_back(kLights[k].normalized());
   }
-  const Parameterisation param(samples[0].v_dot_h, true, true);
+  // Per-channel ks, so every slot of the block is a variable.
+  const Parameterisation param(samples[0].v_dot_h, true, true, /*colored_specular=*/true);
   MaterialVector x = param.FromMaterial(truth.ToVector());
   ceres::Problem problem;
   for (const PixelSamples& s : samples) {

@@ -59,7 +59,7 @@ TEST(PeerOracle, CentreSampledPeerRenderFitsBackExactly) {
     const FitResult r = FitMaterial({obs}, options);
     EXPECT_NEAR(r.material.m, c.m, 1e-4 * c.m) << cmd;
     EXPECT_NEAR(r.material.eta, c.eta, 1e-4 * c.eta) << cmd;
-    EXPECT_NEAR(r.material.ks, c.ks, 1e-4 * c.ks) << cmd;
+    EXPECT_NEAR(r.material.ks.x(), c.ks, 1e-4 * c.ks) << cmd;
     EXPECT_NEAR(r.material.ambient.z(), 0.03, 1e-5) << cmd;
     EXPECT_LT(r.rmse, 1e-6) << cmd;
   }

@@ -28,9 +28,11 @@ void CheckJacobian(FresnelAngle angle, const MaterialVector& at) {
   const Material truth = testing::MakeMaterial(0.25, 1.6, 0.5, {0.4, 0.3, 0.2}, {0.01, 0.01, 0.01}, angle);
   const PixelSamples samples = SamplesFor(truth, {0.4, 0.3, 1.0});
   ASSERT_GT(samples.size(), 300u);
+  for (const bool colored : {false, true}) {
   for (const bool reparameterise : {false, true}) {
-  SCOPED_TRACE(reparameterise ? "r and amplitude variables" : "plain variables");
-  const Parameterisation parameterisation(0.93, reparameterise, reparameterise);
+  SCOPED_TRACE(std::string(reparameterise ? "r and amplitude variables" : "plain variables") +
+               (colored ? ", ks per channel" : ", scalar ks"));
+  const Parameterisation parameterisation(0.93, reparameterise, reparameterise, colored);
   std::unique_ptr<ceres::CostFunction> cost(
       PixelBlockResidual::Create(&samples, 100, 300, angle, parameterisation));
   ceres::NumericDiffOptions numeric;
@@ -54,16 +56,27 @@ void CheckJacobian(FresnelAngle angle, const MaterialVector& at) {
           << "d r" << row << " / d " << MaterialParameterName(col);
     }
   }
+  // Scalar ks: the ks_g and ks_b slots are not variables (the fitter holds
+  // them); per channel each channel's residuals depend on its own slot only.
+  for (int row = 0; row < autodiff.rows(); ++row) {
+    for (int c = 0; c < 3; ++c) {
+      if (!colored && c == 0) continue;
+      if (colored && row % 3 == c) continue;
+      EXPECT_EQ(autodiff(row, kParamKs + c), 0.0) << "d r" << row << " / d ks slot " << c;
+    }
+  }
+  }
   }
 }
 
 TEST(PixelBlockResidual, AutodiffJacobianMatchesNumericForIncidenceFresnel) {
-  CheckJacobian(FresnelAngle::kIncidence, {0.3, 1.8, 0.4, 0.5, 0.2, 0.3, 0.02, 0.0, 0.01});
-  CheckJacobian(FresnelAngle::kIncidence, {0.08, 4.0, 0.1, 0.9, 0.9, 0.1, 0.1, 0.2, 0.3});
+  CheckJacobian(FresnelAngle::kIncidence, {0.3, 1.8, 0.4, 0.4, 0.4, 0.5, 0.2, 0.3, 0.02, 0.0, 0.01});
+  CheckJacobian(FresnelAngle::kIncidence, {0.08, 4.0, 0.1, 0.1, 0.1, 0.9, 0.9, 0.1, 0.1, 0.2, 0.3});
+  CheckJacobian(FresnelAngle::kIncidence, {0.2, 2.5, 0.9, 0.6, 0.3, 0.05, 0.04, 0.03, 0.01, 0.0, 0.02});  // a metal
 }
 
 TEST(PixelBlockResidual, AutodiffJacobianMatchesNumericForHalfFresnel) {
-  CheckJacobian(FresnelAngle::kHalf, {0.3, 1.8, 0.4, 0.5, 0.2, 0.3, 0.02, 0.0, 0.01});
+  CheckJacobian(FresnelAngle::kHalf, {0.3, 1.8, 0.4, 0.4, 0.4, 0.5, 0.2, 0.3, 0.02, 0.0, 0.01});
 }
 
 TEST(PixelBlockResidual, IsZeroAtTheTruth) {
@@ -101,7 +114,7 @@ TEST(PixelBlockResidual, AutodiffJacobianMatchesNumericWithTheLightAndARobustLos
     ceres::GradientChecker::ProbeResults results;
     // A material and light away from the truth, so residuals are large
     // enough for the robust losses' outer branches.
-    MaterialVector p = parameterisation.FromMaterial({0.3, 1.8, 0.4, 0.5, 0.2, 0.3, 0.02, 0.0, 0.01});
+    MaterialVector p = parameterisation.FromMaterial({0.3, 1.8, 0.4, 0.4, 0.4, 0.5, 0.2, 0.3, 0.02, 0.0, 0.01});
     Eigen::Vector3d light = Eigen::Vector3d(0.45, 0.25, 1.0).normalized();
     const double* blocks[] = {p.data(), light.data()};
     checker.Probe(blocks, 1e-7, &results);
@@ -135,7 +148,7 @@ TEST(PixelBlockResidual, LightBlockAgreesWithPrecomputedCosines) {
       PixelBlockResidual::Create(&samples, 0, samples.size(), FresnelAngle::kIncidence, parameterisation));
   std::unique_ptr<ceres::CostFunction> fitted(PixelBlockResidual::Create(
       &samples, 0, samples.size(), FresnelAngle::kIncidence, parameterisation, {}, true));
-  MaterialVector p = parameterisation.FromMaterial({0.2, 1.5, 0.4, 0.5, 0.2, 0.3, 0.02, 0.0, 0.01});
+  MaterialVector p = parameterisation.FromMaterial({0.2, 1.5, 0.4, 0.4, 0.4, 0.5, 0.2, 0.3, 0.02, 0.0, 0.01});
   Eigen::Vector3d l = light.normalized();
   const double* one[] = {p.data()};
   const double* two[] = {p.data(), l.data()};
@@ -173,12 +186,14 @@ TEST(FastPixelBlockResidual, EqualsTheAutodiffResidualAndJacobian) {
   for (const FresnelAngle angle : {FresnelAngle::kIncidence, FresnelAngle::kHalf}) {
     for (const bool reparameterise : {false, true}) {
       for (const LossKind kind : {LossKind::kNone, LossKind::kHuber, LossKind::kCauchy}) {
-        const Parameterisation param(0.93, reparameterise, reparameterise);
+       for (const bool colored : {false, true}) {
+        const Parameterisation param(0.93, reparameterise, reparameterise, colored);
         const RobustLoss loss{kind, 0.02};
         std::unique_ptr<ceres::CostFunction> reference(PixelBlockResidual::Create(&s, 0, s.size(), angle, param, loss));
         const FastPixelBlockResidual fast(&s, 0, s.size(), angle, param, loss);
         ASSERT_EQ(fast.num_residuals(), reference->num_residuals());
-        MaterialVector x = param.FromMaterial({0.15, 1.8, 0.4, 0.5, 0.2, 0.3, 0.02, 0.0, 0.01});
+        MaterialVector x = param.FromMaterial({0.15, 1.8, 0.4, colored ? 0.3 : 0.4, colored ? 0.2 : 0.4, 0.5, 0.2, 0.3,
+                                               0.02, 0.0, 0.01});
         const double* blocks[] = {x.data()};
         const size_t n = size_t(fast.num_residuals());
         std::vector<double> ra(n), rb(n), ja(n * kNumMaterialParameters), jb(n * kNumMaterialParameters);
@@ -190,8 +205,10 @@ TEST(FastPixelBlockResidual, EqualsTheAutodiffResidualAndJacobian) {
         for (size_t i = 0; i < ja.size(); ++i) {
           ASSERT_NEAR(ja[i], jb[i], 1e-10 * std::max(1.0, std::abs(ja[i])))
               << "row " << i / kNumMaterialParameters << " d/d " << MaterialParameterName(int(i % kNumMaterialParameters))
-              << " " << FresnelAngleName(angle) << " " << LossKindName(kind) << " reparameterised " << reparameterise;
+              << " " << FresnelAngleName(angle) << " " << LossKindName(kind) << " reparameterised " << reparameterise
+              << " colored " << colored;
         }
+       }
       }
     }
   }

@@ -22,7 +22,7 @@ FitOptions CentreSampled() {
 
 std::string Describe(const Case& c) {
   std::ostringstream s;
-  s << "m=" << c.truth.m << " eta=" << c.truth.eta << " ks=" << c.truth.ks << " kd=("
+  s << "m=" << c.truth.m << " eta=" << c.truth.eta << " ks=" << c.truth.ks.x() << " kd=("
     << c.truth.kd.transpose() << ") light=(" << c.light.transpose() << ") "
     << FresnelAngleName(c.truth.fresnel_angle);
   return s.str();
@@ -108,7 +108,7 @@ TEST(RoundTrip, RecoversTheTruthFromADeliberatelyWrongStart) {
   ASSERT_TRUE(r.usable);
   ExpectRelative(r.material.m, 0.15, 1e-4, "m", "wrong start");
   ExpectRelative(r.material.eta, 1.7, 1e-4, "eta", "wrong start");
-  ExpectRelative(r.material.ks, 0.5, 1e-4, "ks", "wrong start");
+  ExpectRelative(r.material.ks.x(), 0.5, 1e-4, "ks", "wrong start");
   ExpectRelative(r.material.kd.x(), 0.6, 1e-4, "kd_r", "wrong start");
 }
 
@@ -139,7 +139,7 @@ TEST(RoundTrip, NoisySrgb8RecoversRoughnessDiffuseAndSpecular) {
     const FitResult r = FitMaterial({obs}, held);
     ASSERT_TRUE(r.usable);
     ExpectRelative(r.material.m, c.truth.m, 0.03, "m", where);
-    ExpectRelative(r.material.ks, c.truth.ks, 0.10, "ks", where);
+    ExpectRelative(r.material.ks.x(), c.truth.ks.x(), 0.10, "ks", where);
     for (int ch = 0; ch < 3; ++ch) ExpectRelative(r.material.kd[ch], c.truth.kd[ch], 0.02, "kd", where);
     EXPECT_TRUE(r.covariance_ok) << where;
     EXPECT_GT(r.sigma[kParamM], 0.0);
@@ -157,9 +157,9 @@ TEST(RoundTrip, WarnsThatEtaIsUndeterminedForOneLightWithHalfFresnel) {
   for (const auto& w : r.warnings) warned = warned || w.find("eta is not determined") != std::string::npos;
   EXPECT_TRUE(warned);
   // ks * F is what the data fix.
-  EXPECT_NEAR(r.material.ks * FresnelDielectric(obs.light.normalized().dot((obs.light.normalized() + kViewDirection).normalized()), r.material.eta),
-              c.truth.ks * FresnelDielectric(c.light.normalized().dot((c.light.normalized() + kViewDirection).normalized()), c.truth.eta),
-              1e-4 * c.truth.ks);
+  EXPECT_NEAR(r.material.ks.x() * FresnelDielectric(obs.light.normalized().dot((obs.light.normalized() + kViewDirection).normalized()), r.material.eta),
+              c.truth.ks.x() * FresnelDielectric(c.light.normalized().dot((c.light.normalized() + kViewDirection).normalized()), c.truth.eta),
+              1e-4 * c.truth.ks.x());
 }
 
 // A limit of the model, not of the fitter: with the light at the camera, the
@@ -213,9 +213,9 @@ TEST(PixelFootprint, SupersampledRenderOfASharpHighlightFitsBackWithinOnePercent
   }
   // The bias the footprint removes is real: centre samples miss by more.
   const FitResult centre = FitMaterial({obs}, CentreSampled());
-  EXPECT_GT(std::abs(centre.material.ks / c.truth.ks - 1), 0.02);
+  EXPECT_GT(std::abs(centre.material.ks.x() / c.truth.ks.x() - 1), 0.02);
   std::printf("footprint: ks %.4f (centre samples %.4f), eta %.4f (%.4f); truth 0.3, 1.4; %zu pixels integrated\n",
-              integrated.material.ks, centre.material.ks, integrated.material.eta, centre.material.eta,
+              integrated.material.ks.x(), centre.material.ks.x(), integrated.material.eta, centre.material.eta,
               integrated.footprint_pixels);
 }
 

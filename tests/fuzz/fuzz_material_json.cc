@@ -16,7 +16,7 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
     const ctfit::Material m = ctfit::ParseMaterialJson(text, "fuzz.json");
     // Whatever the reader accepts, the rest of ctfit must be able to use.
     m.Check();
-    if (!std::isfinite(m.m) || !std::isfinite(m.eta) || !std::isfinite(m.ks)) std::abort();
+    if (!std::isfinite(m.m) || !std::isfinite(m.eta) || !std::isfinite(m.ks.x())) std::abort();
   } catch (const std::exception&) {
   }
   return 0;

@@ -11,7 +11,7 @@ namespace {
 
 TEST(MaterialJson, TruthSidecarReadsBackAsTheSameMaterial) {
   Material m;
-  m.m = 0.21; m.eta = 1.9; m.ks = 0.33; m.kd = {0.1, 0.2, 0.3}; m.ambient = {0.01, 0.0, 0.02};
+  m.m = 0.21; m.eta = 1.9; m.SetScalarKs(0.33); m.kd = {0.1, 0.2, 0.3}; m.ambient = {0.01, 0.0, 0.02};
   m.fresnel_angle = FresnelAngle::kHalf;
   const std::string text = RenderTruthJson(m, RenderOptions(), "x.exr", "float linear");
   const Material back = ParseMaterialJson(text, "truth");

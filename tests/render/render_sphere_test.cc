@@ -7,7 +7,7 @@ namespace {
 
 Material Plastic() {
   Material m;
-  m.m = 0.3; m.eta = 1.5; m.ks = 0.4; m.kd = {0.5, 0.3, 0.2}; m.ambient = {0.02, 0.02, 0.02};
+  m.m = 0.3; m.eta = 1.5; m.SetScalarKs(0.4); m.kd = {0.5, 0.3, 0.2}; m.ambient = {0.02, 0.02, 0.02};
   return m;
 }
 
@@ -48,7 +48,7 @@ TEST(RenderSphere, SilhouetteIsAntiAliased) {
   o.circle = {32.0, 32.0, 20.25};
   o.background = {1, 1, 1};
   Material black = Plastic();
-  black.kd.setZero(); black.ks = 0; black.ambient.setZero();
+  black.kd.setZero(); black.SetScalarKs(0); black.ambient.setZero();
   const Image img = RenderSphere(black, o);
   // Row 31 (centre y 31.5) crosses the edge near x = 52.25: pixel 52 is part
   // covered, so neither the sphere's 0 nor the background's 1.

@@ -22,7 +22,7 @@ inline Material MakeMaterial(double m, double eta, double ks, Eigen::Vector3d kd
                              Eigen::Vector3d ambient = {0.01, 0.015, 0.02},
                              FresnelAngle angle = FresnelAngle::kIncidence) {
   Material mat;
-  mat.m = m; mat.eta = eta; mat.ks = ks; mat.kd = kd; mat.ambient = ambient; mat.fresnel_angle = angle;
+  mat.m = m; mat.eta = eta; mat.SetScalarKs(ks); mat.kd = kd; mat.ambient = ambient; mat.fresnel_angle = angle;
   return mat;
 }
 

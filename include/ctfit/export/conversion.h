@@ -40,6 +40,11 @@ struct TargetParameters {
   double specular = 1.0;            // the specular layer's scale k (1 = physical; glTF: specularFactor
                                     // up to 1, beyond it specularColorFactor)
   Eigen::Vector3d albedo{0.5, 0.5, 0.5};  // diffuse albedo (base color), linear
+  // Per-channel factor on the specular layer: ks / ks's Rec. 709 luminance
+  // for a material with coloured specular, (1, 1, 1) for scalar ks. The
+  // scalar parameters above are fitted to the luminance material; the tint
+  // then scales each channel's layer, as ks_c does in ctfit's model.
+  Eigen::Vector3d specular_tint{1.0, 1.0, 1.0};
   double mismatch = 0.0;            // MeasureMismatch against ctfit's BRDF (100000 pairs, seed 1)
   double exact_albedo_factor = 0.0; // pi: rho = pi kd before any fitting
   double exact_specular_factor = 0.0;  // 4 pi: k = 4 pi ks before any fitting

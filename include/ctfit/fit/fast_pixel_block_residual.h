@@ -5,8 +5,8 @@
 // The model is linear in 7 of the 9 variables: with the specular factor
 // Q(m, eta) = S(m, eta) / F(c_ref, eta) (or S where ks is held, see
 // parameterisation.h),
-//   r_c = ambient_c + kd_c max(n.l, 0) + A Q(m, eta) - I_c,
-// so dr_c/dA = Q, dr_c/dkd_c = max(n.l, 0), dr_c/dambient_c = 1 need no
+//   r_c = ambient_c + kd_c max(n.l, 0) + A_c Q(m, eta) - I_c,
+// (A_c = A for scalar ks) so dr_c/dA_c = Q, dr_c/dkd_c = max(n.l, 0), dr_c/dambient_c = 1 need no
 // differentiation, and only Q is evaluated with dual numbers, of dimension 2
 // (m and the eta slot) instead of 9. The autodiff functor stays the reference
 // (tests compare the two to 1e-12) and serves fitted lights.
@@ -47,7 +47,6 @@ class FastPixelBlockResidual final : public ceres::CostFunction {
     const Jet inverse_fref = parameterisation_.ks_as_amplitude()
                                  ? Jet(1.0) / FresnelDielectric(Jet(parameterisation_.reference_cosine()), eta)
                                  : Jet(1.0);
-    const double amplitude = x[kParamKs];
     const Jet v_dot_h(s.v_dot_h);
     double* jac = jacobians ? jacobians[0] : nullptr;
     double* r = residuals;
@@ -72,6 +71,8 @@ class FastPixelBlockResidual final : public ceres::CostFunction {
       const Jet q = specular * inverse_fref;
       const double scale = s.weight.empty() ? 1.0 : std::sqrt(double(s.weight[i]));
       for (int c = 0; c < 3; ++c) {
+        const int ks_slot = parameterisation_.KsSlot(c);
+        const double amplitude = x[ks_slot];
         double value = x[kParamAmbientR + c] + x[kParamKdR + c] * diffuse + amplitude * q.a - s.value[3 * i + c];
         // d(residual)/d(value): 0 where a censored pixel's prediction is above
         // it, the robust loss's slope otherwise.
@@ -94,7 +95,7 @@ class FastPixelBlockResidual final : public ceres::CostFunction {
           for (int k = 0; k < kNumMaterialParameters; ++k) row[k] = 0.0;
           row[kParamM] = slope * amplitude * q.v[0];
           row[kParamEta] = slope * amplitude * q.v[1];
-          row[kParamKs] = slope * q.a;
+          row[ks_slot] = slope * q.a;
           row[kParamKdR + c] = slope * diffuse;
           row[kParamAmbientR + c] = slope;
         }

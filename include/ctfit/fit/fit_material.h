@@ -33,6 +33,9 @@ struct FitOptions {
   // Fit each observation's light direction with the material (--fit-light),
   // starting from Observation::light.
   bool fit_light = false;
+  // ks per channel (--colored-specular, for metals) instead of one scalar;
+  // then fixed[kParamKsG] and fixed[kParamKsB] may be given too.
+  bool colored_specular = false;
   RobustLoss loss;                   // applied per pixel residual
   // Called with a progress line (iteration, cost, elapsed) while the fit runs
   // longer than a second; nothing if empty.
@@ -45,7 +48,7 @@ struct FitOptions {
 struct FitResult {
   Material material;
   MaterialVector start{};            // where the optimiser started
-  std::vector<int> fixed;            // indices of held parameters
+  std::vector<int> fixed;            // indices of held parameters (not the tied ks_g, ks_b of scalar ks)
   // Standard deviations (0 for held parameters) and correlations; valid only
   // if covariance_ok.
   MaterialVector sigma{};

@@ -1,8 +1,9 @@
 #pragma once
 // A starting point for the fit that needs no user input.
 //
-// For fixed (m, eta) the model I_c = ambient_c + kd_c (n.l) + ks S(m, eta) is
-// linear in (ks, kd, ambient). So scan a grid of (m, eta), solve the linear part
+// For fixed (m, eta) the model I_c = ambient_c + kd_c (n.l) + ks_c S(m, eta) is
+// linear in (ks, kd, ambient) (ks one scalar, or per channel with
+// colored_specular). So scan a grid of (m, eta), solve the linear part
 // by least squares (non-negative, with any --fix'ed values held) in each cell,
 // and start from the cell with the smallest squared error. The nonlinear fit
 // then starts in the right basin instead of wherever a fixed guess puts it.
@@ -32,7 +33,8 @@ struct GridScanResult {
 // Throws std::invalid_argument if there are no pixels.
 GridScanResult InitializeByGridScan(const std::vector<PixelSamples>& samples,
                                     const FixedParameters& fixed,
-                                    FresnelAngle angle);
+                                    FresnelAngle angle,
+                                    bool colored_specular = false);
 
 // Solves min |A x - b|^2 over the linear parameters (ks, kd, ambient) with
 // x >= 0 and fixed entries held, given per-pixel diffuse cosine and specular
@@ -41,6 +43,7 @@ double SolveLinearPart(const std::vector<double>& diffuse,
                        const std::vector<double>& specular,
                        const std::vector<double>& value,
                        const FixedParameters& fixed,
-                       MaterialVector* params);
+                       MaterialVector* params,
+                       bool colored_specular = false);
 
 }  // namespace ctfit

@@ -13,7 +13,11 @@
 //     the Fresnel cosine at the highlight's peak (there n = h, so n.l = v.h
 //     too). The data fix A directly; eta only shapes F over the sphere. In
 //     (ks, eta) the optimiser crawls along the valley ks F = const.
+//     With colored specular (--colored-specular) each channel's ks slot is
+//     its channel's amplitude A_c = ks_c F(c_ref, eta).
 // A held (--fix) parameter keeps its own slot, unchanged, so it is held exactly.
+// With scalar ks (the default) the ks_g and ks_b slots are not variables: the
+// material's ks_g and ks_b are copies of ks_r (and the fit holds those slots).
 
 #include <Eigen/Core>
 #include <optional>
@@ -25,9 +29,14 @@ namespace ctfit {
 
 class Parameterisation {
  public:
-  // reference_cosine: c_ref; reparameterise_eta / _ks: false where held.
-  Parameterisation(double reference_cosine, bool reparameterise_eta, bool reparameterise_ks)
-      : reference_cosine_(reference_cosine), eta_as_r_(reparameterise_eta), ks_as_amplitude_(reparameterise_ks) {}
+  // reference_cosine: c_ref; reparameterise_eta / _ks: false where held (any
+  // ks slot, for colored specular).
+  Parameterisation(double reference_cosine, bool reparameterise_eta, bool reparameterise_ks,
+                   bool colored_specular = false)
+      : reference_cosine_(reference_cosine),
+        eta_as_r_(reparameterise_eta),
+        ks_as_amplitude_(reparameterise_ks),
+        colored_specular_(colored_specular) {}
 
   // Optimiser variables x -> material parameters p (any scalar type).
   template <typename T>
@@ -35,9 +44,14 @@ class Parameterisation {
     for (int i = 0; i < kNumMaterialParameters; ++i) p[i] = x[i];
     if (eta_as_r_) p[kParamEta] = (T(1.0) + x[kParamEta]) / (T(1.0) - x[kParamEta]);
     if (ks_as_amplitude_) {
-      p[kParamKs] = x[kParamKs] / FresnelDielectric(T(reference_cosine_), p[kParamEta]);
+      const T inverse_f = T(1.0) / FresnelDielectric(T(reference_cosine_), p[kParamEta]);
+      for (int c = 0; c < (colored_specular_ ? 3 : 1); ++c) p[kParamKs + c] = x[kParamKs + c] * inverse_f;
     }
+    if (!colored_specular_) p[kParamKsG] = p[kParamKsB] = p[kParamKs];
   }
+
+  // The variable slot that carries channel c's specular weight.
+  int KsSlot(int channel) const { return colored_specular_ ? kParamKs + channel : kParamKs; }
 
   MaterialVector ToMaterial(const MaterialVector& x) const;
   MaterialVector FromMaterial(const MaterialVector& p) const;
@@ -48,12 +62,14 @@ class Parameterisation {
   double reference_cosine() const { return reference_cosine_; }
   bool eta_as_r() const { return eta_as_r_; }
   bool ks_as_amplitude() const { return ks_as_amplitude_; }
+  bool colored_specular() const { return colored_specular_; }
   double UpperBound(int i) const;
 
  private:
   double reference_cosine_;
   bool eta_as_r_;
   bool ks_as_amplitude_;
+  bool colored_specular_;
 };
 
 }  // namespace ctfit

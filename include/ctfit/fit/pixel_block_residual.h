@@ -2,7 +2,7 @@
 // Residuals of a block of pixels against the Cook-Torrance model, for Ceres.
 //
 // Model (brdf/cook_torrance.h): for pixel i and channel c
-//   r_ic = ambient_c + kd_c max(n.l, 0) + ks S(m, eta) - I_ic
+//   r_ic = ambient_c + kd_c max(n.l, 0) + ks_c S(m, eta) - I_ic
 // with I the pixel value divided by the light's intensity (so Is = 1), S and
 // max(n.l, 0) averaged over the pixel's footprint where it has one; for a
 // saturated pixel only r_ic = min(r_ic, 0) (pixel_samples.h); then the robust
@@ -103,7 +103,6 @@ class PixelBlockResidual {
     parameterisation_.ToMaterial(variables, material);
     const T& m = material[kParamM];
     const T& eta = material[kParamEta];
-    const T& ks = material[kParamKs];
     const T one(1.0);
     T* r = residuals;
     for (size_t i = begin_; i < end_; ++i) {
@@ -134,7 +133,8 @@ class PixelBlockResidual {
       }
       const double scale = s.weight.empty() ? 1.0 : std::sqrt(double(s.weight[i]));
       for (int c = 0; c < 3; ++c) {
-        T residual = CookTorranceChannel(diffuse, specular, ks, material[kParamKdR + c],
+        // ks per channel: ks_r, ks_g, ks_b (copies of ks_r for scalar ks).
+        T residual = CookTorranceChannel(diffuse, specular, material[kParamKs + c], material[kParamKdR + c],
                                          material[kParamAmbientR + c], one) -
                      T(s.value[3 * i + c]);
         // A saturated pixel only says the truth is not darker than its value:

@@ -24,8 +24,11 @@ inline constexpr const char* kCameraConvention =
     "camera frame x right, y up, z toward the camera; orthographic, v = (0,0,1); "
     "n = ((x-cx)/r, -(y-cy)/r, sqrt(1-rho^2)); light = unit vector toward the light";
 inline constexpr const char* kColourConvention =
-    "per-channel linear RGB; 8-bit inputs decoded as sRGB unless told otherwise; ks one "
-    "scalar for all channels";
+    "per-channel linear RGB; 8-bit inputs decoded as sRGB unless told otherwise; kd and ambient "
+    "per channel; ks one scalar for all channels unless model.specular_colour is 'per-channel'";
+// model.specular_colour: how ks is shared between channels.
+inline constexpr const char* kScalarSpecular = "scalar";
+inline constexpr const char* kPerChannelSpecular = "per-channel";
 
 // "incidence" or "half".
 const char* FresnelAngleName(FresnelAngle angle);

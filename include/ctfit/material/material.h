@@ -14,7 +14,9 @@ namespace ctfit {
 enum MaterialParameter : int {
   kParamM = 0,     // RMS slope m, unitless
   kParamEta,       // relative refractive index eta
-  kParamKs,        // specular weight ks (one scalar for all channels)
+  kParamKs,        // specular weight ks, red (or the one scalar for all channels)
+  kParamKsG,       // specular weight ks, green and blue; in a scalar-ks
+  kParamKsB,       //   material (the default) these equal ks_r (parameterisation.h)
   kParamKdR,       // diffuse weight kd, red; green and blue follow
   kParamKdG,
   kParamKdB,
@@ -26,10 +28,17 @@ enum MaterialParameter : int {
 
 using MaterialVector = std::array<double, kNumMaterialParameters>;
 
-// Names used in JSON and on the command line: m, eta, ks, kd_r, kd_g, kd_b,
-// ambient_r, ambient_g, ambient_b.
-const char* MaterialParameterName(int index);
+// Names used in JSON and on the command line: m, eta, ks_r, ks_g, ks_b, kd_r,
+// kd_g, kd_b, ambient_r, ambient_g, ambient_b. With scalar ks (the default)
+// the three ks slots are one parameter, named "ks" (the ks_r slot).
+const char* MaterialParameterName(int index, bool colored_specular = true);
+// "ks" names the ks_r slot.
 std::optional<int> MaterialParameterFromName(const std::string& name);
+// True for the ks_g and ks_b slots of a scalar-ks material: copies of ks_r,
+// not parameters of their own.
+inline bool IsTiedParameter(int index, bool colored_specular) {
+  return !colored_specular && (index == kParamKsG || index == kParamKsB);
+}
 
 // Bounds the fitter keeps parameters within (issue 2 / docs/material-json.md).
 inline constexpr double kMinRoughness = 0.005;
@@ -42,17 +51,34 @@ double MaterialUpperBound(int index);  // +inf where unbounded
 struct Material {
   double m = 0.3;
   double eta = 1.5;
-  double ks = 0.5;
+  // Specular weight per channel. One scalar for all channels unless
+  // colored_specular (--colored-specular, for metals); then the entries
+  // are equal and the JSON writes a number.
+  Eigen::Vector3d ks{0.5, 0.5, 0.5};
+  bool colored_specular = false;
   Eigen::Vector3d kd{0.5, 0.5, 0.5};
   Eigen::Vector3d ambient{0.0, 0.0, 0.0};
   FresnelAngle fresnel_angle = FresnelAngle::kIncidence;
 
   MaterialVector ToVector() const;
-  static Material FromVector(const MaterialVector& p, FresnelAngle angle);
+  // With colored_specular false, ks is taken from the ks_r slot for all
+  // channels.
+  static Material FromVector(const MaterialVector& p, FresnelAngle angle, bool colored_specular = false);
+  // One number for ks where a single one is wanted (summaries, exports'
+  // scalar fits): the Rec. 709 luminance of the per-channel weights, which is
+  // ks itself when they are equal.
+  double ks_luminance() const;
+  void SetScalarKs(double value) {
+    ks.setConstant(value);
+    colored_specular = false;
+  }
   // Throws std::invalid_argument naming the parameter unless every value is
   // finite and within the bounds above.
   void Check() const;
 };
+
+// "0.3", or "(0.9,0.6,0.4)" for coloured specular: ks for one-line summaries.
+std::string FormatKs(const Material& material);
 
 // Evaluates the model with doubles at one surface point: RGB linear value.
 Eigen::Vector3d ShadeMaterial(const Material& material,

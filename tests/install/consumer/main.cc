@@ -7,7 +7,7 @@
 
 int main() {
   ctfit::Material truth;
-  truth.m = 0.25, truth.eta = 1.6, truth.ks = 0.4, truth.kd = {0.5, 0.3, 0.2};
+  truth.m = 0.25, truth.eta = 1.6, truth.ks.setConstant(0.4), truth.kd = {0.5, 0.3, 0.2};
   ctfit::RenderOptions scene;  // 256 x 256, sphere in the middle, light (0.3, 0.4, 1)
   ctfit::Observation picture;
   picture.image = std::make_shared<ctfit::Image>(ctfit::RenderSphere(truth, scene));
@@ -15,7 +15,7 @@ int main() {
   picture.light = scene.light;
   const ctfit::FitResult fit = ctfit::FitMaterial({picture}, ctfit::FitOptions{});
   const ctfit::Material& m = fit.material;
-  std::printf("m %.4f eta %.4f ks %.4f kd %.4f %.4f %.4f (sigma m %.2g), %d iterations\n", m.m, m.eta, m.ks,
+  std::printf("m %.4f eta %.4f ks %.4f kd %.4f %.4f %.4f (sigma m %.2g), %d iterations\n", m.m, m.eta, m.ks.x(),
               m.kd.x(), m.kd.y(), m.kd.z(), fit.sigma[ctfit::kParamM], fit.iterations);
   return std::abs(m.m - truth.m) < 1e-3 && std::abs(m.eta - truth.eta) < 1e-2 ? 0 : 1;
 }

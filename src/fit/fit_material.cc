@@ -62,7 +62,8 @@ class MaterialProblem {
   };
 
   // lights: empty, or one unit 3-vector per observation, fitted on the
-  // sphere.
+  // sphere. `fixed` may name the tied ks_g, ks_b slots of scalar ks: they are
+  // not in the problem's material block (its first NumVariables() slots).
   MaterialProblem(const std::vector<PixelSamples>& samples,
                   const Parameterisation& parameterisation,
                   const std::vector<int>& fixed,
@@ -89,16 +90,21 @@ class MaterialProblem {
     for (double* light : lights) {
       if (problem_.HasParameterBlock(light)) problem_.SetManifold(light, new ceres::SphereManifold<3>());
     }
-    for (int i = 0; i < kNumMaterialParameters; ++i) {
+    const int n = parameterisation.NumVariables();
+    for (int i = 0; i < n; ++i) {
       problem_.SetParameterLowerBound(variables, i, parameterisation.LowerBound(i));
       if (std::isfinite(parameterisation.UpperBound(i))) {
         problem_.SetParameterUpperBound(variables, i, parameterisation.UpperBound(i));
       }
     }
-    if (int(fixed.size()) == kNumMaterialParameters) {
+    std::vector<int> held;
+    for (int i : fixed) {
+      if (i < n) held.push_back(i);
+    }
+    if (int(held.size()) == n) {
       problem_.SetParameterBlockConstant(variables);
-    } else if (!fixed.empty()) {
-      problem_.SetManifold(variables, new ceres::SubsetManifold(kNumMaterialParameters, fixed));
+    } else if (!held.empty()) {
+      problem_.SetManifold(variables, new ceres::SubsetManifold(n, held));
     }
   }
 

@@ -11,14 +11,18 @@
 namespace ctfit {
 namespace {
 
-// Linear unknowns x = (ks_r, ks_g, ks_b, kd_r, kd_g, kd_b, ambient_r,
-// ambient_g, ambient_b): material parameters kParamKs .. kParamAmbientB,
+// Linear unknowns x = (ks_r, kd_r, kd_g, kd_b, ambient_r, ambient_g,
+// ambient_b, ks_g, ks_b): material parameters kParamKs .. kParamKsB,
 // contiguous. With scalar ks, ks_r serves all three channels and the ks_g and
 // ks_b unknowns are held (their columns are empty) and copied afterwards.
 constexpr int kNumLinear = 9;
 constexpr int kFirstLinear = kParamKs;
-static_assert(kParamAmbientB - kParamKs + 1 == kNumLinear, "linear parameters are contiguous");
-constexpr int kLinearKs = 0, kLinearKd = 3, kLinearAmbient = 6;
+static_assert(kParamKsB - kParamKs + 1 == kNumLinear, "linear parameters are contiguous");
+constexpr int kLinearKd = kParamKdR - kFirstLinear, kLinearAmbient = kParamAmbientR - kFirstLinear;
+// Channel c's ks unknown.
+constexpr int LinearKs(int c, bool colored_specular) {
+  return (colored_specular ? KsParameter(c) : kParamKs) - kFirstLinear;
+}
 
 using Matrix9 = Eigen::Matrix<double, kNumLinear, kNumLinear>;
 using Vector9 = Eigen::Matrix<double, kNumLinear, 1>;
@@ -34,7 +38,7 @@ void NormalEquations(const Moments& mo, bool colored_specular, Matrix9* a, Vecto
   a->setZero();
   b->setZero();
   for (int c = 0; c < 3; ++c) {
-    const int ks = kLinearKs + (colored_specular ? c : 0), kd = kLinearKd + c, ambient = kLinearAmbient + c;
+    const int ks = LinearKs(c, colored_specular), kd = kLinearKd + c, ambient = kLinearAmbient + c;
     (*a)(ks, ks) += mo.ss;
     (*a)(ks, kd) = (*a)(kd, ks) = mo.sd;
     (*a)(ks, ambient) = (*a)(ambient, ks) = mo.s;
@@ -91,7 +95,7 @@ double SolveNonNegative(const Matrix9& a, const Vector9& b, double ii,
 std::array<std::optional<double>, kNumLinear> HeldLinear(const FixedParameters& fixed, bool colored_specular) {
   std::array<std::optional<double>, kNumLinear> held;
   for (int j = 0; j < kNumLinear; ++j) held[j] = fixed[kFirstLinear + j];
-  if (!colored_specular) held[kLinearKs + 1] = held[kLinearKs + 2] = 0.0;  // not unknowns: copies of ks_r
+  if (!colored_specular) held[LinearKs(1, true)] = held[LinearKs(2, true)] = 0.0;  // not unknowns: copies of ks_r
   return held;
 }
 

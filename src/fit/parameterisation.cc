@@ -18,7 +18,7 @@ MaterialVector Parameterisation::FromMaterial(const MaterialVector& p) const {
   if (eta_as_r_) x[kParamEta] = EtaToR(p[kParamEta]);
   if (ks_as_amplitude_) {
     const double f = FresnelDielectric(reference_cosine_, p[kParamEta]);
-    for (int c = 0; c < 3; ++c) x[kParamKs + c] = p[kParamKs + c] * f;
+    for (int c = 0; c < 3; ++c) x[KsParameter(c)] = p[KsParameter(c)] * f;
   }
   return x;
 }

@@ -13,7 +13,7 @@
 namespace ctfit {
 namespace {
 constexpr const char* kNames[kNumMaterialParameters] = {
-    "m", "eta", "ks_r", "ks_g", "ks_b", "kd_r", "kd_g", "kd_b", "ambient_r", "ambient_g", "ambient_b"};
+    "m", "eta", "ks_r", "kd_r", "kd_g", "kd_b", "ambient_r", "ambient_g", "ambient_b", "ks_g", "ks_b"};
 }
 
 const char* MaterialParameterName(int index, bool colored_specular) {
@@ -47,7 +47,7 @@ double MaterialUpperBound(int index) {
 }
 
 MaterialVector Material::ToVector() const {
-  return {m, eta, ks.x(), ks.y(), ks.z(), kd.x(), kd.y(), kd.z(), ambient.x(), ambient.y(), ambient.z()};
+  return {m, eta, ks.x(), kd.x(), kd.y(), kd.z(), ambient.x(), ambient.y(), ambient.z(), ks.y(), ks.z()};
 }
 
 Material Material::FromVector(const MaterialVector& p, FresnelAngle angle, bool colored_specular) {

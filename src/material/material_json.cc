@@ -134,10 +134,10 @@ std::string FitResultJson(const FitResult& r,
     j["uncertainty"] = PerParameter(r.sigma, colored);
     // Over the parameters proper: with scalar ks the tied ks_g, ks_b slots
     // are left out (they would be copies of ks's row).
-    std::vector<int> order;
-    for (int i = 0; i < kNumMaterialParameters; ++i) {
-      if (!IsTiedParameter(i, colored)) order.push_back(i);
-    }
+    // In reading order: m, eta, ks (r, g, b), kd, ambient.
+    std::vector<int> order = {kParamM, kParamEta, kParamKs};
+    if (colored) order.insert(order.end(), {kParamKsG, kParamKsB});
+    for (int i = kParamKdR; i <= kParamAmbientB; ++i) order.push_back(i);
     json corr;
     corr["order"] = json::array();
     for (int i : order) corr["order"].push_back(MaterialParameterName(i, colored));

@@ -85,7 +85,7 @@ TEST(ColoredSpecular, NoiselessMetalRoundTripRecoversEveryChannel) {
     }
     EXPECT_LT(r.rmse, 1e-6);
     ASSERT_TRUE(r.covariance_ok);
-    for (int c = 0; c < 3; ++c) EXPECT_GT(r.sigma[kParamKs + c], 0.0);
+    for (int c = 0; c < 3; ++c) EXPECT_GT(r.sigma[KsParameter(c)], 0.0);
   }
   // The scalar model cannot explain a coloured highlight: its best fit
   // leaves residuals four orders above the per-channel one.
@@ -115,7 +115,7 @@ TEST(ColoredSpecular, ADielectricFittedPerChannelComesBackNeutral) {
   // Each channel within 3 sigma of the truth's one value. The channels share
   // m and eta, so their ratios are better determined than ks itself: within 1%.
   for (int c = 0; c < 3; ++c) {
-    EXPECT_NEAR(r.material.ks[c], 0.4, 3 * r.sigma[kParamKs + c]) << "channel " << c;
+    EXPECT_NEAR(r.material.ks[c], 0.4, 3 * r.sigma[KsParameter(c)]) << "channel " << c;
     EXPECT_NEAR(r.material.ks[c] / r.material.ks.mean(), 1.0, 0.01) << "channel " << c;
   }
 }

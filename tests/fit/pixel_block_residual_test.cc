@@ -47,7 +47,7 @@ void CheckJacobian(FresnelAngle angle, const MaterialVector& at) {
   // underflow); compare each entry against its column's scale instead.
   const ceres::Matrix& autodiff = results.jacobians[0];
   const ceres::Matrix& numeric_jacobian = results.numeric_jacobians[0];
-  ASSERT_EQ(autodiff.cols(), kNumMaterialParameters);
+  ASSERT_EQ(autodiff.cols(), parameterisation.NumVariables());
   for (int col = 0; col < autodiff.cols(); ++col) {
     const double scale = numeric_jacobian.col(col).cwiseAbs().maxCoeff();
     ASSERT_TRUE(std::isfinite(scale));
@@ -56,13 +56,10 @@ void CheckJacobian(FresnelAngle angle, const MaterialVector& at) {
           << "d r" << row << " / d " << MaterialParameterName(col);
     }
   }
-  // Scalar ks: the ks_g and ks_b slots are not variables (the fitter holds
-  // them); per channel each channel's residuals depend on its own slot only.
-  for (int row = 0; row < autodiff.rows(); ++row) {
+  // Per-channel ks: each channel's residuals depend on its own ks slot only.
+  for (int row = 0; colored && row < autodiff.rows(); ++row) {
     for (int c = 0; c < 3; ++c) {
-      if (!colored && c == 0) continue;
-      if (colored && row % 3 == c) continue;
-      EXPECT_EQ(autodiff(row, kParamKs + c), 0.0) << "d r" << row << " / d ks slot " << c;
+      if (row % 3 != c) EXPECT_EQ(autodiff(row, KsParameter(c)), 0.0) << "d r" << row << " / d ks, channel " << c;
     }
   }
   }
@@ -70,13 +67,13 @@ void CheckJacobian(FresnelAngle angle, const MaterialVector& at) {
 }
 
 TEST(PixelBlockResidual, AutodiffJacobianMatchesNumericForIncidenceFresnel) {
-  CheckJacobian(FresnelAngle::kIncidence, {0.3, 1.8, 0.4, 0.4, 0.4, 0.5, 0.2, 0.3, 0.02, 0.0, 0.01});
-  CheckJacobian(FresnelAngle::kIncidence, {0.08, 4.0, 0.1, 0.1, 0.1, 0.9, 0.9, 0.1, 0.1, 0.2, 0.3});
-  CheckJacobian(FresnelAngle::kIncidence, {0.2, 2.5, 0.9, 0.6, 0.3, 0.05, 0.04, 0.03, 0.01, 0.0, 0.02});  // a metal
+  CheckJacobian(FresnelAngle::kIncidence, {0.3, 1.8, 0.4, 0.5, 0.2, 0.3, 0.02, 0.0, 0.01, 0.4, 0.4});
+  CheckJacobian(FresnelAngle::kIncidence, {0.08, 4.0, 0.1, 0.9, 0.9, 0.1, 0.1, 0.2, 0.3, 0.1, 0.1});
+  CheckJacobian(FresnelAngle::kIncidence, {0.2, 2.5, 0.9, 0.05, 0.04, 0.03, 0.01, 0.0, 0.02, 0.6, 0.3});  // a metal
 }
 
 TEST(PixelBlockResidual, AutodiffJacobianMatchesNumericForHalfFresnel) {
-  CheckJacobian(FresnelAngle::kHalf, {0.3, 1.8, 0.4, 0.4, 0.4, 0.5, 0.2, 0.3, 0.02, 0.0, 0.01});
+  CheckJacobian(FresnelAngle::kHalf, {0.3, 1.8, 0.4, 0.5, 0.2, 0.3, 0.02, 0.0, 0.01, 0.4, 0.4});
 }
 
 TEST(PixelBlockResidual, IsZeroAtTheTruth) {
@@ -114,7 +111,7 @@ TEST(PixelBlockResidual, AutodiffJacobianMatchesNumericWithTheLightAndARobustLos
     ceres::GradientChecker::ProbeResults results;
     // A material and light away from the truth, so residuals are large
     // enough for the robust losses' outer branches.
-    MaterialVector p = parameterisation.FromMaterial({0.3, 1.8, 0.4, 0.4, 0.4, 0.5, 0.2, 0.3, 0.02, 0.0, 0.01});
+    MaterialVector p = parameterisation.FromMaterial({0.3, 1.8, 0.4, 0.5, 0.2, 0.3, 0.02, 0.0, 0.01, 0.4, 0.4});
     Eigen::Vector3d light = Eigen::Vector3d(0.45, 0.25, 1.0).normalized();
     const double* blocks[] = {p.data(), light.data()};
     checker.Probe(blocks, 1e-7, &results);
@@ -148,7 +145,7 @@ TEST(PixelBlockResidual, LightBlockAgreesWithPrecomputedCosines) {
       PixelBlockResidual::Create(&samples, 0, samples.size(), FresnelAngle::kIncidence, parameterisation));
   std::unique_ptr<ceres::CostFunction> fitted(PixelBlockResidual::Create(
       &samples, 0, samples.size(), FresnelAngle::kIncidence, parameterisation, {}, true));
-  MaterialVector p = parameterisation.FromMaterial({0.2, 1.5, 0.4, 0.4, 0.4, 0.5, 0.2, 0.3, 0.02, 0.0, 0.01});
+  MaterialVector p = parameterisation.FromMaterial({0.2, 1.5, 0.4, 0.5, 0.2, 0.3, 0.02, 0.0, 0.01, 0.4, 0.4});
   Eigen::Vector3d l = light.normalized();
   const double* one[] = {p.data()};
   const double* two[] = {p.data(), l.data()};
@@ -192,11 +189,14 @@ TEST(FastPixelBlockResidual, EqualsTheAutodiffResidualAndJacobian) {
         std::unique_ptr<ceres::CostFunction> reference(PixelBlockResidual::Create(&s, 0, s.size(), angle, param, loss));
         const FastPixelBlockResidual fast(&s, 0, s.size(), angle, param, loss);
         ASSERT_EQ(fast.num_residuals(), reference->num_residuals());
-        MaterialVector x = param.FromMaterial({0.15, 1.8, 0.4, colored ? 0.3 : 0.4, colored ? 0.2 : 0.4, 0.5, 0.2, 0.3,
-                                               0.02, 0.0, 0.01});
+        MaterialVector x = param.FromMaterial({0.15, 1.8, 0.4, 0.5, 0.2, 0.3, 0.02, 0.0, 0.01, colored ? 0.3 : 0.4,
+                                               colored ? 0.2 : 0.4});
         const double* blocks[] = {x.data()};
         const size_t n = size_t(fast.num_residuals());
-        std::vector<double> ra(n), rb(n), ja(n * kNumMaterialParameters), jb(n * kNumMaterialParameters);
+        const size_t columns = size_t(param.NumVariables());
+        ASSERT_EQ(fast.parameter_block_sizes()[0], int(columns));
+        ASSERT_EQ(reference->parameter_block_sizes()[0], int(columns));
+        std::vector<double> ra(n), rb(n), ja(n * columns), jb(n * columns);
         double* jacobians_a[] = {ja.data()};
         double* jacobians_b[] = {jb.data()};
         ASSERT_TRUE(reference->Evaluate(blocks, ra.data(), jacobians_a));
@@ -204,7 +204,7 @@ TEST(FastPixelBlockResidual, EqualsTheAutodiffResidualAndJacobian) {
         for (size_t i = 0; i < n; ++i) ASSERT_NEAR(ra[i], rb[i], 1e-12) << "residual " << i;
         for (size_t i = 0; i < ja.size(); ++i) {
           ASSERT_NEAR(ja[i], jb[i], 1e-10 * std::max(1.0, std::abs(ja[i])))
-              << "row " << i / kNumMaterialParameters << " d/d " << MaterialParameterName(int(i % kNumMaterialParameters))
+              << "row " << i / columns << " d/d " << MaterialParameterName(int(i % columns))
               << " " << FresnelAngleName(angle) << " " << LossKindName(kind) << " reparameterised " << reparameterise
               << " colored " << colored;
         }

@@ -32,7 +32,7 @@ class FastPixelBlockResidual final : public ceres::CostFunction {
                          const RobustLoss& loss = {})
       : samples_(samples), begin_(begin), end_(end), angle_(angle), parameterisation_(parameterisation), loss_(loss) {
     set_num_residuals(int(3 * (end - begin)));
-    mutable_parameter_block_sizes()->push_back(kNumMaterialParameters);
+    mutable_parameter_block_sizes()->push_back(parameterisation.NumVariables());
   }
 
   bool Evaluate(double const* const* parameters, double* residuals, double** jacobians) const override {
@@ -49,6 +49,7 @@ class FastPixelBlockResidual final : public ceres::CostFunction {
                                  : Jet(1.0);
     const Jet v_dot_h(s.v_dot_h);
     double* jac = jacobians ? jacobians[0] : nullptr;
+    const int columns = parameterisation_.NumVariables();
     double* r = residuals;
     for (size_t i = begin_; i < end_; ++i) {
       Jet specular(0.0);
@@ -91,8 +92,8 @@ class FastPixelBlockResidual final : public ceres::CostFunction {
         *r++ = value;
         if (jac) {
           double* row = jac;
-          jac += kNumMaterialParameters;
-          for (int k = 0; k < kNumMaterialParameters; ++k) row[k] = 0.0;
+          jac += columns;
+          for (int k = 0; k < columns; ++k) row[k] = 0.0;
           row[kParamM] = slope * amplitude * q.v[0];
           row[kParamEta] = slope * amplitude * q.v[1];
           row[ks_slot] = slope * q.a;

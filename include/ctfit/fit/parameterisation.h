@@ -41,17 +41,21 @@ class Parameterisation {
   // Optimiser variables x -> material parameters p (any scalar type).
   template <typename T>
   void ToMaterial(const T* x, T* p) const {
-    for (int i = 0; i < kNumMaterialParameters; ++i) p[i] = x[i];
+    // With scalar ks, x has kNumScalarKsVariables entries only.
+    for (int i = 0; i < NumVariables(); ++i) p[i] = x[i];
     if (eta_as_r_) p[kParamEta] = (T(1.0) + x[kParamEta]) / (T(1.0) - x[kParamEta]);
     if (ks_as_amplitude_) {
       const T inverse_f = T(1.0) / FresnelDielectric(T(reference_cosine_), p[kParamEta]);
-      for (int c = 0; c < (colored_specular_ ? 3 : 1); ++c) p[kParamKs + c] = x[kParamKs + c] * inverse_f;
+      for (int c = 0; c < (colored_specular_ ? 3 : 1); ++c) p[KsParameter(c)] = x[KsParameter(c)] * inverse_f;
     }
     if (!colored_specular_) p[kParamKsG] = p[kParamKsB] = p[kParamKs];
   }
 
   // The variable slot that carries channel c's specular weight.
-  int KsSlot(int channel) const { return colored_specular_ ? kParamKs + channel : kParamKs; }
+  int KsSlot(int channel) const { return colored_specular_ ? KsParameter(channel) : kParamKs; }
+  // The optimiser's variables: the first NumVariables() material slots (the
+  // ks_g and ks_b slots only with per-channel ks).
+  int NumVariables() const { return colored_specular_ ? kNumMaterialParameters : kNumScalarKsVariables; }
 
   MaterialVector ToMaterial(const MaterialVector& x) const;
   MaterialVector FromMaterial(const MaterialVector& p) const;

@@ -67,12 +67,19 @@ class PixelBlockResidual {
                                      const RobustLoss& loss = {},
                                      bool fit_light = false) {
     auto* functor = new PixelBlockResidual(samples, begin, end, angle, parameterisation, loss);
+    // The material block: kNumScalarKsVariables slots with scalar ks, all
+    // kNumMaterialParameters with ks per channel (parameterisation.h).
+    constexpr int kScalar = kNumScalarKsVariables, kColored = kNumMaterialParameters;
+    const bool colored = parameterisation.colored_specular();
+    const int rows = functor->num_residuals();
+    using ceres::AutoDiffCostFunction;
+    using ceres::DYNAMIC;
     if (fit_light) {
-      return new ceres::AutoDiffCostFunction<PixelBlockResidual, ceres::DYNAMIC, kNumMaterialParameters, 3>(
-          functor, functor->num_residuals());
+      if (colored) return new AutoDiffCostFunction<PixelBlockResidual, DYNAMIC, kColored, 3>(functor, rows);
+      return new AutoDiffCostFunction<PixelBlockResidual, DYNAMIC, kScalar, 3>(functor, rows);
     }
-    return new ceres::AutoDiffCostFunction<PixelBlockResidual, ceres::DYNAMIC, kNumMaterialParameters>(
-        functor, functor->num_residuals());
+    if (colored) return new AutoDiffCostFunction<PixelBlockResidual, DYNAMIC, kColored>(functor, rows);
+    return new AutoDiffCostFunction<PixelBlockResidual, DYNAMIC, kScalar>(functor, rows);
   }
 
  private:
@@ -134,7 +141,7 @@ class PixelBlockResidual {
       const double scale = s.weight.empty() ? 1.0 : std::sqrt(double(s.weight[i]));
       for (int c = 0; c < 3; ++c) {
         // ks per channel: ks_r, ks_g, ks_b (copies of ks_r for scalar ks).
-        T residual = CookTorranceChannel(diffuse, specular, material[kParamKs + c], material[kParamKdR + c],
+        T residual = CookTorranceChannel(diffuse, specular, material[KsParameter(c)], material[kParamKdR + c],
                                          material[kParamAmbientR + c], one) -
                      T(s.value[3 * i + c]);
         // A saturated pixel only says the truth is not darker than its value:

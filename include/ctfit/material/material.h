@@ -15,21 +15,28 @@ enum MaterialParameter : int {
   kParamM = 0,     // RMS slope m, unitless
   kParamEta,       // relative refractive index eta
   kParamKs,        // specular weight ks, red (or the one scalar for all channels)
-  kParamKsG,       // specular weight ks, green and blue; in a scalar-ks
-  kParamKsB,       //   material (the default) these equal ks_r (parameterisation.h)
   kParamKdR,       // diffuse weight kd, red; green and blue follow
   kParamKdG,
   kParamKdB,
   kParamAmbientR,  // ambient term, red; green and blue follow
   kParamAmbientG,
   kParamAmbientB,
+  // ks, green and blue, for per-channel ks (--colored-specular). Last, so the
+  // first kNumScalarKsVariables slots are the whole problem with scalar ks
+  // (the default), whose ks_g and ks_b are copies of ks_r (parameterisation.h).
+  kParamKsG,
+  kParamKsB,
   kNumMaterialParameters,
 };
+inline constexpr int kNumScalarKsVariables = kParamKsG;
+
+// The slot of channel c's ks (0 red, 1 green, 2 blue).
+inline constexpr int KsParameter(int channel) { return channel == 0 ? kParamKs : kParamKsG + channel - 1; }
 
 using MaterialVector = std::array<double, kNumMaterialParameters>;
 
-// Names used in JSON and on the command line: m, eta, ks_r, ks_g, ks_b, kd_r,
-// kd_g, kd_b, ambient_r, ambient_g, ambient_b. With scalar ks (the default)
+// Names used in JSON and on the command line: m, eta, ks_r, kd_r, kd_g, kd_b,
+// ambient_r, ambient_g, ambient_b, ks_g, ks_b. With scalar ks (the default)
 // the three ks slots are one parameter, named "ks" (the ks_r slot).
 const char* MaterialParameterName(int index, bool colored_specular = true);
 // "ks" names the ks_r slot.

@@ -4,11 +4,13 @@
 // it is and reads back the same material.
 #include <gtest/gtest.h>
 
+#include <Eigen/Geometry>
 #include <nlohmann/json.hpp>
 
 #include "../support/test_scenes.h"
 #include "ctfit/fit/fit_material.h"
 #include "ctfit/fit/initialize.h"
+#include "ctfit/geometry/sphere.h"
 #include "ctfit/material/material_json.h"
 
 namespace ctfit {
@@ -171,6 +173,35 @@ TEST(ColoredSpecular, JsonSaysPerChannelAndReadsBack) {
   EXPECT_EQ(k["correlation"]["order"].size(), 9u);
   EXPECT_EQ(k["correlation"]["order"][2], "ks");
   EXPECT_FALSE(ParseMaterialJson(FitResultJson(s, {p}, scalar), "memory").colored_specular);
+}
+
+}  // namespace
+}  // namespace ctfit
+
+namespace ctfit {
+namespace {
+
+// Per-channel ks with fitted lights (the autodiff residual's 11-slot block):
+// lights started 3 degrees off come back within 0.1 degree, ks per channel
+// within 1e-3.
+TEST(ColoredSpecular, FitsWithUnknownLightDirections) {
+  const Material truth = Gold();
+  const Eigen::Vector3d lights[] = {Eigen::Vector3d(0.3, 0.4, 1.0).normalized(),
+                                    Eigen::Vector3d(-0.5, 0.1, 1.0).normalized()};
+  std::vector<Observation> obs;
+  for (const Eigen::Vector3d& l : lights) {
+    Observation o = testing::RenderObservation(truth, Scene(l));
+    const Eigen::Vector3d axis = l.cross(Eigen::Vector3d::UnitX()).normalized();
+    o.light = Eigen::AngleAxisd(3.0 * M_PI / 180.0, axis) * l;
+    obs.push_back(o);
+  }
+  FitOptions options = Colored();
+  options.fit_light = true;
+  const FitResult r = FitMaterial(obs, options);
+  ASSERT_TRUE(r.usable);
+  for (size_t k = 0; k < 2; ++k) EXPECT_LT(AngleBetweenDegrees(r.lights[k], lights[k]), 0.1) << "light " << k;
+  for (int c = 0; c < 3; ++c) EXPECT_NEAR(r.material.ks[c], truth.ks[c], 1e-3 * truth.ks[c]) << "channel " << c;
+  EXPECT_NEAR(r.material.m, truth.m, 1e-3 * truth.m);
 }
 
 }  // namespace

@@ -2,6 +2,9 @@
 // A thin dispatcher: each subcommand lives in its own file.
 #include <CLI/CLI.hpp>
 #include <glog/logging.h>
+#include <malloc.h>
+
+#include <climits>
 #include <iostream>
 
 #include "cli_common.h"
@@ -13,6 +16,15 @@
 #include "ctfit/version.h"
 
 int main(int argc, char** argv) {
+  // One run allocates and frees a few large buffers in turn (a decoded
+  // photo, its float copy, detection maps, Ceres' Jacobian per solve).
+  // glibc serves each from fresh mmap pages that the kernel faults in and
+  // zeroes one by one, and unmaps them on free: on these VMs that was a
+  // third of a 24 MP fit (3.1 s against 2.3 s measured). From the heap,
+  // never trimmed, a freed buffer's pages are reused instead. The process
+  // ends soon after, so holding its peak is no cost.
+  mallopt(M_MMAP_MAX, 0);
+  mallopt(M_TRIM_THRESHOLD, INT_MAX);
   // Ceres logs through glog; ctfit reports problems itself (warnings in the
   // JSON and on stderr), so keep glog to fatal errors only.
   FLAGS_minloglevel = google::GLOG_FATAL;

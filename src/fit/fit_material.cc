@@ -14,6 +14,7 @@
 
 #include "ctfit/fit/covariance.h"
 #include "ctfit/fit/fast_pixel_block_residual.h"
+#include "ctfit/fit/large_selection.h"
 #include "ctfit/geometry/sphere.h"
 #include "ctfit/image/color.h"
 #include "ctfit/fit/pixel_block_residual.h"
@@ -271,6 +272,19 @@ FitResult FitMaterial(const std::vector<Observation>& observations, const FitOpt
     return out;
   };
 
+  // Beyond about a million pixels, smooth regions are area-averaged in k x k
+  // blocks (the highlight stays at full resolution), so the solve's cost
+  // stops growing with the image; and such inputs are never held pixel by
+  // pixel (large_selection.h): the start comes from a grid of the pixels
+  // and the brightest ones, the solve from one pass that aggregates.
+  const size_t aggregate_above = options.selection.max_full_resolution_pixels;
+  size_t candidates = 0;
+  for (const Observation& o : observations) candidates += CountCandidatePixels(o, options.selection);
+  const bool large = !options.fit_light && aggregate_above > 0 && candidates > aggregate_above;
+  constexpr double kSubsetPixels = 250000;  // the start's grid: ample for the scan's 40k and the polish's 8k
+  const int subset_stride = large ? std::max(1, int(std::sqrt(double(candidates) / kSubsetPixels))) : 1;
+  const double subset_bright = std::min(0.01, 20000.0 / std::max(1.0, double(candidates)));
+
   std::vector<PixelSamples> samples;
   size_t total = 0;
   auto select_pixels = [&] {
@@ -279,7 +293,8 @@ FitResult FitMaterial(const std::vector<Observation>& observations, const FitOpt
     for (size_t k = 0; k < observations.size(); ++k) {
       Observation o = observations[k];
       o.light = lights[k];
-      samples.push_back(SelectPixels(o, int(k), options.selection));
+      samples.push_back(large ? SelectPixelSubset(o, int(k), options.selection, subset_stride, subset_bright)
+                              : SelectPixels(o, int(k), options.selection));
       total += samples.back().size();
     }
   };
@@ -383,24 +398,26 @@ FitResult FitMaterial(const std::vector<Observation>& observations, const FitOpt
   if (options.fit_light) select_pixels();  // under the polished lights
   lap(&timing.select);
   result.pixels = total;
-  for (const PixelSamples& s : samples) {
-    result.saturated_pixels += size_t(std::count(s.censored.begin(), s.censored.end(), uint8_t(1)));
-  }
   result.start = starts[best_start];
   // Pixel footprints are decided at the start material: after the scan, so
   // the highlight's width is known.
   const Material start_material = Material::FromVector(starts[best_start], options.fresnel_angle, colored);
-  // Beyond about a million pixels, smooth regions are area-averaged in k x k
-  // blocks (AggregateSmoothPixels; the highlight stays at full resolution),
-  // so the solve's cost stops growing with the image.
-  const size_t aggregate_above = options.selection.max_full_resolution_pixels;
-  if (!options.fit_light && aggregate_above > 0 && total > aggregate_above) {
-    const int k = int(std::ceil(std::sqrt(double(total) / double(aggregate_above)) * 1.5));
+  if (large) {
+    const int k = int(std::ceil(std::sqrt(double(candidates) / double(aggregate_above)) * 1.5));
+    result.pixels = 0;
     for (size_t o = 0; o < samples.size(); ++o) {
-      result.aggregated_blocks += AggregateSmoothPixels(observations[o], start_material, k,
-                                                       options.selection.footprint_tolerance, &samples[o]);
+      AggregatedSelection a = SelectAggregatedPixels(observations[o], int(o), options.selection, start_material, k,
+                                                     options.selection.footprint_tolerance);
+      samples[o] = std::move(a.samples);
+      result.pixels += a.pixels;
+      result.saturated_pixels += a.saturated_pixels;
+      result.aggregated_blocks += a.aggregated_blocks;
     }
     result.aggregation = k;
+  } else {
+    for (const PixelSamples& s : samples) {
+      result.saturated_pixels += size_t(std::count(s.censored.begin(), s.censored.end(), uint8_t(1)));
+    }
   }
   size_t sample_count = 0;
   for (const PixelSamples& s : samples) sample_count += s.size();

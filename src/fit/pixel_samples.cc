@@ -7,6 +7,7 @@
 #include "ctfit/brdf/cook_torrance.h"
 #include "ctfit/material/material.h"
 #include "ctfit/util/huge_pages.h"
+#include "selection_disc.h"
 
 namespace ctfit {
 
@@ -32,7 +33,6 @@ PixelSamples SelectPixels(const Observation& observation,
                           int observation_index,
                           const PixelSelection& selection) {
   observation.Check();
-  const Image& image = *observation.image;
   const Circle& circle = observation.sphere;
   const Eigen::Vector3d l = NormalizedDirection(observation.light, "light");
   PixelSamples out;
@@ -42,52 +42,27 @@ PixelSamples SelectPixels(const Observation& observation,
   out.v_dot_h = at_centre.v_dot_h;
   const Eigen::Vector3d h = (l + kViewDirection).normalized();
 
-  const double reach = circle.radius_px * selection.rim_fraction;
-  const int row0 = std::max(0, int(std::floor(circle.cy_px - reach)));
-  const int row1 = std::min(image.height - 1, int(std::ceil(circle.cy_px + reach)));
-  const int col0 = std::max(0, int(std::floor(circle.cx_px - reach)));
-  const int col1 = std::min(image.width - 1, int(std::ceil(circle.cx_px + reach)));
+  const fit_internal::SelectionDisc disc(observation, selection);
+  if (disc.empty()) return out;
   // Reserve once: a 24 MP photo selects about 7M pixels, and growing ten
   // arrays by doubling spent most of the selection in copies and page faults.
+  const double reach = circle.radius_px * selection.rim_fraction;
   const size_t expected = size_t(M_PI * reach * reach) + size_t(8 * reach) + 16;
   for (auto* v : {&out.nx, &out.ny, &out.nz, &out.n_dot_l, &out.n_dot_h}) ReserveOnHugePages(v, expected);
   ReserveOnHugePages(&out.col, expected);
   ReserveOnHugePages(&out.row, expected);
   ReserveOnHugePages(&out.value, 3 * expected);
   ReserveOnHugePages(&out.censored, expected);
-  // A pixel is used if its centre lies within rim_fraction r of the centre
-  // and its whole square inside the circle (centre distance + half diagonal
-  // < r): together, centre distance < limit. Per row that is one interval of
-  // columns, so the loop visits only those.
-  const double limit = std::min(selection.rim_fraction * circle.radius_px, circle.radius_px - kHalfPixelDiagonal);
-  const double inverse_radius = 1.0 / circle.radius_px;
-  for (int row = row0; row <= row1 && limit > 0; ++row) {
-    const double dy = row + 0.5 - circle.cy_px;
-    const double half_width2 = limit * limit - dy * dy;
-    if (half_width2 <= 0) continue;
-    const double half_width = std::sqrt(half_width2);
-    const int first = std::max(col0, int(std::floor(circle.cx_px - half_width - 0.5)));
-    const int last = std::min(col1, int(std::ceil(circle.cx_px + half_width - 0.5)));
+  const Eigen::Vector3d& intensity = observation.intensity;
+  for (int row = disc.row0(); row <= disc.row1(); ++row) {
+    int first, last;
+    if (!disc.Columns(row, &first, &last)) continue;
     for (int col = first; col <= last; ++col) {
-      const double dx = col + 0.5 - circle.cx_px;
-      if (!(dx * dx + dy * dy < limit * limit)) continue;
-      if (observation.mask && !(*observation.mask)[image.PixelIndex(col, row)]) continue;
-      const bool saturated = image.IsSaturated(col, row);
-      if (saturated && !selection.censor_saturated) continue;
-      const float* px = image.At(col, row);
-      if (!std::isfinite(px[0]) || !std::isfinite(px[1]) || !std::isfinite(px[2])) continue;
-      // SphereNormalAt, inline (geometry/sphere.h): n = (dx, -dy, nz) / r.
-      const double nx = dx * inverse_radius, ny = -dy * inverse_radius;
-      const double nz = std::sqrt(std::max(0.0, 1.0 - nx * nx - ny * ny));
-      out.col.push_back(col);
-      out.row.push_back(row);
-      out.nx.push_back(nx);
-      out.ny.push_back(ny);
-      out.nz.push_back(nz);
-      out.n_dot_l.push_back(nx * l.x() + ny * l.y() + nz * l.z());
-      out.n_dot_h.push_back(nx * h.x() + ny * h.y() + nz * h.z());
-      for (int c = 0; c < 3; ++c) out.value.push_back(px[c] / observation.intensity[c]);
-      out.censored.push_back(saturated ? 1 : 0);
+      fit_internal::SelectionDisc::Pixel p;
+      if (!disc.Take(col, row, &p)) continue;
+      const Eigen::Vector3d n(p.nx, p.ny, p.nz);
+      const double value[3] = {p.rgb[0] / intensity[0], p.rgb[1] / intensity[1], p.rgb[2] / intensity[2]};
+      fit_internal::PushSample(&out, col, row, n, n.dot(l), h, value, p.saturated);
     }
   }
   return out;

@@ -4,6 +4,10 @@
 
 #include "../support/test_scenes.h"
 #include "ctfit/fit/fit_material.h"
+#include "ctfit/fit/large_selection.h"
+
+#include <algorithm>
+#include <tuple>
 
 namespace ctfit {
 namespace {
@@ -36,6 +40,94 @@ TEST(Aggregation, BlocksOfSmoothPixelsFitTheSameMaterial) {
     EXPECT_NEAR(b.sigma[i], a.sigma[i], 0.25 * a.sigma[i] + 1e-12) << MaterialParameterName(i);
   }
   EXPECT_NEAR(b.rmse, a.rmse, 0.05 * a.rmse);
+}
+
+// The one-pass selection for large inputs gives the samples SelectPixels
+// followed by AggregateSmoothPixels gives: the same pixels, blocks and
+// values, in another order. On a sphere with a highlight, a masked-out
+// patch, saturated and non-finite pixels, so every rule is exercised.
+TEST(Aggregation, OnePassSelectionEqualsSelectThenAggregate) {
+  const Material truth = testing::MakeMaterial(0.12, 1.6, 0.6, {0.5, 0.3, 0.2});
+  RenderOptions o;
+  o.width = 300;
+  o.height = 260;
+  o.circle = {150.4, 131.7, 118.2};
+  o.light = {-0.4, 0.5, 1.0};
+  o.noise_sigma = 0.004;
+  Observation obs = testing::RenderObservation(truth, o);
+  auto image = std::make_shared<Image>(*obs.image);
+  for (int row = 40; row < 50; ++row) image->At(120, row)[1] = std::nanf("");
+  for (size_t i = 0; i < image->saturated.size(); ++i) image->saturated[i] = image->rgb[3 * i] > 0.9f;
+  obs.image = image;
+  auto mask = std::make_shared<std::vector<uint8_t>>(size_t(o.width) * o.height, 1);
+  for (int row = 150; row < 175; ++row)
+    for (int col = 60; col < 90; ++col) (*mask)[size_t(row) * o.width + col] = 0;
+  obs.mask = mask;
+  ASSERT_GT(std::count(image->saturated.begin(), image->saturated.end(), uint8_t(1)), 20);
+
+  const PixelSelection selection;
+  for (const int k : {3, 4}) {
+    PixelSamples two_pass = SelectPixels(obs, 0, selection);
+    const size_t pixels = two_pass.size();
+    const size_t saturated = size_t(std::count(two_pass.censored.begin(), two_pass.censored.end(), uint8_t(1)));
+    const size_t blocks = AggregateSmoothPixels(obs, truth, k, 1e-4, &two_pass);
+    const AggregatedSelection one_pass = SelectAggregatedPixels(obs, 0, selection, truth, k, 1e-4);
+    EXPECT_EQ(one_pass.pixels, pixels);
+    EXPECT_EQ(one_pass.saturated_pixels, saturated);
+    EXPECT_EQ(one_pass.aggregated_blocks, blocks);
+    EXPECT_GT(blocks, 1000u);
+    ASSERT_EQ(one_pass.samples.size(), two_pass.size());
+    auto key = [](const PixelSamples& s, size_t i) { return std::make_tuple(s.row[i], s.col[i], s.weight[i]); };
+    auto order = [&](const PixelSamples& s) {
+      std::vector<size_t> idx(s.size());
+      for (size_t i = 0; i < idx.size(); ++i) idx[i] = i;
+      std::sort(idx.begin(), idx.end(), [&](size_t a, size_t b) { return key(s, a) < key(s, b); });
+      return idx;
+    };
+    const std::vector<size_t> a = order(one_pass.samples), b = order(two_pass);
+    const PixelSamples &p = one_pass.samples, &q = two_pass;
+    for (size_t j = 0; j < a.size(); ++j) {
+      const size_t i = a[j], m = b[j];
+      ASSERT_EQ(key(p, i), key(q, m)) << "sample " << j;
+      ASSERT_EQ(p.censored[i], q.censored[m]);
+      ASSERT_NEAR(p.nx[i], q.nx[m], 1e-12);
+      ASSERT_NEAR(p.nz[i], q.nz[m], 1e-12);
+      ASSERT_NEAR(p.n_dot_l[i], q.n_dot_l[m], 1e-12);
+      ASSERT_NEAR(p.n_dot_h[i], q.n_dot_h[m], 1e-12);
+      for (int c = 0; c < 3; ++c) ASSERT_NEAR(p.value[3 * i + c], q.value[3 * m + c], 1e-12);
+    }
+  }
+}
+
+// The start's subset of a large input: every selected pixel on the grid,
+// and all the brightest ones at full resolution, far fewer than all.
+TEST(Aggregation, SubsetKeepsTheGridAndEveryBrightPixel) {
+  const Material truth = testing::MakeMaterial(0.05, 1.6, 0.6, {0.5, 0.3, 0.2});
+  RenderOptions o;
+  o.width = o.height = 400;
+  o.circle = {200.2, 199.6, 170.3};
+  o.light = {0.3, 0.2, 1.0};
+  const Observation obs = testing::RenderObservation(truth, o);
+  const PixelSamples all = SelectPixels(obs, 0, {});
+  const PixelSamples subset = SelectPixelSubset(obs, 0, {}, 5, 0.01);
+  EXPECT_LT(subset.size(), all.size() / 10);
+  double brightest = 0;
+  for (size_t i = 0; i < all.size(); ++i) brightest = std::max(brightest, all.value[3 * i] + all.value[3 * i + 1] + all.value[3 * i + 2]);
+  size_t on_grid = 0, bright = 0;
+  for (size_t i = 0; i < all.size(); ++i) {
+    on_grid += all.col[i] % 5 == 0 && all.row[i] % 5 == 0;
+    bright += all.value[3 * i] + all.value[3 * i + 1] + all.value[3 * i + 2] > 0.9 * brightest;
+  }
+  size_t subset_grid = 0, subset_bright = 0;
+  for (size_t i = 0; i < subset.size(); ++i) {
+    subset_grid += subset.col[i] % 5 == 0 && subset.row[i] % 5 == 0;
+    subset_bright += subset.value[3 * i] + subset.value[3 * i + 1] + subset.value[3 * i + 2] > 0.9 * brightest;
+  }
+  EXPECT_EQ(subset_grid, on_grid);
+  EXPECT_EQ(subset_bright, bright);  // the highlight's core, whole
+  EXPECT_GT(bright, 20u);
+  EXPECT_EQ(CountCandidatePixels(obs, {}) >= all.size(), true);
+  EXPECT_LT(CountCandidatePixels(obs, {}), all.size() + 4 * 170);
 }
 
 }  // namespace

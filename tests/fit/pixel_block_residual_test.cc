@@ -59,7 +59,9 @@ void CheckJacobian(FresnelAngle angle, const MaterialVector& at) {
   // Per-channel ks: each channel's residuals depend on its own ks slot only.
   for (int row = 0; colored && row < autodiff.rows(); ++row) {
     for (int c = 0; c < 3; ++c) {
-      if (row % 3 != c) EXPECT_EQ(autodiff(row, KsParameter(c)), 0.0) << "d r" << row << " / d ks, channel " << c;
+      if (row % 3 != c) {
+        EXPECT_EQ(autodiff(row, KsParameter(c)), 0.0) << "d r" << row << " / d ks, channel " << c;
+      }
     }
   }
   }

@@ -61,6 +61,7 @@ std::vector<std::pair<Eigen::Vector3d, Eigen::Vector3d>> SamplePairs(double alph
     return Eigen::Vector3d(s * std::cos(phi), s * std::sin(phi), mu);
   };
   std::vector<std::pair<Eigen::Vector3d, Eigen::Vector3d>> out;
+  out.reserve(size_t(std::max(count, 0)));
   while (int(out.size()) < count) {
     const Eigen::Vector3d l = direction();
     Eigen::Vector3d v = direction();

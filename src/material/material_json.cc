@@ -2,6 +2,7 @@
 
 #include <cmath>
 #include <fstream>
+#include <future>
 #include <nlohmann/json.hpp>
 #include <sstream>
 #include <stdexcept>
@@ -61,8 +62,15 @@ json ExportsBlock(const Material& m) {
   const std::pair<const char*, TargetModel> targets[] = {{"gltf", TargetModel::kGltf},
                                                          {"standard_surface", TargetModel::kStandardSurface},
                                                          {"mitsuba_roughplastic", TargetModel::kRoughPlastic}};
-  for (const auto& [key, target] : targets) {
-    const TargetParameters p = ConvertMaterial(m, target);
+  // The three conversions are independent fits (about 50 ms each): side by
+  // side on their own threads.
+  std::vector<std::future<TargetParameters>> converted;
+  for (const auto& entry : targets) {
+    converted.push_back(std::async(std::launch::async, [&m, target = entry.second] { return ConvertMaterial(m, target); }));
+  }
+  for (size_t t = 0; t < converted.size(); ++t) {
+    const auto& [key, target] = targets[t];
+    const TargetParameters p = converted[t].get();
     out[key] = {{"model", TargetModelName(target)},
                 {"alpha", p.alpha},
                 {"roughness", p.roughness},

@@ -150,6 +150,15 @@ def main():
               f"{r['rss_mb']:>7.0f} {peer_text:>7} {ratio_text:>6}")
     peer = rows[0]
     print(f"\npeer 512: ctfit rmse {peer['rmse']:.7f}, SciPy rmse {peer['peer_rmse']:.7f}")
+    # The process-start floor: best of five, for ctfit and for a program that
+    # only links OpenImageIO (bench/startup_floor.cc).
+    def best_of(cmd, n=5):
+        return min(timed(cmd)[0] for _ in range(n))
+    start_ctfit = best_of([ctfit, "--version"])
+    start_oiio = best_of([os.path.join(a.build, "bench", "startup_floor")])
+    print(f"process start (best of 5): ctfit --version {start_ctfit:.3f} s; a program linking only OpenImageIO "
+          f"{start_oiio:.3f} s; 30x the peer would need {peer['peer_s'] / 30:.3f} s end to end. "
+          f"Fit alone: {peer['fit_s']:.3f} s, {peer['peer_s'] / peer['fit_s']:.1f}x the peer's wall time.")
     full = [r for r in rows if r["case"] == "4096^2 full resolution"]
     agg = [r for r in rows if r["case"] == "scaling" and r["size"] == "4096^2"]
     if full and agg:

@@ -83,9 +83,12 @@ TEST_F(DiligentFit, JointFitConvergesWithFiniteSigmasAndAPlausibleMaterial) {
 // dielectric's highlight has the light's colour, which dividing by the
 // calibrated intensities makes white. Measured: ks (0.0220, 0.0174, 0.0193),
 // ratios to their mean 1.13, 0.89, 0.99, each with sigma near 1e-5: the
-// channels' highlights differ by more than the noise explains (the
-// calibration or the camera's channels; this capture cannot tell which), but
-// far less than a metal's (gold-like 0.9, 0.6, 0.25: ratios 1.55, 1.03, 0.43).
+// channels' highlights differ by more than the noise explains, but far less
+// than a metal's (gold-like 0.9, 0.6, 0.25: ratios 1.55, 1.03, 0.43). The
+// highlight's core is mostly clipped (21 of its 128 core pixels are
+// unsaturated; the fit warns), so each channel's ks rests on the core's
+// shoulder and on lower bounds; the calibration's channel order is right
+// (read as B, G, R the joint fit's rmse rises from 0.0104 to 0.0112).
 TEST_F(DiligentFit, KsFittedPerChannelIsNeutral) {
   FitOptions options = Held();
   options.colored_specular = true;

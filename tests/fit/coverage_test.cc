@@ -11,8 +11,7 @@
 namespace ctfit {
 namespace {
 
-TEST(Uncertainty, TwoSigmaCoversTheTruthInNineOfTenNoisyRenders) {
-  const Material truth = testing::MakeMaterial(0.25, 1.6, 0.5, {0.5, 0.3, 0.2}, {0.02, 0.03, 0.01});
+void ExpectHonestSigmas(const Material& truth, bool colored_specular) {
   const Eigen::Vector3d lights[] = {{0.3, 0.4, 1.0}, {-0.5, 0.1, 1.0}};
   constexpr int kTrials = 50;
   std::array<int, kNumMaterialParameters> covered{};
@@ -31,6 +30,7 @@ TEST(Uncertainty, TwoSigmaCoversTheTruthInNineOfTenNoisyRenders) {
     }
     FitOptions options;
     options.selection.footprint_samples = 1;
+    options.colored_specular = colored_specular;
     const FitResult r = FitMaterial(observations, options);
     ASSERT_TRUE(r.usable && r.covariance_ok) << "trial " << trial;
     const MaterialVector want = truth.ToVector(), got = r.material.ToVector();
@@ -40,10 +40,23 @@ TEST(Uncertainty, TwoSigmaCoversTheTruthInNineOfTenNoisyRenders) {
     }
   }
   for (int i = 0; i < kNumMaterialParameters; ++i) {
-    std::printf("%-10s covered %2d / %d, mean sigma %.3g\n", MaterialParameterName(i), covered[i], kTrials,
-                mean_sigma[i]);
-    EXPECT_GE(covered[i], 45) << MaterialParameterName(i);
+    if (IsTiedParameter(i, colored_specular)) continue;  // copies of ks
+    std::printf("%-10s covered %2d / %d, mean sigma %.3g\n", MaterialParameterName(i, colored_specular), covered[i],
+                kTrials, mean_sigma[i]);
+    EXPECT_GE(covered[i], 45) << MaterialParameterName(i, colored_specular);
   }
+}
+
+TEST(Uncertainty, TwoSigmaCoversTheTruthInNineOfTenNoisyRenders) {
+  ExpectHonestSigmas(testing::MakeMaterial(0.25, 1.6, 0.5, {0.5, 0.3, 0.2}, {0.02, 0.03, 0.01}), false);
+}
+
+// The same with ks per channel, on a metal-like material.
+TEST(Uncertainty, TwoSigmaCoversTheTruthWithKsPerChannel) {
+  Material metal = testing::MakeMaterial(0.25, 3.0, 0.5, {0.1, 0.08, 0.05}, {0.02, 0.03, 0.01});
+  metal.ks = {0.8, 0.55, 0.3};
+  metal.colored_specular = true;
+  ExpectHonestSigmas(metal, true);
 }
 
 }  // namespace

@@ -34,14 +34,14 @@ double Bilinear(const cv::Mat1f& m, double x, double y) {
 // measured beyond each ray's edge (on the background) unless given: a narrow
 // band has too few such samples.
 EdgeScan RadialEdges(const cv::Mat1f& smooth, const Circle& c, double band_px, double noise,
-                     const EdgeModel* model, const cv::Mat1f* model_image) {
+                     const EdgeModel* model, const cv::Mat1f* model_image, int peaks_per_ray) {
   EdgeScan scan;
   constexpr double kStep = 0.25;  // px along the ray
   const double margin = model ? 4.0 : 0.0;  // room for the model's window
   const int samples = int(std::ceil(2 * (band_px + margin) / kStep)) + 1;
   scan.rays = std::clamp(int(std::round(2 * M_PI * c.radius_px / 1.5)), 90, 2400);
-  struct Peak { double t, strength; };
-  std::vector<Peak> peaks(scan.rays, {0, 0});
+  struct Peak { double t, strength; int ray; bool primary; };
+  std::vector<Peak> peaks;
   std::vector<double> profile(samples + 2), d(samples + 2), model_profile(samples + 2), away_derivatives;
   const double t0 = c.radius_px - band_px - margin - kStep;
   const int first = 1 + int(margin / kStep), last = samples - int(margin / kStep);
@@ -63,21 +63,36 @@ EdgeScan RadialEdges(const cv::Mat1f& smooth, const Circle& c, double band_px, d
       if (s >= first && s <= last && std::abs(d[s]) > best_d) { best_d = std::abs(d[s]); best = s; }
     }
     if (best <= 1 || best >= samples) continue;
+    // The strongest local maxima of |d| on the ray: more than one where a
+    // consensus search is to pick the circle (a mirror ball's reflections
+    // can outshine its rim on many rays).
+    std::vector<int> maxima = {best};
+    if (peaks_per_ray > 1) {
+      std::vector<std::pair<double, int>> local;
+      for (int s = std::max(first, 2); s <= std::min(last, samples - 1); ++s) {
+        const double v = std::abs(d[s]);
+        if (s != best && v > std::abs(d[s - 1]) && v >= std::abs(d[s + 1])) local.push_back({v, s});
+      }
+      std::sort(local.begin(), local.end(), std::greater<>());
+      for (size_t j = 0; j < local.size() && int(maxima.size()) < peaks_per_ray; ++j) maxima.push_back(local[j].second);
+    }
     if (noise <= 0 && k % 2 == 0) {
       const int away = int(std::ceil((3 * kSmoothingSigma + 1.5) / kStep));
       // Outside the edge only: inside, the shading's own slope (steep near
       // a lit rim) is signal, not noise.
       for (int s = best + away; s <= last; ++s) away_derivatives.push_back(std::abs(d[s]));
     }
-    const double ym = std::abs(d[best - 1]), y0p = std::abs(d[best]), yp = std::abs(d[best + 1]);
-    const double curvature = ym - 2 * y0p + yp;
-    const double offset = curvature < 0 ? 0.5 * (ym - yp) / curvature : 0.0;
-    double t = t0 + (best + std::clamp(offset, -0.5, 0.5)) * kStep;
-    if (model) {
-      t = model->LocateEdge(model_profile, t0, kStep, t, 1.0, 4.0);
-      if (!std::isfinite(t)) continue;
+    for (const int m : maxima) {
+      const double ym = std::abs(d[m - 1]), y0p = std::abs(d[m]), yp = std::abs(d[m + 1]);
+      const double curvature = ym - 2 * y0p + yp;
+      const double offset = curvature < 0 ? 0.5 * (ym - yp) / curvature : 0.0;
+      double t = t0 + (m + std::clamp(offset, -0.5, 0.5)) * kStep;
+      if (model) {
+        t = model->LocateEdge(model_profile, t0, kStep, t, 1.0, 4.0);
+        if (!std::isfinite(t)) continue;
+      }
+      peaks.push_back({t, std::abs(d[m]), k, m == best});
     }
-    peaks[k] = {t, best_d};
   }
   if (noise <= 0 && !away_derivatives.empty()) {
     std::nth_element(away_derivatives.begin(), away_derivatives.begin() + away_derivatives.size() / 2,
@@ -88,17 +103,18 @@ EdgeScan RadialEdges(const cv::Mat1f& smooth, const Circle& c, double band_px, d
   // Keep rays whose edge stands out: above the derivative's noise and not
   // negligible next to this sphere's strong edges.
   std::vector<double> strengths;
-  for (const Peak& p : peaks) if (p.strength > 0) strengths.push_back(p.strength);
+  for (const Peak& p : peaks) if (p.primary && p.strength > 0) strengths.push_back(p.strength);
   if (strengths.empty()) return scan;
   const size_t q = size_t(0.9 * double(strengths.size() - 1));
   std::nth_element(strengths.begin(), strengths.begin() + q, strengths.end());
   // 3 x the median |d| is about 4.4 sigma for Gaussian noise; a ray that
   // passes on noise alone lands at random and the robust fit drops it.
   const double threshold = std::max(3.0 * noise, 0.08 * strengths[q]);
-  for (int k = 0; k < scan.rays; ++k) {
-    if (peaks[k].strength <= threshold) continue;
-    const double a = 2 * M_PI * (k + 0.5) / scan.rays;
-    scan.points.emplace_back(c.cx_px + peaks[k].t * std::cos(a), c.cy_px + peaks[k].t * std::sin(a));
+  for (const Peak& p : peaks) {
+    if (p.strength <= threshold) continue;
+    scan.rays_with_edge += p.primary;
+    const double a = 2 * M_PI * (p.ray + 0.5) / scan.rays;
+    scan.points.emplace_back(c.cx_px + p.t * std::cos(a), c.cy_px + p.t * std::sin(a));
   }
   return scan;
 }
@@ -109,21 +125,23 @@ EdgeScan RadialEdges(const cv::Mat1f& smooth, const Circle& c, double band_px, d
 // `search` is the smoothed log luminance: there the step from a dim rim to a
 // dark backdrop outweighs the shading's falloff from a bright face to the dim
 // rim, which in linear values is the stronger edge and drags the circle
-// inward on the unlit side (seen on DiLiGenT's ball).
+// inward on the unlit side (seen on DiLiGenT's ball). first_peaks > 1 offers
+// the first search's consensus fit that many edges per ray.
 std::optional<DetectedSphere> Refine(const cv::Mat1f& search, const cv::Mat1f& smooth, const Circle& guess,
-                                     std::vector<double> bands, const EdgeModel* model) {
+                                     std::vector<double> bands, const EdgeModel* model, int first_peaks) {
   Circle c = guess;
   std::optional<CircleFit> fit;
   int rays = 0;
   double noise = 0.0;
   for (size_t i = 0; i < bands.size(); ++i) {
     const bool last = i + 1 == bands.size();
-    const EdgeScan scan = RadialEdges(search, c, bands[i], noise, last ? model : nullptr, &smooth);
+    const EdgeScan scan =
+        RadialEdges(search, c, bands[i], noise, last ? model : nullptr, &smooth, i == 0 ? first_peaks : 1);
     noise = scan.noise;
     rays = scan.rays;
     // Too few edges on the first, widest search: no circle here worth the
     // narrower ones.
-    if (i == 0 && scan.points.size() < 0.15 * scan.rays) return std::nullopt;
+    if (i == 0 && scan.rays_with_edge < 0.15 * scan.rays) return std::nullopt;
     auto next = FitCircleRobust(scan.points, c, /*consensus=*/i == 0);
     if (!next || next->circle.radius_px <= 2 || !std::isfinite(next->circle.cx_px)) return std::nullopt;
     if (std::hypot(next->circle.cx_px - c.cx_px, next->circle.cy_px - c.cy_px) > 0.5 * c.radius_px) return std::nullopt;

@@ -23,13 +23,14 @@ inline const double kProfileSigma = std::sqrt(kSmoothingSigma * kSmoothingSigma 
 struct EdgeScan {
   std::vector<Eigen::Vector2d> points;
   int rays = 0;
+  int rays_with_edge = 0;  // rays whose strongest edge passed (points may hold more per ray)
   double noise = 0.0;  // median |radial derivative| away from the edges
 };
 
 EdgeScan RadialEdges(const cv::Mat1f& smooth, const Circle& c, double band_px, double noise,
-                     const EdgeModel* model, const cv::Mat1f* model_image);
+                     const EdgeModel* model, const cv::Mat1f* model_image, int peaks_per_ray = 1);
 std::optional<DetectedSphere> Refine(const cv::Mat1f& search, const cv::Mat1f& smooth, const Circle& guess,
-                                     std::vector<double> bands, const EdgeModel* model);
+                                     std::vector<double> bands, const EdgeModel* model, int first_peaks = 1);
 std::vector<double> CoarseBands(double radius);
 const EdgeModel& ProfileEdgeModel();
 

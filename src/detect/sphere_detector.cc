@@ -73,6 +73,60 @@ bool Duplicates(const Circle& s, const Circle& a) {
   return d + 0.5 * small <= big || d < 0.5 * big;
 }
 
+// Stage 1, on the copy: refine every candidate, keep the supported ones,
+// drop duplicates. Cheap, since the copy is small. Stage 2, at full
+// resolution: a copy pixel covers [i s, (i + 1) s) there, so coordinates
+// scale directly; narrow searches, the last with the model.
+std::vector<DetectedSphere> RefineCandidates(const Image& image, const std::vector<Circle>& candidates,
+                                             const cv::Mat1f& small_search, double white, double scale, double min_r,
+                                             double max_r, const DetectOptions& options, int first_peaks) {
+  std::vector<DetectedSphere> coarse;
+  for (const Circle& guess : candidates) {
+    auto s = Refine(small_search, small_search, guess, CoarseBands(guess.radius_px), nullptr, first_peaks);
+    if (!s) continue;
+    const double support = double(s->edge_points) / s->rays;
+    // Loose here: the copy only has to bring the search within reach of
+    // the full-resolution refinement, which applies the real limits.
+    if (support >= options.min_support && s->residual_px <= 2 * options.max_residual_px &&
+        s->circle.radius_px * scale >= 0.8 * min_r && s->circle.radius_px * scale <= 1.2 * max_r) {
+      coarse.push_back(*s);
+    }
+  }
+  std::sort(coarse.begin(), coarse.end(), MoreEvidence);
+  std::vector<DetectedSphere> survivors;
+  for (const DetectedSphere& s : coarse) {
+    bool keep = true;
+    for (const DetectedSphere& a : survivors) keep = keep && !Duplicates(s.circle, a.circle);
+    if (keep) survivors.push_back(s);
+    if (int(survivors.size()) >= options.max_spheres) break;
+  }
+
+  const EdgeModel& model = ProfileEdgeModel();
+  std::vector<DetectedSphere> accepted;
+  for (const DetectedSphere& s : survivors) {
+    const Circle guess{s.circle.cx_px * scale, s.circle.cy_px * scale, s.circle.radius_px * scale};
+    // The first band must reach well past the edge: the derivative's noise
+    // is measured there, at least 4.5 px beyond each ray's edge.
+    const double band = std::max(8.0, 1.5 * scale);
+    // Room for the model's window and the smoothing, and for the circle
+    // moving a few pixels between searches.
+    const double reach = band + 4.0 + 4 * kSmoothingSigma + 4.0;
+    const RingImages ring = SmoothRing(image, guess, guess.radius_px - reach, guess.radius_px + reach, white);
+    if (ring.smooth.empty()) continue;
+    const Circle local{guess.cx_px - ring.x0, guess.cy_px - ring.y0, guess.radius_px};
+    auto refined = Refine(ring.search, ring.smooth, local, {band, 3.0, 2.0}, &model, first_peaks);
+    if (!refined) continue;
+    refined->circle.cx_px += ring.x0;
+    refined->circle.cy_px += ring.y0;
+    const double support = double(refined->edge_points) / refined->rays;
+    if (support < options.min_support || refined->residual_px > options.max_residual_px) continue;
+    bool keep = true;
+    for (const DetectedSphere& a : accepted) keep = keep && !Duplicates(refined->circle, a.circle);
+    if (keep) accepted.push_back(*refined);
+  }
+  return accepted;
+}
+
 }  // namespace
 
 void DetectOptions::Check() const {
@@ -148,55 +202,16 @@ std::vector<DetectedSphere> DetectSpheres(const Image& image, const DetectOption
     if (candidates.size() >= max_candidates) break;
   }
 
-  // Stage 1, on the copy: refine every candidate, keep the supported ones,
-  // drop duplicates. Cheap, since the copy is small.
   const double white = std::max(1e-6, Percentile(small_lum, 0.995));
   const cv::Mat1f small_search = Smooth(LogLuminance(small_lum, white));
-  std::vector<DetectedSphere> coarse;
-  for (const Circle& guess : candidates) {
-    auto s = Refine(small_search, small_search, guess, CoarseBands(guess.radius_px), nullptr);
-    if (!s) continue;
-    const double support = double(s->edge_points) / s->rays;
-    // Loose here: the copy only has to bring the search within reach of
-    // the full-resolution refinement, which applies the real limits.
-    if (support >= options.min_support && s->residual_px <= 2 * options.max_residual_px &&
-        s->circle.radius_px * scale >= 0.8 * min_r && s->circle.radius_px * scale <= 1.2 * max_r) {
-      coarse.push_back(*s);
-    }
-  }
-  std::sort(coarse.begin(), coarse.end(), MoreEvidence);
-  std::vector<DetectedSphere> survivors;
-  for (const DetectedSphere& s : coarse) {
-    bool keep = true;
-    for (const DetectedSphere& a : survivors) keep = keep && !Duplicates(s.circle, a.circle);
-    if (keep) survivors.push_back(s);
-    if (int(survivors.size()) >= options.max_spheres) break;
-  }
-
-  // Stage 2, at full resolution: a copy pixel covers [i s, (i + 1) s) here,
-  // so coordinates scale directly; narrow searches, the last with the model.
-  const EdgeModel& model = ProfileEdgeModel();
-  std::vector<DetectedSphere> accepted;
-  for (const DetectedSphere& s : survivors) {
-    const Circle guess{s.circle.cx_px * scale, s.circle.cy_px * scale, s.circle.radius_px * scale};
-    // The first band must reach well past the edge: the derivative's noise
-    // is measured there, at least 4.5 px beyond each ray's edge.
-    const double band = std::max(8.0, 1.5 * scale);
-    // Room for the model's window and the smoothing, and for the circle
-    // moving a few pixels between searches.
-    const double reach = band + 4.0 + 4 * kSmoothingSigma + 4.0;
-    const RingImages ring = SmoothRing(image, guess, guess.radius_px - reach, guess.radius_px + reach, white);
-    if (ring.smooth.empty()) continue;
-    const Circle local{guess.cx_px - ring.x0, guess.cy_px - ring.y0, guess.radius_px};
-    auto refined = Refine(ring.search, ring.smooth, local, {band, 3.0, 2.0}, &model);
-    if (!refined) continue;
-    refined->circle.cx_px += ring.x0;
-    refined->circle.cy_px += ring.y0;
-    const double support = double(refined->edge_points) / refined->rays;
-    if (support < options.min_support || refined->residual_px > options.max_residual_px) continue;
-    bool keep = true;
-    for (const DetectedSphere& a : accepted) keep = keep && !Duplicates(refined->circle, a.circle);
-    if (keep) accepted.push_back(*refined);
+  std::vector<DetectedSphere> accepted = RefineCandidates(image, candidates, small_search, white, scale, min_r, max_r,
+                                                          options, 1);
+  // Nothing survived: a mirror ball's reflections can outshine the little
+  // rim it shows on most rays. Try again, offering the consensus fits the
+  // three strongest edges per ray (only here: where the strongest edge is
+  // the rim, the extra ones can only add wrong consensus).
+  if (accepted.empty()) {
+    accepted = RefineCandidates(image, candidates, small_search, white, scale, min_r, max_r, options, 3);
   }
   std::sort(accepted.begin(), accepted.end(), MoreEvidence);
   // The best circle is what the user photographed; a further one must look

@@ -134,22 +134,28 @@ TEST(RealPhotos, UwChromeBallIsFoundWhereItsRimShows) {
   ReadOptions linear;
   linear.colorspace = Colorspace::kLinear;
   const Circle mask = SphereFromMask(ReadImage(dir + "/chrome.mask.tga", linear)).circle;
-  int found_ok = 0;
+  int found_ok = 0, found_any = 0;
   std::vector<std::string> missed;
   for (int k = 0; k < 12; ++k) {
     const std::string path = dir + "/chrome." + std::to_string(k) + ".tga";
     const auto found = DetectSpheres(ReadImage(path));
-    if (!found.empty() && std::hypot(found[0].circle.cx_px - mask.cx_px, found[0].circle.cy_px - mask.cy_px) <= 1.5 &&
-        std::abs(found[0].circle.radius_px - mask.radius_px) <= 1.5) {
-      ++found_ok;
-    } else {
-      missed.push_back(path);
-    }
+    if (found.empty()) continue;
+    ++found_any;
+    const double off = std::hypot(found[0].circle.cx_px - mask.cx_px, found[0].circle.cy_px - mask.cy_px);
+    std::printf("chrome.%d: (%.2f, %.2f) r %.2f, %.2f px from the mask's centre\n", k, found[0].circle.cx_px,
+                found[0].circle.cy_px, found[0].circle.radius_px, off);
+    if (off <= 1.5 && std::abs(found[0].circle.radius_px - mask.radius_px) <= 1.5) ++found_ok;
   }
   // A mirror ball under one light is black but for the highlight: in some
-  // images only a sliver of its rim shows against the wall. Those are fitted
-  // with the circle found in the others (one detection per capture).
-  std::printf("UW chrome ball: found in %d of 12 images on its own\n", found_ok);
+  // images only a sliver of its rim shows against the wall (4 and 5: a 70
+  // degree arc beside the highlight's flare; not found). Those are fitted
+  // with the circle found in the others (one detection per capture). Image
+  // 0's rim is outshone by its reflections on most rays: found by the
+  // second, three-edges-per-ray consensus, 1.8 px from the drawn mask (the
+  // others' median is itself 1.1 px from it).
+  std::printf("UW chrome ball: found in %d of 12 images on its own, %d within 1.5 px of the mask\n", found_any,
+              found_ok);
+  EXPECT_GE(found_any, 10);
   EXPECT_GE(found_ok, 8);
 }
 

@@ -25,6 +25,13 @@ Start LightOf(const Observation& o) {
   return s;
 }
 
+PixelSamples EmptySamples(int observation_index, const Start& light) {
+  PixelSamples s;
+  s.observation = observation_index;
+  s.v_dot_h = light.v_dot_h;
+  return s;
+}
+
 void DivideByIntensity(const Observation& o, const float* rgb, double* value) {
   for (int c = 0; c < 3; ++c) value[c] = rgb[c] / o.intensity[c];
 }
@@ -50,9 +57,7 @@ PixelSamples SelectPixelSubset(const Observation& observation,
                                double bright) {
   observation.Check();
   const Start light = LightOf(observation);
-  PixelSamples out;
-  out.observation = observation_index;
-  out.v_dot_h = light.v_dot_h;
+  PixelSamples out = EmptySamples(observation_index, light);
   const SelectionDisc disc(observation, selection);
   if (disc.empty()) return out;
   stride = std::max(1, stride);
@@ -99,9 +104,8 @@ AggregatedSelection SelectAggregatedPixels(const Observation& observation,
   observation.Check();
   const Start light = LightOf(observation);
   AggregatedSelection result;
+  result.samples = EmptySamples(observation_index, light);
   PixelSamples& out = result.samples;
-  out.observation = observation_index;
-  out.v_dot_h = light.v_dot_h;
   const SelectionDisc disc(observation, selection);
   if (disc.empty()) return result;
   k = std::max(1, k);

@@ -24,14 +24,7 @@ Material Gold() {
   return m;
 }
 
-RenderOptions Scene(const Eigen::Vector3d& light, int size = 160) {
-  RenderOptions o;
-  o.supersamples = 1;
-  o.width = o.height = size;
-  o.circle = {size / 2.0 + 0.3, size / 2.0 - 0.2, 0.4 * size};
-  o.light = light;
-  return o;
-}
+RenderOptions Scene(const Eigen::Vector3d& light, int size = 160) { return testing::CentreSampledScene(light, size); }
 
 FitOptions Colored() {
   FitOptions options;

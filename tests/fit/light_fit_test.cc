@@ -14,14 +14,7 @@
 namespace ctfit {
 namespace {
 
-RenderOptions Scene(const Eigen::Vector3d& light, int size = 160) {
-  RenderOptions o;
-  o.supersamples = 1;
-  o.width = o.height = size;
-  o.circle = {size / 2.0 + 0.3, size / 2.0 - 0.2, 0.4 * size};
-  o.light = light;
-  return o;
-}
+RenderOptions Scene(const Eigen::Vector3d& light, int size = 160) { return testing::CentreSampledScene(light, size); }
 
 const Eigen::Vector3d kLights[] = {{-0.3, 0.4, 1.0}, {0.6, 0.1, 1.0}, {0.1, -0.7, 0.8}};
 

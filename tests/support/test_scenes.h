@@ -26,6 +26,18 @@ inline Material MakeMaterial(double m, double eta, double ks, Eigen::Vector3d kd
   return mat;
 }
 
+// A square render of `size` px with the sphere near its centre (radius 0.4
+// size, off the pixel grid) under `light`, one sample per pixel centre (so
+// centre-sampled fits are exact).
+inline RenderOptions CentreSampledScene(const Eigen::Vector3d& light, int size = 160) {
+  RenderOptions o;
+  o.supersamples = 1;
+  o.width = o.height = size;
+  o.circle = {size / 2.0 + 0.3, size / 2.0 - 0.2, 0.4 * size};
+  o.light = light;
+  return o;
+}
+
 // Renders in memory and wraps the result as an observation.
 inline Observation RenderObservation(const Material& material, const RenderOptions& options) {
   Observation o;

@@ -280,7 +280,7 @@ FitResult FitMaterial(const std::vector<Observation>& observations, const FitOpt
   const size_t aggregate_above = options.selection.max_full_resolution_pixels;
   size_t candidates = 0;
   for (const Observation& o : observations) candidates += CountCandidatePixels(o, options.selection);
-  const bool large = !options.fit_light && aggregate_above > 0 && candidates > aggregate_above;
+  const bool large = aggregate_above > 0 && candidates > aggregate_above;
   constexpr double kSubsetPixels = 250000;  // the start's grid: ample for the scan's 40k and the polish's 8k
   const int subset_stride = large ? std::max(1, int(std::sqrt(double(candidates) / kSubsetPixels))) : 1;
   const double subset_bright = std::min(0.01, 20000.0 / std::max(1.0, double(candidates)));
@@ -395,7 +395,7 @@ FitResult FitMaterial(const std::vector<Observation>& observations, const FitOpt
     constexpr double kSettledDegrees = 0.05;
     if (moved_deg < kSettledDegrees) break;
   }
-  if (options.fit_light) select_pixels();  // under the polished lights
+  if (options.fit_light && !large) select_pixels();  // under the polished lights (large: below)
   lap(&timing.select);
   result.pixels = total;
   result.start = starts[best_start];
@@ -406,7 +406,9 @@ FitResult FitMaterial(const std::vector<Observation>& observations, const FitOpt
     const int k = int(std::ceil(std::sqrt(double(candidates) / double(aggregate_above)) * 1.5));
     result.pixels = 0;
     for (size_t o = 0; o < samples.size(); ++o) {
-      AggregatedSelection a = SelectAggregatedPixels(observations[o], int(o), options.selection, start_material, k,
+      Observation at_start = observations[o];
+      at_start.light = lights[o];  // moved by the polish if the lights are fitted
+      AggregatedSelection a = SelectAggregatedPixels(at_start, int(o), options.selection, start_material, k,
                                                      options.selection.footprint_tolerance);
       samples[o] = std::move(a.samples);
       result.pixels += a.pixels;

@@ -177,6 +177,7 @@ AggregatedSelection SelectAggregatedPixels(const Observation& observation,
           for (double& v : value) v /= count;
           PushSample(&out, bx, by, n_sum.normalized(), n_dot_l / count, light.h, value, false);
           out.weight.push_back(float(count));
+          out.mean_normal_length.push_back(float(n_sum.norm() / count));
           ++result.aggregated_blocks;
           continue;
         }
@@ -187,6 +188,7 @@ AggregatedSelection SelectAggregatedPixels(const Observation& observation,
         const Eigen::Vector3d n(m.p.nx, m.p.ny, m.p.nz);
         PushSample(&out, m.col, m.row, n, n.dot(light.l), light.h, v, m.p.saturated);
         out.weight.push_back(1.0f);
+        out.mean_normal_length.push_back(1.0f);
       }
     }
   }

@@ -259,6 +259,7 @@ std::vector<PixelSamples> Subsample(const std::vector<PixelSamples>& samples, si
       for (int c = 0; c < 3; ++c) sub.value.push_back(s.value[3 * i + c]);
       sub.censored.push_back(s.censored[i]);
       if (!s.weight.empty()) sub.weight.push_back(s.weight[i]);
+      if (!s.mean_normal_length.empty()) sub.mean_normal_length.push_back(s.mean_normal_length[i]);
     }
     out.push_back(std::move(sub));
   }

@@ -5,6 +5,10 @@
 #include "../support/test_scenes.h"
 #include "ctfit/fit/fit_material.h"
 #include "ctfit/fit/large_selection.h"
+#include "ctfit/fit/pixel_block_residual.h"
+#include "ctfit/geometry/sphere.h"
+
+#include <Eigen/Geometry>
 
 #include <algorithm>
 #include <tuple>
@@ -12,17 +16,26 @@
 namespace ctfit {
 namespace {
 
-TEST(Aggregation, BlocksOfSmoothPixelsFitTheSameMaterial) {
+// With given lights, and with fitted ones (started 2 degrees off): the
+// aggregated samples' diffuse term under a moving light is their members'
+// mean n.l (PixelSamples::mean_normal_length).
+void ExpectAggregationFitsTheSameMaterial(bool fit_light) {
+  SCOPED_TRACE(fit_light ? "fitted light" : "given light");
   const Material truth = testing::MakeMaterial(0.15, 1.6, 0.5, {0.5, 0.3, 0.2});
   RenderOptions o;
   o.width = o.height = 512;
   o.circle = {256.3, 255.8, 204.6};
   o.light = {-0.4, 0.5, 1.0};
   o.noise_sigma = 0.004;
-  const Observation obs = testing::RenderObservation(truth, o);
+  Observation obs = testing::RenderObservation(truth, o);
+  if (fit_light) {
+    const Eigen::Vector3d l = o.light.normalized();
+    obs.light = Eigen::AngleAxisd(2.0 * M_PI / 180.0, l.cross(Eigen::Vector3d::UnitX()).normalized()) * l;
+  }
   FitOptions full;
+  full.fit_light = fit_light;
   full.selection.max_full_resolution_pixels = 0;  // never aggregate
-  FitOptions aggregated;
+  FitOptions aggregated = full;
   aggregated.selection.max_full_resolution_pixels = 30'000;  // 4 x 4 blocks here
   const FitResult a = FitMaterial({obs}, full);
   const FitResult b = FitMaterial({obs}, aggregated);
@@ -40,7 +53,18 @@ TEST(Aggregation, BlocksOfSmoothPixelsFitTheSameMaterial) {
     EXPECT_NEAR(b.sigma[i], a.sigma[i], 0.25 * a.sigma[i] + 1e-12) << MaterialParameterName(i);
   }
   EXPECT_NEAR(b.rmse, a.rmse, 0.05 * a.rmse);
+  if (fit_light) {
+    ASSERT_EQ(a.lights.size(), 1u);
+    ASSERT_EQ(b.lights.size(), 1u);
+    EXPECT_LT(AngleBetweenDegrees(a.lights[0], b.lights[0]), 0.5 * a.light_sigma_deg[0]);
+    EXPECT_NEAR(b.light_sigma_deg[0], a.light_sigma_deg[0], 0.25 * a.light_sigma_deg[0]);
+    EXPECT_LT(AngleBetweenDegrees(b.lights[0], o.light), 3 * b.light_sigma_deg[0] + 0.01);
+  }
 }
+
+TEST(Aggregation, BlocksOfSmoothPixelsFitTheSameMaterial) { ExpectAggregationFitsTheSameMaterial(false); }
+
+TEST(Aggregation, BlocksOfSmoothPixelsFitTheSameMaterialAndLight) { ExpectAggregationFitsTheSameMaterial(true); }
 
 // The one-pass selection for large inputs gives the samples SelectPixels
 // followed by AggregateSmoothPixels gives: the same pixels, blocks and
@@ -128,6 +152,56 @@ TEST(Aggregation, SubsetKeepsTheGridAndEveryBrightPixel) {
   EXPECT_GT(bright, 20u);
   EXPECT_EQ(CountCandidatePixels(obs, {}) >= all.size(), true);
   EXPECT_LT(CountCandidatePixels(obs, {}), all.size() + 4 * 170);
+}
+
+// Under a fitted light an aggregated sample is predicted from its stored
+// (unit) normal: its diffuse term must still be the members' mean n.l, as
+// the given-light residual has it (n_dot_l holds that mean). At the truth on
+// a noiseless render both leave only the aggregation's own specular
+// tolerance (the two paths place the block's specular slightly differently:
+// the given light's with the members' mean n.l in G and F, the fitted one's
+// with the mean normal's; they differ by as much as each is off); without the mean normal's length the fitted-light residual of
+// 6 x 6 blocks was 40 times larger (0.0106 against 0.00026, measured).
+TEST(Aggregation, AggregatedSamplesUnderAFittedLightAreAsGoodAsUnderAGivenOne) {
+  const Material truth = testing::MakeMaterial(0.3, 1.6, 0.2, {0.6, 0.4, 0.3}, {0.0, 0.0, 0.0});
+  RenderOptions o;
+  o.supersamples = 1;
+  o.width = o.height = 160;
+  o.circle = {80.3, 79.8, 64.0};
+  o.light = {-0.6, 0.2, 0.5};
+  const Observation obs = testing::RenderObservation(truth, o);
+  const AggregatedSelection a = SelectAggregatedPixels(obs, 0, {}, truth, 6, 1e-4);
+  ASSERT_GT(a.aggregated_blocks, 100u);
+  const Parameterisation param(1.0, false, false);
+  std::unique_ptr<ceres::CostFunction> cost(
+      PixelBlockResidual::Create(&a.samples, 0, a.samples.size(), FresnelAngle::kIncidence, param, {}, true));
+  MaterialVector x = truth.ToVector();
+  Eigen::Vector3d light = o.light.normalized();
+  const double* blocks[] = {x.data(), light.data()};
+  std::vector<double> r(3 * a.samples.size());
+  ASSERT_TRUE(cost->Evaluate(blocks, r.data(), nullptr));
+  double worst_block = 0;
+  for (size_t i = 0; i < a.samples.size(); ++i) {
+    if (a.samples.weight[i] <= 1) continue;
+    for (int c = 0; c < 3; ++c) worst_block = std::max(worst_block, std::abs(r[3 * i + c]));
+  }
+  std::unique_ptr<ceres::CostFunction> given(
+      PixelBlockResidual::Create(&a.samples, 0, a.samples.size(), FresnelAngle::kIncidence, param));
+  std::vector<double> g(3 * a.samples.size());
+  ASSERT_TRUE(given->Evaluate(blocks, g.data(), nullptr));
+  double worst_given = 0, worst_pixel = 0;
+  for (size_t i = 0; i < a.samples.size(); ++i) {
+    for (int c = 0; c < 3; ++c) {
+      if (a.samples.weight[i] > 1) worst_given = std::max(worst_given, std::abs(g[3 * i + c]));
+      else worst_pixel = std::max(worst_pixel, std::abs(r[3 * i + c]));
+    }
+  }
+  double worst_difference = 0;
+  for (size_t i = 0; i < r.size(); ++i) worst_difference = std::max(worst_difference, std::abs(r[i] - g[i]));
+  std::printf("largest aggregated residual at the truth: fitted light %.3g, given light %.3g (pixels %.3g); "
+              "largest difference %.3g\n", worst_block, worst_given, worst_pixel, worst_difference);
+  EXPECT_LT(worst_pixel, 1e-6);
+  EXPECT_LT(worst_block, 1.2 * worst_given);
 }
 
 }  // namespace

@@ -137,6 +137,9 @@ class PixelBlockResidual {
                   : ShadingCosines<T>{T(s.n_dot_l[i]), T(s.nz[i]), T(s.n_dot_h[i]), v_dot_h};
         specular = CookTorranceS(c, m, eta, angle_);
         diffuse = DiffuseCosine(c);
+        // An aggregated block under a fitted light: its members' mean n.l
+        // (pixel_samples.h); given lights store that in n_dot_l already.
+        if (light && !s.mean_normal_length.empty()) diffuse *= T(double(s.mean_normal_length[i]));
       }
       const double scale = s.weight.empty() ? 1.0 : std::sqrt(double(s.weight[i]));
       for (int c = 0; c < 3; ++c) {

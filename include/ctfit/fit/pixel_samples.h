@@ -56,6 +56,11 @@ struct PixelSamples {
   // sample stands for; empty means one each. A sample's residual is scaled by
   // sqrt(weight), so its squared residual counts like its pixels' sum.
   std::vector<float> weight;
+  // Aggregated samples: the length of their members' mean normal (just
+  // below 1; the stored normal is its direction), so that a fitted light's
+  // diffuse cosine, n.l times it, is the members' mean n.l exactly (n.l is
+  // linear in n). Empty means 1 each.
+  std::vector<float> mean_normal_length;
 
   double Weight(size_t i) const { return weight.empty() ? 1.0 : double(weight[i]); }
   // Camera pixels the samples stand for.
@@ -90,8 +95,8 @@ size_t AddPixelFootprints(const Observation& observation,
 // block's pixels differ by at most `tolerance` of the block's brightness
 // (so the highlight stays at full resolution). Blocks with saturated or
 // missing pixels stay too. Returns how many blocks were aggregated. Call
-// before AddPixelFootprints; not for fitted lights (n.l comes from the mean
-// of the pixels' n.l, not from the stored normal).
+// before AddPixelFootprints. (Used by tests as the reference for
+// SelectAggregatedPixels, large_selection.h, which fits use.)
 size_t AggregateSmoothPixels(const Observation& observation,
                              const Material& material,
                              int k,

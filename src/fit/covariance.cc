@@ -96,10 +96,11 @@ std::vector<double*> OtherBlocks(ceres::Problem& problem, const double* variable
 
 }  // namespace
 
-MaterialColumn CostGradient(ceres::Problem& problem, const double* variables, int threads) {
+MaterialColumn CostGradient(ceres::Problem& problem, const double* variables, int threads, MaterialColumn* curvature) {
   Eigen::MatrixXd jtj;
   Eigen::VectorXd jtr;
   NormalEquations(problem, variables, OtherBlocks(problem, variables), threads, &jtj, &jtr);
+  if (curvature) *curvature = jtj.diagonal().head<kNumMaterialParameters>();
   return jtr.head<kNumMaterialParameters>();
 }
 

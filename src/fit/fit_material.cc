@@ -450,6 +450,8 @@ FitResult FitMaterial(const std::vector<Observation>& observations, const FitOpt
   ceres::Solver::Summary summary;
   std::vector<int> held;
   int total_iterations = 0;
+  Eigen::Matrix<double, kNumMaterialParameters, 1> gradient = Eigen::Matrix<double, kNumMaterialParameters, 1>::Zero();
+  Eigen::Matrix<double, kNumMaterialParameters, 1> curvature = gradient;
   for (int round = 0; round < 4; ++round) {
     held = held_always;
     held.insert(held.end(), at_bound.begin(), at_bound.end());
@@ -459,7 +461,7 @@ FitResult FitMaterial(const std::vector<Observation>& observations, const FitOpt
     summary = full->Solve(std::max(1, options.max_iterations - total_iterations), callback.get());
     total_iterations += int(summary.iterations.size()) - 1;
     if (at_bound.empty()) break;
-    const auto gradient = CostGradient(full->problem(), variables.data(), threads);
+    gradient = CostGradient(full->problem(), variables.data(), threads, &curvature);
     const double tolerance = 1e-9 * std::max(1.0, summary.final_cost);
     const size_t before = at_bound.size();
     at_bound.erase(std::remove_if(at_bound.begin(), at_bound.end(),
@@ -470,7 +472,16 @@ FitResult FitMaterial(const std::vector<Observation>& observations, const FitOpt
   lap(&timing.solve);
   ceres::Problem& problem = full->problem();
   double* block = variables.data();
+  // Said only where the pixels would take the parameter below 0 by more
+  // than twice its uncertainty: the Gauss-Newton step -g/H from 0 against
+  // sigma = sqrt(s^2 / H), s^2 the residual variance. A parameter whose
+  // truth is 0 (a render without ambient) sits there by noise alone.
+  const double residual_variance =
+      2.0 * summary.final_cost / std::max(1.0, 3.0 * double(result.samples) - (double(kNumMaterialParameters) - double(held.size())));
   for (int i : at_bound) {
+    const double h = curvature[i];
+    const double step = h > 0 ? -gradient[i] / h : -std::numeric_limits<double>::infinity();
+    if (h > 0 && step >= -2.0 * std::sqrt(residual_variance / h)) continue;
     result.warnings.push_back(std::string(MaterialParameterName(i, colored)) +
                               " is held at 0: the pixels would have it negative (a black level offset, or "
                               "light the model does not explain)");

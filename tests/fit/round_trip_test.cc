@@ -282,3 +282,32 @@ TEST(Warnings, HighlightMostlySaturated) {
 
 }  // namespace
 }  // namespace ctfit
+
+namespace ctfit {
+namespace {
+
+// "held at 0" is a finding only when the pixels would take the parameter
+// below 0 by more than its noise: a render without ambient, with noise, does
+// not raise it; the same render with its black level 0.02 too low does.
+TEST(Warnings, AmbientHeldAtZeroOnlyWhenThePixelsWantItNegative) {
+  const Material truth = testing::MakeMaterial(0.2, 1.6, 0.4, {0.5, 0.3, 0.2}, {0.0, 0.0, 0.0});
+  RenderOptions o = testing::CentreSampledScene({0.3, 0.4, 1.0}, 160);
+  o.noise_sigma = 0.003;
+  o.seed = 4;
+  Observation obs = testing::RenderObservation(truth, o);
+  FitOptions options;
+  options.selection.footprint_samples = 1;
+  const FitResult clean = FitMaterial({obs}, options);
+  EXPECT_FALSE(HasWarning(clean, "is held at 0")) << ::testing::PrintToString(clean.warnings);
+  // (It was held: the noise put some channels' start at 0, measured.)
+  EXPECT_EQ(clean.material.ambient.minCoeff(), 0.0);
+  auto dark = std::make_shared<Image>(*obs.image);
+  for (float& v : dark->rgb) v -= 0.02f;
+  obs.image = dark;
+  const FitResult offset = FitMaterial({obs}, options);
+  EXPECT_TRUE(HasWarning(offset, "ambient_r is held at 0")) << ::testing::PrintToString(offset.warnings);
+  EXPECT_EQ(offset.material.ambient.x(), 0.0);
+}
+
+}  // namespace
+}  // namespace ctfit

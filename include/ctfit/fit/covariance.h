@@ -34,10 +34,11 @@ struct VariableCovariance {
 };
 
 // The gradient of the cost 1/2 sum r^2 with respect to the material
-// variables (held ones included), J^T r, from the problem's cost functions.
-Eigen::Matrix<double, kNumMaterialParameters, 1> CostGradient(ceres::Problem& problem,
-                                                              const double* variables,
-                                                              int threads);
+// variables (held ones included), J^T r, from the problem's cost functions;
+// and, if asked, the diagonal of J^T J (the Gauss-Newton curvature).
+Eigen::Matrix<double, kNumMaterialParameters, 1> CostGradient(
+    ceres::Problem& problem, const double* variables, int threads,
+    Eigen::Matrix<double, kNumMaterialParameters, 1>* curvature = nullptr);
 
 // `problem`'s parameter blocks are `variables` and the 3-vectors `lights`
 // (each with a manifold). Evaluates every residual block's Jacobian once, on

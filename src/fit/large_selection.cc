@@ -4,6 +4,7 @@
 #include <cmath>
 
 #include "ctfit/brdf/cook_torrance.h"
+#include "block_aggregation.h"
 #include "selection_disc.h"
 
 namespace ctfit {
@@ -109,27 +110,20 @@ AggregatedSelection SelectAggregatedPixels(const Observation& observation,
   const SelectionDisc disc(observation, selection);
   if (disc.empty()) return result;
   k = std::max(1, k);
-  const double ks = material.ks.maxCoeff();
-  auto specular_at = [&](const Eigen::Vector3d& n) {
-    const ShadingCosines<double> c = ComputeShadingCosines<double>(n, light.l, kViewDirection);
-    return ks * CookTorranceS(c, material.m, material.eta, material.fresnel_angle);
-  };
-  // Where tan^2 of every member's angle to h exceeds 50 m^2, D is below
-  // e^-50 / (m^2 cos^4) there and the specular test below cannot fail (a
-  // difference of 1e-17 against a tolerance of 1e-7): skip its exp()s.
-  const double far_tan2 = 50.0 * material.m * material.m;
-
+  const fit_internal::BlockRule rule(material, light.l, light.h, tolerance);
   struct Member {
     int col, row;
     SelectionDisc::Pixel p;
   };
   std::vector<Member> members;
+  std::vector<fit_internal::BlockMember> block;
   members.reserve(size_t(k) * k);
+  block.reserve(size_t(k) * k);
   const int by0 = disc.row0() - disc.row0() % k, bx0 = disc.col0() - disc.col0() % k;
   for (int by = by0; by <= disc.row1(); by += k) {
     for (int bx = bx0; bx <= disc.col1(); bx += k) {
       members.clear();
-      bool whole = true;
+      bool whole = true;  // every pixel of the block selected and unsaturated
       for (int row = by; row < by + k; ++row) {
         for (int col = bx; col < bx + k; ++col) {
           Member m{col, row, {}};
@@ -143,50 +137,21 @@ AggregatedSelection SelectAggregatedPixels(const Observation& observation,
       }
       if (members.empty()) continue;
       result.pixels += members.size();
-      for (const Member& m : members) result.saturated_pixels += m.p.saturated;
-      // The rules of AggregateSmoothPixels (pixel_samples.h): every pixel of
-      // the block selected and unsaturated, all on one side of the
-      // terminator, and the specular term at the mean normal within
-      // `tolerance` of its mean.
-      bool aggregate = whole && k > 1;
-      Eigen::Vector3d n_sum = Eigen::Vector3d::Zero();
-      double n_dot_l = 0.0, value[3] = {0, 0, 0};
-      if (aggregate) {
-        bool lit = false, dark = false;
-        double min_tan2 = std::numeric_limits<double>::infinity();
-        for (const Member& m : members) {
-          const Eigen::Vector3d n(m.p.nx, m.p.ny, m.p.nz);
-          const double nl = n.dot(light.l), nh = n.dot(light.h);
-          n_sum += n;
-          n_dot_l += nl;
-          (nl > 1e-3 ? lit : dark) = true;
-          min_tan2 = std::min(min_tan2, nh > 0 ? (1.0 - nh * nh) / (nh * nh) : std::numeric_limits<double>::infinity());
-          double v[3];
-          DivideByIntensity(observation, m.p.rgb, v);
-          for (int c = 0; c < 3; ++c) value[c] += v[c];
-        }
-        const double count = double(members.size());
-        aggregate = !(lit && dark);
-        if (aggregate && !(min_tan2 > far_tan2)) {
-          double specular = 0.0;
-          for (const Member& m : members) specular += specular_at(Eigen::Vector3d(m.p.nx, m.p.ny, m.p.nz));
-          const double brightness = (value[0] + value[1] + value[2]) / (3.0 * count);
-          aggregate = std::abs(specular_at(n_sum.normalized()) - specular / count) <= tolerance * std::max(brightness, 1e-3);
-        }
-        if (aggregate) {
-          for (double& v : value) v /= count;
-          PushSample(&out, bx, by, n_sum.normalized(), n_dot_l / count, light.h, value, false);
-          out.weight.push_back(float(count));
-          out.mean_normal_length.push_back(float(n_sum.norm() / count));
-          ++result.aggregated_blocks;
-          continue;
-        }
-      }
+      block.clear();
       for (const Member& m : members) {
-        double v[3];
-        DivideByIntensity(observation, m.p.rgb, v);
-        const Eigen::Vector3d n(m.p.nx, m.p.ny, m.p.nz);
-        PushSample(&out, m.col, m.row, n, n.dot(light.l), light.h, v, m.p.saturated);
+        result.saturated_pixels += m.p.saturated;
+        fit_internal::BlockMember b{Eigen::Vector3d(m.p.nx, m.p.ny, m.p.nz), 0.0, {}};
+        b.n_dot_l = b.n.dot(light.l);
+        DivideByIntensity(observation, m.p.rgb, b.value);
+        block.push_back(b);
+      }
+      if (whole && rule.Aggregate(block, bx, by, &out)) {
+        ++result.aggregated_blocks;
+        continue;
+      }
+      for (size_t j = 0; j < members.size(); ++j) {
+        PushSample(&out, members[j].col, members[j].row, block[j].n, block[j].n_dot_l, light.h, block[j].value,
+                   members[j].p.saturated);
         out.weight.push_back(1.0f);
         out.mean_normal_length.push_back(1.0f);
       }

@@ -7,6 +7,7 @@
 #include "ctfit/brdf/cook_torrance.h"
 #include "ctfit/material/material.h"
 #include "ctfit/util/huge_pages.h"
+#include "block_aggregation.h"
 #include "selection_disc.h"
 
 namespace ctfit {
@@ -91,7 +92,7 @@ size_t AddPixelFootprints(const Observation& observation,
   std::vector<Eigen::Vector3d> normals(size_t(k) * k);
   for (size_t i = 0; i < s->size(); ++i) {
     s->footprint_begin[i] = uint32_t(s->sub_nz.size());
-    if (s->Weight(i) != 1.0) continue;  // an aggregated block (AggregateSmoothPixels): smooth by construction
+    if (s->Weight(i) != 1.0) continue;  // an aggregated block (block_aggregation.h): smooth by construction
     // The angle a pixel spans on the sphere, about 1/(r n_z); the centre
     // sample's error is second order in it, relative to the highlight's width
     // m (specular) or to 1 (diffuse, which curves fast only at the rim).
@@ -152,26 +153,9 @@ size_t AggregateSmoothPixels(const Observation& observation,
   out.observation = s->observation;
   out.v_dot_h = s->v_dot_h;
   size_t aggregated = 0;
-  const double tolerance = selection_tolerance;
-  auto specular_at = [&](const Eigen::Vector3d& n) {
-    const ShadingCosines<double> c = ComputeShadingCosines<double>(n, l, kViewDirection);
-    return material.ks.maxCoeff() * CookTorranceS(c, material.m, material.eta, material.fresnel_angle);
-  };
-  auto push = [&](const Eigen::Vector3d& n_sum, double n_dot_l, const double* value, int col, int row, uint8_t censored,
-                  float weight) {
-    const Eigen::Vector3d n = n_sum.normalized();
-    out.col.push_back(col);
-    out.row.push_back(row);
-    out.nx.push_back(n.x());
-    out.ny.push_back(n.y());
-    out.nz.push_back(n.z());
-    out.n_dot_l.push_back(n_dot_l);
-    out.n_dot_h.push_back(n.dot(h));
-    for (int c = 0; c < 3; ++c) out.value.push_back(value[c]);
-    out.censored.push_back(censored);
-    out.weight.push_back(weight);
-  };
+  const fit_internal::BlockRule rule(material, l, h, selection_tolerance);
   std::vector<int32_t> members(size_t(k) * k);
+  std::vector<fit_internal::BlockMember> block;
   for (int by = row0 - (row0 % k); by <= row1; by += k) {
     for (int bx = col0 - (col0 % k); bx <= col1; bx += k) {
       bool whole = true;
@@ -186,34 +170,23 @@ size_t AggregateSmoothPixels(const Observation& observation,
         }
       }
       if (!whole) continue;
-      Eigen::Vector3d n_sum = Eigen::Vector3d::Zero();
-      double n_dot_l = 0.0, value[3] = {0, 0, 0}, specular = 0.0;
-      bool lit = false, dark = false;
+      block.clear();
       for (int32_t i : members) {
-        n_sum += Eigen::Vector3d(s->nx[i], s->ny[i], s->nz[i]);
-        n_dot_l += s->n_dot_l[i];
-        (s->n_dot_l[i] > 1e-3 ? lit : dark) = true;
-        specular += specular_at(Eigen::Vector3d(s->nx[i], s->ny[i], s->nz[i]));
-        for (int c = 0; c < 3; ++c) value[c] += s->value[3 * i + c];
+        fit_internal::BlockMember b{Eigen::Vector3d(s->nx[i], s->ny[i], s->nz[i]), s->n_dot_l[i], {}};
+        for (int c = 0; c < 3; ++c) b.value[c] = s->value[3 * i + c];
+        block.push_back(b);
       }
-      // Both sides of the terminator: max(n.l, 0) is not linear there.
-      if (lit && dark) continue;
-      // The specular term at the mean normal must stand for the block's mean
-      // (as a pixel footprint's centre must, AddPixelFootprints).
-      const double count = double(members.size());
-      const double mean_specular = specular / count;
-      const double brightness = (value[0] + value[1] + value[2]) / (3.0 * count);
-      if (std::abs(specular_at(n_sum.normalized()) - mean_specular) > tolerance * std::max(brightness, 1e-3)) continue;
-      for (double& v : value) v /= count;
-      push(n_sum, n_dot_l / count, value, bx, by, 0, float(count));
+      if (!rule.Aggregate(block, bx, by, &out)) continue;
       for (int32_t i : members) taken[size_t(i)] = 1;
       ++aggregated;
     }
   }
   for (size_t i = 0; i < s->size(); ++i) {
     if (taken[i]) continue;
-    push(Eigen::Vector3d(s->nx[i], s->ny[i], s->nz[i]), s->n_dot_l[i], &s->value[3 * i], s->col[i], s->row[i],
-         s->censored[i], 1.0f);
+    fit_internal::PushSample(&out, s->col[i], s->row[i], Eigen::Vector3d(s->nx[i], s->ny[i], s->nz[i]), s->n_dot_l[i],
+                             h, &s->value[3 * i], s->censored[i]);
+    out.weight.push_back(1.0f);
+    out.mean_normal_length.push_back(1.0f);
   }
   *s = std::move(out);
   return aggregated;

@@ -32,7 +32,7 @@ struct PixelSelection {
   // centre value differ by more than this fraction of the value.
   double footprint_tolerance = 1e-4;
   // Above this many pixels, smooth regions are averaged in blocks
-  // (AggregateSmoothPixels) so that fit time stays bounded; 0 never.
+  // (large_selection.h) so that fit time stays bounded; 0 never.
   size_t max_full_resolution_pixels = 1'000'000;
 };
 
@@ -52,7 +52,7 @@ struct PixelSamples {
   // centre sample stands for the pixel.
   std::vector<uint32_t> footprint_begin;
   std::vector<double> sub_n_dot_l, sub_n_dot_h, sub_nx, sub_ny, sub_nz;
-  // Aggregated samples (AggregateSmoothPixels): how many camera pixels each
+  // Aggregated samples (large_selection.h): how many camera pixels each
   // sample stands for; empty means one each. A sample's residual is scaled by
   // sqrt(weight), so its squared residual counts like its pixels' sum.
   std::vector<float> weight;
@@ -87,16 +87,12 @@ size_t AddPixelFootprints(const Observation& observation,
                           const PixelSelection& selection,
                           PixelSamples* samples);
 
-// Large inputs: replaces each aligned k x k block of pixels where the
-// shading is smooth by one sample, the block's mean value predicted at its
-// mean normal: exact for the diffuse term (n.l is linear in n, and the block
-// must lie wholly on the lit or the dark side), and for the specular term
-// where, at `material`, its value at the mean normal and its mean over the
-// block's pixels differ by at most `tolerance` of the block's brightness
-// (so the highlight stays at full resolution). Blocks with saturated or
-// missing pixels stay too. Returns how many blocks were aggregated. Call
-// before AddPixelFootprints. (Used by tests as the reference for
-// SelectAggregatedPixels, large_selection.h, which fits use.)
+// Replaces each aligned k x k block of `samples` that the block rule takes
+// (src/fit/block_aggregation.h: smooth shading at `material`, every pixel
+// selected and unsaturated) by one sample; returns how many blocks it took.
+// Call before AddPixelFootprints. Fits use SelectAggregatedPixels
+// (large_selection.h), which applies the same rule without first holding
+// every pixel; this two-pass form is the tests' reference for its traversal.
 size_t AggregateSmoothPixels(const Observation& observation,
                              const Material& material,
                              int k,

@@ -472,12 +472,18 @@ FitResult FitMaterial(const std::vector<Observation>& observations, const FitOpt
   lap(&timing.solve);
   ceres::Problem& problem = full->problem();
   double* block = variables.data();
-  // Said only where the pixels would take the parameter below 0 by more
-  // than twice its uncertainty: the Gauss-Newton step -g/H from 0 against
-  // sigma = sqrt(s^2 / H), s^2 the residual variance. A parameter whose
-  // truth is 0 (a render without ambient) sits there by noise alone.
-  const double residual_variance =
-      2.0 * summary.final_cost / std::max(1.0, 3.0 * double(result.samples) - (double(kNumMaterialParameters) - double(held.size())));
+  // Independent residuals: one per sample and channel. An aggregated sample
+  // (a block's mean, weighted by its pixel count) carries its pixels'
+  // information in J^T J but only one residual's worth of noise in the cost.
+  // The variance of one residual, s^2 = 2 cost / (N - free parameters),
+  // scales the covariance and judges the parameters held at 0.
+  const double residual_count = 3.0 * double(sample_count);
+  const int free_count = kNumMaterialParameters - int(held.size());
+  const double residual_variance = 2.0 * summary.final_cost / std::max(1.0, residual_count - free_count);
+  // "Held at 0" is said only where the pixels would take the parameter below
+  // 0 by more than twice its uncertainty: the Gauss-Newton step -g/H from 0
+  // against sigma = sqrt(s^2 / H). A parameter whose truth is 0 (a render
+  // without ambient) sits there by noise alone.
   for (int i : at_bound) {
     const double h = curvature[i];
     const double step = h > 0 ? -gradient[i] / h : -std::numeric_limits<double>::infinity();
@@ -491,16 +497,11 @@ FitResult FitMaterial(const std::vector<Observation>& observations, const FitOpt
   for (int i = 0; i < kNumMaterialParameters; ++i) {
     if (options.fixed[i]) params[i] = *options.fixed[i];  // exactly, whatever the mapping
   }
-  if (!colored) params[kParamKsG] = params[kParamKsB] = params[kParamKs];
   result.material = Material::FromVector(params, options.fresnel_angle, colored);
   result.iterations = total_iterations;
   result.termination = ToLower(ceres::TerminationTypeToString(summary.termination_type));
   result.initial_cost = summary.initial_cost;
   result.final_cost = summary.final_cost;
-  // Independent residuals: one per sample and channel. An aggregated sample
-  // (a block's mean, weighted by its pixel count) carries its pixels'
-  // information in J^T J but only one residual's worth of noise in the cost.
-  const double residual_count = 3.0 * double(sample_count);
   result.rmse = std::sqrt(2.0 * summary.final_cost / residual_count);
   bool finite = std::isfinite(result.final_cost);
   for (double v : params) finite = finite && std::isfinite(v);
@@ -509,7 +510,6 @@ FitResult FitMaterial(const std::vector<Observation>& observations, const FitOpt
                              summary.termination_type == ceres::USER_SUCCESS);
 
   result.correlation.setZero();
-  const int free_count = kNumMaterialParameters - int(held.size());
   if (options.compute_covariance && result.usable && free_count > 0 && residual_count > free_count) {
     const VariableCovariance cov = ComputeVariableCovariance(problem, block, held, threads, pointers(lights));
     if (cov.ok) {
@@ -517,9 +517,8 @@ FitResult FitMaterial(const std::vector<Observation>& observations, const FitOpt
       const auto jac = parameterisation.Jacobian(variables);
       const MaterialMatrix cp = jac * cov.covariance * jac.transpose();
       const double* c = cp.data();  // symmetric: storage order does not matter
-      // The covariance is for unit residual variance; scale by the estimated
-      // variance of one residual.
-      const double variance = 2.0 * summary.final_cost / (residual_count - free_count);
+      // The covariance is for unit residual variance; scale by s^2.
+      const double variance = residual_variance;
       bool ok = true;
       for (int i = 0; i < kNumMaterialParameters; ++i) {
         const double var = c[i * kNumMaterialParameters + i] * variance;
@@ -544,37 +543,33 @@ FitResult FitMaterial(const std::vector<Observation>& observations, const FitOpt
   result.timing = timing;
   for (Eigen::Vector3d& l : lights) l.normalize();
   result.lights = lights;
-  // The highlight's core, for the warnings on resolution and exposure.
+  // One pass over the samples at the fitted material: the specular term's
+  // share of the light sent to the camera (luminance), and the highlight's
+  // core for the warnings on resolution and exposure.
   {
     const Material& fitted = result.material;
     const double kd_luminance = Rec709Luminance(fitted.kd.x(), fitted.kd.y(), fitted.kd.z());
+    const double ks_luminance = fitted.ks_luminance();
+    const double tan_core = fitted.m;
     double specular = 0.0, diffuse = 0.0;
     for (const PixelSamples& s : samples) {
       // Per observation, not per pixel: its light and half vector.
       const Eigen::Vector3d& l = lights[size_t(s.observation)];
       const Eigen::Vector3d h = (l + kViewDirection).normalized();
+      const Circle& circle = observations[size_t(s.observation)].sphere;
+      result.highlight_width_px = std::max(result.highlight_width_px, 2.0 * fitted.m * circle.radius_px * h.z());
       for (size_t i = 0; i < s.size(); ++i) {
         const Eigen::Vector3d n(s.nx[i], s.ny[i], s.nz[i]);
         const ShadingCosines<double> c{n.dot(l), n.z(), n.dot(h), h.z()};
         const double w = s.Weight(i);
-        specular += w * fitted.ks_luminance() * CookTorranceS(c, fitted.m, fitted.eta, fitted.fresnel_angle);
+        specular += w * ks_luminance * CookTorranceS(c, fitted.m, fitted.eta, fitted.fresnel_angle);
         diffuse += w * kd_luminance * DiffuseCosine(c);
+        if (c.n_dot_h <= 0 || std::sqrt(std::max(0.0, 1 - c.n_dot_h * c.n_dot_h)) >= tan_core * c.n_dot_h) continue;
+        ++result.highlight_pixels;
+        result.highlight_saturated += s.censored[i];
       }
     }
     result.specular_fraction = specular + diffuse > 0 ? specular / (specular + diffuse) : 0.0;
-  }
-  const double tan_core = result.material.m;
-  for (const PixelSamples& s : samples) {
-    const Eigen::Vector3d h = (lights[size_t(s.observation)] + kViewDirection).normalized();
-    const Circle& circle = observations[size_t(s.observation)].sphere;
-    result.highlight_width_px = std::max(result.highlight_width_px, 2.0 * result.material.m * circle.radius_px * h.z());
-    for (size_t i = 0; i < s.size(); ++i) {
-      const Eigen::Vector3d n(s.nx[i], s.ny[i], s.nz[i]);
-      const double c = n.dot(h);
-      if (c <= 0 || std::sqrt(std::max(0.0, 1 - c * c)) >= tan_core * c) continue;
-      ++result.highlight_pixels;
-      result.highlight_saturated += s.censored[i];
-    }
   }
   if (options.fit_light && result.light_sigma_deg.size() != lights.size()) {
     result.light_sigma_deg.assign(lights.size(), 0.0);

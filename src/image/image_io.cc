@@ -94,8 +94,6 @@ class SilencedStderr {
   int saved_ = -1;
 };
 
-Image ReadImageQuietly(const std::string& path, const ReadOptions& options);
-
 // A PNG's chunks declare their own lengths, and libpng allocates (and
 // zeroes) what a chunk claims before finding the file too short: a 500-byte
 // file whose tEXt chunk claimed 2 GB took 7 s to refuse (found by fuzzing,
@@ -126,17 +124,6 @@ void CheckPngChunks(const std::string& path) {
     at += 12 + length;
   }
 }
-
-}  // namespace
-
-Image ReadImage(const std::string& path, const ReadOptions& options) {
-  const SilencedStderr quiet;
-  std::error_code ec;
-  if (std::filesystem::is_regular_file(path, ec)) CheckPngChunks(path);
-  return ReadImageQuietly(path, options);
-}
-
-namespace {
 
 Image ReadImageQuietly(const std::string& path, const ReadOptions& options) {
   std::error_code ec;
@@ -238,6 +225,13 @@ Image ReadImageQuietly(const std::string& path, const ReadOptions& options) {
 }
 
 }  // namespace
+
+Image ReadImage(const std::string& path, const ReadOptions& options) {
+  const SilencedStderr quiet;
+  std::error_code ec;
+  if (std::filesystem::is_regular_file(path, ec)) CheckPngChunks(path);
+  return ReadImageQuietly(path, options);
+}
 
 OutputEncoding EncodingForPath(const std::string& path, const WriteOptions& options) {
   const std::string ext = ToLower(std::filesystem::path(path).extension().string());

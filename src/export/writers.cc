@@ -34,8 +34,8 @@ Eigen::Vector3d ClampedAlbedo(const TargetParameters& p) { return p.albedo.cwise
 
 std::string Provenance(const Material& m, const TargetParameters& p) {
   std::ostringstream s;
-  s << "ctfit " << kCtfitVersion << ": Cook-Torrance m=" << Num(m.m) << " eta=" << Num(m.eta) << " ks="
-    << (m.colored_specular ? "(" + Rgb(m.ks) + ")" : Num(m.ks.x()))
+  s << "ctfit " << kCtfitVersion << ": Cook-Torrance m=" << Num(m.m) << " eta=" << Num(m.eta)
+    << " ks=" << FormatKs(m, 6)
     << " kd=(" << Rgb(m.kd) << ") fresnel_angle=" << FresnelAngleName(m.fresnel_angle) << "; target "
     << TargetModelName(p.model) << "; relative RMS mismatch of f*cos " << Num(p.mismatch)
     << " (docs/conventions.md, Exports)";

@@ -83,12 +83,12 @@ void Material::Check() const {
   }
 }
 
-std::string FormatKs(const Material& m) {
-  char text[96];
+std::string FormatKs(const Material& m, int digits) {
+  char text[128];
   if (m.colored_specular) {
-    std::snprintf(text, sizeof(text), "(%.4g,%.4g,%.4g)", m.ks.x(), m.ks.y(), m.ks.z());
+    std::snprintf(text, sizeof(text), "(%.*g,%.*g,%.*g)", digits, m.ks.x(), digits, m.ks.y(), digits, m.ks.z());
   } else {
-    std::snprintf(text, sizeof(text), "%.4g", m.ks.x());
+    std::snprintf(text, sizeof(text), "%.*g", digits, m.ks.x());
   }
   return text;
 }

@@ -140,9 +140,8 @@ std::string FitResultJson(const FitResult& r,
   j["fixed"] = fixed;
   if (r.covariance_ok) {
     j["uncertainty"] = PerParameter(r.sigma, colored);
-    // Over the parameters proper: with scalar ks the tied ks_g, ks_b slots
-    // are left out (they would be copies of ks's row).
-    // In reading order: m, eta, ks (r, g, b), kd, ambient.
+    // In reading order, m, eta, ks (r, g, b), kd, ambient; with scalar ks
+    // the tied ks_g, ks_b slots are left out (copies of ks's row).
     std::vector<int> order = {kParamM, kParamEta, kParamKs};
     if (colored) order.insert(order.end(), {kParamKsG, kParamKsB});
     for (int i = kParamKdR; i <= kParamAmbientB; ++i) order.push_back(i);
@@ -271,7 +270,7 @@ Material ParseMaterialJson(const std::string& text, const std::string& label) {
   m.m = Number(p, "m", label);
   m.eta = Number(p, "eta", label);
   m.ks = Rgb(p, "ks", label);
-  m.colored_specular = p.contains("ks") && p["ks"].is_array();
+  m.colored_specular = p["ks"].is_array();  // Rgb above required the key
   m.kd = Rgb(p, "kd", label);
   m.ambient = p.contains("ambient") ? Rgb(p, "ambient", label) : Eigen::Vector3d::Zero();
   m.fresnel_angle = FresnelAngle::kIncidence;

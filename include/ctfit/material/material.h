@@ -58,9 +58,9 @@ double MaterialUpperBound(int index);  // +inf where unbounded
 struct Material {
   double m = 0.3;
   double eta = 1.5;
-  // Specular weight per channel. One scalar for all channels unless
-  // colored_specular (--colored-specular, for metals); then the entries
-  // are equal and the JSON writes a number.
+  // Specular weight per channel. With colored_specular false (the default)
+  // the three entries are equal, one scalar ks, and the JSON writes a
+  // number; with it (--colored-specular, for metals) they may differ.
   Eigen::Vector3d ks{0.5, 0.5, 0.5};
   bool colored_specular = false;
   Eigen::Vector3d kd{0.5, 0.5, 0.5};
@@ -84,8 +84,9 @@ struct Material {
   void Check() const;
 };
 
-// "0.3", or "(0.9,0.6,0.4)" for coloured specular: ks for one-line summaries.
-std::string FormatKs(const Material& material);
+// "0.3", or "(0.9,0.6,0.4)" for coloured specular: ks for one-line summaries
+// and provenance strings, to `digits` significant digits.
+std::string FormatKs(const Material& material, int digits = 4);
 
 // Evaluates the model with doubles at one surface point: RGB linear value.
 Eigen::Vector3d ShadeMaterial(const Material& material,

@@ -40,9 +40,7 @@ int Run(const DetectArgs& a) {
   const Image image = ReadImage(a.image, read);
   std::vector<DetectedSphere> spheres;
   if (!a.mask.empty()) {
-    ReadOptions linear;
-    linear.colorspace = Colorspace::kLinear;
-    spheres.push_back(SphereFromMask(ReadImage(a.mask, linear)));
+    spheres.push_back(SphereFromMask(ReadMaskImage(a.mask)));
   } else {
     spheres = DetectSpheres(image, options);
   }

@@ -228,14 +228,15 @@ int Run(const FitArgs& a) {
   if (a.saturation > 0) {
     for (const auto& image : images) MarkSaturatedAbove(a.saturation, image.get());
   }
+  // A mask gives the circle (unless --circle does) and keeps its zero area
+  // out of the fit (labels, supports, dust); read once for both.
+  std::shared_ptr<const Image> mask_image;
+  if (!capture.mask.empty()) mask_image = std::make_shared<Image>(ReadMaskImage(capture.mask));
   const std::vector<Circle> circles =
-      ChooseSpheres({a.circle, capture.mask, a.sphere}, capture.images, images, "fit", a.detect_each);
-  // A mask also keeps its zero area out of the fit (labels, supports, dust).
+      ChooseSpheres({a.circle, capture.mask, a.sphere, mask_image}, capture.images, images, "fit", a.detect_each);
   std::shared_ptr<const std::vector<uint8_t>> use;
-  if (!capture.mask.empty()) {
-    ReadOptions linear;
-    linear.colorspace = Colorspace::kLinear;
-    const Image m = ReadImage(capture.mask, linear);
+  if (mask_image) {
+    const Image& m = *mask_image;
     if (m.width != images[0]->width || m.height != images[0]->height) {
       throw std::runtime_error(capture.mask + ": mask is " + std::to_string(m.width) + "x" + std::to_string(m.height) +
                                ", the images " + std::to_string(images[0]->width) + "x" +

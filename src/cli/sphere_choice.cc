@@ -31,9 +31,8 @@ Circle ChooseSphere(const SphereChoice& choice,
     return circle;
   }
   if (!choice.mask.empty()) {
-    ReadOptions linear;
-    linear.colorspace = Colorspace::kLinear;
-    const DetectedSphere s = SphereFromMask(ReadImage(choice.mask, linear));
+    const DetectedSphere s =
+        SphereFromMask(choice.mask_image ? *choice.mask_image : ReadMaskImage(choice.mask));
     Log(command, "sphere from mask " + choice.mask + ": " + CircleText(s.circle));
     return s.circle;
   }

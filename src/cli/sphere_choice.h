@@ -14,6 +14,8 @@ struct SphereChoice {
   std::string circle;  // "CX,CY,R" or empty
   std::string mask;    // mask image or empty
   int sphere = 0;      // 1-based choice among detected spheres, 0 = best
+  // The mask, where the caller has read it already (it is read here if not).
+  std::shared_ptr<const Image> mask_image;
 };
 
 // The given circle; else the mask's; else the sphere detected in every image

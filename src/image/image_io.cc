@@ -226,6 +226,12 @@ Image ReadImageQuietly(const std::string& path, const ReadOptions& options) {
 
 }  // namespace
 
+Image ReadMaskImage(const std::string& path) {
+  ReadOptions linear;
+  linear.colorspace = Colorspace::kLinear;
+  return ReadImage(path, linear);
+}
+
 Image ReadImage(const std::string& path, const ReadOptions& options) {
   const SilencedStderr quiet;
   std::error_code ec;

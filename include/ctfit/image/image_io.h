@@ -27,6 +27,10 @@ struct ReadOptions {
 // 4 or more use the first three. Throws std::runtime_error "PATH: problem".
 Image ReadImage(const std::string& path, const ReadOptions& options = {});
 
+// A mask image: its code values as they are (no sRGB decoding, whatever the
+// file's bit depth), so that > 0.5 means inside for every caller.
+Image ReadMaskImage(const std::string& path);
+
 struct WriteOptions {
   // For .png/.tif only: 8 (sRGB-encoded) or 16 (linear). .exr/.hdr are float,
   // .tif is float unless bit_depth is 8 or 16 given explicitly; .jpg is 8-bit.

@@ -123,8 +123,10 @@ void ApplyFix(const std::string& text, bool colored_specular, FixedParameters* f
   }
   const std::string name = text.substr(0, eq);
   const std::string value = text.substr(eq + 1);
-  if (name == "ks" && !colored_specular && value.find(',') != std::string::npos) {
-    throw UsageError("--fix " + text + ": ks per channel needs --colored-specular");
+  const bool per_channel_ks =
+      name == "ks_r" || name == "ks_g" || name == "ks_b" || (name == "ks" && value.find(',') != std::string::npos);
+  if (per_channel_ks && !colored_specular) {
+    throw UsageError("--fix " + text + ": ks per channel needs --colored-specular (or fix the scalar ks)");
   }
   if (name == "kd" || name == "ambient" || (name == "ks" && colored_specular)) {
     const Eigen::Vector3d rgb = ParseRgb(value, "--fix " + name);
@@ -136,9 +138,6 @@ void ApplyFix(const std::string& text, bool colored_specular, FixedParameters* f
   if (!index) {
     throw UsageError("--fix " + text + ": unknown parameter '" + name +
                      "' (m, eta, ks, kd, kd_r, kd_g, kd_b, ambient, ambient_r, ...)");
-  }
-  if (IsTiedParameter(*index, colored_specular) || (*index == kParamKs && name != "ks" && !colored_specular)) {
-    throw UsageError("--fix " + text + ": ks per channel needs --colored-specular (or fix the scalar ks)");
   }
   (*fixed)[*index] = ParseNumber(value, "--fix " + name);
 }

@@ -21,6 +21,12 @@ fs::path Dir() {
   return d;
 }
 
+// A case's command line with every "{d}" replaced by the test's folder.
+std::string InDir(std::string args, const fs::path& dir) {
+  for (size_t at; (at = args.find("{d}")) != std::string::npos;) args.replace(at, 3, dir.string());
+  return args;
+}
+
 void Truncate(const fs::path& from, const fs::path& to, size_t bytes) {
   std::ifstream in(from, std::ios::binary);
   std::string data(bytes, '\0');
@@ -93,8 +99,7 @@ TEST_F(BadInput, EachFailsCleanlyWithItsExitCodeAndNoOutput) {
       {"bogus", 2, "subcommand"},
   };
   for (const Case& c : cases) {
-    std::string args = c.args;
-    for (size_t at; (at = args.find("{d}")) != std::string::npos;) args.replace(at, 3, d_.string());
+    const std::string args = InDir(c.args, d_);
     fs::remove(d_ / "out.json");
     fs::remove(d_ / "out.png");
     const Outcome r = Ctfit(args);
@@ -188,8 +193,7 @@ TEST(BadInputMore, OddFilesFitOrFailCleanly) {
       {"fit {d}/rgb.exr --light 0,0,1 --circle 48,48,38.4 -o /proc/ctfit_out.json", 3, "ctfit_out.json"},
   };
   for (const Case& c : failures) {
-    std::string args = c.args;
-    for (size_t at; (at = args.find("{d}")) != std::string::npos;) args.replace(at, 3, d.string());
+    const std::string args = InDir(c.args, d);
     fs::remove(out);
     const Outcome r = Ctfit(args + (args.find(" -o ") == std::string::npos ? " -o " + out.string() : ""));
     EXPECT_EQ(r.code, c.code) << args << "\n" << r.output;

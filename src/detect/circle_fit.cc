@@ -172,6 +172,20 @@ std::optional<CircleFit> FitCircleRobust(const std::vector<Eigen::Vector2d>& poi
   }
   if (fit.inliers < 3 || !std::isfinite(circle[0]) || !std::isfinite(circle[2])) return std::nullopt;
   fit.residual_px = std::sqrt(sum2 / fit.inliers);
+  Eigen::Matrix3d ata = Eigen::Matrix3d::Zero();
+  for (size_t i = 0; i < points.size(); ++i) {
+    if (!use[i]) continue;
+    const Eigen::Vector2d d = points[i] - Eigen::Vector2d(circle[0], circle[1]);
+    const double len = d.norm();
+    if (!(len > 0)) continue;
+    const Eigen::Vector3d a(-d.x() / len, -d.y() / len, -1.0);
+    ata += a * a.transpose();
+  }
+  // Residuals over inliers - 3 fitted values; points on a near-perfect
+  // circle (a render) still scatter by sub-pixel sampling, never 0 here.
+  const double dof = std::max(1, fit.inliers - 3);
+  const Eigen::FullPivLU<Eigen::Matrix3d> lu(ata);
+  if (lu.isInvertible()) fit.covariance = lu.inverse() * (sum2 / dof);
   return fit;
 }
 

@@ -153,6 +153,8 @@ std::optional<DetectedSphere> Refine(const cv::Mat1f& search, const cv::Mat1f& s
   out.edge_points = fit->inliers;
   out.rays = rays;
   out.residual_px = fit->residual_px;
+  out.circle_covariance =
+      fit->covariance + Eigen::Matrix3d::Identity() * (kDetectionFloorPx * kDetectionFloorPx);
   out.score = double(fit->inliers) / std::max(1, rays) / (1.0 + fit->residual_px);
   return out;
 }

@@ -20,6 +20,11 @@ struct CircleFit {
   std::vector<uint8_t> inlier;  // per input point
   int inliers = 0;
   double residual_px = 0.0;     // RMS distance of inliers to the circle
+  // Covariance of (cx, cy, r), px^2, from the inliers' scatter:
+  // residual_px^2 (A^T A)^-1 with A's rows the distance's derivatives
+  // (-(p - c)/|p - c|, -1). A partial arc gives the right, larger, spread
+  // along the direction it does not cover.
+  Eigen::Matrix3d covariance = Eigen::Matrix3d::Zero();
 };
 
 // Nothing if fewer than 3 points or they are collinear.

@@ -13,6 +13,7 @@
 // ones are rejected, and a circle that duplicates or lies inside a better one
 // is dropped (spheres do not nest). OpenCV stays behind this interface.
 
+#include <Eigen/Core>
 #include <optional>
 #include <string>
 #include <vector>
@@ -46,7 +47,19 @@ struct DetectedSphere {
   int edge_points = 0;      // edge points on the circle (inliers of the fit)
   int rays = 0;             // rays cast
   double residual_px = 0.0; // RMS distance of the edge points to the circle
+  // Covariance of (cx, cy, r), px^2: the edge fit's own (circle_fit.h) plus
+  // kDetectionFloorPx^2 on the diagonal for what scatter does not show.
+  Eigen::Matrix3d circle_covariance = Eigen::Matrix3d::Zero();
 };
+
+// The detector's systematic error, px, per coordinate: the edge scatter does
+// not show a bias common to every ray (shading falling off toward the rim,
+// an unlit side against a dark backdrop). Float renders are found to about
+// 0.01 px, but 8-bit sRGB renders with noise 0.01 of a 50 px sphere lit at
+// 45 degrees were 0.07-0.17 px off, mostly in the radius. Fits estimate the
+// circle with the material (fit_material.h), so a generous floor costs
+// little where the pixels see the circle well.
+inline constexpr double kDetectionFloorPx = 0.1;
 
 // Every sphere found, best (most edge points on the circle, discounted by
 // their scatter) first; empty if none.

@@ -1,0 +1,61 @@
+#pragma once
+// How the pixels' residuals move with the geometry a fit holds at given
+// values: the sphere's circle (cx, cy, r) and given light directions. With
+// their prior covariance this is the GeometryJacobian that
+// ComputeVariableCovariance turns into the parameters' geometric uncertainty.
+//
+// The derivatives are central differences of the residuals at the fitted
+// variables, with every sample's normal (and footprint sub-sample normals)
+// moved as the circle moves: at a fixed image point (x, y),
+//   n_x = (x - cx)/r,  n_y = -(y - cy)/r   (geometry/sphere.h),
+// so n_x' = (n_x r - dcx)/(r + dr), n_y' = (n_y r + dcy)/(r + dr), and n_z
+// follows from |n| = 1. A light moves in its tangent plane; n.l, n.h and v.h
+// follow. Nothing is selected again, so the rows stay those of the fit.
+
+#include <Eigen/Core>
+#include <vector>
+
+#include "ctfit/fit/covariance.h"
+#include "ctfit/fit/observation.h"
+#include "ctfit/fit/pixel_samples.h"
+#include "material_problem.h"
+
+namespace ctfit::fit_internal {
+
+// `samples` with the circle moved by (dcx, dcy, dr) px and the light
+// changed from `light` to `moved_light` (unit vectors).
+PixelSamples MoveGeometry(const PixelSamples& samples,
+                          const Circle& circle,
+                          const Eigen::Vector3d& delta,
+                          const Eigen::Vector3d& light,
+                          const Eigen::Vector3d& moved_light);
+
+struct GeometryPrior {
+  // Per observation: its circle's covariance (px^2; zero: exact) and whether
+  // its light is given (not fitted) with an uncertainty.
+  std::vector<Eigen::Matrix3d> circle_covariance;
+  // How far each observation's circle now lies from the one measured (the
+  // detection or mask), px: the circles are estimated with the material.
+  std::vector<Eigen::Vector3d> circle_offset;
+  double light_sigma_rad = 0.0;  // RMS angle of a given light's error; 0: exact
+  bool lights_fitted = false;
+};
+
+// The residuals' derivatives over observation k's rows, for each observation.
+// Observations that share one circle (the same values) share its three
+// columns, which come first (GeometryJacobian::estimated); `circle_owner`
+// receives, per circle, the first observation that has it. The caller sets
+// the residual variance. `variables` and `lights` are the fitted values (lights: empty
+// unless fitted; `light_directions` the directions either way).
+GeometryJacobian ComputeGeometryJacobian(const std::vector<PixelSamples>& samples,
+                                         const std::vector<Observation>& observations,
+                                         const std::vector<Eigen::Vector3d>& light_directions,
+                                         const GeometryPrior& prior,
+                                         const Parameterisation& parameterisation,
+                                         const std::vector<int>& held,
+                                         const MaterialProblem::Settings& settings,
+                                         const double* variables,
+                                         const std::vector<double*>& lights,
+                                         std::vector<size_t>* circle_owner = nullptr);
+
+}  // namespace ctfit::fit_internal

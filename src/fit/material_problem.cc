@@ -1,0 +1,99 @@
+#include "material_problem.h"
+
+#include <algorithm>
+#include <cmath>
+#include <memory>
+
+#include "ctfit/fit/fast_pixel_block_residual.h"
+#include "ctfit/fit/pixel_block_residual.h"
+
+namespace ctfit::fit_internal {
+
+MaterialProblem::MaterialProblem(const std::vector<PixelSamples>& samples,
+                                 const Parameterisation& parameterisation,
+                                 const std::vector<int>& fixed,
+                                 const Settings& settings,
+                                 double* variables,
+                                 const std::vector<double*>& lights)
+    : settings_(settings), variables_(variables), lights_(lights) {
+  const bool fit_light = !lights.empty();
+  for (const PixelSamples& s : samples) {
+    for (size_t begin = 0; begin < s.size(); begin += settings.pixels_per_block) {
+      const size_t end = std::min(s.size(), begin + settings.pixels_per_block);
+      // Given lights: the analytic-linear residual (same values, a third of
+      // the cost); fitted lights: autodiff over both blocks.
+      ceres::CostFunction* cost =
+          fit_light ? PixelBlockResidual::Create(
+                          &s, begin, end, settings.angle, parameterisation, settings.loss, true)
+                    : new FastPixelBlockResidual(
+                          &s, begin, end, settings.angle, parameterisation, settings.loss);
+      if (fit_light) {
+        problem_.AddResidualBlock(cost, nullptr, variables, lights.at(size_t(s.observation)));
+      } else {
+        problem_.AddResidualBlock(cost, nullptr, variables);
+      }
+    }
+  }
+  for (double* light : lights) {
+    if (problem_.HasParameterBlock(light))
+      problem_.SetManifold(light, new ceres::SphereManifold<3>());
+  }
+  const int n = parameterisation.NumVariables();
+  for (int i = 0; i < n; ++i) {
+    problem_.SetParameterLowerBound(variables, i, parameterisation.LowerBound(i));
+    if (std::isfinite(parameterisation.UpperBound(i))) {
+      problem_.SetParameterUpperBound(variables, i, parameterisation.UpperBound(i));
+    }
+  }
+  std::vector<int> held;
+  for (int i : fixed) {
+    if (i < n) held.push_back(i);
+  }
+  if (int(held.size()) == n) {
+    problem_.SetParameterBlockConstant(variables);
+  } else if (!held.empty()) {
+    problem_.SetManifold(variables, new ceres::SubsetManifold(n, held));
+  }
+}
+
+ceres::Solver::Summary MaterialProblem::Solve(int max_iterations,
+                                              ceres::IterationCallback* callback) {
+  ceres::Solver::Options solver;
+  solver.linear_solver_type = ceres::DENSE_NORMAL_CHOLESKY;  // tall, 9 columns
+  if (!lights_.empty()) {
+    // Each residual block touches one light: eliminate the lights first
+    // (Schur complement), leaving the 9 x 9 material system. A dense
+    // solver would form the whole (3 x pixels) x (9 + 3 x lights)
+    // Jacobian: 1.4 s per iteration on DiLiGenT's 24 images, 10x slower.
+    solver.linear_solver_type = ceres::DENSE_SCHUR;
+    auto ordering = std::make_shared<ceres::ParameterBlockOrdering>();
+    for (double* light : lights_) {
+      if (problem_.HasParameterBlock(light)) ordering->AddElementToGroup(light, 0);
+    }
+    ordering->AddElementToGroup(variables_, 1);
+    solver.linear_solver_ordering = ordering;
+  }
+  solver.max_num_iterations = max_iterations;
+  solver.num_threads = settings_.threads;
+  // Tight tolerances: noiseless round trips must recover parameters to 1e-4,
+  // and an iteration is cheap next to a second fit.
+  solver.function_tolerance = 1e-10;
+  solver.gradient_tolerance = 1e-30;
+  solver.parameter_tolerance = 1e-14;
+  solver.logging_type = ceres::SILENT;
+  if (callback) solver.callbacks.push_back(callback);
+  ceres::Solver::Summary summary;
+  ceres::Solve(solver, &problem_, &summary);
+  return summary;
+}
+
+std::vector<double> MaterialProblem::Residuals(int threads) {
+  ceres::Problem::EvaluateOptions options;
+  options.num_threads = threads;
+  double cost = 0.0;
+  std::vector<double> residuals;
+  problem_.Evaluate(options, &cost, &residuals, nullptr, nullptr);
+  return residuals;
+}
+
+}  // namespace ctfit::fit_internal

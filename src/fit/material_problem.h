@@ -1,0 +1,53 @@
+#pragma once
+// The least-squares problem of a fit: one residual block per run of pixels of
+// one observation, over the optimiser's material variables (and, with fitted
+// lights, one unit 3-vector per observation on the sphere manifold), within
+// the parameterisation's bounds, with some slots held.
+
+#include <ceres/ceres.h>
+
+#include <vector>
+
+#include "ctfit/fit/parameterisation.h"
+#include "ctfit/fit/pixel_samples.h"
+#include "ctfit/fit/robust_loss.h"
+
+namespace ctfit::fit_internal {
+
+// The least-squares problem over a set of pixels, in the optimiser's variables.
+class MaterialProblem {
+ public:
+  struct Settings {
+    FresnelAngle angle;
+    size_t pixels_per_block;
+    int threads;
+    RobustLoss loss;
+  };
+
+  // lights: empty, or one unit 3-vector per observation, fitted on the
+  // sphere. `fixed` may name the tied ks_g, ks_b slots of scalar ks: they are
+  // not in the problem's material block (its first NumVariables() slots).
+  MaterialProblem(const std::vector<PixelSamples>& samples,
+                  const Parameterisation& parameterisation,
+                  const std::vector<int>& fixed,
+                  const Settings& settings,
+                  double* variables,
+                  const std::vector<double*>& lights = {});
+
+  ceres::Solver::Summary Solve(int max_iterations, ceres::IterationCallback* callback);
+
+  // The residuals at the variables' and lights' current values, in the order
+  // of the residual blocks (observation by observation, pixel by pixel, 3
+  // channels each): the rows of ComputeVariableCovariance's Jacobian.
+  std::vector<double> Residuals(int threads);
+
+  ceres::Problem& problem() { return problem_; }
+
+ private:
+  Settings settings_;
+  double* variables_;
+  std::vector<double*> lights_;
+  ceres::Problem problem_;
+};
+
+}  // namespace ctfit::fit_internal

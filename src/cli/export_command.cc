@@ -114,7 +114,8 @@ int RunPreview(const PreviewArgs& a) {
     options.circle = circle;
     if (a.light.empty()) options.light = light;
   } else {
-    options.circle = ChooseSphere({}, {a.beside}, {std::make_shared<Image>(photo)}, "preview");
+    options.circle =
+        ChooseSphere({}, {a.beside}, {std::make_shared<Image>(photo)}, "preview").circle;
   }
   const Image render = RenderSphere(material, options);
   const double white = AutoExposureWhite(photo);

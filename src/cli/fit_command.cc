@@ -8,10 +8,10 @@
 #include <memory>
 
 #include "cli_common.h"
-#include "sphere_choice.h"
 #include "ctfit/detect/light_estimate.h"
 #include "ctfit/detect/sphere_detector.h"
 #include "ctfit/fit/fit_material.h"
+#include "ctfit/fit/fit_summary.h"
 #include "ctfit/image/image_io.h"
 #include "ctfit/material/conventions.h"
 #include "ctfit/material/material_json.h"
@@ -19,6 +19,7 @@
 #include "ctfit/util/atomic_file.h"
 #include "ctfit/util/parse.h"
 #include "ctfit/util/vectors_file.h"
+#include "sphere_choice.h"
 
 namespace ctfit::cli {
 namespace {
@@ -47,6 +48,10 @@ struct FitArgs {
   double loss_scale = 0.02;
   double saturation = 0.0;  // 0: the format's maximum only
   bool full_resolution = false;
+  double eta_prior = 1.5;
+  bool free_eta = false;
+  double light_sigma_deg = FitOptions{}.light_sigma_deg;
+  double circle_sigma_px = -1.0;  // < 0: the detection's or mask's own
   int64_t max_pixels = ReadOptions{}.max_pixels;
 };
 
@@ -175,17 +180,6 @@ std::string LightsSummary(const std::vector<Observation>& observations, const Fi
   return out;
 }
 
-std::string Summary(const FitResult& r) {
-  char line[512];
-  const Material& m = r.material;
-  std::snprintf(line, sizeof(line),
-                "m=%.4g eta=%.4g ks=%s kd=(%.4g,%.4g,%.4g) ambient=(%.3g,%.3g,%.3g) "
-                "rmse=%.3g pixels=%zu iterations=%d (%s) %.2f s",
-                m.m, m.eta, FormatKs(m).c_str(), m.kd.x(), m.kd.y(), m.kd.z(), m.ambient.x(), m.ambient.y(),
-                m.ambient.z(), r.rmse, r.pixels, r.iterations, r.termination.c_str(), r.seconds);
-  return line;
-}
-
 int Run(const FitArgs& a) {
   // Options first: a usage error must not wait for image decoding.
   FitOptions options;
@@ -198,6 +192,11 @@ int Run(const FitArgs& a) {
   if (a.full_resolution) options.selection.max_full_resolution_pixels = 0;
   options.loss.kind = ParseLossKind(a.loss);
   options.loss.scale = a.loss_scale;
+  options.eta_prior = a.eta_prior;
+  options.free_eta = a.free_eta;
+  options.light_sigma_deg = a.light_sigma_deg;
+  if (a.free_eta && options.fixed[kParamEta])
+    throw UsageError("--free-eta and --fix eta: give one of them");
   options.Check();
   if (!a.quiet) options.progress = [](const std::string& line) { Log("fit", line); };
   const Capture capture = GatherCapture(a);
@@ -231,8 +230,8 @@ int Run(const FitArgs& a) {
   // out of the fit (labels, supports, dust); read once for both.
   std::shared_ptr<const Image> mask_image;
   if (!capture.mask.empty()) mask_image = std::make_shared<Image>(ReadMaskImage(capture.mask));
-  const std::vector<Circle> circles =
-      ChooseSpheres({a.circle, capture.mask, a.sphere, mask_image}, capture.images, images, "fit", a.detect_each);
+  const std::vector<DetectedSphere> circles = ChooseSpheres(
+      {a.circle, capture.mask, a.sphere, mask_image}, capture.images, images, "fit", a.detect_each);
   std::shared_ptr<const std::vector<uint8_t>> use;
   if (mask_image) {
     const Image& m = *mask_image;
@@ -249,11 +248,15 @@ int Run(const FitArgs& a) {
   for (size_t k = 0; k < images.size(); ++k) {
     Observation o;
     o.image = images[k];
-    o.sphere = circles[k];
+    o.sphere = circles[k].circle;
+    o.sphere_covariance =
+        a.circle_sigma_px >= 0
+            ? Eigen::Matrix3d(Eigen::Matrix3d::Identity() * (a.circle_sigma_px * a.circle_sigma_px))
+            : circles[k].circle_covariance;
     o.mask = use;
     if (a.fit_light) {
       // Start from the picture itself; a given direction is only compared.
-      const LightEstimate start = EstimateLightDirection(*images[k], circles[k]);
+      const LightEstimate start = EstimateLightDirection(*images[k], circles[k].circle);
       o.light = start.direction;
       o.light_source = start.source;
       if (!capture.lights.empty()) o.given_light = capture.lights[k].normalized();
@@ -268,6 +271,8 @@ int Run(const FitArgs& a) {
   FitResult result;
   try {
     result = FitMaterial(observations, options);
+  } catch (const NoSignalError& e) {
+    throw FitFailure(capture.images.front() + ": " + e.what());
   } catch (const std::invalid_argument& e) {
     // No pixels etc.: the input does not allow a fit.
     throw FitFailure(capture.images.front() + ": " + e.what());
@@ -294,8 +299,15 @@ int Run(const FitArgs& a) {
     WriteFitReport(a.report, observations, result, options.selection);
     Log("fit", "report: " + a.report);
   }
-  Log("fit", Summary(result));
+  Log("fit", FitSummary(result));
   for (const std::string& w : result.warnings) Log("fit", "warning: " + w);
+  if (!result.converged) {
+    // The JSON is written whole, marked "converged": false, for diagnosis;
+    // the exit code says there is no fit.
+    throw FitFailure(capture.images.front() + ": the fit did not converge within " +
+                     std::to_string(options.max_iterations) + " iterations (" + result.termination +
+                     "); its JSON says \"converged\": false");
+  }
   return kExitOk;
 }
 
@@ -351,6 +363,28 @@ std::function<int()> SetupFitCommand(CLI::App& app) {
       ->capture_default_str()->check(CLI::PositiveNumber);
   sub->add_flag("--full-resolution", args->full_resolution,
                 "Never average smooth pixels in blocks (done above 1M pixels to bound the fit's time)");
+  sub->add_option("--eta-prior",
+                  args->eta_prior,
+                  "Where the pixels do not determine eta, hold it here and report ks*F, the "
+                  "specular reflectance "
+                  "they do determine")
+      ->capture_default_str();
+  sub->add_flag(
+      "--free-eta",
+      args->free_eta,
+      "Fit eta even where the pixels do not determine it (its sigma then says how poorly)");
+  sub->add_option("--light-sigma",
+                  args->light_sigma_deg,
+                  "Uncertainty of given light directions, degrees (RMS angle); enters the "
+                  "parameters' sigmas")
+      ->capture_default_str()
+      ->check(CLI::Range(0.0, 90.0));
+  sub->add_option(
+         "--circle-sigma",
+         args->circle_sigma_px,
+         "Uncertainty of the circle, px per coordinate (default: the detection's or mask's own; 0 "
+         "with --circle)")
+      ->check(CLI::Range(0.0, 1000.0));
   sub->add_option("--report", args->report,
                   "Write a picture of the fit: input, fitted, residual, used pixels, highlight profile (.png)");
   return [args] { return RunGuarded("fit", [args] { return Run(*args); }); };

@@ -43,7 +43,7 @@ int Run(const LightsArgs& a) {
   }
   std::vector<std::shared_ptr<Image>> images;
   for (const std::string& path : a.images) images.push_back(std::make_shared<Image>(ReadImage(path)));
-  const Circle circle = ChooseSphere(a.sphere, a.images, images, "lights");
+  const Circle circle = ChooseSphere(a.sphere, a.images, images, "lights").circle;
   std::ostringstream text;
   text.precision(6);
   std::vector<double> angles;

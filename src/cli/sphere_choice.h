@@ -5,6 +5,7 @@
 #include <string>
 #include <vector>
 
+#include "ctfit/detect/sphere_detector.h"
 #include "ctfit/geometry/sphere.h"
 #include "ctfit/image/image.h"
 
@@ -21,20 +22,22 @@ struct SphereChoice {
 // The given circle; else the mask's; else the sphere detected in every image
 // (one camera, one sphere: the median circle of the images where it was
 // found), logged with how many images showed it. Throws UsageError or
-// FitFailure (no sphere found) with a hint.
-Circle ChooseSphere(const SphereChoice& choice,
-                    const std::vector<std::string>& labels,
-                    const std::vector<std::shared_ptr<Image>>& images,
-                    const std::string& command);
+// FitFailure (no sphere found) with a hint. The result's circle_covariance
+// is the detection's or the mask's (the mean over the images that showed
+// it), zero for a given circle.
+DetectedSphere ChooseSphere(const SphereChoice& choice,
+                            const std::vector<std::string>& labels,
+                            const std::vector<std::shared_ptr<Image>>& images,
+                            const std::string& command);
 
 // With detect_each (and no --circle or --mask): each image's own best (or
 // K-th) detection, for captures where the camera or the sphere moved; else
 // ChooseSphere's one circle for every image.
-std::vector<Circle> ChooseSpheres(const SphereChoice& choice,
-                                  const std::vector<std::string>& labels,
-                                  const std::vector<std::shared_ptr<Image>>& images,
-                                  const std::string& command,
-                                  bool detect_each);
+std::vector<DetectedSphere> ChooseSpheres(const SphereChoice& choice,
+                                          const std::vector<std::string>& labels,
+                                          const std::vector<std::shared_ptr<Image>>& images,
+                                          const std::string& command,
+                                          bool detect_each);
 
 std::string CircleText(const Circle& c);
 

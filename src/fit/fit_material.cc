@@ -4,9 +4,9 @@
 
 #include <algorithm>
 #include <chrono>
-#include <limits>
 #include <cmath>
 #include <cstdio>
+#include <limits>
 #include <memory>
 #include <sstream>
 #include <stdexcept>
@@ -15,14 +15,19 @@
 #include "ctfit/fit/covariance.h"
 #include "ctfit/fit/fast_pixel_block_residual.h"
 #include "ctfit/fit/large_selection.h"
+#include "ctfit/fit/pixel_block_residual.h"
 #include "ctfit/geometry/sphere.h"
 #include "ctfit/image/color.h"
-#include "ctfit/fit/pixel_block_residual.h"
 #include "ctfit/util/parse.h"
+#include "eta_decision.h"
+#include "geometry_uncertainty.h"
+#include "material_problem.h"
+#include "signal_check.h"
 
 namespace ctfit {
 namespace {
 
+using fit_internal::MaterialProblem;
 using Clock = std::chrono::steady_clock;
 
 double SecondsSince(Clock::time_point t0) {
@@ -52,125 +57,142 @@ class ProgressCallback : public ceres::IterationCallback {
   double last_ = 0.0;
 };
 
-// The least-squares problem over a set of pixels, in the optimiser's variables.
-class MaterialProblem {
- public:
-  struct Settings {
-    FresnelAngle angle;
-    size_t pixels_per_block;
-    int threads;
-    RobustLoss loss;
+// "kd", "kd (r, b)", "ambient", "ks (g)": parameters named once each, with
+// the channels among `indices` where not all three are.
+std::vector<std::string> GroupByParameter(const std::vector<int>& indices, bool colored) {
+  struct Group {
+    std::string name;
+    std::vector<int> slots;
   };
-
-  // lights: empty, or one unit 3-vector per observation, fitted on the
-  // sphere. `fixed` may name the tied ks_g, ks_b slots of scalar ks: they are
-  // not in the problem's material block (its first NumVariables() slots).
-  MaterialProblem(const std::vector<PixelSamples>& samples,
-                  const Parameterisation& parameterisation,
-                  const std::vector<int>& fixed,
-                  const Settings& settings,
-                  double* variables,
-                  const std::vector<double*>& lights = {})
-      : settings_(settings), variables_(variables), lights_(lights) {
-    const bool fit_light = !lights.empty();
-    for (const PixelSamples& s : samples) {
-      for (size_t begin = 0; begin < s.size(); begin += settings.pixels_per_block) {
-        const size_t end = std::min(s.size(), begin + settings.pixels_per_block);
-        // Given lights: the analytic-linear residual (same values, a third of
-        // the cost); fitted lights: autodiff over both blocks.
-        ceres::CostFunction* cost =
-            fit_light ? PixelBlockResidual::Create(&s, begin, end, settings.angle, parameterisation, settings.loss, true)
-                      : new FastPixelBlockResidual(&s, begin, end, settings.angle, parameterisation, settings.loss);
-        if (fit_light) {
-          problem_.AddResidualBlock(cost, nullptr, variables, lights.at(size_t(s.observation)));
-        } else {
-          problem_.AddResidualBlock(cost, nullptr, variables);
-        }
-      }
+  const std::vector<Group> groups = {
+      {"m", {kParamM}},
+      {"eta", {kParamEta}},
+      {"ks",
+       colored ? std::vector<int>{kParamKs, kParamKsG, kParamKsB} : std::vector<int>{kParamKs}},
+      {"kd", {kParamKdR, kParamKdG, kParamKdB}},
+      {"ambient", {kParamAmbientR, kParamAmbientG, kParamAmbientB}}};
+  std::vector<std::string> out;
+  for (const Group& g : groups) {
+    std::vector<std::string> channels;
+    for (size_t c = 0; c < g.slots.size(); ++c) {
+      if (std::find(indices.begin(), indices.end(), g.slots[c]) != indices.end())
+        channels.push_back(std::string(1, "rgb"[c]));
     }
-    for (double* light : lights) {
-      if (problem_.HasParameterBlock(light)) problem_.SetManifold(light, new ceres::SphereManifold<3>());
+    if (channels.empty()) continue;
+    std::string name = g.name;
+    if (g.slots.size() == 3 && channels.size() < 3) {
+      name += " (";
+      for (size_t c = 0; c < channels.size(); ++c) name += (c ? ", " : "") + channels[c];
+      name += ")";
     }
-    const int n = parameterisation.NumVariables();
-    for (int i = 0; i < n; ++i) {
-      problem_.SetParameterLowerBound(variables, i, parameterisation.LowerBound(i));
-      if (std::isfinite(parameterisation.UpperBound(i))) {
-        problem_.SetParameterUpperBound(variables, i, parameterisation.UpperBound(i));
-      }
-    }
-    std::vector<int> held;
-    for (int i : fixed) {
-      if (i < n) held.push_back(i);
-    }
-    if (int(held.size()) == n) {
-      problem_.SetParameterBlockConstant(variables);
-    } else if (!held.empty()) {
-      problem_.SetManifold(variables, new ceres::SubsetManifold(n, held));
-    }
+    out.push_back(name);
   }
+  return out;
+}
 
-  ceres::Solver::Summary Solve(int max_iterations, ceres::IterationCallback* callback) {
-    ceres::Solver::Options solver;
-    solver.linear_solver_type = ceres::DENSE_NORMAL_CHOLESKY;  // tall, 9 columns
-    if (!lights_.empty()) {
-      // Each residual block touches one light: eliminate the lights first
-      // (Schur complement), leaving the 9 x 9 material system. A dense
-      // solver would form the whole (3 x pixels) x (9 + 3 x lights)
-      // Jacobian: 1.4 s per iteration on DiLiGenT's 24 images, 10x slower.
-      solver.linear_solver_type = ceres::DENSE_SCHUR;
-      auto ordering = std::make_shared<ceres::ParameterBlockOrdering>();
-      for (double* light : lights_) {
-        if (problem_.HasParameterBlock(light)) ordering->AddElementToGroup(light, 0);
-      }
-      ordering->AddElementToGroup(variables_, 1);
-      solver.linear_solver_ordering = ordering;
-    }
-    solver.max_num_iterations = max_iterations;
-    solver.num_threads = settings_.threads;
-    // Tight tolerances: noiseless round trips must recover parameters to 1e-4,
-    // and an iteration is cheap next to a second fit.
-    solver.function_tolerance = 1e-10;
-    solver.gradient_tolerance = 1e-30;
-    solver.parameter_tolerance = 1e-14;
-    solver.logging_type = ceres::SILENT;
-    if (callback) solver.callbacks.push_back(callback);
-    ceres::Solver::Summary summary;
-    ceres::Solve(solver, &problem_, &summary);
-    return summary;
+// The circles' and given lights' uncertainty, as the geometry Jacobian wants it.
+fit_internal::GeometryPrior MakeGeometryPrior(const std::vector<Observation>& observations,
+                                              const FitOptions& options) {
+  fit_internal::GeometryPrior prior;
+  for (const Observation& o : observations) prior.circle_covariance.push_back(o.sphere_covariance);
+  prior.lights_fitted = options.fit_light;
+  prior.light_sigma_rad = options.light_sigma_deg * M_PI / 180.0;
+  return prior;
+}
+
+// ks_c F(c_ref, eta) and its sigma from the material covariance `cp`.
+void SpecularReflectance(const MaterialVector& p,
+                         const MaterialMatrix& cp,
+                         FresnelAngle angle,
+                         bool colored,
+                         FitResult* result) {
+  (void)angle;  // F at c_ref = v.h, where n = h and both Fresnel cosines agree
+  const double c_ref = result->reference_cosine;
+  const double f = FresnelDielectric(c_ref, p[kParamEta]);
+  const double step = 1e-6 * p[kParamEta];
+  const double df = (FresnelDielectric(c_ref, p[kParamEta] + step) -
+                     FresnelDielectric(c_ref, p[kParamEta] - step)) /
+                    (2 * step);
+  for (int c = 0; c < 3; ++c) {
+    const int ks = colored ? KsParameter(c) : kParamKs;
+    result->specular_reflectance[c] = p[ks] * f;
+    // d(ks F) = F dks + ks F' deta.
+    const double var = f * f * cp(ks, ks) + 2 * f * p[ks] * df * cp(ks, kParamEta) +
+                       p[ks] * p[ks] * df * df * cp(kParamEta, kParamEta);
+    result->specular_reflectance_sigma[c] = var > 0 ? std::sqrt(var) : 0.0;
   }
+}
 
-  ceres::Problem& problem() { return problem_; }
-
- private:
-  Settings settings_;
-  double* variables_;
-  std::vector<double*> lights_;
-  ceres::Problem problem_;
-};
-
+// The verdict per parameter (docs/conventions.md, "Verdicts").
+void AssignStatus(const FixedParameters& user_fixed,
+                  const FixedParameters& held,
+                  const std::vector<int>& at_bound,
+                  bool colored,
+                  FitResult* result) {
+  // A second root within 3 sigma of the solution is the same basin.
+  std::vector<double> roots;
+  for (double e : result->eta_roots) {
+    if (!result->covariance_ok || std::abs(e - result->material.eta) > 3 * result->sigma[kParamEta])
+      roots.push_back(e);
+  }
+  result->eta_roots = roots;
+  const bool eta_prior = held[kParamEta] && !user_fixed[kParamEta];
+  for (int i = 0; i < kNumMaterialParameters; ++i) {
+    const bool is_ks = i == kParamKs || i == kParamKsG || i == kParamKsB;
+    ParameterStatus s = ParameterStatus::kFitted;
+    if (user_fixed[i] || (IsTiedParameter(i, colored) && user_fixed[kParamKs])) {
+      s = ParameterStatus::kFixed;
+    } else if (i == kParamEta && eta_prior) {
+      s = ParameterStatus::kPrior;
+    } else if (std::find(at_bound.begin(), at_bound.end(), i) != at_bound.end() ||
+               (IsTiedParameter(i, colored) &&
+                std::find(at_bound.begin(), at_bound.end(), int(kParamKs)) != at_bound.end())) {
+      s = ParameterStatus::kBound;
+    } else if (is_ks && eta_prior) {
+      s = ParameterStatus::kConditional;
+    } else if (i == kParamEta && !result->eta_roots.empty()) {
+      s = ParameterStatus::kAmbiguous;
+    }
+    result->status[i] = s;
+  }
+}
 
 void AddWarnings(const std::vector<Observation>& observations,
                  const FitOptions& options,
+                 const FixedParameters& fixed,
                  FitResult* result) {
   const MaterialVector p = result->material.ToVector();
-  auto is_fixed = [&](int i) { return options.fixed[i].has_value(); };
+  auto is_fixed = [&](int i) { return fixed[i].has_value(); };
   if (options.fresnel_angle == FresnelAngle::kHalf && observations.size() == 1 &&
       !is_fixed(kParamEta)) {
     result->warnings.push_back(
         "eta is not determined: with one light and fresnel angle 'half', v.h is the same at "
-        "every pixel, so only ks*F is measured; hold eta with --fix eta=1.5 or add lights");
+        "every pixel, so only ks*F is measured; drop --free-eta to hold it at its prior, or add "
+        "lights");
+  }
+  if (!result->eta_roots.empty()) {
+    std::ostringstream s;
+    s << "eta has more than one root: " << result->material.eta;
+    for (double e : result->eta_roots) s << " and " << e;
+    s << " fit these pixels alike (a light near the camera sees F only near normal incidence); "
+         "add a light at a wider angle, or hold eta with --fix";
+    result->warnings.push_back(s.str());
   }
   const bool colored = options.colored_specular;
   auto name = [&](int i) { return std::string(MaterialParameterName(i, colored)); };
+  std::vector<int> at_limit;
   for (int i = 0; i < kNumMaterialParameters; ++i) {
     if (is_fixed(i) || IsTiedParameter(i, colored)) continue;
     const double lo = MaterialLowerBound(i), hi = MaterialUpperBound(i);
     const double span = std::isfinite(hi) ? hi - lo : 1.0;
     if ((std::abs(p[i] - lo) < 1e-9 * span && lo > 0) || (std::isfinite(hi) && hi - p[i] < 1e-9 * span)) {
-      result->warnings.push_back(name(i) +
-                                 " ended at its bound; the data do not support a value inside "
-                                 "the model's range: check the light, the circle and the colorspace");
+      at_limit.push_back(i);
     }
+  }
+  for (const std::string& n : GroupByParameter(at_limit, colored)) {
+    result->warnings.push_back(n +
+                               " ended at its bound; the data do not support a value inside "
+                               "the model's range: check the light, the circle and the colorspace");
   }
   // Resolution and exposure of the highlight, which alone measures m, eta
   // and ks (only when there is a specular term to speak of).
@@ -194,9 +216,11 @@ void AddWarnings(const std::vector<Observation>& observations,
       result->warnings.push_back(s.str());
     }
   }
-  if (result->termination == "no_convergence") {
-    result->warnings.push_back("the optimiser stopped at --max-iterations before converging; "
-                               "raise --max-iterations");
+  if (!result->converged) {
+    result->warnings.push_back(
+        "the optimiser stopped (" + result->termination +
+        ") before converging: the numbers are not a fit; raise --max-iterations, or "
+        "check the light, the circle and the colorspace");
   }
   if (options.compute_covariance && !result->covariance_ok) {
     result->warnings.push_back("the covariance is rank deficient: some parameters are not "
@@ -207,16 +231,20 @@ void AddWarnings(const std::vector<Observation>& observations,
     // somewhat); it matters when it leaves a parameter poorly determined.
     constexpr double kCorrelationLimit = 0.99;
     constexpr double kRelativeSigmaLimit = 0.05;
-    auto loose = [&](int i) { return p[i] != 0 && result->sigma[i] > kRelativeSigmaLimit * std::abs(p[i]); };
+    auto loose = [&](int i) {
+      return p[i] != 0 && result->sigma_noise[i] > kRelativeSigmaLimit * std::abs(p[i]);
+    };
     for (int i = 0; i < kNumMaterialParameters; ++i) {
-      if (IsTiedParameter(i, colored)) continue;
+      if (IsTiedParameter(i, colored) || is_fixed(i)) continue;
       for (int j = i + 1; j < kNumMaterialParameters; ++j) {
-        if (IsTiedParameter(j, colored)) continue;
-        if (std::abs(result->correlation(i, j)) > kCorrelationLimit && (loose(i) || loose(j))) {
+        if (IsTiedParameter(j, colored) || is_fixed(j)) continue;
+        if (std::abs(result->noise_correlation(i, j)) > kCorrelationLimit &&
+            (loose(i) || loose(j))) {
           std::ostringstream s;
           s << name(i) << " and " << name(j) << " are correlated "
-            << result->correlation(i, j) << " and not both determined to 5% (sigma " << result->sigma[i]
-            << ", " << result->sigma[j] << "): hold one with --fix or add lights";
+            << result->noise_correlation(i, j) << " and not both determined to 5% (sigma "
+            << result->sigma[i] << ", " << result->sigma[j]
+            << "): hold one with --fix or add lights";
           result->warnings.push_back(s.str());
         }
       }
@@ -225,6 +253,24 @@ void AddWarnings(const std::vector<Observation>& observations,
 }
 
 }  // namespace
+
+const char* ParameterStatusName(ParameterStatus status) {
+  switch (status) {
+    case ParameterStatus::kFitted:
+      return "fitted";
+    case ParameterStatus::kFixed:
+      return "fixed";
+    case ParameterStatus::kPrior:
+      return "prior";
+    case ParameterStatus::kConditional:
+      return "conditional";
+    case ParameterStatus::kBound:
+      return "bound";
+    case ParameterStatus::kAmbiguous:
+      return "ambiguous";
+  }
+  return "fitted";
+}
 
 void FitOptions::Check() const {
   if (max_iterations < 0) throw std::invalid_argument("max iterations must be >= 0");
@@ -253,11 +299,37 @@ void FitOptions::Check() const {
     }
   }
   loss.Check();
+  if (!(eta_prior >= kMinEta && eta_prior <= kMaxEta)) {
+    std::ostringstream s;
+    s << "--eta-prior " << eta_prior << " is outside [" << kMinEta << ", " << kMaxEta << "]";
+    throw std::invalid_argument(s.str());
+  }
+  if (!(light_sigma_deg >= 0 && light_sigma_deg <= 90))
+    throw std::invalid_argument("--light-sigma must be in [0, 90] degrees");
 }
 
-FitResult FitMaterial(const std::vector<Observation>& observations, const FitOptions& options) {
+namespace {
+
+// What a later round of the circle refinement takes from the round before:
+// its material as the start and its verdict on eta; and how far the circles
+// have moved from their measured values.
+struct Round {
+  std::optional<Material> start;
+  std::optional<EtaDecision> eta_decision;
+  std::vector<Eigen::Vector3d> circle_offset;
+  // Out: the Gauss-Newton step of each estimated circle, its first
+  // observation, and the circles' posterior covariance.
+  Eigen::VectorXd circle_step;
+  std::vector<size_t> circle_owner;
+  Eigen::MatrixXd circle_covariance;
+};
+
+FitResult FitRound(const std::vector<Observation>& observations,
+                   const FitOptions& options,
+                   Round* round) {
   const Clock::time_point t0 = Clock::now();
-  options.Check();
+  // The held values: --fix'ed ones, and eta where it is held at its prior.
+  FixedParameters fixed = options.fixed;
   if (observations.empty()) throw std::invalid_argument("no observations to fit");
 
   // The fitted lights, when they are fitted: unit 3-vectors, one per
@@ -307,6 +379,20 @@ FitResult FitMaterial(const std::vector<Observation>& observations, const FitOpt
   FitResult::Timing timing;
   select_pixels();
   lap(&timing.select);
+  if (total == 0) {
+    throw NoSignalError(
+        "no signal on the sphere: nothing to fit (no usable pixel inside it: all saturated, "
+        "outside the image or non-finite)");
+  }
+  {
+    const fit_internal::SignalLevel signal = fit_internal::MeasureSignal(samples);
+    if (!signal.HasSignal()) {
+      std::ostringstream s;
+      s << "no signal on the sphere: nothing to fit (its pixels span " << signal.spread
+        << " in luminance, noise " << signal.noise << "; black, constant or all clipped?)";
+      throw NoSignalError(s.str());
+    }
+  }
   if (total < kNumMaterialParameters) {
     throw std::invalid_argument("only " + std::to_string(total) +
                                 " usable pixels inside the sphere (saturated, outside the "
@@ -320,16 +406,16 @@ FitResult FitMaterial(const std::vector<Observation>& observations, const FitOpt
   // ks_g and ks_b slots (copies of ks_r, parameterisation.h).
   std::vector<int> held_always;
   for (int i = 0; i < kNumMaterialParameters; ++i) {
-    if (options.fixed[i]) result.fixed.push_back(i);
-    if (options.fixed[i] || IsTiedParameter(i, colored)) held_always.push_back(i);
+    if (fixed[i]) result.fixed.push_back(i);
+    if (fixed[i] || IsTiedParameter(i, colored)) held_always.push_back(i);
   }
-  const bool ks_free = !options.fixed[kParamKs] && (!colored || (!options.fixed[kParamKsG] && !options.fixed[kParamKsB]));
+  const bool ks_free = !fixed[kParamKs] && (!colored || (!fixed[kParamKsG] && !fixed[kParamKsB]));
   const int threads = options.num_threads > 0
                           ? options.num_threads
                           : std::max(1, int(std::thread::hardware_concurrency()));
   MaterialProblem::Settings settings{options.fresnel_angle, size_t(options.pixels_per_block), threads,
                                      options.loss};
-  Parameterisation parameterisation(samples.front().v_dot_h, !options.fixed[kParamEta], ks_free, colored);
+  Parameterisation parameterisation(samples.front().v_dot_h, !fixed[kParamEta], ks_free, colored);
 
   // The start. With fitted lights the grid scan sees the pixels under the
   // starting lights, which may be degrees off (a broad lobe's highlight is not
@@ -338,19 +424,26 @@ FitResult FitMaterial(const std::vector<Observation>& observations, const FitOpt
   // lights together, and scan again under the polished lights until they
   // stop moving.
   std::vector<MaterialVector> starts;
+  std::vector<double> polished_cost;  // per start, on the polish subsample
+  double polish_variance = 0.0;       // residual variance of the best polish
+  size_t polish_pixels = 0;
   size_t best_start = 0;
-  const int passes = options.fit_light && !options.initial ? 3 : 1;
+  const std::optional<Material> initial = round->start ? round->start : options.initial;
+  const bool decide_eta = !fixed[kParamEta] && !options.free_eta && !round->eta_decision;
+  const int passes = options.fit_light && !initial ? 3 : 1;
   for (int pass = 0; pass < passes; ++pass) {
     if (pass > 0) {
       select_pixels();
       lap(&timing.select);
-      parameterisation = Parameterisation(samples.front().v_dot_h, !options.fixed[kParamEta], ks_free, colored);
+      parameterisation =
+          Parameterisation(samples.front().v_dot_h, !fixed[kParamEta], ks_free, colored);
     }
     starts.clear();
-    if (options.initial) {
-      starts.push_back(options.initial->ToVector());
+    if (initial) {
+      starts.push_back(initial->ToVector());
     } else {
-      const GridScanResult scan = InitializeByGridScan(samples, options.fixed, options.fresnel_angle, colored);
+      const GridScanResult scan =
+          InitializeByGridScan(samples, fixed, options.fresnel_angle, colored);
       result.grid_cells += scan.cells;
       constexpr size_t kMaxStarts = 3;
       for (size_t k = 0; k < std::min(kMaxStarts, scan.candidates.size()); ++k) {
@@ -359,7 +452,7 @@ FitResult FitMaterial(const std::vector<Observation>& observations, const FitOpt
     }
     for (MaterialVector& start : starts) {
       for (int i = 0; i < kNumMaterialParameters; ++i) {
-        if (options.fixed[i]) start[i] = *options.fixed[i];
+        if (fixed[i]) start[i] = *fixed[i];
         start[i] = std::min(std::max(start[i], MaterialLowerBound(i)), MaterialUpperBound(i));
       }
       if (!colored) start[kParamKsG] = start[kParamKsB] = start[kParamKs];
@@ -369,23 +462,33 @@ FitResult FitMaterial(const std::vector<Observation>& observations, const FitOpt
     // subsample and keep the best, then solve at full resolution from it.
     best_start = 0;
     double moved_deg = 0.0;
-    if (starts.size() > 1 || options.fit_light) {
+    // The eta decision below is taken at a polished start, so polish then too.
+    polished_cost.assign(starts.size(), std::numeric_limits<double>::infinity());
+    if (starts.size() > 1 || options.fit_light || decide_eta) {
       constexpr size_t kPolishPixels = 8000;
       const std::vector<PixelSamples> polish_samples = Subsample(samples, kPolishPixels);
       double best_cost = std::numeric_limits<double>::infinity();
       const std::vector<Eigen::Vector3d> initial_lights = lights;
+      size_t polish_residuals = 0;
+      for (const PixelSamples& p : polish_samples) polish_residuals += 3 * p.size();
+      polish_pixels = polish_residuals / 3;
       for (size_t k = 0; k < starts.size(); ++k) {
         MaterialVector x = parameterisation.FromMaterial(starts[k]);
         std::vector<Eigen::Vector3d> candidate_lights = initial_lights;
         MaterialProblem polish(polish_samples, parameterisation, held_always, settings, x.data(),
                                pointers(candidate_lights));
         const ceres::Solver::Summary summary = polish.Solve(50, nullptr);
+        polished_cost[k] = summary.final_cost;
+        const MaterialVector polished = parameterisation.ToMaterial(x);
         if (summary.final_cost < best_cost) {
           best_cost = summary.final_cost;
           best_start = k;
-          starts[k] = parameterisation.ToMaterial(x);
           for (size_t o = 0; o < lights.size(); ++o) lights[o] = candidate_lights[o].normalized();
+          polish_variance =
+              2.0 * summary.final_cost /
+              std::max(1.0, double(polish_residuals) - double(kNumMaterialParameters));
         }
+        starts[k] = polished;
       }
       for (size_t o = 0; o < lights.size(); ++o) {
         moved_deg = std::max(moved_deg, AngleBetweenDegrees(lights[o], initial_lights[o]));
@@ -430,6 +533,55 @@ FitResult FitMaterial(const std::vector<Observation>& observations, const FitOpt
     result.footprint_pixels += AddPixelFootprints(at_start, start_material, options.selection, &samples[k]);
   }
   lap(&timing.footprints);
+
+  // Does this capture determine eta? If not, hold it at its prior, with the
+  // specular amplitude ks F(c_ref) the pixels do fix kept as it was.
+  fit_internal::GeometryPrior prior = MakeGeometryPrior(observations, options);
+  prior.circle_offset = round->circle_offset;
+  const std::vector<Eigen::Vector3d> no_lights;
+  if (round->eta_decision) result.eta_decision = *round->eta_decision;
+  if (decide_eta) {
+    result.eta_decision = fit_internal::DecideEta(samples,
+                                                  observations,
+                                                  lights,
+                                                  prior,
+                                                  parameterisation,
+                                                  held_always,
+                                                  settings,
+                                                  parameterisation.FromMaterial(starts[best_start]),
+                                                  options.fit_light ? lights : no_lights);
+  }
+  if (result.eta_decision.tested) {
+    if (!result.eta_decision.determined) {
+      MaterialVector& start = starts[best_start];
+      const double c_ref = parameterisation.reference_cosine();
+      const double ratio =
+          FresnelDielectric(c_ref, start[kParamEta]) / FresnelDielectric(c_ref, options.eta_prior);
+      if (ks_free) {
+        for (int c = 0; c < 3; ++c) start[KsParameter(c)] *= ratio;
+      }
+      start[kParamEta] = options.eta_prior;
+      fixed[kParamEta] = options.eta_prior;
+      held_always.push_back(kParamEta);
+      std::sort(held_always.begin(), held_always.end());
+      parameterisation = Parameterisation(c_ref, false, ks_free, colored);
+      result.eta_prior = options.eta_prior;
+    } else if (starts.size() > 1 && polish_variance > 0) {
+      // Other basins of the eta profile that fit the polish's pixels alike.
+      for (size_t k = 0; k < starts.size(); ++k) {
+        if (k == best_start) continue;
+        // The polish saw a subsample: the whole capture separates the roots
+        // by about as many times more as it has pixels.
+        const double chi2 = 2.0 * (polished_cost[k] - polished_cost[best_start]) / polish_variance *
+                            (double(sample_count) / std::max(1.0, double(polish_pixels)));
+        const double eta_k = starts[k][kParamEta], eta_best = starts[best_start][kParamEta];
+        if (chi2 < fit_internal::kEtaChi2Threshold &&
+            std::abs(eta_k - eta_best) > 0.05 * eta_best) {
+          result.eta_roots.push_back(eta_k);
+        }
+      }
+    }
+  }
   MaterialVector variables = parameterisation.FromMaterial(starts[best_start]);
   std::unique_ptr<ProgressCallback> callback;
   if (options.progress) callback = std::make_unique<ProgressCallback>(options.progress, t0);
@@ -442,7 +594,8 @@ FitResult FitMaterial(const std::vector<Observation>& observations, const FitOpt
   // gradient is negative); then the problem is solved again.
   std::vector<int> at_bound;
   for (int i = kParamKs; i < kNumMaterialParameters; ++i) {
-    if (!options.fixed[i] && !IsTiedParameter(i, colored) && starts[best_start][i] <= MaterialLowerBound(i)) {
+    if (!fixed[i] && !IsTiedParameter(i, colored) &&
+        starts[best_start][i] <= MaterialLowerBound(i)) {
       at_bound.push_back(i);
     }
   }
@@ -484,18 +637,26 @@ FitResult FitMaterial(const std::vector<Observation>& observations, const FitOpt
   // 0 by more than twice its uncertainty: the Gauss-Newton step -g/H from 0
   // against sigma = sqrt(s^2 / H). A parameter whose truth is 0 (a render
   // without ambient) sits there by noise alone.
+  std::vector<int> pushed_below;  // held at 0 against the pixels' pull
   for (int i : at_bound) {
     const double h = curvature[i];
     const double step = h > 0 ? -gradient[i] / h : -std::numeric_limits<double>::infinity();
     if (h > 0 && step >= -2.0 * std::sqrt(residual_variance / h)) continue;
-    result.warnings.push_back(std::string(MaterialParameterName(i, colored)) +
-                              " is held at 0: the pixels would have it negative (a black level offset, or "
-                              "light the model does not explain)");
+    pushed_below.push_back(i);
+  }
+  if (!pushed_below.empty()) {
+    // One line per parameter, naming its channels.
+    for (const std::string& name : GroupByParameter(pushed_below, colored)) {
+      result.warnings.push_back(
+          name +
+          " is held at 0: the pixels would have it negative (a black level offset, or "
+          "light the model does not explain)");
+    }
   }
 
   MaterialVector params = parameterisation.ToMaterial(variables);
   for (int i = 0; i < kNumMaterialParameters; ++i) {
-    if (options.fixed[i]) params[i] = *options.fixed[i];  // exactly, whatever the mapping
+    if (fixed[i]) params[i] = *fixed[i];  // exactly, whatever the mapping
   }
   result.material = Material::FromVector(params, options.fresnel_angle, colored);
   result.iterations = total_iterations;
@@ -509,36 +670,82 @@ FitResult FitMaterial(const std::vector<Observation>& observations, const FitOpt
                              summary.termination_type == ceres::NO_CONVERGENCE ||
                              summary.termination_type == ceres::USER_SUCCESS);
 
+  result.converged = summary.termination_type == ceres::CONVERGENCE ||
+                     summary.termination_type == ceres::USER_SUCCESS;
   result.correlation.setZero();
+  result.reference_cosine = parameterisation.reference_cosine();
+  result.light_sigma_deg_used = prior.lights_fitted ? 0.0 : options.light_sigma_deg;
+  for (const Eigen::Matrix3d& c : prior.circle_covariance) {
+    result.circle_sigma_px = std::max(result.circle_sigma_px, std::sqrt(c.diagonal().maxCoeff()));
+  }
   if (options.compute_covariance && result.usable && free_count > 0 && residual_count > free_count) {
-    const VariableCovariance cov = ComputeVariableCovariance(problem, block, held, threads, pointers(lights));
+    GeometryJacobian geometry = fit_internal::ComputeGeometryJacobian(samples,
+                                                                      observations,
+                                                                      lights,
+                                                                      prior,
+                                                                      parameterisation,
+                                                                      held,
+                                                                      settings,
+                                                                      block,
+                                                                      pointers(lights),
+                                                                      &round->circle_owner);
+    geometry.residual_variance = residual_variance;
+    // Eta held at its prior: its spread propagates (eta_decision.h).
+    std::vector<std::pair<int, double>> held_priors;
+    if (fixed[kParamEta] && !options.fixed[kParamEta]) {
+      const double slope = 0.5 * (1.0 + *fixed[kParamEta]) * (1.0 + *fixed[kParamEta]);  // deta/dr
+      held_priors.push_back({kParamEta, std::pow(fit_internal::kEtaPriorSigmaR * slope, 2)});
+    }
+    const VariableCovariance cov = ComputeVariableCovariance(
+        problem, block, held, threads, pointers(lights), &geometry, held_priors);
     if (cov.ok) {
       // From the optimiser's variables x to the material p: C_p = J C_x J^T.
+      // The joint part (with the circles estimated) is for unit residual
+      // variance: scaled by s^2; the given lights' part is absolute. The
+      // split reported: pixel noise alone, and what the geometry adds.
       const auto jac = parameterisation.Jacobian(variables);
-      const MaterialMatrix cp = jac * cov.covariance * jac.transpose();
-      const double* c = cp.data();  // symmetric: storage order does not matter
-      // The covariance is for unit residual variance; scale by s^2.
-      const double variance = residual_variance;
+      const MaterialMatrix noise = jac * cov.noise_only * jac.transpose() * residual_variance;
+      const MaterialMatrix cp = jac * cov.covariance * jac.transpose() * residual_variance +
+                                jac * cov.geometry_covariance * jac.transpose();
       bool ok = true;
       for (int i = 0; i < kNumMaterialParameters; ++i) {
-        const double var = c[i * kNumMaterialParameters + i] * variance;
+        const double var = cp(i, i);
         result.sigma[i] = var > 0 ? std::sqrt(var) : 0.0;
+        result.sigma_noise[i] = noise(i, i) > 0 ? std::sqrt(noise(i, i)) : 0.0;
+        result.sigma_geometry[i] = var > noise(i, i) ? std::sqrt(var - noise(i, i)) : 0.0;
         const bool is_held = std::find(held.begin(), held.end(), i) != held.end();
         ok = ok && std::isfinite(var) && (is_held || var > 0);
       }
       for (int i = 0; i < kNumMaterialParameters; ++i) {
         for (int j = 0; j < kNumMaterialParameters; ++j) {
-          const double d = c[i * kNumMaterialParameters + i] * c[j * kNumMaterialParameters + j];
-          result.correlation(i, j) = d > 0 ? c[i * kNumMaterialParameters + j] / std::sqrt(d) : 0.0;
+          const double d = cp(i, i) * cp(j, j);
+          result.correlation(i, j) = d > 0 ? cp(i, j) / std::sqrt(d) : 0.0;
+          const double dn = noise(i, i) * noise(j, j);
+          result.noise_correlation(i, j) = dn > 0 ? noise(i, j) / std::sqrt(dn) : 0.0;
         }
       }
       result.covariance_ok = ok;
-      for (const Eigen::Matrix2d& light : cov.light_covariance) {
-        const double var = light.trace() * variance;
+      for (size_t k = 0; k < cov.light_covariance.size(); ++k) {
+        double var = cov.light_covariance[k].trace() * residual_variance;
+        if (k < cov.light_geometry_covariance.size())
+          var += cov.light_geometry_covariance[k].trace();
         result.light_sigma_deg.push_back(var > 0 ? std::sqrt(var) * 180.0 / M_PI : 0.0);
       }
+      if (result.eta_decision.tested && !fixed[kParamEta]) {
+        // The decision again, at the solution: a start can look determined
+        // where the solution's own uncertainty says otherwise.
+        result.eta_check = fit_internal::TestEta(params[kParamEta], cp(kParamEta, kParamEta));
+      }
+      // With eta at its prior, the prior's spread is in cp: ks F(c) moves
+      // little with eta (that is why eta was not determined), but not nothing.
+      SpecularReflectance(params, cp, options.fresnel_angle, colored, &result);
+      round->circle_step = cov.geometry_step;
+      round->circle_covariance = cov.geometry_estimate_covariance;
     }
   }
+  if (!result.covariance_ok)
+    SpecularReflectance(params, MaterialMatrix::Zero(), options.fresnel_angle, colored, &result);
+  AssignStatus(options.fixed, fixed, at_bound, colored, &result);
   lap(&timing.covariance);
   result.timing = timing;
   for (Eigen::Vector3d& l : lights) l.normalize();
@@ -575,7 +782,87 @@ FitResult FitMaterial(const std::vector<Observation>& observations, const FitOpt
     result.light_sigma_deg.assign(lights.size(), 0.0);
   }
   result.seconds = SecondsSince(t0);
-  AddWarnings(observations, options, &result);
+  result.held_for_warnings = fixed;
+  return result;
+}
+
+}  // namespace
+
+FitResult FitMaterial(const std::vector<Observation>& observations, const FitOptions& options) {
+  const Clock::time_point t0 = Clock::now();
+  options.Check();
+  if (observations.empty()) throw std::invalid_argument("no observations to fit");
+  // The circles are estimated with the material (docs/conventions.md,
+  // "Geometry"): fit at the measured circles, take the joint Gauss-Newton
+  // step of the circles (the pixels against the measurement), and fit again
+  // from there until the step is small against the circles' own sigma.
+  constexpr int kMaxRounds = 3;
+  constexpr double kSettledSigmas = 0.1;
+  std::vector<Observation> current = observations;
+  Round round;
+  round.circle_offset.assign(observations.size(), Eigen::Vector3d::Zero());
+  FitResult result;
+  int iterations = 0;
+  bool fell_back = false;
+  for (int k = 0;; ++k) {
+    result = FitRound(current, options, &round);
+    iterations += result.iterations;
+    result.circle_rounds = k + 1;
+    // Eta looked determined at the start, but the solution says otherwise
+    // (or the solve crawled along the eta-ks valley without converging):
+    // hold it at its prior after all, once.
+    const bool eta_fitted = result.status[kParamEta] == ParameterStatus::kFitted ||
+                            result.status[kParamEta] == ParameterStatus::kAmbiguous;
+    if (!fell_back && eta_fitted && result.eta_decision.tested &&
+        ((result.eta_check.tested && !result.eta_check.determined) || !result.converged)) {
+      fell_back = true;
+      round.eta_decision = result.eta_check.tested ? result.eta_check : result.eta_decision;
+      round.eta_decision->determined = false;
+      round.start = result.material;
+      --k;  // not a round of the circles'
+      continue;
+    }
+    const Eigen::VectorXd& step = round.circle_step;
+    bool settled = step.size() == 0 || k + 1 >= kMaxRounds || !step.allFinite();
+    for (int i = 0; i < step.size() && !settled; ++i) {
+      if (step[i] * step[i] > kSettledSigmas * kSettledSigmas * round.circle_covariance(i, i))
+        break;
+      if (i + 1 == step.size()) settled = true;
+    }
+    if (settled) break;
+    // Move each estimated circle, in every observation that shares it.
+    for (size_t c = 0; c < round.circle_owner.size(); ++c) {
+      const Circle old = current[round.circle_owner[c]].sphere;
+      const Eigen::Vector3d d = step.segment<3>(3 * int(c));
+      for (size_t o = 0; o < current.size(); ++o) {
+        Circle& s = current[o].sphere;
+        if (s.cx_px != old.cx_px || s.cy_px != old.cy_px || s.radius_px != old.radius_px) continue;
+        s = {s.cx_px + d.x(), s.cy_px + d.y(), s.radius_px + d.z()};
+        round.circle_offset[o] += d;
+      }
+    }
+    for (size_t o = 0; o < current.size() && options.fit_light; ++o)
+      current[o].light = result.lights[o];
+    round.start = result.material;
+    round.eta_decision = result.eta_decision;
+  }
+  result.iterations = iterations;
+  for (size_t o = 0; o < current.size(); ++o) result.circles.push_back(current[o].sphere);
+  result.circle_sigma.assign(current.size(), Eigen::Vector3d::Zero());
+  for (size_t c = 0; c < round.circle_owner.size(); ++c) {
+    if (round.circle_covariance.rows() < 3 * int(c) + 3) break;
+    const Eigen::Vector3d sigma =
+        round.circle_covariance.block<3, 3>(3 * c, 3 * c).diagonal().cwiseMax(0.0).cwiseSqrt();
+    const Circle& owner = result.circles[round.circle_owner[c]];
+    for (size_t o = 0; o < current.size(); ++o) {
+      const Circle& s = result.circles[o];
+      if (s.cx_px == owner.cx_px && s.cy_px == owner.cy_px && s.radius_px == owner.radius_px)
+        result.circle_sigma[o] = sigma;
+    }
+  }
+  result.circle_offset = round.circle_offset;
+  result.seconds = SecondsSince(t0);
+  AddWarnings(current, options, result.held_for_warnings, &result);
   return result;
 }
 

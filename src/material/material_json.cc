@@ -105,6 +105,24 @@ json PerParameter(const MaterialVector& v, bool colored_specular) {
           {"ambient", {v[kParamAmbientR], v[kParamAmbientG], v[kParamAmbientB]}}};
 }
 
+// The verdicts keyed like `parameters`: a string per parameter, or per
+// channel [r, g, b] where the channels' verdicts differ.
+json StatusBlock(const FitResult& r, bool colored) {
+  auto group = [&](std::vector<int> slots) -> json {
+    bool same = true;
+    for (int i : slots) same = same && r.status[i] == r.status[slots[0]];
+    if (same) return ParameterStatusName(r.status[slots[0]]);
+    json a = json::array();
+    for (int i : slots) a.push_back(ParameterStatusName(r.status[i]));
+    return a;
+  };
+  return {{"m", group({kParamM})},
+          {"eta", group({kParamEta})},
+          {"ks", colored ? group({kParamKs, kParamKsG, kParamKsB}) : group({kParamKs})},
+          {"kd", group({kParamKdR, kParamKdG, kParamKdB})},
+          {"ambient", group({kParamAmbientR, kParamAmbientG, kParamAmbientB})}};
+}
+
 double Number(const json& j, const std::string& key, const std::string& label) {
   if (!j.contains(key)) throw std::runtime_error(label + ": missing key parameters." + key);
   const json& v = j.at(key);
@@ -159,44 +177,91 @@ std::string FitResultJson(const FitResult& r,
     j["uncertainty"] = nullptr;
     j["correlation"] = nullptr;
   }
-  j["fit"] = {{"rmse", r.rmse},
-              {"pixels", r.pixels},
-              {"saturated_pixels", r.saturated_pixels},
-              {"specular_fraction", r.specular_fraction},
-              {"aggregation",
-               {{"block", r.aggregation},
-                {"blocks", r.aggregated_blocks},
-                {"samples", r.samples},
-                {"rule", "above max_full_resolution_pixels, k x k blocks of smooth shading are averaged into one sample "
-                         "weighted by k^2; the highlight and the terminator stay at full resolution"}}},
-              {"highlight",
-               {{"core_pixels", r.highlight_pixels},
-                {"core_saturated", r.highlight_saturated},
-                {"width_px", r.highlight_width_px},
-                {"rule", "core: tan(angle(n, h)) < m, where D is within 1/e of its peak; width about 2 m r h_z"}}},
-              {"iterations", r.iterations},
-              {"termination", r.termination},
-              {"initial_cost", r.initial_cost},
-              {"final_cost", r.final_cost},
-              {"start", PerParameter(r.start, colored)},
-              {"initialisation", options.initial ? "given" : "grid scan of (m, eta), linear least squares for ks, kd, ambient"},
-              {"grid_cells", r.grid_cells},
-              {"rim_fraction", options.selection.rim_fraction},
-              {"footprint",
-               {{"samples_per_side", options.selection.footprint_samples},
-                {"pixels_integrated", r.footprint_pixels},
-                {"rule", "pixels whose centre value differs from their mean by more than the tolerance at the start"},
-                {"tolerance", options.selection.footprint_tolerance}}},
-              {"loss", {{"kind", LossKindName(options.loss.kind)}, {"scale", options.loss.scale}}},
-              {"fit_light", options.fit_light},
-              {"seconds", r.seconds},
-              {"timing",
-               {{"select", r.timing.select},
-                {"scan", r.timing.scan},
-                {"polish", r.timing.polish},
-                {"footprints", r.timing.footprints},
-                {"solve", r.timing.solve},
-                {"covariance", r.timing.covariance}}}};
+  const json specular =
+      colored ? json(Vec(r.specular_reflectance)) : json(r.specular_reflectance[0]);
+  const json specular_sigma =
+      colored ? json(Vec(r.specular_reflectance_sigma)) : json(r.specular_reflectance_sigma[0]);
+  j["determined"] = {
+      {"specular_reflectance",
+       {{"value", specular},
+        {"sigma", r.covariance_ok ? specular_sigma : json(nullptr)},
+        {"fresnel_cosine", r.reference_cosine},
+        {"meaning",
+         "ks F(c, eta) at the highlight's peak of the first image (c = v.h, where n = h): the "
+         "specular reflectance the pixels determine even where eta is not"}}}};
+  json eta_decision = nullptr;
+  if (r.eta_decision.tested) {
+    eta_decision = {
+        {"determined", r.eta_decision.determined},
+        {"sigma_r",
+         std::isfinite(r.eta_decision.sigma_r) ? json(r.eta_decision.sigma_r) : json(nullptr)},
+        {"chi2_eta_1.2", r.eta_decision.chi2_low},
+        {"chi2_eta_3", r.eta_decision.chi2_high},
+        {"threshold", r.eta_decision.threshold},
+        {"rule",
+         "at the polished start, linearised with noise and geometry: eta is determined when "
+         "chi2 of eta 1.2 or of eta 3 exceeds the threshold (r = (eta-1)/(eta+1)); else eta "
+         "is held at the prior"}};
+    if (!r.eta_decision.determined) eta_decision["prior"] = r.eta_prior;
+  }
+  j["fit"] = {
+      {"status", StatusBlock(r, colored)},
+      {"converged", r.converged},
+      {"eta_decision", eta_decision},
+      {"eta_roots", r.eta_roots},
+      {"uncertainty_parts",
+       {{"noise", PerParameter(r.sigma_noise, colored)},
+        {"geometry", PerParameter(r.sigma_geometry, colored)},
+        {"circle_sigma_px", r.circle_sigma_px},
+        {"light_sigma_deg", r.light_sigma_deg_used},
+        {"rule",
+         "sigma^2 = noise^2 + geometry^2: pixel noise scaled by the residual variance, plus the "
+         "circle's and given lights' uncertainty carried through the fit's Jacobian"}}},
+      {"rmse", r.rmse},
+      {"pixels", r.pixels},
+      {"saturated_pixels", r.saturated_pixels},
+      {"specular_fraction", r.specular_fraction},
+      {"aggregation",
+       {{"block", r.aggregation},
+        {"blocks", r.aggregated_blocks},
+        {"samples", r.samples},
+        {"rule",
+         "above max_full_resolution_pixels, k x k blocks of smooth shading are averaged into one "
+         "sample "
+         "weighted by k^2; the highlight and the terminator stay at full resolution"}}},
+      {"highlight",
+       {{"core_pixels", r.highlight_pixels},
+        {"core_saturated", r.highlight_saturated},
+        {"width_px", r.highlight_width_px},
+        {"rule",
+         "core: tan(angle(n, h)) < m, where D is within 1/e of its peak; width about 2 m r h_z"}}},
+      {"iterations", r.iterations},
+      {"termination", r.termination},
+      {"initial_cost", r.initial_cost},
+      {"final_cost", r.final_cost},
+      {"start", PerParameter(r.start, colored)},
+      {"initialisation",
+       options.initial ? "given"
+                       : "grid scan of (m, eta), linear least squares for ks, kd, ambient"},
+      {"grid_cells", r.grid_cells},
+      {"rim_fraction", options.selection.rim_fraction},
+      {"footprint",
+       {{"samples_per_side", options.selection.footprint_samples},
+        {"pixels_integrated", r.footprint_pixels},
+        {"rule",
+         "pixels whose centre value differs from their mean by more than the tolerance at the "
+         "start"},
+        {"tolerance", options.selection.footprint_tolerance}}},
+      {"loss", {{"kind", LossKindName(options.loss.kind)}, {"scale", options.loss.scale}}},
+      {"fit_light", options.fit_light},
+      {"seconds", r.seconds},
+      {"timing",
+       {{"select", r.timing.select},
+        {"scan", r.timing.scan},
+        {"polish", r.timing.polish},
+        {"footprints", r.timing.footprints},
+        {"solve", r.timing.solve},
+        {"covariance", r.timing.covariance}}}};
   j["warnings"] = r.warnings;
   json inputs = json::array();
   for (size_t k = 0; k < observations.size(); ++k) {
@@ -209,6 +274,16 @@ std::string FitResultJson(const FitResult& r,
                   {"intensity", Vec(o.intensity)},
                   {"colorspace", o.image ? ColorspaceName(o.image->decoded_as) : "unknown"},
                   {"format", o.image ? PixelFormatName(o.image->source_format) : "unknown"}};
+    if (k < r.circles.size() && !o.sphere_covariance.isZero(0.0)) {
+      const Circle& c = r.circles[k];
+      input["sphere_measured"] = input["sphere"];
+      input["sphere"] = {{"cx", c.cx_px}, {"cy", c.cy_px}, {"radius", c.radius_px}};
+      input["sphere_source"] =
+          "estimated with the material from the measured circle (detection or mask) and the pixels";
+      input["sphere_sigma"] = k < r.circle_sigma.size() ? Vec(r.circle_sigma[k]) : json(nullptr);
+      input["sphere_measured_sigma"] =
+          Vec(o.sphere_covariance.diagonal().cwiseMax(0.0).cwiseSqrt());
+    }
     if (options.fit_light) {
       json fit = {{"start", Vec(o.light.normalized())},
                   {"start_from", o.light_source},

@@ -4,7 +4,10 @@
 #include <cmath>
 #include <cstdio>
 #include <opencv2/imgproc.hpp>
+#include <string>
+#include <vector>
 
+#include "ctfit/fit/fit_summary.h"
 #include "ctfit/image/color.h"
 #include "ctfit/image/image_io.h"
 
@@ -13,13 +16,53 @@ namespace {
 
 constexpr int kPanel = 240;   // panel side, px
 constexpr int kGap = 8;
-constexpr int kHeader = 28;
+constexpr int kHeaderLine = 20;  // px per header line
 constexpr int kRowExtra = 44;  // title above, colour scale and labels below a panel row
 
 const cv::Scalar kText(230, 230, 230);
 const cv::Scalar kBackground(32, 32, 32);
 
 double Luma(const float* p) { return Rec709Luminance(p); }
+
+// OpenCV's Hershey fonts draw ASCII only.
+std::string Ascii(std::string text) {
+  const std::pair<std::string, std::string> swaps[] = {{"\u00b1", "+-"}, {"\u00b7", "*"}};
+  for (const auto& [from, to] : swaps) {
+    for (size_t at = text.find(from); at != std::string::npos; at = text.find(from, at))
+      text.replace(at, from.size(), to);
+  }
+  return text;
+}
+
+// The header: the fit's summary with every parameter's verdict (as the CLI
+// prints it), wrapped to the report's width, then its warnings.
+std::vector<std::string> HeaderLines(const FitResult& result, bool first_images_only) {
+  constexpr size_t kChars = 130;
+  std::vector<std::string> parts = ParameterSummaries(result);
+  char tail[160];
+  std::snprintf(tail,
+                sizeof(tail),
+                "rmse %.3g, %zu px, %d iterations (%s)%s",
+                result.rmse,
+                result.pixels,
+                result.iterations,
+                result.converged ? "converged" : result.termination.c_str(),
+                first_images_only ? ", first images only" : "");
+  parts.push_back(tail);
+  std::vector<std::string> lines = {"ctfit fit:"};
+  for (const std::string& part : parts) {
+    const std::string p = Ascii(part);
+    if (lines.back().size() + p.size() + 2 > kChars && lines.back() != "ctfit fit:")
+      lines.push_back("  ");
+    lines.back() += (lines.back().size() > 2 && lines.back().back() != ':' ? ", " : " ") + p;
+  }
+  for (const std::string& w : result.warnings) {
+    std::string text = "warning: " + Ascii(w);
+    if (text.size() > kChars + 20) text = text.substr(0, kChars + 17) + "...";
+    lines.push_back(text);
+  }
+  return lines;
+}
 double Luma(const Eigen::Vector3d& p) { return Rec709Luminance(p[0], p[1], p[2]); }
 
 cv::Vec3b Srgb(const Eigen::Vector3d& linear, double white) {
@@ -50,14 +93,14 @@ void WriteFitReport(const std::string& path,
   const int rows = std::min<int>(max_rows, int(observations.size()));
   const int panels = 5;
   const int width = panels * kPanel + (panels + 1) * kGap;
-  const int height = kHeader + rows * (kPanel + kRowExtra) + kGap;
+  const std::vector<std::string> header = HeaderLines(result, rows < int(observations.size()));
+  const int header_height = 8 + kHeaderLine * int(header.size());
+  const int height = header_height + rows * (kPanel + kRowExtra) + kGap;
   cv::Mat canvas(height, width, CV_8UC3, kBackground);
   char line[256];
   const Material& m = result.material;
-  std::snprintf(line, sizeof(line), "ctfit fit: m %.4g  eta %.4g  ks %s  kd (%.3g, %.3g, %.3g)  rmse %.3g  %zu px%s",
-                m.m, m.eta, FormatKs(m).c_str(), m.kd.x(), m.kd.y(), m.kd.z(), result.rmse, result.pixels,
-                rows < int(observations.size()) ? "  (first images only)" : "");
-  Label(canvas, line, {kGap, 19}, 0.55);
+  for (size_t k = 0; k < header.size(); ++k)
+    Label(canvas, header[k], {kGap, 19 + kHeaderLine * int(k)}, 0.5);
   const char* titles[] = {"input", "fitted", "residual (input - fit)", "pixels used", "row through highlight"};
 
   for (int k = 0; k < rows; ++k) {
@@ -68,7 +111,7 @@ void WriteFitReport(const std::string& path,
     // The crop: the sphere and a 6% margin, mapped onto a square panel.
     const double half = 1.06 * c.radius_px;
     const double px_per_panel = 2 * half / kPanel;
-    const int top = kHeader + k * (kPanel + kRowExtra) + 16;
+    const int top = header_height + k * (kPanel + kRowExtra) + 16;
     for (int p = 0; p < panels; ++p) Label(canvas, titles[p], {kGap + p * (kPanel + kGap), top - 3}, 0.42);
 
     // Exposure: the input's 99.5th percentile inside the disc.

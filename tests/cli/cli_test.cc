@@ -35,9 +35,11 @@ TEST(Cli, RenderThenFitRecoversTheTruthSidecar) {
   ASSERT_EQ(render.code, 0) << render.output;
   ASSERT_TRUE(fs::exists(d / "s.truth.json"));
   const RunResult fit = Ctfit("fit " + (d / "s.exr").string() +
-                        " --light -0.5,0.2,1 --circle 81.3,74.6,60.2 -o " + (d / "fit.json").string());
+                              " --light -0.5,0.2,1 --light-sigma 0 --circle 81.3,74.6,60.2 -o " +
+                              (d / "fit.json").string());
   ASSERT_EQ(fit.code, 0) << fit.output;
-  EXPECT_NE(fit.output.find("rmse="), std::string::npos) << fit.output;
+  EXPECT_NE(fit.output.find("rmse "), std::string::npos) << fit.output;
+  EXPECT_NE(fit.output.find("eta 1.69"), std::string::npos) << fit.output;
   const auto truth = Load(d / "s.truth.json")["parameters"];
   const auto got = Load(d / "fit.json");
   EXPECT_EQ(got["schema"], "ctfit.material/1");
@@ -53,6 +55,10 @@ TEST(Cli, RenderThenFitRecoversTheTruthSidecar) {
   }
   EXPECT_TRUE(got["uncertainty"].is_object());
   EXPECT_EQ(got["inputs"][0]["sphere"]["radius"], 60.2);
+  // An exact light and circle: every parameter measured.
+  for (const char* k : {"m", "eta", "ks", "kd", "ambient"})
+    EXPECT_EQ(got["fit"]["status"][k], "fitted") << k;
+  EXPECT_EQ(got["fit"]["converged"], true);
 }
 
 TEST(Cli, RenderFromAFittedMaterialJson) {
@@ -155,9 +161,10 @@ TEST(Cli, FitFindsTheSphereItselfAndReadsALightsFile) {
     list << l << "\n";
   }
   list.close();
-  const RunResult r = Ctfit("fit " + (d / "multi0.exr").string() + " " + (d / "multi1.exr").string() + " " +
-                            (d / "multi2.exr").string() + " --lights " + (d / "lights.txt").string() + " -o " +
-                            (d / "multi.json").string());
+  const RunResult r =
+      Ctfit("fit " + (d / "multi0.exr").string() + " " + (d / "multi1.exr").string() + " " +
+            (d / "multi2.exr").string() + " --lights " + (d / "lights.txt").string() +
+            " --light-sigma 0 -o " + (d / "multi.json").string());
   ASSERT_EQ(r.code, 0) << r.output;
   EXPECT_NE(r.output.find("sphere detected in 3 of 3 images"), std::string::npos) << r.output;
   const auto j = Load(d / "multi.json");
@@ -313,7 +320,7 @@ TEST(Cli, ColoredSpecularFitsAMetalsHighlightPerChannel) {
   const RunResult fit = Ctfit("fit " + image + " --light 0.3,0.4,1 --circle 80.3,79.8,64 --colored-specular "
                               "--fix eta=4 -q -o " + out);
   ASSERT_EQ(fit.code, 0) << fit.output;
-  EXPECT_NE(fit.output.find("ks=("), std::string::npos) << fit.output;
+  EXPECT_NE(fit.output.find("ks (0.9"), std::string::npos) << fit.output;
   const auto j = Load(out);
   EXPECT_EQ(j["model"]["specular_colour"], "per-channel");
   const double want[] = {0.9, 0.6, 0.25};
@@ -333,6 +340,107 @@ TEST(Cli, ColoredSpecularFitsAMetalsHighlightPerChannel) {
   const RunResult again = Ctfit("render -o " + (d / "gold_again.exr").string() + " --material " + out);
   ASSERT_EQ(again.code, 0) << again.output;
   EXPECT_TRUE(Load(d / "gold_again.truth.json")["parameters"]["ks"].is_array());
+}
+
+// The newcomer's case: one 8-bit 512^2 render, the sphere detected, one
+// light. Before, eta 1.452 +- 0.00008 and ks 0.471 +- 0.00013 for truths 1.5
+// and 0.4, with no warning: the detected circle's 0.02 px error moved ks 18%.
+// Now the circle is estimated with the material and its uncertainty, with the
+// light's, is in the sigmas: the truth lies within them, whatever the verdict.
+TEST(Cli, OneLightOneDetectedSphereGivesHonestSigmas) {
+  const fs::path d = Dir();
+  const std::string image = (d / "newcomer.png").string();
+  ASSERT_EQ(Ctfit("render -o " + image +
+                  " --m 0.2 --eta 1.5 --ks 0.4 --kd 0.5,0.3,0.2 --light -0.5,0.2,1 --size 512")
+                .code,
+            0);
+  const std::string out = (d / "newcomer.json").string();
+  const RunResult fit = Ctfit("fit " + image + " --light -0.5,0.2,1 -o " + out);
+  ASSERT_EQ(fit.code, 0) << fit.output;
+  const auto j = Load(out);
+  const double ks = j["parameters"]["ks"].get<double>(),
+               sigma = j["uncertainty"]["ks"].get<double>();
+  EXPECT_NEAR(ks, 0.4, 2 * sigma) << fit.output;
+  if (j["fit"]["status"]["eta"] == "fitted") {
+    EXPECT_NEAR(
+        j["parameters"]["eta"].get<double>(), 1.5, 2 * j["uncertainty"]["eta"].get<double>())
+        << fit.output;
+  } else {
+    EXPECT_EQ(j["fit"]["status"]["eta"], "prior") << fit.output;
+    EXPECT_EQ(j["fit"]["status"]["ks"], "conditional") << fit.output;
+  }
+  // The circle: estimated back from the detection to the render's (256, 256, 204.8).
+  EXPECT_TRUE(j["inputs"][0].contains("sphere_measured"));
+  EXPECT_NEAR(j["inputs"][0]["sphere"]["cx"].get<double>(), 256.0, 0.01);
+  EXPECT_NEAR(j["inputs"][0]["sphere"]["radius"].get<double>(), 204.8, 0.01);
+  EXPECT_TRUE(j["determined"]["specular_reflectance"]["sigma"].is_number());
+}
+
+// Where the pictures cannot determine eta (one light, Fresnel at v.h: F is
+// one number over the sphere), the summary says so in words, never with a
+// sigma, and reports the measured ks F; --free-eta fits it anyway.
+TEST(Cli, AnUndeterminedEtaIsHeldAtItsPriorAndSaidSo) {
+  const fs::path d = Dir();
+  const std::string image = (d / "half.exr").string();
+  ASSERT_EQ(Ctfit("render -o " + image +
+                  " --m 0.2 --eta 1.8 --ks 0.4 --kd 0.5,0.3,0.2 --light -0.5,0.2,1 --size 160 "
+                  "--fresnel-angle half")
+                .code,
+            0);
+  const std::string out = (d / "half.json").string();
+  const RunResult fit = Ctfit(
+      "fit " + image + " --light -0.5,0.2,1 --circle 80,80,64 --fresnel-angle half -o " + out);
+  ASSERT_EQ(fit.code, 0) << fit.output;
+  EXPECT_NE(fit.output.find("eta 1.5 (prior: not determined by these images)"), std::string::npos)
+      << fit.output;
+  EXPECT_NE(fit.output.find("measured: ks·F("), std::string::npos) << fit.output;
+  const auto j = Load(out);
+  EXPECT_EQ(j["fit"]["status"]["eta"], "prior");
+  EXPECT_EQ(j["fit"]["status"]["ks"], "conditional");
+  EXPECT_EQ(j["fit"]["eta_decision"]["determined"], false);
+  EXPECT_EQ(j["fit"]["eta_decision"]["prior"], 1.5);
+  const RunResult prior = Ctfit("fit " + image +
+                                " --light -0.5,0.2,1 --circle 80,80,64 --fresnel-angle half "
+                                "--eta-prior 1.7 -q -o " +
+                                (d / "half17.json").string());
+  ASSERT_EQ(prior.code, 0) << prior.output;
+  EXPECT_EQ(Load(d / "half17.json")["parameters"]["eta"], 1.7);
+  const RunResult free_fit = Ctfit("fit " + image +
+                                   " --light -0.5,0.2,1 --circle 80,80,64 --fresnel-angle half "
+                                   "--free-eta -q -o " +
+                                   (d / "free.json").string());
+  ASSERT_EQ(free_fit.code, 0) << free_fit.output;
+  EXPECT_EQ(Load(d / "free.json")["fit"]["status"]["eta"], "fitted");
+  EXPECT_NE(free_fit.output.find("eta is not determined"), std::string::npos) << free_fit.output;
+  EXPECT_EQ(Ctfit("fit " + image + " --light -0.5,0.2,1 --free-eta --fix eta=1.5").code, 2);
+}
+
+TEST(Cli, NoSignalAndNoConvergenceExitFour) {
+  const fs::path d = Dir();
+  // A black picture with a circle given: nothing to fit.
+  const std::string black = (d / "black.png").string();
+  ASSERT_EQ(
+      Ctfit("render -o " + black + " --m 0.2 --eta 1.5 --ks 0 --kd 0 --ambient 0 --size 64").code,
+      0);
+  const RunResult none =
+      Ctfit("fit " + black + " --light 0,0,1 --circle 32,32,25 -o " + (d / "black.json").string());
+  EXPECT_EQ(none.code, 4) << none.output;
+  EXPECT_NE(none.output.find("no signal on the sphere: nothing to fit"), std::string::npos)
+      << none.output;
+  EXPECT_FALSE(fs::exists(d / "black.json"));
+  // One iteration from a wrong start: exit 4, and the JSON says why.
+  const std::string image = (d / "slow.exr").string();
+  ASSERT_EQ(Ctfit("render -o " + image +
+                  " --m 0.2 --eta 1.5 --ks 0.4 --kd 0.5,0.3,0.2 --light 0.3,0.4,1 --size 96")
+                .code,
+            0);
+  const std::string out = (d / "slow.json").string();
+  const RunResult slow = Ctfit(
+      "fit " + image + " --light 0.3,0.4,1 --circle 48,48,38.4 --max-iterations 1 -q -o " + out);
+  EXPECT_EQ(slow.code, 4) << slow.output;
+  EXPECT_NE(slow.output.find("did not converge"), std::string::npos) << slow.output;
+  ASSERT_TRUE(fs::exists(out));
+  EXPECT_EQ(Load(out)["fit"]["converged"], false);
 }
 
 TEST(Cli, PerChannelKsFixNeedsColoredSpecular) {

@@ -89,6 +89,32 @@ TEST_F(DiligentFit, JointFitConvergesWithFiniteSigmasAndAPlausibleMaterial) {
 // unsaturated; the fit warns), so each channel's ks rests on the core's
 // shoulder and on lower bounds; the calibration's channel order is right
 // (read as B, G, R the joint fit's rmse rises from 0.0104 to 0.0112).
+// Left to decide for itself, the fit finds eta undetermined (its lights are
+// half a degree uncertain and lie near the view) and holds it at its prior,
+// in the iterations an eta-held fit takes: not the 40 iterations of eta
+// crawling to its bound (1.01) with ks 31.5.
+TEST_F(DiligentFit, EtaLeftFreeIsFoundUndeterminedAndHeldAtItsPrior) {
+  const FitResult r = FitMaterial(observations_, FitOptions{});
+  std::printf(
+      "eta decision: chi2 %.3g (eta 1.2) / %.3g (eta 3), sigma_r %.3g; %d iterations, %.2f s; ks "
+      "F(c) %.5g +- %.2g\n",
+      r.eta_decision.chi2_low,
+      r.eta_decision.chi2_high,
+      r.eta_decision.sigma_r,
+      r.iterations,
+      r.seconds,
+      r.specular_reflectance.x(),
+      r.specular_reflectance_sigma.x());
+  ASSERT_TRUE(r.converged);
+  EXPECT_FALSE(r.eta_decision.determined);
+  EXPECT_EQ(r.status[kParamEta], ParameterStatus::kPrior);
+  EXPECT_EQ(r.status[kParamKs], ParameterStatus::kConditional);
+  EXPECT_NEAR(FresnelDielectric(1.0, r.material.eta), 0.04, 1e-12);  // F0 of eta 1.5
+  EXPECT_LE(r.iterations, 25);
+  EXPECT_GT(r.specular_reflectance_sigma.x(), 0.0);
+  EXPECT_LT(r.specular_reflectance_sigma.x(), 0.1 * r.specular_reflectance.x());
+}
+
 TEST_F(DiligentFit, KsFittedPerChannelIsNeutral) {
   FitOptions options = Held();
   options.colored_specular = true;

@@ -30,6 +30,7 @@ FitOptions Colored() {
   FitOptions options;
   options.selection.footprint_samples = 1;  // centre-sampled renders
   options.colored_specular = true;
+  options.light_sigma_deg = 0.0;  // and their exact lights
   return options;
 }
 

@@ -31,8 +31,21 @@ void ExpectHonestSigmas(const Material& truth, bool colored_specular) {
     FitOptions options;
     options.selection.footprint_samples = 1;
     options.colored_specular = colored_specular;
+    options.light_sigma_deg = 0.0;  // the renders' own lights: exact
     const FitResult r = FitMaterial(observations, options);
     ASSERT_TRUE(r.usable && r.covariance_ok) << "trial " << trial;
+    // Two lights 35 degrees apart determine eta here: every parameter is
+    // fitted (eta at times with a second, distant root that fits alike, which
+    // the fit reports as ambiguous; the sigma is of the root it gives).
+    for (int i = 0; i < kNumMaterialParameters; ++i) {
+      if (!IsTiedParameter(i, colored_specular)) {
+        ASSERT_TRUE(r.status[i] == ParameterStatus::kFitted ||
+                    r.status[i] == ParameterStatus::kAmbiguous)
+            << "trial " << trial << " " << MaterialParameterName(i) << ": "
+            << ParameterStatusName(r.status[i]) << " " << ::testing::PrintToString(r.eta_roots)
+            << " eta " << r.material.eta << " +- " << r.sigma[kParamEta];
+      }
+    }
     const MaterialVector want = truth.ToVector(), got = r.material.ToVector();
     for (int i = 0; i < kNumMaterialParameters; ++i) {
       covered[i] += std::abs(got[i] - want[i]) <= 2.0 * r.sigma[i];

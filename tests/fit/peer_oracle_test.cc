@@ -53,6 +53,7 @@ TEST(PeerOracle, CentreSampledPeerRenderFitsBackExactly) {
     obs.light = ParseVector3(c.light, "light");
     obs.label = path;
     FitOptions options;
+    options.light_sigma_deg = 0.0;            // the peer renders with exactly this light
     options.selection.footprint_samples = 1;  // the peer sampled pixel centres
     options.fresnel_angle = std::string(c.fresnel) == "nl" ? FresnelAngle::kIncidence : FresnelAngle::kHalf;
     if (options.fresnel_angle == FresnelAngle::kHalf) options.fixed[kParamEta] = c.eta;

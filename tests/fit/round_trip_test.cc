@@ -14,9 +14,13 @@ struct Case {
   Eigen::Vector3d light;
 };
 
+// Renders sample pixel centres, and their lights are exact: the round trips
+// test the model and the optimiser, so no light uncertainty is assumed (it
+// would, rightly, leave eta undetermined for one light; Verdicts tests that).
 FitOptions CentreSampled() {
   FitOptions options;
   options.selection.footprint_samples = 1;
+  options.light_sigma_deg = 0.0;
   return options;
 }
 
@@ -152,7 +156,20 @@ TEST(RoundTrip, WarnsThatEtaIsUndeterminedForOneLightWithHalfFresnel) {
   const Observation obs = testing::RenderThroughFile(c.truth, SceneFor(c), testing::TempPath("half.exr"));
   FitOptions options = CentreSampled();
   options.fresnel_angle = FresnelAngle::kHalf;
+  // By default eta is found undetermined and held at its prior...
+  const FitResult held = FitMaterial({obs}, options);
+  EXPECT_EQ(held.status[kParamEta], ParameterStatus::kPrior);
+  EXPECT_EQ(held.status[kParamKs], ParameterStatus::kConditional);
+  EXPECT_DOUBLE_EQ(held.material.eta, options.eta_prior);
+  EXPECT_NEAR(
+      held.specular_reflectance.x(),
+      c.truth.ks.x() *
+          FresnelDielectric((c.light.normalized() + kViewDirection).normalized().z(), c.truth.eta),
+      1e-4 * c.truth.ks.x());
+  // ...and forced free, the fit says it is not determined.
+  options.free_eta = true;
   const FitResult r = FitMaterial({obs}, options);
+  EXPECT_EQ(r.status[kParamEta], ParameterStatus::kFitted);
   bool warned = false;
   for (const auto& w : r.warnings) warned = warned || w.find("eta is not determined") != std::string::npos;
   EXPECT_TRUE(warned);
@@ -204,7 +221,9 @@ TEST(PixelFootprint, SupersampledRenderOfASharpHighlightFitsBackWithinOnePercent
   o.light = c.light;
   o.supersamples = 4;
   const Observation obs = testing::RenderThroughFile(c.truth, o, testing::TempPath("footprint.exr"));
-  const FitResult integrated = FitMaterial({obs}, {});
+  FitOptions exact_light;  // footprints on, as by default
+  exact_light.light_sigma_deg = 0.0;
+  const FitResult integrated = FitMaterial({obs}, exact_light);
   ASSERT_TRUE(integrated.usable);
   EXPECT_GT(integrated.footprint_pixels, 100u);
   const std::string where = Describe(c);
@@ -297,6 +316,7 @@ TEST(Warnings, AmbientHeldAtZeroOnlyWhenThePixelsWantItNegative) {
   Observation obs = testing::RenderObservation(truth, o);
   FitOptions options;
   options.selection.footprint_samples = 1;
+  options.light_sigma_deg = 0.0;
   const FitResult clean = FitMaterial({obs}, options);
   EXPECT_FALSE(HasWarning(clean, "is held at 0")) << ::testing::PrintToString(clean.warnings);
   // (It was held: the noise put some channels' start at 0, measured.)
@@ -305,7 +325,13 @@ TEST(Warnings, AmbientHeldAtZeroOnlyWhenThePixelsWantItNegative) {
   for (float& v : dark->rgb) v -= 0.02f;
   obs.image = dark;
   const FitResult offset = FitMaterial({obs}, options);
-  EXPECT_TRUE(HasWarning(offset, "ambient_r is held at 0")) << ::testing::PrintToString(offset.warnings);
+  // One line for the parameter, not one per channel.
+  int lines = 0;
+  for (const std::string& w : offset.warnings) lines += w.find("is held at 0") != std::string::npos;
+  EXPECT_EQ(lines, 1) << ::testing::PrintToString(offset.warnings);
+  EXPECT_TRUE(HasWarning(offset, "ambient is held at 0"))
+      << ::testing::PrintToString(offset.warnings);
+  EXPECT_EQ(offset.status[kParamAmbientR], ParameterStatus::kBound);
   EXPECT_EQ(offset.material.ambient.x(), 0.0);
 }
 

@@ -8,8 +8,10 @@
 // optimum, scaled by the residual variance.
 
 #include <Eigen/Core>
+#include <array>
 #include <functional>
 #include <optional>
+#include <stdexcept>
 #include <string>
 #include <vector>
 
@@ -37,6 +39,16 @@ struct FitOptions {
   // then fixed[kParamKsG] and fixed[kParamKsB] may be given too.
   bool colored_specular = false;
   RobustLoss loss;                   // applied per pixel residual
+  // Fresnel identifiability (docs/conventions.md, "Verdicts"): unless eta
+  // is fixed or free_eta, the fit first asks whether the pixels determine
+  // eta, and where they do not it holds eta at eta_prior and reports ks F(c),
+  // the specular reflectance the pixels do determine.
+  double eta_prior = 1.5;
+  bool free_eta = false;
+  // Uncertainty of each given light direction, RMS angle in degrees; its
+  // effect on the parameters enters their sigmas (with the circles'
+  // Observation::sphere_covariance). 0: exact.
+  double light_sigma_deg = 0.5;
   // Called with a progress line (iteration, cost, elapsed) while the fit runs
   // longer than a second; nothing if empty.
   std::function<void(const std::string&)> progress;
@@ -45,8 +57,68 @@ struct FitOptions {
   void Check() const;
 };
 
+// What a fit says of each parameter.
+enum class ParameterStatus {
+  kFitted,       // determined by the pixels; sigma says how well
+  kFixed,        // held by the user (--fix)
+  kPrior,        // held at a stated prior: these pixels do not determine it
+  kConditional,  // fitted, but its value rests on a prior-held parameter
+                 // (ks with eta at its prior: ks F(c) is what is measured)
+  kBound,        // held at its bound 0: the pixels would take it below
+  kAmbiguous,    // fitted, but another value fits the pixels alike
+};
+const char* ParameterStatusName(ParameterStatus status);
+
+// Whether the pixels determine eta, from its uncertainty at the start (noise
+// and geometry): chi^2 of eta = 1.2 and eta = 3 against the start's estimate
+// in the optimiser's variable r = (eta - 1)/(eta + 1).
+struct EtaDecision {
+  bool tested = false;
+  bool determined = true;
+  double sigma_r = 0.0;  // total; infinity where the covariance is singular
+  double chi2_low = 0.0, chi2_high = 0.0;
+  double threshold = 0.0;
+};
+
 struct FitResult {
   Material material;
+  std::array<ParameterStatus, kNumMaterialParameters> status{};
+  EtaDecision eta_decision;
+  // The same test at the solution, where eta was fitted (if it fails there,
+  // the fit holds eta at its prior after all and says so).
+  EtaDecision eta_check;
+  double eta_prior = 0.0;  // the value eta is held at where status is kPrior
+  // The measured specular reflectance ks_c F(c_ref, eta) per channel, at
+  // the Fresnel cosine c_ref = v.h of the first observation's light (where
+  // n = h); what the pixels determine where eta is not. Zero sigma if ks is held.
+  double reference_cosine = 1.0;
+  Eigen::Vector3d specular_reflectance = Eigen::Vector3d::Zero();
+  Eigen::Vector3d specular_reflectance_sigma = Eigen::Vector3d::Zero();
+  // Other etas that fit the pixels alike (within the decision's threshold),
+  // besides the one reported; status kAmbiguous where there are any.
+  std::vector<double> eta_roots;
+  bool converged = false;  // Ceres converged (not: ran out of iterations)
+  // sigma's two parts: pixel noise and the held geometry (circles, given
+  // lights); sigma^2 = noise^2 + geometry^2.
+  MaterialVector sigma_noise{};
+  // Correlations from pixel noise alone: the degeneracies of the model on
+  // these pixels (the geometry's part moves all parameters along one
+  // direction and is no reason to hold one of them).
+  Eigen::Matrix<double, kNumMaterialParameters, kNumMaterialParameters> noise_correlation =
+      Eigen::Matrix<double, kNumMaterialParameters, kNumMaterialParameters>::Zero();
+  MaterialVector sigma_geometry{};
+  double circle_sigma_px = 0.0;  // largest per-coordinate sigma of the circles measured
+  // The circles estimated with the material, per observation, and how far
+  // they moved from the measured ones (dcx, dcy, dr), px; rounds of the fit.
+  std::vector<Circle> circles;
+  std::vector<Eigen::Vector3d> circle_offset;
+  std::vector<Eigen::Vector3d>
+      circle_sigma;  // of the estimated circles (cx, cy, r), px; zero where exact
+  int circle_rounds = 1;
+  // The values held in the fit (--fix'ed and prior), for the warnings.
+  FixedParameters held_for_warnings;
+  double light_sigma_deg_used =
+      0.0;  // given lights' RMS angle sigma used, degrees (0 with fitted lights)
   MaterialVector start{};            // where the optimiser started
   std::vector<int> fixed;            // indices of held parameters (not the tied ks_g, ks_b of scalar ks)
   // Standard deviations (0 for held parameters) and correlations; valid only
@@ -90,6 +162,12 @@ struct FitResult {
   // 0 if the covariance failed).
   std::vector<Eigen::Vector3d> lights;
   std::vector<double> light_sigma_deg;
+};
+
+// Thrown where the sphere's pixels carry nothing to fit: none usable, or
+// all one value within their noise (black, constant).
+struct NoSignalError : std::invalid_argument {
+  using std::invalid_argument::invalid_argument;
 };
 
 // Throws std::invalid_argument for unusable input (no observations, no pixels).

@@ -28,6 +28,10 @@ struct Observation {
   // used (a label, a support, dust); row-major, one byte per pixel.
   std::shared_ptr<const std::vector<uint8_t>> mask;
   std::optional<Eigen::Vector3d> given_light;
+  // Covariance of the circle (cx, cy, r), px^2: from detection or a mask
+  // (sphere_detector.h), or --circle-sigma; zero where the circle is exact.
+  // The fit adds what it does to the parameters' uncertainty.
+  Eigen::Matrix3d sphere_covariance = Eigen::Matrix3d::Zero();
 
   // Throws std::invalid_argument naming `label` if anything is unusable.
   void Check() const;

@@ -1,8 +1,10 @@
 // Render a sphere of a known material, fit it back, print the result: the
 // library example of docs/library.md, built against an installed ctfit.
+#include <cmath>
 #include <cstdio>
 
 #include "ctfit/fit/fit_material.h"
+#include "ctfit/fit/fit_summary.h"
 #include "ctfit/render/render_sphere.h"
 
 int main() {
@@ -11,11 +13,16 @@ int main() {
   ctfit::RenderOptions scene;  // 256 x 256, sphere in the middle, light (0.3, 0.4, 1)
   ctfit::Observation picture;
   picture.image = std::make_shared<ctfit::Image>(ctfit::RenderSphere(truth, scene));
-  picture.sphere = scene.circle;
-  picture.light = scene.light;
+  picture.sphere = scene.circle;  // exact here; a detected circle brings its covariance
+  picture.light = scene.light;    // taken as good to FitOptions::light_sigma_deg (0.5 degrees)
   const ctfit::FitResult fit = ctfit::FitMaterial({picture}, ctfit::FitOptions{});
-  const ctfit::Material& m = fit.material;
-  std::printf("m %.4f eta %.4f ks %.4f kd %.4f %.4f %.4f (sigma m %.2g), %d iterations\n", m.m, m.eta, m.ks.x(),
-              m.kd.x(), m.kd.y(), m.kd.z(), fit.sigma[ctfit::kParamM], fit.iterations);
-  return std::abs(m.m - truth.m) < 1e-3 && std::abs(m.eta - truth.eta) < 1e-2 ? 0 : 1;
+  // Every parameter with its verdict: one light 0.5 degrees uncertain does not
+  // determine eta, so it is held at its prior and ks F(c) is what is measured.
+  std::printf("%s\n", ctfit::FitSummary(fit).c_str());
+  const double measured = truth.ks.x() * ctfit::FresnelDielectric(fit.reference_cosine, truth.eta);
+  return std::abs(fit.material.m - truth.m) < 1e-3 &&
+                 std::abs(fit.specular_reflectance.x() - measured) <
+                     3 * fit.specular_reflectance_sigma.x()
+             ? 0
+             : 1;
 }

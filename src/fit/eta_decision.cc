@@ -1,0 +1,84 @@
+#include "eta_decision.h"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+namespace ctfit::fit_internal {
+
+EtaDecision TestEta(double eta, double eta_variance) {
+  EtaDecision d;
+  d.tested = true;
+  d.threshold = kEtaChi2Threshold;
+  auto r_of = [](double e) { return (e - 1.0) / (e + 1.0); };
+  const double slope = 2.0 / ((eta + 1.0) * (eta + 1.0));  // dr/deta
+  const double var = eta_variance * slope * slope;
+  d.sigma_r = std::sqrt(var);
+  auto chi2 = [&](double e) {
+    const double dr = r_of(e) - r_of(eta);
+    return var > 0 && std::isfinite(var) ? dr * dr / var : 0.0;
+  };
+  d.chi2_low = chi2(kEtaRangeLow);
+  d.chi2_high = chi2(kEtaRangeHigh);
+  d.determined = std::isfinite(var) && std::max(d.chi2_low, d.chi2_high) > d.threshold;
+  return d;
+}
+
+double ResidualVariance(MaterialProblem& problem, int free_variables, int threads) {
+  const std::vector<double> r = problem.Residuals(threads);
+  double sum = 0.0;
+  for (double v : r) sum += v * v;
+  return sum / std::max(1.0, double(r.size()) - free_variables);
+}
+
+EtaDecision DecideEta(const std::vector<PixelSamples>& samples,
+                      const std::vector<Observation>& observations,
+                      const std::vector<Eigen::Vector3d>& light_directions,
+                      const GeometryPrior& prior,
+                      const Parameterisation& parameterisation,
+                      const std::vector<int>& held,
+                      const MaterialProblem::Settings& settings,
+                      const MaterialVector& start_variables,
+                      const std::vector<Eigen::Vector3d>& fitted_lights) {
+  EtaDecision d;
+  d.tested = true;
+  d.threshold = kEtaChi2Threshold;
+  MaterialVector x = start_variables;
+  std::vector<Eigen::Vector3d> lights = fitted_lights;
+  std::vector<double*> pointers;
+  for (Eigen::Vector3d& l : lights) pointers.push_back(l.data());
+  MaterialProblem problem(samples, parameterisation, held, settings, x.data(), pointers);
+  const int free_count =
+      parameterisation.NumVariables() - int(std::count_if(held.begin(), held.end(), [&](int i) {
+        return i < parameterisation.NumVariables();
+      }));
+  const double s2 = ResidualVariance(problem, free_count, settings.threads);
+  GeometryJacobian geometry = ComputeGeometryJacobian(samples,
+                                                      observations,
+                                                      light_directions,
+                                                      prior,
+                                                      parameterisation,
+                                                      held,
+                                                      settings,
+                                                      x.data(),
+                                                      pointers);
+  geometry.residual_variance = s2;
+  const VariableCovariance cov = ComputeVariableCovariance(
+      problem.problem(), x.data(), held, settings.threads, pointers, &geometry);
+  const double var = cov.ok ? s2 * cov.covariance(kParamEta, kParamEta) +
+                                  cov.geometry_covariance(kParamEta, kParamEta)
+                            : std::numeric_limits<double>::infinity();
+  d.sigma_r = std::sqrt(var);
+  auto r_of = [](double eta) { return (eta - 1.0) / (eta + 1.0); };
+  const double r0 = parameterisation.eta_as_r() ? x[kParamEta] : r_of(x[kParamEta]);
+  auto chi2 = [&](double eta) {
+    const double dr = r_of(eta) - r0;
+    return var > 0 && std::isfinite(var) ? dr * dr / var : 0.0;
+  };
+  d.chi2_low = chi2(kEtaRangeLow);
+  d.chi2_high = chi2(kEtaRangeHigh);
+  d.determined = std::max(d.chi2_low, d.chi2_high) > d.threshold;
+  return d;
+}
+
+}  // namespace ctfit::fit_internal

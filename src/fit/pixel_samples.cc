@@ -69,6 +69,16 @@ PixelSamples SelectPixels(const Observation& observation,
   return out;
 }
 
+const char* PixelFootprintName(PixelFootprint footprint) {
+  return footprint == PixelFootprint::kArea ? "area" : "point";
+}
+
+PixelFootprint ParsePixelFootprint(const std::string& name) {
+  if (name == "area") return PixelFootprint::kArea;
+  if (name == "point") return PixelFootprint::kPoint;
+  throw std::invalid_argument("pixel footprint '" + name + "' is not 'area' or 'point'");
+}
+
 size_t AddPixelFootprints(const Observation& observation,
                           const Material& material,
                           const PixelSelection& selection,
@@ -80,7 +90,8 @@ size_t AddPixelFootprints(const Observation& observation,
   s->sub_nx.clear();
   s->sub_ny.clear();
   s->sub_nz.clear();
-  if (k <= 1) {
+  // Point pixels: the centre sample is the pixel's value, nothing to integrate.
+  if (selection.footprint == PixelFootprint::kPoint || k <= 1) {
     s->footprint_begin.clear();
     return 0;
   }

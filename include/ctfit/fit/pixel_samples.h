@@ -4,12 +4,25 @@
 
 #include <cstddef>
 #include <cstdint>
+#include <string>
 #include <vector>
 
 #include "ctfit/fit/observation.h"
 #include "ctfit/material/material.h"
 
 namespace ctfit {
+
+// What a pixel's value measures.
+// kArea: the mean of the light over the pixel's square, as a camera's sensor
+//   (and a supersampled render) records it.
+// kPoint: the light at the pixel's centre (col + 0.5, row + 0.5), as a render
+//   with one sample per pixel records it.
+enum class PixelFootprint { kArea, kPoint };
+
+// "area" or "point".
+const char* PixelFootprintName(PixelFootprint footprint);
+// Throws std::invalid_argument unless name is "area" or "point".
+PixelFootprint ParsePixelFootprint(const std::string& name);
 
 struct PixelSelection {
   // Use pixels whose centre lies within this fraction of the radius (the rim
@@ -21,12 +34,14 @@ struct PixelSelection {
   // this" instead of nothing. Without them a fit may put an arbitrarily tall,
   // narrow peak inside a clipped highlight (seen on DiLiGenT: ks 26, m 0.03).
   bool censor_saturated = true;
-  // A camera pixel integrates light over its area. Where the shading curves
-  // within a pixel (a sharp highlight, the rim of a small sphere) the value at
-  // its centre is not its average, and fitting centre samples biases the
-  // result (ks 14% and eta 2% off for m 0.08 on a 102 px sphere, issue 4).
-  // Such pixels are predicted as the mean of footprint_samples^2 sub-samples
-  // at (col + (i + 0.5)/k, row + (j + 0.5)/k); 1 turns it off.
+  // What the pixels measure. With kArea, where the shading curves within a
+  // pixel (a sharp highlight, the rim of a small sphere) the value at its
+  // centre is not its average, and fitting centre samples biases the result
+  // (ks 14% and eta 2% off for m 0.08 on a 102 px sphere). Such pixels are
+  // predicted as the mean of footprint_samples^2 sub-samples at
+  // (col + (i + 0.5)/k, row + (j + 0.5)/k); 1 turns it off. With kPoint
+  // every pixel is predicted by its centre sample.
+  PixelFootprint footprint = PixelFootprint::kArea;
   int footprint_samples = 4;
   // A pixel is integrated when, at the starting material, its mean and its
   // centre value differ by more than this fraction of the value.
@@ -80,8 +95,9 @@ struct PixelSamples {
 
 // Adds footprint sub-samples to the pixels whose centre value misrepresents
 // their mean at `material` (PixelSelection::footprint_tolerance); returns how
-// many pixels were given one. A cheap bound on the shading's curvature skips
-// the test where a pixel is small next to the highlight's width and the rim.
+// many pixels were given one (none with PixelFootprint::kPoint). A cheap
+// bound on the shading's curvature skips the test where a pixel is small next
+// to the highlight's width and the rim.
 size_t AddPixelFootprints(const Observation& observation,
                           const Material& material,
                           const PixelSelection& selection,

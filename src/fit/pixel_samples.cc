@@ -69,6 +69,115 @@ PixelSamples SelectPixels(const Observation& observation,
   return out;
 }
 
+namespace {
+
+// The normals at a pixel's k x k sub-sample points (col + (i + 0.5)/k,
+// row + (j + 0.5)/k); false if one of them lies outside the circle.
+bool SubSampleNormals(
+    const Circle& circle, int col, int row, int k, std::vector<Eigen::Vector3d>* normals) {
+  normals->resize(size_t(k) * k);
+  for (int sy = 0; sy < k; ++sy) {
+    for (int sx = 0; sx < k; ++sx) {
+      const auto n = SphereNormalAt(circle, col + (sx + 0.5) / k, row + (sy + 0.5) / k);
+      if (!n) return false;
+      (*normals)[size_t(sy) * k + sx] = *n;
+    }
+  }
+  return true;
+}
+
+// How many sub-samples an area pixel needs at a material (AddPixelFootprints).
+//
+// The mean M_k of a k x k midpoint grid differs from the pixel's mean by
+// about c / k^2. Where the shading f is smooth, c = -(f_xx + f_yy) / 24 at
+// the centre in pixel units (the midpoint rule's leading term; odd orders
+// cancel by symmetry). The centre value is M_1, so the base grid b measures
+// it: M_b - M_1 = c (1/b^2 - 1), and M_k is within the tolerance of the value
+// for k >= sqrt(|c| / (tolerance value)). Values are summed over the channels
+// under a unit light.
+class FootprintRule {
+ public:
+  FootprintRule(const Observation& observation,
+                const Material& material,
+                const PixelSelection& selection)
+      : circle_(observation.sphere),
+        l_(NormalizedDirection(observation.light, "light")),
+        material_(material),
+        selection_(selection),
+        kd_(material.kd.sum()),
+        ambient_(material.ambient.sum()) {
+    // The specular term's peak (at n = h), which bounds its curvature.
+    const Eigen::Vector3d h = (l_ + kViewDirection).normalized();
+    specular_peak_ = (Shade(h) - material.ambient - material.kd * std::max(h.dot(l_), 0.0)).sum();
+  }
+
+  // 0 where pixel i's centre stands for its mean; else k, with its k x k
+  // sub-sample normals in `normals`.
+  int SamplesPerSide(const PixelSamples& s, size_t i, std::vector<Eigen::Vector3d>* normals) const {
+    const double r = circle_.radius_px, m = material_.m, tolerance = selection_.footprint_tolerance;
+    const int base = selection_.footprint_samples;
+    const double nz = std::max(s.nz[i], 0.05);
+    // The angle a pixel spans on the sphere, about 1/(r n_z) radially.
+    const double span = 1.0 / (r * nz);
+    // The gradient of n.l across the image, per pixel (n_x = (x - cx)/r,
+    // n_y = -(y - cy)/r); the terminator, where max(n.l, 0) has a kink,
+    // crosses the pixel if n.l at its centre is within half a diagonal of 0.
+    const double n_dot_l_slope =
+        std::hypot(l_.x() - l_.z() * s.nx[i] / nz, l_.z() * s.ny[i] / nz - l_.y()) / r;
+    const bool on_terminator = std::abs(s.n_dot_l[i]) < M_SQRT1_2 * n_dot_l_slope;
+    // Cheap bounds on |c|: the diffuse term curves through n_z only, and
+    // |lap n_z| = span^2 (1/n_z + n_z); the lobe, about exp(-(angle/m)^2) at
+    // an angle changing by at most `span` per pixel, has |lap| at most
+    // 4 (span/m)^2 of its peak. A pixel they put well within the tolerance
+    // keeps its centre sample without the test below.
+    const double lobe = span / m;
+    const bool near_highlight = std::acos(std::clamp(s.n_dot_h[i], -1.0, 1.0)) < 6 * m + 4 * span;
+    const double specular_bound = near_highlight ? specular_peak_ * lobe * lobe / 6.0 : 0.0;
+    const double diffuse_bound = kd_ * std::abs(l_.z()) * span * span * (1.0 / nz + nz) / 24.0;
+    const double value_floor = std::max(ambient_ + kd_ * std::max(s.n_dot_l[i], 0.0), 1e-3);
+    if (!on_terminator && diffuse_bound + specular_bound <= 0.5 * tolerance * value_floor) return 0;
+    // The test: the base grid's mean against the centre.
+    if (!SubSampleNormals(circle_, s.col[i], s.row[i], base, normals)) return 0;
+    const double at_centre = Shade(Eigen::Vector3d(s.nx[i], s.ny[i], s.nz[i])).sum();
+    double mean = 0.0;
+    for (const Eigen::Vector3d& n : *normals) mean += Shade(n).sum();
+    mean /= double(normals->size());
+    const double value = std::max(std::abs(mean), 1e-3);
+    if (!on_terminator && std::abs(mean - at_centre) <= tolerance * value) return 0;
+    const double b2 = double(base) * base;
+    double c = std::abs(mean - at_centre) * b2 / (b2 - 1.0);
+    // The terminator's kink, a jump of kd |grad n.l| in the slope, costs a
+    // midpoint grid at most kd |grad n.l| / (8 k^2), which the test may miss.
+    if (on_terminator) c = std::max(c, kd_ * n_dot_l_slope / 8.0);
+    // Where the curvature changes sign inside the pixel c is small and the
+    // next term is not: for the lobe it is about 0.0125 (span / (m k))^4 of
+    // its peak (f'''' / 1920 per axis), within the tolerance for
+    // k >= (0.0125 / tolerance)^(1/4) span / m.
+    const double lobe_k = near_highlight ? std::pow(0.0125 / tolerance, 0.25) * lobe : 0.0;
+    const double most = std::max(base, selection_.footprint_max_samples);
+    const double needed = std::max(std::sqrt(c / (tolerance * value)), lobe_k);
+    const int k = int(std::clamp(std::ceil(needed), double(base), most));
+    // The finer grid lies in the same square; should a point of it leave the
+    // circle (a pixel the selection did not require inside), keep the base grid.
+    if (k == base || SubSampleNormals(circle_, s.col[i], s.row[i], k, normals)) return k;
+    SubSampleNormals(circle_, s.col[i], s.row[i], base, normals);
+    return base;
+  }
+
+ private:
+  Eigen::Vector3d Shade(const Eigen::Vector3d& n) const {
+    return ShadeMaterial(material_, n, l_, Eigen::Vector3d::Ones());
+  }
+
+  Circle circle_;
+  Eigen::Vector3d l_;
+  const Material& material_;
+  const PixelSelection& selection_;
+  double kd_, ambient_, specular_peak_ = 0.0;
+};
+
+}  // namespace
+
 const char* PixelFootprintName(PixelFootprint footprint) {
   return footprint == PixelFootprint::kArea ? "area" : "point";
 }
@@ -83,7 +192,6 @@ size_t AddPixelFootprints(const Observation& observation,
                           const Material& material,
                           const PixelSelection& selection,
                           PixelSamples* s) {
-  const int k = selection.footprint_samples;
   s->footprint_begin.assign(s->size() + 1, 0);
   s->sub_n_dot_l.clear();
   s->sub_n_dot_h.clear();
@@ -91,41 +199,19 @@ size_t AddPixelFootprints(const Observation& observation,
   s->sub_ny.clear();
   s->sub_nz.clear();
   // Point pixels: the centre sample is the pixel's value, nothing to integrate.
-  if (selection.footprint == PixelFootprint::kPoint || k <= 1) {
+  if (selection.footprint == PixelFootprint::kPoint || selection.footprint_samples <= 1) {
     s->footprint_begin.clear();
     return 0;
   }
-  const Circle& circle = observation.sphere;
+  const FootprintRule rule(observation, material, selection);
   const Eigen::Vector3d l = NormalizedDirection(observation.light, "light");
   const Eigen::Vector3d h = (l + kViewDirection).normalized();
-  const Eigen::Vector3d ones = Eigen::Vector3d::Ones();
   size_t integrated = 0;
-  std::vector<Eigen::Vector3d> normals(size_t(k) * k);
+  std::vector<Eigen::Vector3d> normals;
   for (size_t i = 0; i < s->size(); ++i) {
     s->footprint_begin[i] = uint32_t(s->sub_nz.size());
     if (s->Weight(i) != 1.0) continue;  // an aggregated block (block_aggregation.h): smooth by construction
-    // The angle a pixel spans on the sphere, about 1/(r n_z); the centre
-    // sample's error is second order in it, relative to the highlight's width
-    // m (specular) or to 1 (diffuse, which curves fast only at the rim).
-    const double span = 1.0 / (circle.radius_px * std::max(s->nz[i], 0.05));
-    const double off_highlight = std::acos(std::clamp(s->n_dot_h[i], -1.0, 1.0));
-    const bool near_highlight = off_highlight < 6 * material.m + 4 * span && span > 0.02 * material.m;
-    if (!near_highlight && span < 0.01) continue;
-    bool all_inside = true;
-    for (int sy = 0; sy < k; ++sy) {
-      for (int sx = 0; sx < k; ++sx) {
-        const auto n = SphereNormalAt(circle, s->col[i] + (sx + 0.5) / k, s->row[i] + (sy + 0.5) / k);
-        all_inside = all_inside && n.has_value();
-        if (n) normals[size_t(sy) * k + sx] = *n;
-      }
-    }
-    if (!all_inside) continue;
-    const Eigen::Vector3d centre(s->nx[i], s->ny[i], s->nz[i]);
-    const double at_centre = ShadeMaterial(material, centre, l, ones).sum();
-    double mean = 0.0;
-    for (const Eigen::Vector3d& n : normals) mean += ShadeMaterial(material, n, l, ones).sum();
-    mean /= double(normals.size());
-    if (std::abs(mean - at_centre) <= selection.footprint_tolerance * std::max(std::abs(mean), 1e-3)) continue;
+    if (rule.SamplesPerSide(*s, i, &normals) == 0) continue;
     for (const Eigen::Vector3d& n : normals) {
       s->sub_n_dot_l.push_back(n.dot(l));
       s->sub_n_dot_h.push_back(n.dot(h));

@@ -35,17 +35,26 @@ struct PixelSelection {
   // narrow peak inside a clipped highlight (seen on DiLiGenT: ks 26, m 0.03).
   bool censor_saturated = true;
   // What the pixels measure. With kArea, where the shading curves within a
-  // pixel (a sharp highlight, the rim of a small sphere) the value at its
-  // centre is not its average, and fitting centre samples biases the result
-  // (ks 14% and eta 2% off for m 0.08 on a 102 px sphere). Such pixels are
-  // predicted as the mean of footprint_samples^2 sub-samples at
-  // (col + (i + 0.5)/k, row + (j + 0.5)/k); 1 turns it off. With kPoint
-  // every pixel is predicted by its centre sample.
+  // pixel (a sharp highlight, the rim of a small sphere, the terminator's
+  // kink) the value at its centre is not its mean, and fitting centre
+  // samples biases the result (ks 14% and eta 2% off for m 0.08 on a 102 px
+  // sphere). Such pixels are predicted as the mean of k x k sub-samples at
+  // (col + (i + 0.5)/k, row + (j + 0.5)/k). With kPoint every pixel is
+  // predicted by its centre sample.
   PixelFootprint footprint = PixelFootprint::kArea;
+  // An area pixel's prediction is meant to be within footprint_tolerance of
+  // its value. A pixel is integrated when, at the starting material, the
+  // mean of its footprint_samples^2 sub-samples (the base k) and its centre
+  // value differ by more than that, and always where the terminator crosses
+  // it; its k then grows from the base with the shading's curvature across
+  // it until the mean is within the tolerance, up to footprint_max_samples
+  // (AddPixelFootprints). footprint_samples 1 turns integration off. The
+  // tolerance is small because the centre errors it leaves share one sign
+  // over many pixels (nz is concave), and ks and eta trade nearly one for
+  // one: centre errors up to 1e-4 of the value moved ks by 2e-3.
   int footprint_samples = 4;
-  // A pixel is integrated when, at the starting material, its mean and its
-  // centre value differ by more than this fraction of the value.
-  double footprint_tolerance = 1e-4;
+  int footprint_max_samples = 16;
+  double footprint_tolerance = 2e-5;
   // Above this many pixels, smooth regions are averaged in blocks
   // (large_selection.h) so that fit time stays bounded; 0 never.
   size_t max_full_resolution_pixels = 1'000'000;
@@ -61,10 +70,10 @@ struct PixelSamples {
   std::vector<double> value;
   // 1 where the pixel was saturated: its values are lower bounds.
   std::vector<uint8_t> censored;
-  // Pixel footprints (see PixelSelection::footprint_samples): pixel i's
-  // sub-samples are [footprint_begin[i], footprint_begin[i + 1]) of the
-  // sub-sample arrays; empty footprint_begin, or an empty range, means the
-  // centre sample stands for the pixel.
+  // Pixel footprints (see PixelSelection::footprint): pixel i's k x k
+  // sub-samples, k chosen per pixel, are [footprint_begin[i],
+  // footprint_begin[i + 1]) of the sub-sample arrays; empty footprint_begin,
+  // or an empty range, means the centre sample stands for the pixel.
   std::vector<uint32_t> footprint_begin;
   std::vector<double> sub_n_dot_l, sub_n_dot_h, sub_nx, sub_ny, sub_nz;
   // Aggregated samples (large_selection.h): how many camera pixels each
@@ -94,10 +103,11 @@ struct PixelSamples {
 };
 
 // Adds footprint sub-samples to the pixels whose centre value misrepresents
-// their mean at `material` (PixelSelection::footprint_tolerance); returns how
-// many pixels were given one (none with PixelFootprint::kPoint). A cheap
-// bound on the shading's curvature skips the test where a pixel is small next
-// to the highlight's width and the rim.
+// their mean at `material` (PixelSelection::footprint_tolerance), as many per
+// pixel as its mean needs to be within footprint_tolerance; returns how many
+// pixels were given one (none with PixelFootprint::kPoint). A cheap bound on
+// the shading's curvature skips the test where a pixel is small next to the
+// highlight's width and the rim.
 size_t AddPixelFootprints(const Observation& observation,
                           const Material& material,
                           const PixelSelection& selection,

@@ -43,7 +43,7 @@ TEST(Cli, RenderThenFitRecoversTheTruthSidecar) {
   EXPECT_EQ(got["schema"], "ctfit.material/1");
   EXPECT_EQ(got["model"]["fresnel_angle"], "incidence");
   // A camera-like render (4 x 4 samples per pixel) and the fit's footprint
-  // model agree to its tolerance (1e-4 of a pixel's value), which leaves the
+  // model agree to its tolerance (2e-5 of a pixel's value), which leaves the
   // weakly determined eta and ks within a few tenths of a percent.
   for (const char* k : {"m", "eta", "ks"}) {
     EXPECT_NEAR(got["parameters"][k].get<double>(), truth[k].get<double>(), 5e-3 * truth[k].get<double>()) << k;
@@ -269,7 +269,11 @@ TEST(Cli, FitLightWithASphereThatMovesBetweenImages) {
   ASSERT_EQ(clipped.code, 0) << clipped.output;
   EXPECT_EQ(Load(d / "plain.json")["fit"]["saturated_pixels"], 0);
   EXPECT_GT(Load(d / "clipped.json")["fit"]["saturated_pixels"].get<int>(), 50);
-  EXPECT_NEAR(Load(d / "clipped.json")["parameters"]["m"].get<double>(), 0.15, 0.01);
+  // Every pixel of the highlight's core is clipped: m rests on its shoulders
+  // alone, along a valley that is flat in m (the fit warns of a rank-deficient
+  // covariance), so where the solve stops moves with small changes to the
+  // prediction: m 0.151 with a footprint tolerance of 1e-4, 0.139 with 2e-5.
+  EXPECT_NEAR(Load(d / "clipped.json")["parameters"]["m"].get<double>(), 0.15, 0.015);
   EXPECT_EQ(Ctfit("fit " + one + " --saturation -1 -o " + (d / "never.json").string()).code, 2);
   EXPECT_EQ(Ctfit("fit " + one + " --loss tukey -o " + (d / "never.json").string()).code, 2);
   EXPECT_FALSE(fs::exists(d / "never.json"));

@@ -47,6 +47,7 @@ struct FitArgs {
   double loss_scale = 0.02;
   double saturation = 0.0;  // 0: the format's maximum only
   bool full_resolution = false;
+  std::string pixel_footprint = "area";
   int64_t max_pixels = ReadOptions{}.max_pixels;
 };
 
@@ -196,6 +197,7 @@ int Run(const FitArgs& a) {
   for (const std::string& f : a.fix) ApplyFix(f, a.colored_specular, &options.fixed);
   options.fit_light = a.fit_light;
   if (a.full_resolution) options.selection.max_full_resolution_pixels = 0;
+  options.selection.footprint = ParsePixelFootprint(a.pixel_footprint);
   options.loss.kind = ParseLossKind(a.loss);
   options.loss.scale = a.loss_scale;
   options.Check();
@@ -351,6 +353,12 @@ std::function<int()> SetupFitCommand(CLI::App& app) {
       ->capture_default_str()->check(CLI::PositiveNumber);
   sub->add_flag("--full-resolution", args->full_resolution,
                 "Never average smooth pixels in blocks (done above 1M pixels to bound the fit's time)");
+  sub->add_option("--pixel-footprint",
+                  args->pixel_footprint,
+                  "area: pixels integrate light over their square (cameras, supersampled renders); "
+                  "point: pixels sample their centre (renders with one sample per pixel)")
+      ->capture_default_str()
+      ->check(CLI::IsMember({"area", "point"}));
   sub->add_option("--report", args->report,
                   "Write a picture of the fit: input, fitted, residual, used pixels, highlight profile (.png)");
   return [args] { return RunGuarded("fit", [args] { return Run(*args); }); };

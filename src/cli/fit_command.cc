@@ -52,6 +52,7 @@ struct FitArgs {
   bool free_eta = false;
   double light_sigma_deg = FitOptions{}.light_sigma_deg;
   double circle_sigma_px = -1.0;  // < 0: the detection's or mask's own
+  std::string pixel_footprint = "area";
   int64_t max_pixels = ReadOptions{}.max_pixels;
 };
 
@@ -190,6 +191,7 @@ int Run(const FitArgs& a) {
   for (const std::string& f : a.fix) ApplyFix(f, a.colored_specular, &options.fixed);
   options.fit_light = a.fit_light;
   if (a.full_resolution) options.selection.max_full_resolution_pixels = 0;
+  options.selection.footprint = ParsePixelFootprint(a.pixel_footprint);
   options.loss.kind = ParseLossKind(a.loss);
   options.loss.scale = a.loss_scale;
   options.eta_prior = a.eta_prior;
@@ -385,6 +387,12 @@ std::function<int()> SetupFitCommand(CLI::App& app) {
          "Uncertainty of the circle, px per coordinate (default: the detection's or mask's own; 0 "
          "with --circle)")
       ->check(CLI::Range(0.0, 1000.0));
+  sub->add_option("--pixel-footprint",
+                  args->pixel_footprint,
+                  "area: pixels integrate light over their square (cameras, supersampled renders); "
+                  "point: pixels sample their centre (renders with one sample per pixel)")
+      ->capture_default_str()
+      ->check(CLI::IsMember({"area", "point"}));
   sub->add_option("--report", args->report,
                   "Write a picture of the fit: input, fitted, residual, used pixels, highlight profile (.png)");
   return [args] { return RunGuarded("fit", [args] { return Run(*args); }); };

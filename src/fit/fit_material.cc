@@ -314,6 +314,7 @@ namespace {
 // its material as the start and its verdict on eta; and how far the circles
 // have moved from their measured values.
 struct Round {
+  Clock::time_point started = Clock::now();  // of the whole fit, for progress lines
   std::optional<Material> start;
   std::optional<EtaDecision> eta_decision;
   std::vector<Eigen::Vector3d> circle_offset;
@@ -384,8 +385,19 @@ FitResult FitRound(const std::vector<Observation>& observations,
         "no signal on the sphere: nothing to fit (no usable pixel inside it: all saturated, "
         "outside the image or non-finite)");
   }
+  // The footprint tolerance where noise hides what a finer one would fix:
+  // the base tolerance serves near-noiseless pictures (renders), and a
+  // hundredth of the noise, up to 1e-4 of the value, noisy ones (photos),
+  // whose fits it makes several times cheaper (fewer pixels integrated).
+  PixelSelection selection = options.selection;
   {
     const fit_internal::SignalLevel signal = fit_internal::MeasureSignal(samples);
+    constexpr double kNoisyTolerance = 1e-4;
+    if (signal.level > 0) {
+      selection.footprint_tolerance =
+          std::max(selection.footprint_tolerance,
+                   std::min(kNoisyTolerance, 0.01 * signal.noise / signal.level));
+    }
     if (!signal.HasSignal()) {
       std::ostringstream s;
       s << "no signal on the sphere: nothing to fit (its pixels span " << signal.spread
@@ -415,6 +427,10 @@ FitResult FitRound(const std::vector<Observation>& observations,
                           : std::max(1, int(std::thread::hardware_concurrency()));
   MaterialProblem::Settings settings{options.fresnel_angle, size_t(options.pixels_per_block), threads,
                                      options.loss};
+  // A later round of the circle refinement starts at the last round's
+  // solution, which the circle's small step moves by a fraction of a sigma:
+  // it need not crawl along the eta-ks valley to round-off.
+  if (round->start) settings.function_tolerance = 1e-7;
   Parameterisation parameterisation(samples.front().v_dot_h, !fixed[kParamEta], ks_free, colored);
 
   // The start. With fitted lights the grid scan sees the pixels under the
@@ -511,8 +527,8 @@ FitResult FitRound(const std::vector<Observation>& observations,
     for (size_t o = 0; o < samples.size(); ++o) {
       Observation at_start = observations[o];
       at_start.light = lights[o];  // moved by the polish if the lights are fitted
-      AggregatedSelection a = SelectAggregatedPixels(at_start, int(o), options.selection, start_material, k,
-                                                     options.selection.footprint_tolerance);
+      AggregatedSelection a = SelectAggregatedPixels(
+          at_start, int(o), selection, start_material, k, selection.footprint_tolerance);
       samples[o] = std::move(a.samples);
       result.pixels += a.pixels;
       result.saturated_pixels += a.saturated_pixels;
@@ -530,7 +546,7 @@ FitResult FitRound(const std::vector<Observation>& observations,
   for (size_t k = 0; k < samples.size(); ++k) {
     Observation at_start = observations[k];
     at_start.light = lights[k];  // moved by the polish if the lights are fitted
-    result.footprint_pixels += AddPixelFootprints(at_start, start_material, options.selection, &samples[k]);
+    result.footprint_pixels += AddPixelFootprints(at_start, start_material, selection, &samples[k]);
   }
   lap(&timing.footprints);
 
@@ -584,7 +600,8 @@ FitResult FitRound(const std::vector<Observation>& observations,
   }
   MaterialVector variables = parameterisation.FromMaterial(starts[best_start]);
   std::unique_ptr<ProgressCallback> callback;
-  if (options.progress) callback = std::make_unique<ProgressCallback>(options.progress, t0);
+  if (options.progress)
+    callback = std::make_unique<ProgressCallback>(options.progress, round->started);
 
   // An active set for the non-negative linear parameters. Ceres' bounded
   // Levenberg-Marquardt crawls while a parameter presses on its bound (62
@@ -637,11 +654,24 @@ FitResult FitRound(const std::vector<Observation>& observations,
   // 0 by more than twice its uncertainty: the Gauss-Newton step -g/H from 0
   // against sigma = sqrt(s^2 / H). A parameter whose truth is 0 (a render
   // without ambient) sits there by noise alone.
+  // And only where that pull matters: a step below 0 of a thousandth of the
+  // mean pixel value is no black-level problem (a near-exact render's
+  // footprint round-off pulls that far, far beyond its tiny noise).
+  double mean_value = 0.0, weight_sum = 0.0;
+  for (const PixelSamples& s : samples) {
+    for (size_t i = 0; i < s.size(); ++i) {
+      mean_value += s.Weight(i) * (s.value[3 * i] + s.value[3 * i + 1] + s.value[3 * i + 2]) / 3.0;
+      weight_sum += s.Weight(i);
+    }
+  }
+  mean_value /= std::max(1.0, weight_sum);
+  constexpr double kNegligiblePull = 1e-3;
   std::vector<int> pushed_below;  // held at 0 against the pixels' pull
   for (int i : at_bound) {
     const double h = curvature[i];
     const double step = h > 0 ? -gradient[i] / h : -std::numeric_limits<double>::infinity();
     if (h > 0 && step >= -2.0 * std::sqrt(residual_variance / h)) continue;
+    if (h > 0 && step >= -kNegligiblePull * mean_value) continue;
     pushed_below.push_back(i);
   }
   if (!pushed_below.empty()) {
@@ -783,6 +813,7 @@ FitResult FitRound(const std::vector<Observation>& observations,
   }
   result.seconds = SecondsSince(t0);
   result.held_for_warnings = fixed;
+  result.footprint_tolerance = selection.footprint_tolerance;
   return result;
 }
 
@@ -795,8 +826,9 @@ FitResult FitMaterial(const std::vector<Observation>& observations, const FitOpt
   // The circles are estimated with the material (docs/conventions.md,
   // "Geometry"): fit at the measured circles, take the joint Gauss-Newton
   // step of the circles (the pixels against the measurement), and fit again
-  // from there until the step is small against the circles' own sigma.
-  constexpr int kMaxRounds = 3;
+  // from there, once: a Gauss-Newton step from the measured circle leaves an
+  // error second order in its own (the geometry test: 0.25 px to 1e-4 px).
+  constexpr int kMaxRounds = 2;
   constexpr double kSettledSigmas = 0.1;
   std::vector<Observation> current = observations;
   Round round;

@@ -117,7 +117,8 @@ GeometryJacobian ComputeGeometryJacobian(const std::vector<PixelSamples>& sample
     g.prior.block<2, 2>(light_column[k], light_column[k]) = Eigen::Matrix2d::Identity() * per_axis;
   }
 
-  // Central differences, each over one observation's samples alone (their
+  // Forward differences (the residuals are smooth in the geometry over these
+  // steps), each over one observation's samples alone (their
   // rows are that observation's rows of the fit: blocks start at its first
   // sample). Steps: small against a pixel and a highlight, large against
   // round-off.
@@ -144,15 +145,20 @@ GeometryJacobian ComputeGeometryJacobian(const std::vector<PixelSamples>& sample
     const int rows = int(3 * s.size());
     std::vector<int> cols;
     std::vector<std::vector<double>> derivative;
+    if (circle_column[k] < 0 && light_column[k] < 0) {
+      g.per_observation.emplace_back(rows, 0);
+      g.columns.emplace_back();
+      continue;
+    }
+    const std::vector<double> at = residuals(s);
     if (circle_column[k] >= 0) {
       for (int a = 0; a < 3; ++a) {
         Eigen::Vector3d step = Eigen::Vector3d::Zero();
         step[a] = kCircleStepPx;
         const std::vector<double> plus = residuals(MoveGeometry(s, circle, step, l, l));
-        const std::vector<double> minus = residuals(MoveGeometry(s, circle, -step, l, l));
         std::vector<double> d(static_cast<size_t>(rows));
         for (int r = 0; r < rows; ++r)
-          d[size_t(r)] = (plus[size_t(r)] - minus[size_t(r)]) / (2 * kCircleStepPx);
+          d[size_t(r)] = (plus[size_t(r)] - at[size_t(r)]) / kCircleStepPx;
         derivative.push_back(std::move(d));
         cols.push_back(circle_column[k] + a);
       }
@@ -162,13 +168,11 @@ GeometryJacobian ComputeGeometryJacobian(const std::vector<PixelSamples>& sample
       TangentBasis(l, &t[0], &t[1]);
       for (int a = 0; a < 2; ++a) {
         const Eigen::Vector3d plus_l = (l + kLightStepRad * t[a]).normalized();
-        const Eigen::Vector3d minus_l = (l - kLightStepRad * t[a]).normalized();
         const Eigen::Vector3d none = Eigen::Vector3d::Zero();
         const std::vector<double> plus = residuals(MoveGeometry(s, circle, none, l, plus_l));
-        const std::vector<double> minus = residuals(MoveGeometry(s, circle, none, l, minus_l));
         std::vector<double> d(static_cast<size_t>(rows));
         for (int r = 0; r < rows; ++r)
-          d[size_t(r)] = (plus[size_t(r)] - minus[size_t(r)]) / (2 * kLightStepRad);
+          d[size_t(r)] = (plus[size_t(r)] - at[size_t(r)]) / kLightStepRad;
         derivative.push_back(std::move(d));
         cols.push_back(light_column[k] + a);
       }

@@ -4,7 +4,7 @@
 // their prior covariance this is the GeometryJacobian that
 // ComputeVariableCovariance turns into the parameters' geometric uncertainty.
 //
-// The derivatives are central differences of the residuals at the fitted
+// The derivatives are forward differences of the residuals at the fitted
 // variables, with every sample's normal (and footprint sub-sample normals)
 // moved as the circle moves: at a fixed image point (x, y),
 //   n_x = (x - cx)/r,  n_y = -(y - cy)/r   (geometry/sphere.h),

@@ -75,9 +75,7 @@ ceres::Solver::Summary MaterialProblem::Solve(int max_iterations,
   }
   solver.max_num_iterations = max_iterations;
   solver.num_threads = settings_.threads;
-  // Tight tolerances: noiseless round trips must recover parameters to 1e-4,
-  // and an iteration is cheap next to a second fit.
-  solver.function_tolerance = 1e-10;
+  solver.function_tolerance = settings_.function_tolerance;
   solver.gradient_tolerance = 1e-30;
   solver.parameter_tolerance = 1e-14;
   solver.logging_type = ceres::SILENT;

@@ -22,6 +22,10 @@ class MaterialProblem {
     size_t pixels_per_block;
     int threads;
     RobustLoss loss;
+    // Ceres' relative cost decrease that ends the solve. Tight by default:
+    // noiseless round trips must recover parameters to 1e-4, and an
+    // iteration is cheap next to a second fit.
+    double function_tolerance = 1e-10;
   };
 
   // lights: empty, or one unit 3-vector per observation, fitted on the

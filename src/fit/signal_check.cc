@@ -31,6 +31,7 @@ SignalLevel MeasureSignal(const std::vector<PixelSamples>& samples) {
     std::nth_element(v.begin(), v.begin() + k, v.end());
     return v[k];
   };
+  level.level = quantile(values, 0.5);
   const double hi = quantile(values, 0.99), lo = quantile(values, 0.01);
   level.spread = hi - lo;
   // Median |difference| of two pixels' independent noise: 0.6745 sqrt(2) sigma.

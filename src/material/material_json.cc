@@ -256,7 +256,10 @@ std::string FitResultJson(const FitResult& r,
          "the start, and the terminator's, are predicted by k x k sub-samples, k from "
          "samples_per_side up to max_samples_per_side as their curvature needs; point: centre "
          "samples only"},
-        {"tolerance", options.selection.footprint_tolerance}}},
+        {"tolerance", r.footprint_tolerance},
+        {"tolerance_rule",
+         "the selection's (2e-5 of the value), raised to a hundredth of the pixel noise over the "
+         "median value, at most 1e-4, where noise hides the difference"}}},
       {"loss", {{"kind", LossKindName(options.loss.kind)}, {"scale", options.loss.scale}}},
       {"fit_light", options.fit_light},
       {"seconds", r.seconds},

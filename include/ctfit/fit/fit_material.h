@@ -156,6 +156,7 @@ struct FitResult {
   } timing;
   int grid_cells = 0;
   size_t footprint_pixels = 0;       // pixels predicted as their footprint's mean
+  double footprint_tolerance = 0.0;  // the one used: the selection's, or more where noise hides it
   std::vector<std::string> warnings; // each says what is wrong and what to do
   // Per observation: the light direction used (fitted with fit_light, else as
   // given), and with fit_light its standard deviation, degrees (RMS angle;

@@ -31,15 +31,12 @@ double ResidualVariance(MaterialProblem& problem, int free_variables, int thread
   return sum / std::max(1.0, double(r.size()) - free_variables);
 }
 
-EtaDecision DecideEta(const std::vector<PixelSamples>& samples,
-                      const std::vector<Observation>& observations,
-                      const std::vector<Eigen::Vector3d>& light_directions,
-                      const GeometryPrior& prior,
-                      const Parameterisation& parameterisation,
-                      const std::vector<int>& held,
-                      const MaterialProblem::Settings& settings,
+EtaDecision DecideEta(const FitView& view,
                       const MaterialVector& start_variables,
                       const std::vector<Eigen::Vector3d>& fitted_lights) {
+  const Parameterisation& parameterisation = view.parameterisation;
+  const std::vector<int>& held = view.held;
+  const MaterialProblem::Settings& settings = view.settings;
   EtaDecision d;
   d.tested = true;
   d.threshold = kEtaChi2Threshold;
@@ -47,21 +44,13 @@ EtaDecision DecideEta(const std::vector<PixelSamples>& samples,
   std::vector<Eigen::Vector3d> lights = fitted_lights;
   std::vector<double*> pointers;
   for (Eigen::Vector3d& l : lights) pointers.push_back(l.data());
-  MaterialProblem problem(samples, parameterisation, held, settings, x.data(), pointers);
+  MaterialProblem problem(view.samples, parameterisation, held, settings, x.data(), pointers);
   const int free_count =
       parameterisation.NumVariables() - int(std::count_if(held.begin(), held.end(), [&](int i) {
         return i < parameterisation.NumVariables();
       }));
   const double s2 = ResidualVariance(problem, free_count, settings.threads);
-  GeometryJacobian geometry = ComputeGeometryJacobian(samples,
-                                                      observations,
-                                                      light_directions,
-                                                      prior,
-                                                      parameterisation,
-                                                      held,
-                                                      settings,
-                                                      x.data(),
-                                                      pointers);
+  GeometryJacobian geometry = ComputeGeometryJacobian(view, x.data(), pointers);
   geometry.residual_variance = s2;
   const VariableCovariance cov = ComputeVariableCovariance(
       problem.problem(), x.data(), held, settings.threads, pointers, &geometry);

@@ -41,13 +41,8 @@ EtaDecision TestEta(double eta, double eta_variance);
 // current values.
 double ResidualVariance(MaterialProblem& problem, int free_variables, int threads);
 
-EtaDecision DecideEta(const std::vector<PixelSamples>& samples,
-                      const std::vector<Observation>& observations,
-                      const std::vector<Eigen::Vector3d>& light_directions,
-                      const GeometryPrior& prior,
-                      const Parameterisation& parameterisation,
-                      const std::vector<int>& held,
-                      const MaterialProblem::Settings& settings,
+// `fitted_lights`: empty unless the lights are fitted.
+EtaDecision DecideEta(const FitView& view,
                       const MaterialVector& start_variables,
                       const std::vector<Eigen::Vector3d>& fitted_lights);
 

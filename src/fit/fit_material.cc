@@ -101,12 +101,11 @@ fit_internal::GeometryPrior MakeGeometryPrior(const std::vector<Observation>& ob
 }
 
 // ks_c F(c_ref, eta) and its sigma from the material covariance `cp`.
+// F at c_ref = v.h, where n = h and both Fresnel cosines agree.
 void SpecularReflectance(const MaterialVector& p,
                          const MaterialMatrix& cp,
-                         FresnelAngle angle,
                          bool colored,
                          FitResult* result) {
-  (void)angle;  // F at c_ref = v.h, where n = h and both Fresnel cosines agree
   const double c_ref = result->reference_cosine;
   const double f = FresnelDielectric(c_ref, p[kParamEta]);
   const double step = 1e-6 * p[kParamEta];
@@ -557,13 +556,9 @@ FitResult FitRound(const std::vector<Observation>& observations,
   const std::vector<Eigen::Vector3d> no_lights;
   if (round->eta_decision) result.eta_decision = *round->eta_decision;
   if (decide_eta) {
-    result.eta_decision = fit_internal::DecideEta(samples,
-                                                  observations,
-                                                  lights,
-                                                  prior,
-                                                  parameterisation,
-                                                  held_always,
-                                                  settings,
+    const fit_internal::FitView view{
+        samples, observations, lights, prior, parameterisation, held_always, settings};
+    result.eta_decision = fit_internal::DecideEta(view,
                                                   parameterisation.FromMaterial(starts[best_start]),
                                                   options.fit_light ? lights : no_lights);
   }
@@ -709,16 +704,10 @@ FitResult FitRound(const std::vector<Observation>& observations,
     result.circle_sigma_px = std::max(result.circle_sigma_px, std::sqrt(c.diagonal().maxCoeff()));
   }
   if (options.compute_covariance && result.usable && free_count > 0 && residual_count > free_count) {
-    GeometryJacobian geometry = fit_internal::ComputeGeometryJacobian(samples,
-                                                                      observations,
-                                                                      lights,
-                                                                      prior,
-                                                                      parameterisation,
-                                                                      held,
-                                                                      settings,
-                                                                      block,
-                                                                      pointers(lights),
-                                                                      &round->circle_owner);
+    const fit_internal::FitView view{
+        samples, observations, lights, prior, parameterisation, held, settings};
+    GeometryJacobian geometry =
+        fit_internal::ComputeGeometryJacobian(view, block, pointers(lights), &round->circle_owner);
     geometry.residual_variance = residual_variance;
     // Eta held at its prior: its spread propagates (eta_decision.h).
     std::vector<std::pair<int, double>> held_priors;
@@ -768,13 +757,12 @@ FitResult FitRound(const std::vector<Observation>& observations,
       }
       // With eta at its prior, the prior's spread is in cp: ks F(c) moves
       // little with eta (that is why eta was not determined), but not nothing.
-      SpecularReflectance(params, cp, options.fresnel_angle, colored, &result);
+      SpecularReflectance(params, cp, colored, &result);
       round->circle_step = cov.geometry_step;
       round->circle_covariance = cov.geometry_estimate_covariance;
     }
   }
-  if (!result.covariance_ok)
-    SpecularReflectance(params, MaterialMatrix::Zero(), options.fresnel_angle, colored, &result);
+  if (!result.covariance_ok) SpecularReflectance(params, MaterialMatrix::Zero(), colored, &result);
   AssignStatus(options.fixed, fixed, at_bound, colored, &result);
   lap(&timing.covariance);
   result.timing = timing;
@@ -826,10 +814,12 @@ FitResult FitMaterial(const std::vector<Observation>& observations, const FitOpt
   // The circles are estimated with the material (docs/conventions.md,
   // "Geometry"): fit at the measured circles, take the joint Gauss-Newton
   // step of the circles (the pixels against the measurement), and fit again
-  // from there, once: a Gauss-Newton step from the measured circle leaves an
-  // error second order in its own (the geometry test: 0.25 px to 1e-4 px).
-  constexpr int kMaxRounds = 2;
+  // from there while the step is more than a tenth of the circle's sigma and
+  // more than 0.01 px (less moves nothing a photograph resolves), 3 fits at
+  // most: each step leaves an error second order in the last.
+  constexpr int kMaxRounds = 3;
   constexpr double kSettledSigmas = 0.1;
+  constexpr double kSettledPx = 0.01;
   std::vector<Observation> current = observations;
   Round round;
   round.circle_offset.assign(observations.size(), Eigen::Vector3d::Zero());
@@ -857,8 +847,10 @@ FitResult FitMaterial(const std::vector<Observation>& observations, const FitOpt
     const Eigen::VectorXd& step = round.circle_step;
     bool settled = step.size() == 0 || k + 1 >= kMaxRounds || !step.allFinite();
     for (int i = 0; i < step.size() && !settled; ++i) {
-      if (step[i] * step[i] > kSettledSigmas * kSettledSigmas * round.circle_covariance(i, i))
+      if (std::abs(step[i]) > kSettledPx &&
+          step[i] * step[i] > kSettledSigmas * kSettledSigmas * round.circle_covariance(i, i)) {
         break;
+      }
       if (i + 1 == step.size()) settled = true;
     }
     if (settled) break;

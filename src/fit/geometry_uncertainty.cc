@@ -58,16 +58,15 @@ PixelSamples MoveGeometry(const PixelSamples& s,
   return out;
 }
 
-GeometryJacobian ComputeGeometryJacobian(const std::vector<PixelSamples>& samples,
-                                         const std::vector<Observation>& observations,
-                                         const std::vector<Eigen::Vector3d>& light_directions,
-                                         const GeometryPrior& prior,
-                                         const Parameterisation& parameterisation,
-                                         const std::vector<int>& held,
-                                         const MaterialProblem::Settings& settings,
+GeometryJacobian ComputeGeometryJacobian(const FitView& view,
                                          const double* variables,
                                          const std::vector<double*>& lights,
                                          std::vector<size_t>* owners) {
+  const std::vector<PixelSamples>& samples = view.samples;
+  const std::vector<Observation>& observations = view.observations;
+  const GeometryPrior& prior = view.prior;
+  const Parameterisation& parameterisation = view.parameterisation;
+  const MaterialProblem::Settings& settings = view.settings;
   // The geometry vector: three entries per distinct uncertain circle, then
   // two per given, uncertain light.
   std::vector<std::vector<int>> columns(samples.size());
@@ -134,14 +133,14 @@ GeometryJacobian ComputeGeometryJacobian(const std::vector<PixelSamples>& sample
     std::vector<Eigen::Vector3d> lv = light_copies;
     std::vector<double*> pointers;
     for (Eigen::Vector3d& l : lv) pointers.push_back(l.data());
-    MaterialProblem problem(one, parameterisation, held, settings, xv.data(), pointers);
+    MaterialProblem problem(one, parameterisation, view.held, settings, xv.data(), pointers);
     return problem.Residuals(settings.threads);
   };
   for (size_t k = 0; k < samples.size(); ++k) {
     const PixelSamples& s = samples[k];
     const size_t o = size_t(s.observation);
     const Circle& circle = observations[o].sphere;
-    const Eigen::Vector3d l = light_directions[o].normalized();
+    const Eigen::Vector3d l = view.light_directions[o].normalized();
     const int rows = int(3 * s.size());
     std::vector<int> cols;
     std::vector<std::vector<double>> derivative;

@@ -41,19 +41,25 @@ struct GeometryPrior {
   bool lights_fitted = false;
 };
 
+// The pixels of a fit and how its problem is posed: what the geometry
+// Jacobian and the eta decision both read.
+struct FitView {
+  const std::vector<PixelSamples>& samples;
+  const std::vector<Observation>& observations;
+  const std::vector<Eigen::Vector3d>& light_directions;  // per observation, fitted or given
+  const GeometryPrior& prior;
+  const Parameterisation& parameterisation;
+  const std::vector<int>& held;
+  const MaterialProblem::Settings& settings;
+};
+
 // The residuals' derivatives over observation k's rows, for each observation.
 // Observations that share one circle (the same values) share its three
 // columns, which come first (GeometryJacobian::estimated); `circle_owner`
 // receives, per circle, the first observation that has it. The caller sets
 // the residual variance. `variables` and `lights` are the fitted values (lights: empty
 // unless fitted; `light_directions` the directions either way).
-GeometryJacobian ComputeGeometryJacobian(const std::vector<PixelSamples>& samples,
-                                         const std::vector<Observation>& observations,
-                                         const std::vector<Eigen::Vector3d>& light_directions,
-                                         const GeometryPrior& prior,
-                                         const Parameterisation& parameterisation,
-                                         const std::vector<int>& held,
-                                         const MaterialProblem::Settings& settings,
+GeometryJacobian ComputeGeometryJacobian(const FitView& view,
                                          const double* variables,
                                          const std::vector<double*>& lights,
                                          std::vector<size_t>* circle_owner = nullptr);

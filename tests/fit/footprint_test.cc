@@ -105,6 +105,7 @@ struct Errors {
 Errors FitPeer(const PeerCase& c, int ss, PixelFootprint footprint) {
   FitOptions options;
   options.selection.footprint = footprint;
+  options.light_sigma_deg = 0.0;  // the peer renders with exactly this light: eta is fitted
   const FitResult r = FitMaterial({PeerRender(c, ss)}, options);
   EXPECT_TRUE(r.usable);
   const Material truth = TruthFor(c);

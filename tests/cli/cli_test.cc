@@ -39,7 +39,10 @@ TEST(Cli, RenderThenFitRecoversTheTruthSidecar) {
                               (d / "fit.json").string());
   ASSERT_EQ(fit.code, 0) << fit.output;
   EXPECT_NE(fit.output.find("rmse "), std::string::npos) << fit.output;
-  EXPECT_NE(fit.output.find("eta 1.69"), std::string::npos) << fit.output;
+  // eta is fitted: printed with its sigma, not as a prior.
+  const size_t eta_at = fit.output.find("eta 1.");
+  ASSERT_NE(eta_at, std::string::npos) << fit.output;
+  EXPECT_EQ(fit.output.substr(fit.output.find(' ', eta_at + 4), 4), " ± ") << fit.output;
   const auto truth = Load(d / "s.truth.json")["parameters"];
   const auto got = Load(d / "fit.json");
   EXPECT_EQ(got["schema"], "ctfit.material/1");

@@ -60,19 +60,8 @@ class ProgressCallback : public ceres::IterationCallback {
 // "kd", "kd (r, b)", "ambient", "ks (g)": parameters named once each, with
 // the channels among `indices` where not all three are.
 std::vector<std::string> GroupByParameter(const std::vector<int>& indices, bool colored) {
-  struct Group {
-    std::string name;
-    std::vector<int> slots;
-  };
-  const std::vector<Group> groups = {
-      {"m", {kParamM}},
-      {"eta", {kParamEta}},
-      {"ks",
-       colored ? std::vector<int>{kParamKs, kParamKsG, kParamKsB} : std::vector<int>{kParamKs}},
-      {"kd", {kParamKdR, kParamKdG, kParamKdB}},
-      {"ambient", {kParamAmbientR, kParamAmbientG, kParamAmbientB}}};
   std::vector<std::string> out;
-  for (const Group& g : groups) {
+  for (const ParameterGroup& g : ParameterGroups(colored)) {
     std::vector<std::string> channels;
     for (size_t c = 0; c < g.slots.size(); ++c) {
       if (std::find(indices.begin(), indices.end(), g.slots[c]) != indices.end())

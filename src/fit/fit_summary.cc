@@ -92,14 +92,8 @@ std::string Describe(const FitResult& r, const std::string& name, const std::vec
 std::vector<std::string> ParameterSummaries(const FitResult& r) {
   const bool colored = r.material.colored_specular;
   std::vector<std::string> out;
-  out.push_back(Describe(r, "m", {kParamM}));
-  out.push_back(Describe(r, "eta", {kParamEta}));
-  out.push_back(Describe(
-      r,
-      "ks",
-      colored ? std::vector<int>{kParamKs, kParamKsG, kParamKsB} : std::vector<int>{kParamKs}));
-  out.push_back(Describe(r, "kd", {kParamKdR, kParamKdG, kParamKdB}));
-  out.push_back(Describe(r, "ambient", {kParamAmbientR, kParamAmbientG, kParamAmbientB}));
+  for (const ParameterGroup& g : ParameterGroups(colored))
+    out.push_back(Describe(r, g.name, g.slots));
   return out;
 }
 

@@ -22,6 +22,16 @@ const char* MaterialParameterName(int index, bool colored_specular) {
   return kNames[index];
 }
 
+std::vector<ParameterGroup> ParameterGroups(bool colored_specular) {
+  return {{"m", {kParamM}},
+          {"eta", {kParamEta}},
+          {"ks",
+           colored_specular ? std::vector<int>{kParamKs, kParamKsG, kParamKsB}
+                            : std::vector<int>{kParamKs}},
+          {"kd", {kParamKdR, kParamKdG, kParamKdB}},
+          {"ambient", {kParamAmbientR, kParamAmbientG, kParamAmbientB}}};
+}
+
 std::optional<int> MaterialParameterFromName(const std::string& name) {
   if (name == "ks") return int(kParamKs);
   for (int i = 0; i < kNumMaterialParameters; ++i) {

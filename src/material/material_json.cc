@@ -116,11 +116,9 @@ json StatusBlock(const FitResult& r, bool colored) {
     for (int i : slots) a.push_back(ParameterStatusName(r.status[i]));
     return a;
   };
-  return {{"m", group({kParamM})},
-          {"eta", group({kParamEta})},
-          {"ks", colored ? group({kParamKs, kParamKsG, kParamKsB}) : group({kParamKs})},
-          {"kd", group({kParamKdR, kParamKdG, kParamKdB})},
-          {"ambient", group({kParamAmbientR, kParamAmbientG, kParamAmbientB})}};
+  json out = json::object();
+  for (const ParameterGroup& g : ParameterGroups(colored)) out[g.name] = group(g.slots);
+  return out;
 }
 
 double Number(const json& j, const std::string& key, const std::string& label) {

@@ -5,6 +5,7 @@
 #include <array>
 #include <optional>
 #include <string>
+#include <vector>
 
 #include "ctfit/brdf/cook_torrance.h"
 
@@ -46,6 +47,15 @@ std::optional<int> MaterialParameterFromName(const std::string& name);
 inline bool IsTiedParameter(int index, bool colored_specular) {
   return !colored_specular && (index == kParamKsG || index == kParamKsB);
 }
+
+// The parameters as the JSON's `parameters` and the summaries name them: m,
+// eta, ks (the ks_r slot, or ks_r, ks_g, ks_b with per-channel ks), kd and
+// ambient (three slots each, r, g, b).
+struct ParameterGroup {
+  const char* name;
+  std::vector<int> slots;
+};
+std::vector<ParameterGroup> ParameterGroups(bool colored_specular);
 
 // Bounds the fitter keeps parameters within (issue 2 / docs/material-json.md).
 inline constexpr double kMinRoughness = 0.005;

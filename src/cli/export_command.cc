@@ -8,7 +8,6 @@
 #include <nlohmann/json.hpp>
 
 #include "cli_common.h"
-#include "sphere_choice.h"
 #include "ctfit/detect/sphere_detector.h"
 #include "ctfit/export/writers.h"
 #include "ctfit/image/image_io.h"
@@ -17,6 +16,7 @@
 #include "ctfit/render/render_sphere.h"
 #include "ctfit/util/atomic_file.h"
 #include "ctfit/util/parse.h"
+#include "sphere_choice.h"
 
 namespace ctfit::cli {
 namespace {
@@ -38,10 +38,18 @@ int RunExport(const ExportArgs& a) {
   const TargetParameters p = ConvertMaterial(material, TargetFor(format));
   std::string text;
   switch (format) {
-    case ExportFormat::kGltf: text = GltfDocument(material, p, a.name); break;
-    case ExportFormat::kMitsuba: text = MitsubaXml(material, p, a.name); break;
-    case ExportFormat::kMaterialX: text = MaterialXDocument(material, p, a.name); break;
-    case ExportFormat::kBlender: text = BlenderScript(material, p, a.name); break;
+    case ExportFormat::kGltf:
+      text = GltfDocument(material, p, a.name);
+      break;
+    case ExportFormat::kMitsuba:
+      text = MitsubaXml(material, p, a.name);
+      break;
+    case ExportFormat::kMaterialX:
+      text = MaterialXDocument(material, p, a.name);
+      break;
+    case ExportFormat::kBlender:
+      text = BlenderScript(material, p, a.name);
+      break;
   }
   if (a.output.empty()) {
     std::cout << text;
@@ -49,12 +57,22 @@ int RunExport(const ExportArgs& a) {
     WriteTextFileAtomically(a.output, text);
   }
   char line[400];
-  std::snprintf(line, sizeof(line),
-                "%s%s: alpha %.4g (roughness %.4g), ior %.4g, specular %.4g, albedo (%.3g, %.3g, %.3g); "
-                "relative mismatch %.3g against the ctfit BRDF%s",
-                ExportFormatName(format), a.output.empty() ? "" : (" -> " + a.output).c_str(), p.alpha, p.roughness,
-                p.ior, p.specular, p.albedo.x(), p.albedo.y(), p.albedo.z(), p.mismatch,
-                (p.albedo.array() > 1.0).any() ? " (albedo above 1 clamped)" : "");
+  std::snprintf(
+      line,
+      sizeof(line),
+      "%s%s: alpha %.4g (roughness %.4g), ior %.4g, specular %.4g, albedo (%.3g, %.3g, %.3g); "
+      "relative mismatch %.3g against the ctfit BRDF%s",
+      ExportFormatName(format),
+      a.output.empty() ? "" : (" -> " + a.output).c_str(),
+      p.alpha,
+      p.roughness,
+      p.ior,
+      p.specular,
+      p.albedo.x(),
+      p.albedo.y(),
+      p.albedo.z(),
+      p.mismatch,
+      (p.albedo.array() > 1.0).any() ? " (albedo above 1 clamped)" : "");
   Log("export", line);
   return kExitOk;
 }
@@ -71,7 +89,8 @@ struct PreviewArgs {
 bool FirstInput(const std::string& path, Circle* circle, Eigen::Vector3d* light) {
   std::ifstream in(path);
   const nlohmann::json j = nlohmann::json::parse(in, nullptr, false);
-  if (j.is_discarded() || !j.contains("inputs") || !j["inputs"].is_array() || j["inputs"].empty()) return false;
+  if (j.is_discarded() || !j.contains("inputs") || !j["inputs"].is_array() || j["inputs"].empty())
+    return false;
   const auto& first = j["inputs"][0];
   try {
     const auto& s = first.at("sphere");
@@ -98,7 +117,8 @@ int RunPreview(const PreviewArgs& a) {
   if (!a.light.empty()) options.light = ParseVector3(a.light, "--light");
   if (a.beside.empty()) {
     const Image render = RenderSphere(material, options);
-    WriteDisplayImage(a.output, render.width, render.height, ToneMapToSrgb8(render, AutoExposureWhite(render)));
+    WriteDisplayImage(
+        a.output, render.width, render.height, ToneMapToSrgb8(render, AutoExposureWhite(render)));
     Log("preview", "wrote " + a.output);
     return kExitOk;
   }
@@ -119,15 +139,19 @@ int RunPreview(const PreviewArgs& a) {
   }
   const Image render = RenderSphere(material, options);
   const double white = AutoExposureWhite(photo);
-  const std::vector<uint8_t> left = ToneMapToSrgb8(photo, white), right = ToneMapToSrgb8(render, white);
+  const std::vector<uint8_t> left = ToneMapToSrgb8(photo, white),
+                             right = ToneMapToSrgb8(render, white);
   const int w = photo.width, h = photo.height, gap = 4;
   std::vector<uint8_t> both(size_t(2 * w + gap) * h * 3, 255);
   for (int row = 0; row < h; ++row) {
     std::copy_n(&left[size_t(row) * w * 3], size_t(w) * 3, &both[size_t(row) * (2 * w + gap) * 3]);
-    std::copy_n(&right[size_t(row) * w * 3], size_t(w) * 3, &both[(size_t(row) * (2 * w + gap) + w + gap) * 3]);
+    std::copy_n(&right[size_t(row) * w * 3],
+                size_t(w) * 3,
+                &both[(size_t(row) * (2 * w + gap) + w + gap) * 3]);
   }
   WriteDisplayImage(a.output, 2 * w + gap, h, both);
-  Log("preview", "wrote " + a.output + " (left: " + a.beside + ", right: the fitted material, same exposure)");
+  Log("preview",
+      "wrote " + a.output + " (left: " + a.beside + ", right: the fitted material, same exposure)");
   return kExitOk;
 }
 
@@ -138,19 +162,25 @@ std::function<int()> SetupExportCommand(CLI::App& app) {
   CLI::App* sub = app.add_subcommand("export", "Write a fitted material for another renderer");
   sub->add_option("material", args->material, "Material JSON (from ctfit fit)")->required();
   sub->add_option("--to", args->to, "gltf, mitsuba, materialx or blender")
-      ->required()->check(CLI::IsMember({"gltf", "mitsuba", "materialx", "blender"}));
+      ->required()
+      ->check(CLI::IsMember({"gltf", "mitsuba", "materialx", "blender"}));
   sub->add_option("-o,--output", args->output, "File to write (default: stdout)");
-  sub->add_option("--name", args->name, "Material name in the exported file")->capture_default_str();
+  sub->add_option("--name", args->name, "Material name in the exported file")
+      ->capture_default_str();
   return [args] { return RunGuarded("export", [args] { return RunExport(*args); }); };
 }
 
 std::function<int()> SetupPreviewCommand(CLI::App& app) {
   auto args = std::make_shared<PreviewArgs>();
-  CLI::App* sub = app.add_subcommand("preview", "Render a fitted material on a sphere (beside a photo)");
+  CLI::App* sub =
+      app.add_subcommand("preview", "Render a fitted material on a sphere (beside a photo)");
   sub->add_option("material", args->material, "Material JSON")->required();
   sub->add_option("-o,--output", args->output, "Picture to write (.png)")->required();
-  sub->add_option("--light", args->light, "Direction toward the light X,Y,Z (default 0.3,0.4,1, or the fit's)");
-  sub->add_option("--size", args->size, "Image size in pixels")->capture_default_str()->check(CLI::Range(16, 8192));
+  sub->add_option(
+      "--light", args->light, "Direction toward the light X,Y,Z (default 0.3,0.4,1, or the fit's)");
+  sub->add_option("--size", args->size, "Image size in pixels")
+      ->capture_default_str()
+      ->check(CLI::Range(16, 8192));
   sub->add_option("--beside", args->beside, "Show the render beside this image, at its exposure");
   return [args] { return RunGuarded("preview", [args] { return RunPreview(*args); }); };
 }

@@ -19,7 +19,7 @@ struct CircleFit {
   Circle circle;
   std::vector<uint8_t> inlier;  // per input point
   int inliers = 0;
-  double residual_px = 0.0;     // RMS distance of inliers to the circle
+  double residual_px = 0.0;  // RMS distance of inliers to the circle
   // Covariance of (cx, cy, r), px^2, from the inliers' scatter:
   // residual_px^2 (A^T A)^-1 with A's rows the distance's derivatives
   // (-(p - c)/|p - c|, -1). A partial arc gives the right, larger, spread

@@ -32,7 +32,7 @@ struct DetectOptions {
   // up to 400 px, measured), and the refinement at full resolution only
   // needs a start within a few copy pixels.
   int hough_max_side = 480;
-  double min_support = 0.3;    // share of rays with an edge on the circle
+  double min_support = 0.3;  // share of rays with an edge on the circle
   double max_residual_px = 1.0;
   // The same for every sphere after the best one.
   double min_support_extra = 0.5;
@@ -43,10 +43,10 @@ struct DetectOptions {
 
 struct DetectedSphere {
   Circle circle;
-  double score = 0.0;       // support / (1 + residual_px), in (0, 1]
-  int edge_points = 0;      // edge points on the circle (inliers of the fit)
-  int rays = 0;             // rays cast
-  double residual_px = 0.0; // RMS distance of the edge points to the circle
+  double score = 0.0;        // support / (1 + residual_px), in (0, 1]
+  int edge_points = 0;       // edge points on the circle (inliers of the fit)
+  int rays = 0;              // rays cast
+  double residual_px = 0.0;  // RMS distance of the edge points to the circle
   // Covariance of (cx, cy, r), px^2: the edge fit's own (circle_fit.h) plus
   // kDetectionFloorPx^2 on the diagonal for what scatter does not show.
   Eigen::Matrix3d circle_covariance = Eigen::Matrix3d::Zero();

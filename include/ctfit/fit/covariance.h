@@ -49,7 +49,7 @@ struct GeometryJacobian {
 };
 
 struct VariableCovariance {
-  bool ok = false;                  // false if J^T J is (nearly) singular on the free variables
+  bool ok = false;  // false if J^T J is (nearly) singular on the free variables
   MaterialMatrix covariance = MaterialMatrix::Zero();
   double reciprocal_condition = 0;  // of the free block of J^T J, after Jacobi scaling
   // Per light block, its covariance in the tangent plane, radians^2.
@@ -75,7 +75,9 @@ struct VariableCovariance {
 // variables (held ones included), J^T r, from the problem's cost functions;
 // and, if asked, the diagonal of J^T J (the Gauss-Newton curvature).
 Eigen::Matrix<double, kNumMaterialParameters, 1> CostGradient(
-    ceres::Problem& problem, const double* variables, int threads,
+    ceres::Problem& problem,
+    const double* variables,
+    int threads,
     Eigen::Matrix<double, kNumMaterialParameters, 1>* curvature = nullptr);
 
 // held_priors: held variables (index, variance) that stand at a prior

@@ -25,11 +25,11 @@ namespace ctfit {
 
 struct FitOptions {
   FresnelAngle fresnel_angle = FresnelAngle::kIncidence;
-  FixedParameters fixed;             // held at the given values
-  std::optional<Material> initial;   // start here instead of the grid scan
+  FixedParameters fixed;            // held at the given values
+  std::optional<Material> initial;  // start here instead of the grid scan
   PixelSelection selection;
   int max_iterations = 200;
-  int num_threads = 0;               // 0: all cores
+  int num_threads = 0;  // 0: all cores
   int pixels_per_block = 256;
   bool compute_covariance = true;
   // Fit each observation's light direction with the material (--fit-light),
@@ -38,7 +38,7 @@ struct FitOptions {
   // ks per channel (--colored-specular, for metals) instead of one scalar;
   // then fixed[kParamKsG] and fixed[kParamKsB] may be given too.
   bool colored_specular = false;
-  RobustLoss loss;                   // applied per pixel residual
+  RobustLoss loss;  // applied per pixel residual
   // Fresnel identifiability (docs/conventions.md, "Verdicts"): unless eta
   // is fixed or free_eta, the fit first asks whether the pixels determine
   // eta, and where they do not it holds eta at eta_prior and reports ks F(c),
@@ -118,20 +118,20 @@ struct FitResult {
   // The values held in the fit (--fix'ed and prior), for the warnings.
   FixedParameters held_for_warnings;
   double light_sigma_deg_used =
-      0.0;  // given lights' RMS angle sigma used, degrees (0 with fitted lights)
-  MaterialVector start{};            // where the optimiser started
-  std::vector<int> fixed;            // indices of held parameters (not the tied ks_g, ks_b of scalar ks)
+      0.0;                 // given lights' RMS angle sigma used, degrees (0 with fitted lights)
+  MaterialVector start{};  // where the optimiser started
+  std::vector<int> fixed;  // indices of held parameters (not the tied ks_g, ks_b of scalar ks)
   // Standard deviations (0 for held parameters) and correlations; valid only
   // if covariance_ok.
   MaterialVector sigma{};
   Eigen::Matrix<double, kNumMaterialParameters, kNumMaterialParameters> correlation;
   bool covariance_ok = false;
 
-  size_t pixels = 0;                 // camera pixels used
-  size_t samples = 0;                // residual samples: pixels, or fewer where aggregated
-  int aggregation = 1;               // k of the k x k blocks smooth regions were averaged in (1: none)
+  size_t pixels = 0;    // camera pixels used
+  size_t samples = 0;   // residual samples: pixels, or fewer where aggregated
+  int aggregation = 1;  // k of the k x k blocks smooth regions were averaged in (1: none)
   size_t aggregated_blocks = 0;
-  size_t saturated_pixels = 0;       // of `pixels`, saturated ones fitted as censored (lower bounds)
+  size_t saturated_pixels = 0;  // of `pixels`, saturated ones fitted as censored (lower bounds)
   // The highlight's core at the fitted material: pixels where D is within
   // 1/e of its peak (tan d < m, d the angle between n and h), and of those
   // the saturated ones; and the core's width in pixels, about 2 m r h_z, on
@@ -143,21 +143,21 @@ struct FitResult {
   size_t highlight_saturated = 0;
   double highlight_width_px = 0.0;
   int iterations = 0;
-  std::string termination;           // Ceres' termination type, lower case
-  bool usable = false;               // converged (or ran out of iterations) to finite values
-  double initial_cost = 0.0;         // Ceres cost 1/2 sum r^2 at the start
+  std::string termination;    // Ceres' termination type, lower case
+  bool usable = false;        // converged (or ran out of iterations) to finite values
+  double initial_cost = 0.0;  // Ceres cost 1/2 sum r^2 at the start
   double final_cost = 0.0;
-  double rmse = 0.0;                 // sqrt(mean r^2) over all residuals, linear units
-  double seconds = 0.0;              // wall time of selection + scan + solve + covariance
+  double rmse = 0.0;     // sqrt(mean r^2) over all residuals, linear units
+  double seconds = 0.0;  // wall time of selection + scan + solve + covariance
   // Where the time went: pixel selection, grid scan, polish of the
   // candidates, footprints, the final solve(s), covariance; wall seconds.
   struct Timing {
     double select = 0, scan = 0, polish = 0, footprints = 0, solve = 0, covariance = 0;
   } timing;
   int grid_cells = 0;
-  size_t footprint_pixels = 0;       // pixels predicted as their footprint's mean
-  double footprint_tolerance = 0.0;  // the one used: the selection's, or more where noise hides it
-  std::vector<std::string> warnings; // each says what is wrong and what to do
+  size_t footprint_pixels = 0;        // pixels predicted as their footprint's mean
+  double footprint_tolerance = 0.0;   // the one used: the selection's, or more where noise hides it
+  std::vector<std::string> warnings;  // each says what is wrong and what to do
   // Per observation: the light direction used (fitted with fit_light, else as
   // given), and with fit_light its standard deviation, degrees (RMS angle;
   // 0 if the covariance failed).

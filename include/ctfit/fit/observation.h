@@ -3,9 +3,9 @@
 // light that lit it. A fit takes a list of these and fits one material to all.
 
 #include <Eigen/Core>
+#include <cstdint>
 #include <memory>
 #include <optional>
-#include <cstdint>
 #include <string>
 #include <vector>
 
@@ -17,9 +17,9 @@ namespace ctfit {
 struct Observation {
   std::shared_ptr<const Image> image;
   Circle sphere;
-  Eigen::Vector3d light{0.0, 0.0, 1.0};            // toward the light, camera frame
-  Eigen::Vector3d intensity{1.0, 1.0, 1.0};        // the light's RGB intensity Is
-  std::string label;                                // for messages and the JSON (the path)
+  Eigen::Vector3d light{0.0, 0.0, 1.0};      // toward the light, camera frame
+  Eigen::Vector3d intensity{1.0, 1.0, 1.0};  // the light's RGB intensity Is
+  std::string label;                         // for messages and the JSON (the path)
   // Where `light` came from: "given", or with a fitted light its start's
   // source ("highlight", "shading"; light_estimate.h). given_light: a
   // direction given beside a fitted one, for comparison only.

@@ -61,11 +61,11 @@ struct PixelSelection {
 };
 
 struct PixelSamples {
-  int observation = 0;          // index into the fit's observation list
-  std::vector<int> col, row;    // pixel indices
+  int observation = 0;             // index into the fit's observation list
+  std::vector<int> col, row;       // pixel indices
   std::vector<double> nx, ny, nz;  // unit normal (n.v = nz)
   std::vector<double> n_dot_l, n_dot_h;
-  double v_dot_h = 1.0;         // the same for every pixel: orthographic view, one light
+  double v_dot_h = 1.0;  // the same for every pixel: orthographic view, one light
   // 3 per pixel: linear RGB divided by the light's intensity.
   std::vector<double> value;
   // 1 where the pixel was saturated: its values are lower bounds.

@@ -13,10 +13,10 @@ namespace ctfit {
 
 // Offsets into the material parameter block the fitter optimises.
 enum MaterialParameter : int {
-  kParamM = 0,     // RMS slope m, unitless
-  kParamEta,       // relative refractive index eta
-  kParamKs,        // specular weight ks, red (or the one scalar for all channels)
-  kParamKdR,       // diffuse weight kd, red; green and blue follow
+  kParamM = 0,  // RMS slope m, unitless
+  kParamEta,    // relative refractive index eta
+  kParamKs,     // specular weight ks, red (or the one scalar for all channels)
+  kParamKdR,    // diffuse weight kd, red; green and blue follow
   kParamKdG,
   kParamKdB,
   kParamAmbientR,  // ambient term, red; green and blue follow
@@ -32,7 +32,9 @@ enum MaterialParameter : int {
 inline constexpr int kNumScalarKsVariables = kParamKsG;
 
 // The slot of channel c's ks (0 red, 1 green, 2 blue).
-inline constexpr int KsParameter(int channel) { return channel == 0 ? kParamKs : kParamKsG + channel - 1; }
+inline constexpr int KsParameter(int channel) {
+  return channel == 0 ? kParamKs : kParamKsG + channel - 1;
+}
 
 using MaterialVector = std::array<double, kNumMaterialParameters>;
 
@@ -80,7 +82,9 @@ struct Material {
   MaterialVector ToVector() const;
   // With colored_specular false, ks is taken from the ks_r slot for all
   // channels.
-  static Material FromVector(const MaterialVector& p, FresnelAngle angle, bool colored_specular = false);
+  static Material FromVector(const MaterialVector& p,
+                             FresnelAngle angle,
+                             bool colored_specular = false);
   // One number for ks where a single one is wanted (summaries, exports'
   // scalar fits): the Rec. 709 luminance of the per-channel weights, which is
   // ks itself when they are equal.

@@ -6,22 +6,31 @@
 
 namespace ctfit::fit_internal {
 
-EtaDecision TestEta(double eta, double eta_variance) {
+namespace {
+
+// The decision for an estimate r0 of r with variance var_r: chi^2 of the
+// range's ends against it (eta_decision.h).
+EtaDecision RangeTest(double r0, double var_r) {
   EtaDecision d;
   d.tested = true;
   d.threshold = kEtaChi2Threshold;
-  auto r_of = [](double e) { return (e - 1.0) / (e + 1.0); };
-  const double slope = 2.0 / ((eta + 1.0) * (eta + 1.0));  // dr/deta
-  const double var = eta_variance * slope * slope;
-  d.sigma_r = std::sqrt(var);
-  auto chi2 = [&](double e) {
-    const double dr = r_of(e) - r_of(eta);
-    return var > 0 && std::isfinite(var) ? dr * dr / var : 0.0;
+  d.sigma_r = std::sqrt(var_r);
+  const bool usable = var_r > 0 && std::isfinite(var_r);
+  auto chi2 = [&](double eta) {
+    const double dr = EtaToR(eta) - r0;
+    return usable ? dr * dr / var_r : 0.0;
   };
   d.chi2_low = chi2(kEtaRangeLow);
   d.chi2_high = chi2(kEtaRangeHigh);
-  d.determined = std::isfinite(var) && std::max(d.chi2_low, d.chi2_high) > d.threshold;
+  d.determined = usable && std::max(d.chi2_low, d.chi2_high) > d.threshold;
   return d;
+}
+
+}  // namespace
+
+EtaDecision TestEta(double eta, double eta_variance) {
+  const double slope = 2.0 / ((eta + 1.0) * (eta + 1.0));  // dr/deta
+  return RangeTest(EtaToR(eta), eta_variance * slope * slope);
 }
 
 double ResidualVariance(MaterialProblem& problem, int free_variables, int threads) {
@@ -37,9 +46,6 @@ EtaDecision DecideEta(const FitView& view,
   const Parameterisation& parameterisation = view.parameterisation;
   const std::vector<int>& held = view.held;
   const MaterialProblem::Settings& settings = view.settings;
-  EtaDecision d;
-  d.tested = true;
-  d.threshold = kEtaChi2Threshold;
   MaterialVector x = start_variables;
   std::vector<Eigen::Vector3d> lights = fitted_lights;
   std::vector<double*> pointers;
@@ -57,17 +63,7 @@ EtaDecision DecideEta(const FitView& view,
   const double var = cov.ok ? s2 * cov.covariance(kParamEta, kParamEta) +
                                   cov.geometry_covariance(kParamEta, kParamEta)
                             : std::numeric_limits<double>::infinity();
-  d.sigma_r = std::sqrt(var);
-  auto r_of = [](double eta) { return (eta - 1.0) / (eta + 1.0); };
-  const double r0 = parameterisation.eta_as_r() ? x[kParamEta] : r_of(x[kParamEta]);
-  auto chi2 = [&](double eta) {
-    const double dr = r_of(eta) - r0;
-    return var > 0 && std::isfinite(var) ? dr * dr / var : 0.0;
-  };
-  d.chi2_low = chi2(kEtaRangeLow);
-  d.chi2_high = chi2(kEtaRangeHigh);
-  d.determined = std::max(d.chi2_low, d.chi2_high) > d.threshold;
-  return d;
+  return RangeTest(parameterisation.eta_as_r() ? x[kParamEta] : EtaToR(x[kParamEta]), var);
 }
 
 }  // namespace ctfit::fit_internal

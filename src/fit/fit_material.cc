@@ -849,7 +849,7 @@ FitResult FitMaterial(const std::vector<Observation>& observations, const FitOpt
       const Eigen::Vector3d d = step.segment<3>(3 * int(c));
       for (size_t o = 0; o < current.size(); ++o) {
         Circle& s = current[o].sphere;
-        if (s.cx_px != old.cx_px || s.cy_px != old.cy_px || s.radius_px != old.radius_px) continue;
+        if (!SameCircle(s, old)) continue;
         s = {s.cx_px + d.x(), s.cy_px + d.y(), s.radius_px + d.z()};
         round.circle_offset[o] += d;
       }
@@ -869,7 +869,7 @@ FitResult FitMaterial(const std::vector<Observation>& observations, const FitOpt
     const Circle& owner = result.circles[round.circle_owner[c]];
     for (size_t o = 0; o < current.size(); ++o) {
       const Circle& s = result.circles[o];
-      if (s.cx_px == owner.cx_px && s.cy_px == owner.cy_px && s.radius_px == owner.radius_px)
+      if (SameCircle(s, owner))
         result.circle_sigma[o] = sigma;
     }
   }

@@ -80,8 +80,7 @@ GeometryJacobian ComputeGeometryJacobian(const FitView& view,
     for (size_t c = 0; c < circle_owner.size(); ++c) {
       const Observation& a = observations[circle_owner[c]];
       const Observation& b = observations[o];
-      if (a.sphere.cx_px == b.sphere.cx_px && a.sphere.cy_px == b.sphere.cy_px &&
-          a.sphere.radius_px == b.sphere.radius_px) {
+      if (SameCircle(a.sphere, b.sphere)) {
         circle_column[k] = 3 * int(c);
       }
     }

@@ -3,9 +3,6 @@
 #include <ceres/jet.h>
 
 namespace ctfit {
-namespace {
-double EtaToR(double eta) { return (eta - 1.0) / (eta + 1.0); }
-}  // namespace
 
 MaterialVector Parameterisation::ToMaterial(const MaterialVector& x) const {
   MaterialVector p;

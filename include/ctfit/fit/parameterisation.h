@@ -27,6 +27,9 @@
 
 namespace ctfit {
 
+// The eta slot's variable r = (eta - 1)/(eta + 1) = sqrt(F0), in (0, 1).
+inline double EtaToR(double eta) { return (eta - 1.0) / (eta + 1.0); }
+
 class Parameterisation {
  public:
   // reference_cosine: c_ref; reparameterise_eta / _ks: false where held (any

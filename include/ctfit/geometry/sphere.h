@@ -26,6 +26,12 @@ struct Circle {
   void Check() const;
 };
 
+// True for the same circle to the bit: observations that share one circle
+// (one detection or mask for a whole capture) carry equal values.
+inline bool SameCircle(const Circle& a, const Circle& b) {
+  return a.cx_px == b.cx_px && a.cy_px == b.cy_px && a.radius_px == b.radius_px;
+}
+
 // Image position of pixel (col, row)'s centre.
 inline Eigen::Vector2d PixelCenter(int col, int row) { return {col + 0.5, row + 0.5}; }
 

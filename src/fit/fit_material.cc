@@ -378,8 +378,10 @@ FitResult FitRound(const std::vector<Observation>& observations,
   // hundredth of the noise, up to 1e-4 of the value, noisy ones (photos),
   // whose fits it makes several times cheaper (fewer pixels integrated).
   PixelSelection selection = options.selection;
+  double signal_level = 0.0;  // median luminance of the selection
   {
     const fit_internal::SignalLevel signal = fit_internal::MeasureSignal(samples);
+    signal_level = signal.level;
     constexpr double kNoisyTolerance = 1e-4;
     if (signal.level > 0) {
       selection.footprint_tolerance =
@@ -639,23 +641,15 @@ FitResult FitRound(const std::vector<Observation>& observations,
   // against sigma = sqrt(s^2 / H). A parameter whose truth is 0 (a render
   // without ambient) sits there by noise alone.
   // And only where that pull matters: a step below 0 of a thousandth of the
-  // mean pixel value is no black-level problem (a near-exact render's
+  // median pixel luminance is no black-level problem (a near-exact render's
   // footprint round-off pulls that far, far beyond its tiny noise).
-  double mean_value = 0.0, weight_sum = 0.0;
-  for (const PixelSamples& s : samples) {
-    for (size_t i = 0; i < s.size(); ++i) {
-      mean_value += s.Weight(i) * (s.value[3 * i] + s.value[3 * i + 1] + s.value[3 * i + 2]) / 3.0;
-      weight_sum += s.Weight(i);
-    }
-  }
-  mean_value /= std::max(1.0, weight_sum);
   constexpr double kNegligiblePull = 1e-3;
   std::vector<int> pushed_below;  // held at 0 against the pixels' pull
   for (int i : at_bound) {
     const double h = curvature[i];
     const double step = h > 0 ? -gradient[i] / h : -std::numeric_limits<double>::infinity();
     if (h > 0 && step >= -2.0 * std::sqrt(residual_variance / h)) continue;
-    if (h > 0 && step >= -kNegligiblePull * mean_value) continue;
+    if (h > 0 && step >= -kNegligiblePull * signal_level) continue;
     pushed_below.push_back(i);
   }
   if (!pushed_below.empty()) {

@@ -15,18 +15,33 @@
 
 namespace {
 using Clock = std::chrono::steady_clock;
-double Seconds(Clock::time_point t0) { return std::chrono::duration<double>(Clock::now() - t0).count(); }
+double Seconds(Clock::time_point t0) {
+  return std::chrono::duration<double>(Clock::now() - t0).count();
+}
 }  // namespace
 
 int main(int argc, char** argv) {
   using namespace ctfit;
   std::string dir = "/tmp";
-  for (int i = 1; i + 1 < argc; i += 2) if (!std::strcmp(argv[i], "--out")) dir = argv[i + 1];
-  struct Size { int w, h; };
+  for (int i = 1; i + 1 < argc; i += 2)
+    if (!std::strcmp(argv[i], "--out")) dir = argv[i + 1];
+  struct Size {
+    int w, h;
+  };
   const Size sizes[] = {{640, 480}, {1920, 1080}, {4000, 3000}, {6000, 4000}};
   Material m;
-  m.m = 0.2; m.eta = 1.5; m.SetScalarKs(0.3); m.kd = {0.5, 0.35, 0.25}; m.ambient = {0.01, 0.01, 0.01};
-  std::printf("%-10s %6s %8s %9s %9s %10s %10s\n", "image", "MP", "radius", "read_s", "detect_s", "centre_err",
+  m.m = 0.2;
+  m.eta = 1.5;
+  m.SetScalarKs(0.3);
+  m.kd = {0.5, 0.35, 0.25};
+  m.ambient = {0.01, 0.01, 0.01};
+  std::printf("%-10s %6s %8s %9s %9s %10s %10s\n",
+              "image",
+              "MP",
+              "radius",
+              "read_s",
+              "detect_s",
+              "centre_err",
               "radius_err");
   for (const Size& s : sizes) {
     RenderOptions o;
@@ -44,10 +59,19 @@ int main(int argc, char** argv) {
     const Clock::time_point t1 = Clock::now();
     const auto found = DetectSpheres(image);
     const double detect_s = Seconds(t1);
-    const double ec = found.empty() ? NAN : std::hypot(found[0].circle.cx_px - o.circle.cx_px, found[0].circle.cy_px - o.circle.cy_px);
-    const double er = found.empty() ? NAN : std::abs(found[0].circle.radius_px - o.circle.radius_px);
-    std::printf("%-10s %6.1f %8.1f %9.3f %9.3f %10.4f %10.4f\n", (std::to_string(s.w) + "x" + std::to_string(s.h)).c_str(),
-                s.w * double(s.h) / 1e6, o.circle.radius_px, read_s, detect_s, ec, er);
+    const double ec = found.empty() ? NAN
+                                    : std::hypot(found[0].circle.cx_px - o.circle.cx_px,
+                                                 found[0].circle.cy_px - o.circle.cy_px);
+    const double er =
+        found.empty() ? NAN : std::abs(found[0].circle.radius_px - o.circle.radius_px);
+    std::printf("%-10s %6.1f %8.1f %9.3f %9.3f %10.4f %10.4f\n",
+                (std::to_string(s.w) + "x" + std::to_string(s.h)).c_str(),
+                s.w * double(s.h) / 1e6,
+                o.circle.radius_px,
+                read_s,
+                detect_s,
+                ec,
+                er);
     std::fflush(stdout);
     std::remove(path.c_str());
   }

@@ -16,8 +16,8 @@
 #include <string>
 #include <vector>
 
-#include "ctfit/fit/fit_material.h"
 #include "ctfit/fit/fast_pixel_block_residual.h"
+#include "ctfit/fit/fit_material.h"
 #include "ctfit/fit/parameterisation.h"
 #include "ctfit/fit/pixel_block_residual.h"
 #include "ctfit/render/render_sphere.h"
@@ -25,7 +25,9 @@
 
 namespace {
 using Clock = std::chrono::steady_clock;
-double Seconds(Clock::time_point t0) { return std::chrono::duration<double>(Clock::now() - t0).count(); }
+double Seconds(Clock::time_point t0) {
+  return std::chrono::duration<double>(Clock::now() - t0).count();
+}
 
 // One evaluation of residuals and Jacobian over every used pixel, single thread.
 double JacobianPassSeconds(const ctfit::Observation& obs) {
@@ -40,7 +42,8 @@ double JacobianPassSeconds(const ctfit::Observation& obs) {
   // The residual the fit uses with given lights (fast_pixel_block_residual.h).
   std::vector<std::unique_ptr<ceres::CostFunction>> costs;
   for (size_t b = 0; b < s.size(); b += 256) {
-    costs.emplace_back(new FastPixelBlockResidual(&s, b, std::min(s.size(), b + 256), FresnelAngle::kIncidence, param));
+    costs.emplace_back(new FastPixelBlockResidual(
+        &s, b, std::min(s.size(), b + 256), FresnelAngle::kIncidence, param));
   }
   const Clock::time_point t0 = Clock::now();
   for (auto& c : costs) c->Evaluate(blocks, residuals.data(), jacobians);
@@ -55,15 +58,29 @@ int main(int argc, char** argv) {
   for (int i = 1; i + 1 < argc; i += 2) {
     if (!std::strcmp(argv[i], "--sizes")) {
       sizes.clear();
-      for (double v : ParseNumbers(argv[i + 1], std::count(argv[i + 1], argv[i + 1] + std::strlen(argv[i + 1]), ',') + 1, "--sizes")) sizes.push_back(int(v));
+      for (double v :
+           ParseNumbers(argv[i + 1],
+                        std::count(argv[i + 1], argv[i + 1] + std::strlen(argv[i + 1]), ',') + 1,
+                        "--sizes"))
+        sizes.push_back(int(v));
     } else if (!std::strcmp(argv[i], "--threads")) {
       threads = std::atoi(argv[i + 1]);
     }
   }
   Material truth;
-  truth.m = 0.2; truth.eta = 1.6; truth.SetScalarKs(0.4); truth.kd = {0.5, 0.3, 0.2}; truth.ambient = {0.02, 0.02, 0.02};
-  std::printf("%-8s %10s %6s %9s %14s %12s %10s\n", "image", "pixels", "iters", "fit_s", "ns/px/iter",
-              "jac_pass_ms", "iters*pass");
+  truth.m = 0.2;
+  truth.eta = 1.6;
+  truth.SetScalarKs(0.4);
+  truth.kd = {0.5, 0.3, 0.2};
+  truth.ambient = {0.02, 0.02, 0.02};
+  std::printf("%-8s %10s %6s %9s %14s %12s %10s\n",
+              "image",
+              "pixels",
+              "iters",
+              "fit_s",
+              "ns/px/iter",
+              "jac_pass_ms",
+              "iters*pass");
   for (int size : sizes) {
     RenderOptions o;
     o.width = o.height = size;
@@ -82,8 +99,14 @@ int main(int argc, char** argv) {
     const double fit_s = Seconds(t0);
     const double pass = JacobianPassSeconds(obs);
     const int iters = std::max(1, r.iterations);
-    std::printf("%-8s %10zu %6d %9.3f %14.1f %12.2f %10.3f\n", (std::to_string(size) + "^2").c_str(), r.pixels,
-                r.iterations, fit_s, 1e9 * fit_s / (double(r.pixels) * iters), 1e3 * pass, iters * pass);
+    std::printf("%-8s %10zu %6d %9.3f %14.1f %12.2f %10.3f\n",
+                (std::to_string(size) + "^2").c_str(),
+                r.pixels,
+                r.iterations,
+                fit_s,
+                1e9 * fit_s / (double(r.pixels) * iters),
+                1e3 * pass,
+                iters * pass);
     std::fflush(stdout);
   }
   return 0;

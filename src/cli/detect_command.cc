@@ -1,8 +1,8 @@
 // `ctfit detect`: finds the spheres in an image and prints them as JSON.
 #include "detect_command.h"
 
-#include <nlohmann/json.hpp>
 #include <iostream>
+#include <nlohmann/json.hpp>
 
 #include "cli_common.h"
 #include "ctfit/detect/overlay.h"
@@ -46,12 +46,17 @@ int Run(const DetectArgs& a) {
   }
   nlohmann::ordered_json list = nlohmann::ordered_json::array();
   for (const DetectedSphere& s : spheres) {
-    list.push_back({{"cx", s.circle.cx_px}, {"cy", s.circle.cy_px}, {"radius", s.circle.radius_px},
-                    {"score", s.score}, {"edge_points", s.edge_points}, {"residual_px", s.residual_px}});
+    list.push_back({{"cx", s.circle.cx_px},
+                    {"cy", s.circle.cy_px},
+                    {"radius", s.circle.radius_px},
+                    {"score", s.score},
+                    {"edge_points", s.edge_points},
+                    {"residual_px", s.residual_px}});
   }
   if (!a.overlay.empty()) WriteDetectionOverlay(a.overlay, image, spheres);
   if (spheres.empty()) {
-    throw FitFailure(a.image + ": no sphere found; give the circle with --circle CX,CY,R or a --mask");
+    throw FitFailure(a.image +
+                     ": no sphere found; give the circle with --circle CX,CY,R or a --mask");
   }
   const std::string text = list.dump(2) + "\n";
   if (a.output.empty()) {
@@ -60,9 +65,16 @@ int Run(const DetectArgs& a) {
     WriteTextFileAtomically(a.output, text);
   }
   char line[200];
-  std::snprintf(line, sizeof(line), "%zu sphere%s; best (%.2f, %.2f) r %.2f px, %d edge points, residual %.3f px",
-                spheres.size(), spheres.size() == 1 ? "" : "s", spheres[0].circle.cx_px, spheres[0].circle.cy_px,
-                spheres[0].circle.radius_px, spheres[0].edge_points, spheres[0].residual_px);
+  std::snprintf(line,
+                sizeof(line),
+                "%zu sphere%s; best (%.2f, %.2f) r %.2f px, %d edge points, residual %.3f px",
+                spheres.size(),
+                spheres.size() == 1 ? "" : "s",
+                spheres[0].circle.cx_px,
+                spheres[0].circle.cy_px,
+                spheres[0].circle.radius_px,
+                spheres[0].edge_points,
+                spheres[0].residual_px);
   Log("detect", line);
   return kExitOk;
 }
@@ -71,16 +83,22 @@ int Run(const DetectArgs& a) {
 
 std::function<int()> SetupDetectCommand(CLI::App& app) {
   auto args = std::make_shared<DetectArgs>();
-  CLI::App* sub = app.add_subcommand("detect", "Find the spheres in an image (sub-pixel circles, best first)");
+  CLI::App* sub =
+      app.add_subcommand("detect", "Find the spheres in an image (sub-pixel circles, best first)");
   sub->add_option("image", args->image, "Image to search")->required();
   sub->add_option("--overlay", args->overlay, "Write a picture with the circles drawn (.png/.jpg)");
   sub->add_option("-o,--output", args->output, "Write the JSON list here (default: stdout)");
-  sub->add_option("--max-pixels", args->max_pixels, "Refuse images with more pixels than this, before allocating them")
-      ->capture_default_str()->check(CLI::PositiveNumber);
+  sub->add_option("--max-pixels",
+                  args->max_pixels,
+                  "Refuse images with more pixels than this, before allocating them")
+      ->capture_default_str()
+      ->check(CLI::PositiveNumber);
   sub->add_option("--mask", args->mask, "Take the circle from this mask's boundary instead");
-  sub->add_option("--min-radius", args->min_radius, "Smallest radius sought, px (0: 2% of the shorter side)")
+  sub->add_option(
+         "--min-radius", args->min_radius, "Smallest radius sought, px (0: 2% of the shorter side)")
       ->check(CLI::NonNegativeNumber);
-  sub->add_option("--max-radius", args->max_radius, "Largest radius sought, px (0: 60% of the shorter side)")
+  sub->add_option(
+         "--max-radius", args->max_radius, "Largest radius sought, px (0: 60% of the shorter side)")
       ->check(CLI::NonNegativeNumber);
   return [args] { return RunGuarded("detect", [args] { return Run(*args); }); };
 }

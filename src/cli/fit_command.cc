@@ -71,48 +71,58 @@ Capture GatherCapture(const FitArgs& a) {
   c.mask = a.mask;
   std::string lights_file = a.lights_file, intensities_file = a.intensities_file;
   if (!a.dataset.empty()) {
-    if (!c.images.empty()) throw UsageError("--dataset " + a.dataset + ": give images or a dataset, not both");
+    if (!c.images.empty())
+      throw UsageError("--dataset " + a.dataset + ": give images or a dataset, not both");
     const std::filesystem::path dir(a.dataset);
-    for (const std::string& name : ReadLines((dir / "filenames.txt").string())) c.images.push_back((dir / name).string());
+    for (const std::string& name : ReadLines((dir / "filenames.txt").string()))
+      c.images.push_back((dir / name).string());
     if (lights_file.empty()) lights_file = (dir / "light_directions.txt").string();
     if (intensities_file.empty() && std::filesystem::exists(dir / "light_intensities.txt")) {
       intensities_file = (dir / "light_intensities.txt").string();
     }
-    if (c.mask.empty() && a.circle.empty() && std::filesystem::exists(dir / "mask.png")) c.mask = (dir / "mask.png").string();
+    if (c.mask.empty() && a.circle.empty() && std::filesystem::exists(dir / "mask.png"))
+      c.mask = (dir / "mask.png").string();
   }
   if (c.images.empty()) throw UsageError("no images: give image files or --dataset DIR");
-  if (!lights_file.empty() && !a.lights.empty()) throw UsageError("--light and --lights: give one of them");
+  if (!lights_file.empty() && !a.lights.empty())
+    throw UsageError("--light and --lights: give one of them");
   if (!lights_file.empty()) {
     c.lights = ReadVectorsFile(lights_file);
     if (c.lights.size() != c.images.size()) {
-      throw std::runtime_error(lights_file + ": " + std::to_string(c.lights.size()) + " light directions for " +
-                               std::to_string(c.images.size()) + " images");
+      throw std::runtime_error(lights_file + ": " + std::to_string(c.lights.size()) +
+                               " light directions for " + std::to_string(c.images.size()) +
+                               " images");
     }
   } else if (!a.lights.empty() || !a.fit_light) {
-    if (a.lights.empty()) throw UsageError("--light X,Y,Z (or --lights FILE, or --fit-light) is required");
+    if (a.lights.empty())
+      throw UsageError("--light X,Y,Z (or --lights FILE, or --fit-light) is required");
     if (a.lights.size() != 1 && a.lights.size() != c.images.size()) {
       throw UsageError("--light: give one direction for all images or one per image (" +
-                       std::to_string(c.images.size()) + " images, " + std::to_string(a.lights.size()) + " lights)");
+                       std::to_string(c.images.size()) + " images, " +
+                       std::to_string(a.lights.size()) + " lights)");
     }
     for (const std::string& l : a.lights) c.lights.push_back(ParseVector3(l, "--light"));
     if (c.lights.size() == 1) c.lights.resize(c.images.size(), c.lights[0]);
   }
   for (size_t k = 0; k < c.lights.size(); ++k) {
-    const std::string what = lights_file.empty() ? "--light" : lights_file + ": light " + std::to_string(k + 1);
+    const std::string what =
+        lights_file.empty() ? "--light" : lights_file + ": light " + std::to_string(k + 1);
     NormalizedDirection(c.lights[k], what.c_str());
     if (c.lights[k].head<2>().norm() < 1e-12 && c.lights[k].z() < 0) {
-      throw UsageError(what + " points straight away from the camera; nothing it lights is visible");
+      throw UsageError(what +
+                       " points straight away from the camera; nothing it lights is visible");
     }
   }
   if (!intensities_file.empty()) {
     c.intensities = ReadVectorsFile(intensities_file);
     if (c.intensities.size() != c.images.size()) {
-      throw std::runtime_error(intensities_file + ": " + std::to_string(c.intensities.size()) + " intensities for " +
-                               std::to_string(c.images.size()) + " images");
+      throw std::runtime_error(intensities_file + ": " + std::to_string(c.intensities.size()) +
+                               " intensities for " + std::to_string(c.images.size()) + " images");
     }
     for (size_t k = 0; k < c.intensities.size(); ++k) {
       if (!(c.intensities[k].array() > 0).all()) {
-        throw std::runtime_error(intensities_file + ": intensity " + std::to_string(k + 1) + " is not positive");
+        throw std::runtime_error(intensities_file + ": intensity " + std::to_string(k + 1) +
+                                 " is not positive");
       }
     }
   }
@@ -129,10 +139,11 @@ void ApplyFix(const std::string& text, bool colored_specular, FixedParameters* f
   }
   const std::string name = text.substr(0, eq);
   const std::string value = text.substr(eq + 1);
-  const bool per_channel_ks =
-      name == "ks_r" || name == "ks_g" || name == "ks_b" || (name == "ks" && value.find(',') != std::string::npos);
+  const bool per_channel_ks = name == "ks_r" || name == "ks_g" || name == "ks_b" ||
+                              (name == "ks" && value.find(',') != std::string::npos);
   if (per_channel_ks && !colored_specular) {
-    throw UsageError("--fix " + text + ": ks per channel needs --colored-specular (or fix the scalar ks)");
+    throw UsageError("--fix " + text +
+                     ": ks per channel needs --colored-specular (or fix the scalar ks)");
   }
   if (name == "kd" || name == "ambient" || (name == "ks" && colored_specular)) {
     const Eigen::Vector3d rgb = ParseRgb(value, "--fix " + name);
@@ -162,7 +173,8 @@ void MarkSaturatedAbove(double level, Image* image) {
 std::string LightsSummary(const std::vector<Observation>& observations, const FitResult& r) {
   std::vector<double> angles;
   for (size_t k = 0; k < observations.size() && k < r.lights.size(); ++k) {
-    if (observations[k].given_light) angles.push_back(AngleBetweenDegrees(r.lights[k], *observations[k].given_light));
+    if (observations[k].given_light)
+      angles.push_back(AngleBetweenDegrees(r.lights[k], *observations[k].given_light));
   }
   std::vector<double> sigmas = r.light_sigma_deg;
   auto median = [](std::vector<double> v) {
@@ -171,10 +183,17 @@ std::string LightsSummary(const std::vector<Observation>& observations, const Fi
     return v[v.size() / 2];
   };
   char line[256];
-  std::snprintf(line, sizeof(line), "%zu lights fitted, median sigma %.3g deg", observations.size(), median(sigmas));
+  std::snprintf(line,
+                sizeof(line),
+                "%zu lights fitted, median sigma %.3g deg",
+                observations.size(),
+                median(sigmas));
   std::string out = line;
   if (!angles.empty()) {
-    std::snprintf(line, sizeof(line), "; to the given directions: median %.3g deg, max %.3g deg", median(angles),
+    std::snprintf(line,
+                  sizeof(line),
+                  "; to the given directions: median %.3g deg, max %.3g deg",
+                  median(angles),
                   *std::max_element(angles.begin(), angles.end()));
     out += line;
   }
@@ -210,19 +229,21 @@ int Run(const FitArgs& a) {
     CheckOutputIsNotAnInput(a.output, inputs);
     if (!a.report.empty()) CheckOutputIsNotAnInput(a.report, inputs);
   }
-  if (!a.report.empty()) EncodingForPath(a.report, {});  // a bad extension fails now, not after the fit
+  if (!a.report.empty())
+    EncodingForPath(a.report, {});  // a bad extension fails now, not after the fit
 
   ReadOptions read;
   read.colorspace = ParseColorspace(a.colorspace);
   read.max_pixels = a.max_pixels;
   std::vector<std::shared_ptr<Image>> images;
-  for (const std::string& path : capture.images) images.push_back(std::make_shared<Image>(ReadImage(path, read)));
+  for (const std::string& path : capture.images)
+    images.push_back(std::make_shared<Image>(ReadImage(path, read)));
   for (size_t k = 1; k < images.size(); ++k) {
     if (images[k]->width != images[0]->width || images[k]->height != images[0]->height) {
-      throw std::runtime_error(capture.images[k] + ": is " + std::to_string(images[k]->width) + "x" +
-                               std::to_string(images[k]->height) + ", the first image " +
-                               std::to_string(images[0]->width) + "x" + std::to_string(images[0]->height) +
-                               " (one camera, one sphere)");
+      throw std::runtime_error(capture.images[k] + ": is " + std::to_string(images[k]->width) +
+                               "x" + std::to_string(images[k]->height) + ", the first image " +
+                               std::to_string(images[0]->width) + "x" +
+                               std::to_string(images[0]->height) + " (one camera, one sphere)");
     }
   }
   if (a.saturation > 0) {
@@ -238,8 +259,9 @@ int Run(const FitArgs& a) {
   if (mask_image) {
     const Image& m = *mask_image;
     if (m.width != images[0]->width || m.height != images[0]->height) {
-      throw std::runtime_error(capture.mask + ": mask is " + std::to_string(m.width) + "x" + std::to_string(m.height) +
-                               ", the images " + std::to_string(images[0]->width) + "x" +
+      throw std::runtime_error(capture.mask + ": mask is " + std::to_string(m.width) + "x" +
+                               std::to_string(m.height) + ", the images " +
+                               std::to_string(images[0]->width) + "x" +
                                std::to_string(images[0]->height));
     }
     auto bytes = std::make_shared<std::vector<uint8_t>>(size_t(m.width) * m.height);
@@ -297,7 +319,8 @@ int Run(const FitArgs& a) {
   }
   if (!a.report.empty()) {
     // The report shows the fit: with the lights it found.
-    for (size_t k = 0; k < observations.size() && k < result.lights.size(); ++k) observations[k].light = result.lights[k];
+    for (size_t k = 0; k < observations.size() && k < result.lights.size(); ++k)
+      observations[k].light = result.lights[k];
     WriteFitReport(a.report, observations, result, options.selection);
     Log("fit", "report: " + a.report);
   }
@@ -317,54 +340,83 @@ int Run(const FitArgs& a) {
 
 std::function<int()> SetupFitCommand(CLI::App& app) {
   auto args = std::make_shared<FitArgs>();
-  CLI::App* sub = app.add_subcommand("fit", "Fit the Cook-Torrance material of a sphere to its image(s)");
+  CLI::App* sub =
+      app.add_subcommand("fit", "Fit the Cook-Torrance material of a sphere to its image(s)");
   sub->add_option("images", args->images, "Image(s) of the sphere, one camera");
-  sub->add_option("--light", args->lights,
+  sub->add_option("--light",
+                  args->lights,
                   "Direction toward the light X,Y,Z, camera frame (once, or once per image)");
-  sub->add_option("--lights", args->lights_file, "File of light directions, one 'x y z' line per image")
-      ;
-  sub->add_option("--intensities", args->intensities_file,
-                  "File of light RGB intensities, one 'r g b' line per image (images are divided by them)")
-      ;
-  sub->add_option("--dataset", args->dataset,
-                  "DiLiGenT-layout folder: filenames.txt, light_directions.txt, light_intensities.txt, mask.png")
-      ;
-  sub->add_option("--circle", args->circle, "Sphere in the image CX,CY,R in pixels (default: detected)");
-  sub->add_option("--mask", args->mask,
-                  "Mask image: the sphere's circle from its boundary, and only pixels > 0.5 in it are used");
-  sub->add_option("--sphere", args->sphere, "Fit the K-th detected sphere (1 = best; see ctfit detect)")
+  sub->add_option(
+      "--lights", args->lights_file, "File of light directions, one 'x y z' line per image");
+  sub->add_option(
+      "--intensities",
+      args->intensities_file,
+      "File of light RGB intensities, one 'r g b' line per image (images are divided by them)");
+  sub->add_option("--dataset",
+                  args->dataset,
+                  "DiLiGenT-layout folder: filenames.txt, light_directions.txt, "
+                  "light_intensities.txt, mask.png");
+  sub->add_option(
+      "--circle", args->circle, "Sphere in the image CX,CY,R in pixels (default: detected)");
+  sub->add_option(
+      "--mask",
+      args->mask,
+      "Mask image: the sphere's circle from its boundary, and only pixels > 0.5 in it are used");
+  sub->add_option(
+         "--sphere", args->sphere, "Fit the K-th detected sphere (1 = best; see ctfit detect)")
       ->check(CLI::PositiveNumber);
   sub->add_option("-o,--output", args->output, "Material JSON to write (default: stdout)");
-  sub->add_option("--colorspace", args->colorspace,
-                  "auto (8-bit sRGB, 16-bit/float linear), srgb or linear")->capture_default_str()
+  sub->add_option(
+         "--colorspace", args->colorspace, "auto (8-bit sRGB, 16-bit/float linear), srgb or linear")
+      ->capture_default_str()
       ->check(CLI::IsMember({"auto", "srgb", "linear"}));
-  sub->add_option("--fresnel-angle", args->fresnel_angle, "incidence (c = n.l) or half (c = v.h)")->capture_default_str()
+  sub->add_option("--fresnel-angle", args->fresnel_angle, "incidence (c = n.l) or half (c = v.h)")
+      ->capture_default_str()
       ->check(CLI::IsMember({"incidence", "half"}));
-  sub->add_option("--fix", args->fix, "Hold a parameter: NAME=VALUE (m, eta, ks, kd, ambient, kd_r, ...)");
-  sub->add_option("--max-iterations", args->max_iterations, "Optimiser iterations at most")->capture_default_str()
+  sub->add_option(
+      "--fix", args->fix, "Hold a parameter: NAME=VALUE (m, eta, ks, kd, ambient, kd_r, ...)");
+  sub->add_option("--max-iterations", args->max_iterations, "Optimiser iterations at most")
+      ->capture_default_str()
       ->check(CLI::Range(0, 100000));
-  sub->add_option("--threads", args->threads, "Threads (0 = all cores)")->capture_default_str()->check(CLI::Range(0, 256));
+  sub->add_option("--threads", args->threads, "Threads (0 = all cores)")
+      ->capture_default_str()
+      ->check(CLI::Range(0, 256));
   sub->add_flag("-q,--quiet", args->quiet, "No progress lines");
-  sub->add_flag("--fit-light", args->fit_light,
-                "Fit each image's light direction with the material, starting from the highlight and shading "
-                "(given directions are then only compared)");
-  sub->add_flag("--colored-specular", args->colored_specular,
-                "Fit ks per colour channel (metals: gold, copper); default one ks for all channels");
-  sub->add_flag("--detect-each", args->detect_each,
-                "Detect the sphere in each image (the camera or sphere moved); default: one circle for all");
+  sub->add_flag(
+      "--fit-light",
+      args->fit_light,
+      "Fit each image's light direction with the material, starting from the highlight and shading "
+      "(given directions are then only compared)");
+  sub->add_flag(
+      "--colored-specular",
+      args->colored_specular,
+      "Fit ks per colour channel (metals: gold, copper); default one ks for all channels");
+  sub->add_flag(
+      "--detect-each",
+      args->detect_each,
+      "Detect the sphere in each image (the camera or sphere moved); default: one circle for all");
   sub->add_option("--loss", args->loss, "Robust loss per pixel residual: none, huber or cauchy")
-      ->capture_default_str()->check(CLI::IsMember({"none", "huber", "cauchy"}));
-  sub->add_option("--loss-scale", args->loss_scale,
+      ->capture_default_str()
+      ->check(CLI::IsMember({"none", "huber", "cauchy"}));
+  sub->add_option("--loss-scale",
+                  args->loss_scale,
                   "Residual size (linear, per unit light intensity) where the robust loss sets in")
-      ->capture_default_str()->check(CLI::PositiveNumber);
-  sub->add_option("--saturation", args->saturation,
-                  "Also treat pixels with any channel >= this linear value as clipped (default: the format's maximum)")
+      ->capture_default_str()
       ->check(CLI::PositiveNumber);
-  sub->add_option("--max-pixels", args->max_pixels,
+  sub->add_option("--saturation",
+                  args->saturation,
+                  "Also treat pixels with any channel >= this linear value as clipped (default: "
+                  "the format's maximum)")
+      ->check(CLI::PositiveNumber);
+  sub->add_option("--max-pixels",
+                  args->max_pixels,
                   "Refuse images with more pixels than this, before allocating them")
-      ->capture_default_str()->check(CLI::PositiveNumber);
-  sub->add_flag("--full-resolution", args->full_resolution,
-                "Never average smooth pixels in blocks (done above 1M pixels to bound the fit's time)");
+      ->capture_default_str()
+      ->check(CLI::PositiveNumber);
+  sub->add_flag(
+      "--full-resolution",
+      args->full_resolution,
+      "Never average smooth pixels in blocks (done above 1M pixels to bound the fit's time)");
   sub->add_option("--eta-prior",
                   args->eta_prior,
                   "Where the pixels do not determine eta, hold it here and report ks*F, the "
@@ -393,8 +445,10 @@ std::function<int()> SetupFitCommand(CLI::App& app) {
                   "point: pixels sample their centre (renders with one sample per pixel)")
       ->capture_default_str()
       ->check(CLI::IsMember({"area", "point"}));
-  sub->add_option("--report", args->report,
-                  "Write a picture of the fit: input, fitted, residual, used pixels, highlight profile (.png)");
+  sub->add_option(
+      "--report",
+      args->report,
+      "Write a picture of the fit: input, fitted, residual, used pixels, highlight profile (.png)");
   return [args] { return RunGuarded("fit", [args] { return Run(*args); }); };
 }
 

@@ -37,24 +37,34 @@ int Run(const LightsArgs& a) {
   if (!a.compare.empty()) {
     reference = ReadVectorsFile(a.compare);
     if (reference.size() != a.images.size()) {
-      throw std::runtime_error(a.compare + ": " + std::to_string(reference.size()) + " directions for " +
-                               std::to_string(a.images.size()) + " images");
+      throw std::runtime_error(a.compare + ": " + std::to_string(reference.size()) +
+                               " directions for " + std::to_string(a.images.size()) + " images");
     }
   }
   std::vector<std::shared_ptr<Image>> images;
-  for (const std::string& path : a.images) images.push_back(std::make_shared<Image>(ReadImage(path)));
+  for (const std::string& path : a.images)
+    images.push_back(std::make_shared<Image>(ReadImage(path)));
   const Circle circle = ChooseSphere(a.sphere, a.images, images, "lights").circle;
   std::ostringstream text;
   text.precision(6);
   std::vector<double> angles;
   for (size_t k = 0; k < images.size(); ++k) {
     const auto highlight = FindHighlight(*images[k], circle);
-    if (!highlight) throw FitFailure(a.images[k] + ": no highlight on the ball (is it a mirror ball, lit?)");
+    if (!highlight)
+      throw FitFailure(a.images[k] + ": no highlight on the ball (is it a mirror ball, lit?)");
     const Eigen::Vector3d l = MirrorLightDirection(circle, highlight->centroid_px);
     text << std::fixed << l.x() << " " << l.y() << " " << l.z() << "\n";
     char line[200];
-    std::snprintf(line, sizeof(line), "%s: highlight at (%.2f, %.2f), %d px -> light %.4f %.4f %.4f", a.images[k].c_str(),
-                  highlight->centroid_px.x(), highlight->centroid_px.y(), highlight->pixels, l.x(), l.y(), l.z());
+    std::snprintf(line,
+                  sizeof(line),
+                  "%s: highlight at (%.2f, %.2f), %d px -> light %.4f %.4f %.4f",
+                  a.images[k].c_str(),
+                  highlight->centroid_px.x(),
+                  highlight->centroid_px.y(),
+                  highlight->pixels,
+                  l.x(),
+                  l.y(),
+                  l.z());
     std::string message = line;
     if (!reference.empty()) {
       const double angle = AngleBetweenDegrees(l, reference[k]);
@@ -68,8 +78,12 @@ int Run(const LightsArgs& a) {
     std::vector<double> sorted = angles;
     std::sort(sorted.begin(), sorted.end());
     char line[160];
-    std::snprintf(line, sizeof(line), "angle to %s: median %.2f deg, max %.2f deg", a.compare.c_str(),
-                  sorted[sorted.size() / 2], sorted.back());
+    std::snprintf(line,
+                  sizeof(line),
+                  "angle to %s: median %.2f deg, max %.2f deg",
+                  a.compare.c_str(),
+                  sorted[sorted.size() / 2],
+                  sorted.back());
     Log("lights", line);
   }
   if (a.output.empty()) {
@@ -84,16 +98,17 @@ int Run(const LightsArgs& a) {
 
 std::function<int()> SetupLightsCommand(CLI::App& app) {
   auto args = std::make_shared<LightsArgs>();
-  CLI::App* sub = app.add_subcommand("lights", "Light directions from a chrome (mirror) ball's highlights");
-  sub->add_option("images", args->images, "Pictures of the mirror ball, one per light")
-      ->required()
-      ;
-  sub->add_option("-o,--output", args->output, "Write the directions here, one 'x y z' line per image");
+  CLI::App* sub =
+      app.add_subcommand("lights", "Light directions from a chrome (mirror) ball's highlights");
+  sub->add_option("images", args->images, "Pictures of the mirror ball, one per light")->required();
+  sub->add_option(
+      "-o,--output", args->output, "Write the directions here, one 'x y z' line per image");
   sub->add_option("--circle", args->sphere.circle, "The ball's circle CX,CY,R (default: detected)");
   sub->add_option("--mask", args->sphere.mask, "Take the ball's circle from this mask");
-  sub->add_option("--sphere", args->sphere.sphere, "Use the K-th detected sphere")->check(CLI::PositiveNumber);
-  sub->add_option("--compare", args->compare, "Report the angle to these directions (a lights file)")
-      ;
+  sub->add_option("--sphere", args->sphere.sphere, "Use the K-th detected sphere")
+      ->check(CLI::PositiveNumber);
+  sub->add_option(
+      "--compare", args->compare, "Report the angle to these directions (a lights file)");
   return [args] { return RunGuarded("lights", [args] { return Run(*args); }); };
 }
 

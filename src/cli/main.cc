@@ -1,19 +1,19 @@
 // ctfit: measures a Cook-Torrance material from pictures of a sphere.
 // A thin dispatcher: each subcommand lives in its own file.
-#include <CLI/CLI.hpp>
 #include <glog/logging.h>
 #include <malloc.h>
 
+#include <CLI/CLI.hpp>
 #include <climits>
 #include <iostream>
 
 #include "cli_common.h"
+#include "ctfit/version.h"
 #include "detect_command.h"
 #include "export_command.h"
 #include "fit_command.h"
 #include "lights_command.h"
 #include "render_command.h"
-#include "ctfit/version.h"
 
 int main(int argc, char** argv) {
   // One run allocates and frees a few large buffers in turn (a decoded
@@ -52,7 +52,8 @@ int main(int argc, char** argv) {
   } catch (const CLI::ParseError& e) {
     std::string name = "";
     for (CLI::App* sub : app.get_subcommands()) name = sub->get_name();
-    std::cerr << "ctfit" << (name.empty() ? "" : " " + name) << ": error: " << e.what() << std::endl;
+    std::cerr << "ctfit" << (name.empty() ? "" : " " + name) << ": error: " << e.what()
+              << std::endl;
     std::cerr << "Run with --help for more information." << std::endl;
     return ctfit::cli::kExitUsage;
   }

@@ -64,8 +64,8 @@ int Run(const RenderArgs& a) {
   RenderOptions options;
   std::tie(options.width, options.height) = ParseImageSize(a.size, "--size");
   if (a.circle.empty()) {
-    options.circle = {options.width / 2.0, options.height / 2.0,
-                      0.4 * std::min(options.width, options.height)};
+    options.circle = {
+        options.width / 2.0, options.height / 2.0, 0.4 * std::min(options.width, options.height)};
   } else {
     const auto c = ParseNumbers(a.circle, 3, "--circle");
     options.circle = {c[0], c[1], c[2]};
@@ -91,16 +91,18 @@ int Run(const RenderArgs& a) {
   CheckOutputIsNotAnInput(truth_path, inputs);
 
   const Image image = RenderSphere(material, options);
-  const std::string encoding_name = std::string(PixelFormatName(encoding.format)) +
-                                    (encoding.srgb ? " sRGB-encoded" : " linear");
+  const std::string encoding_name =
+      std::string(PixelFormatName(encoding.format)) + (encoding.srgb ? " sRGB-encoded" : " linear");
   // Truth first into a temporary, then the image, then publish both: a failure
   // anywhere leaves neither.
   TemporaryFile truth(truth_path);
-  WriteTextFileAtomically(truth.path(), RenderTruthJson(material, options, a.output, encoding_name));
+  WriteTextFileAtomically(truth.path(),
+                          RenderTruthJson(material, options, a.output, encoding_name));
   WriteImage(a.output, image, write);
   truth.Commit();
-  Log("render", "wrote " + a.output + " (" + std::to_string(options.width) + "x" +
-                    std::to_string(options.height) + ", " + encoding_name + ") and " + truth_path);
+  Log("render",
+      "wrote " + a.output + " (" + std::to_string(options.width) + "x" +
+          std::to_string(options.height) + ", " + encoding_name + ") and " + truth_path);
   return kExitOk;
 }
 
@@ -108,33 +110,44 @@ int Run(const RenderArgs& a) {
 
 std::function<int()> SetupRenderCommand(CLI::App& app) {
   auto args = std::make_shared<RenderArgs>();
-  CLI::App* sub = app.add_subcommand("render", "Render a sphere of a material (and a truth JSON beside it)");
-  sub->add_option("-o,--output", args->output,
-                  "Output image: .exr/.hdr/.tif float linear, .png/.jpg 8-bit sRGB")->required();
-  sub->add_option("--material", args->material_path, "Take the material from a ctfit JSON")
-      ;
+  CLI::App* sub =
+      app.add_subcommand("render", "Render a sphere of a material (and a truth JSON beside it)");
+  sub->add_option("-o,--output",
+                  args->output,
+                  "Output image: .exr/.hdr/.tif float linear, .png/.jpg 8-bit sRGB")
+      ->required();
+  sub->add_option("--material", args->material_path, "Take the material from a ctfit JSON");
   sub->add_option("--m", args->m, "RMS slope m (roughness)");
   sub->add_option("--eta", args->eta, "Relative refractive index eta (> 1)");
-  sub->add_option("--ks", args->ks, "Specular weight ks: one number, or R,G,B (a metal's coloured highlight)");
+  sub->add_option(
+      "--ks", args->ks, "Specular weight ks: one number, or R,G,B (a metal's coloured highlight)");
   sub->add_option("--kd", args->kd, "Diffuse weight R,G,B (or one value for all)");
   sub->add_option("--ambient", args->ambient, "Ambient term R,G,B (default 0)");
-  sub->add_option("--light", args->light, "Direction toward the light X,Y,Z (camera frame)")->capture_default_str();
+  sub->add_option("--light", args->light, "Direction toward the light X,Y,Z (camera frame)")
+      ->capture_default_str();
   sub->add_option("--size", args->size, "Image size W or WxH in pixels")->capture_default_str();
-  sub->add_option("--circle", args->circle, "Sphere CX,CY,R in pixels (default centred, R = 0.4 min(W,H))");
-  sub->add_option("--fresnel-angle", args->fresnel_angle, "incidence (c = n.l, default) or half (c = v.h)")
+  sub->add_option(
+      "--circle", args->circle, "Sphere CX,CY,R in pixels (default centred, R = 0.4 min(W,H))");
+  sub->add_option(
+         "--fresnel-angle", args->fresnel_angle, "incidence (c = n.l, default) or half (c = v.h)")
       ->check(CLI::IsMember({"incidence", "half"}));
-  sub->add_option("--noise", args->noise, "Gaussian noise sigma, linear units")->capture_default_str()
+  sub->add_option("--noise", args->noise, "Gaussian noise sigma, linear units")
+      ->capture_default_str()
       ->check(CLI::NonNegativeNumber);
   sub->add_option("--seed", args->seed, "Noise seed")->capture_default_str();
-  sub->add_option("--background", args->background, "Background R,G,B linear (or one value)")->capture_default_str();
-  sub->add_option("--backdrop", args->backdrop,
-                  "flat (--background), gradient, noise, bright or floor")
+  sub->add_option("--background", args->background, "Background R,G,B linear (or one value)")
+      ->capture_default_str();
+  sub->add_option(
+         "--backdrop", args->backdrop, "flat (--background), gradient, noise, bright or floor")
       ->capture_default_str()
       ->check(CLI::IsMember({"flat", "gradient", "noise", "bright", "floor"}));
   sub->add_option("--bit-depth", args->bit_depth, "8 or 16 for .png/.tif (16-bit is linear)")
       ->check(CLI::IsMember({8, 16}));
-  sub->add_option("--supersample", args->supersample,
-                  "Samples per pixel side inside the sphere, like a camera pixel's area (1 = pixel centres)")->capture_default_str()
+  sub->add_option(
+         "--supersample",
+         args->supersample,
+         "Samples per pixel side inside the sphere, like a camera pixel's area (1 = pixel centres)")
+      ->capture_default_str()
       ->check(CLI::Range(1, 64));
   return [args] { return RunGuarded("render", [args] { return Run(*args); }); };
 }

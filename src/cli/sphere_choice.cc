@@ -52,10 +52,11 @@ DetectedSphere ChooseSphere(const SphereChoice& choice,
   }
   if (r.empty()) {
     if (choice.sphere > 0 && most > 0) {
-      throw UsageError("--sphere " + std::to_string(choice.sphere) + ": only " + std::to_string(most) +
-                       " spheres found");
+      throw UsageError("--sphere " + std::to_string(choice.sphere) + ": only " +
+                       std::to_string(most) + " spheres found");
     }
-    throw FitFailure(labels.front() + ": no sphere found; give the circle with --circle CX,CY,R or a --mask");
+    throw FitFailure(labels.front() +
+                     ": no sphere found; give the circle with --circle CX,CY,R or a --mask");
   }
   auto median = [](std::vector<double> v) {
     std::nth_element(v.begin(), v.begin() + v.size() / 2, v.end());
@@ -65,10 +66,11 @@ DetectedSphere ChooseSphere(const SphereChoice& choice,
   DetectedSphere chosen;
   chosen.circle = circle;
   chosen.circle_covariance = covariance / double(r.size());
-  std::string line = "sphere detected in " + std::to_string(r.size()) + " of " + std::to_string(images.size()) +
-                     " images: " + CircleText(circle);
+  std::string line = "sphere detected in " + std::to_string(r.size()) + " of " +
+                     std::to_string(images.size()) + " images: " + CircleText(circle);
   if (most > 1 && choice.sphere == 0) {
-    line += "; " + std::to_string(most) + " spheres in view, using the best (choose with --sphere K, see ctfit detect)";
+    line += "; " + std::to_string(most) +
+            " spheres in view, using the best (choose with --sphere K, see ctfit detect)";
   }
   Log(command, line);
   return chosen;
@@ -92,7 +94,8 @@ std::vector<DetectedSphere> ChooseSpheres(const SphereChoice& choice,
         throw UsageError(labels[k] + ": --sphere " + std::to_string(choice.sphere) + ": only " +
                          std::to_string(found.size()) + " spheres found");
       }
-      throw FitFailure(labels[k] + ": no sphere found; give the circle with --circle CX,CY,R or a --mask");
+      throw FitFailure(labels[k] +
+                       ": no sphere found; give the circle with --circle CX,CY,R or a --mask");
     }
     circles.push_back(found[want - 1]);
   }

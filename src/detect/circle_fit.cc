@@ -24,7 +24,8 @@ struct CircleDistanceResidual {
     return true;
   }
   static ceres::CostFunction* Create(double x, double y) {
-    return new ceres::AutoDiffCostFunction<CircleDistanceResidual, 1, 3>(new CircleDistanceResidual(x, y));
+    return new ceres::AutoDiffCostFunction<CircleDistanceResidual, 1, 3>(
+        new CircleDistanceResidual(x, y));
   }
   double x_, y_;
 };
@@ -44,7 +45,8 @@ void GeometricFit(const std::vector<Eigen::Vector2d>& points,
   for (size_t i = 0; i < points.size(); ++i) {
     if (!use[i]) continue;
     problem.AddResidualBlock(CircleDistanceResidual::Create(points[i].x(), points[i].y()),
-                             new ceres::HuberLoss(huber_px), circle);
+                             new ceres::HuberLoss(huber_px),
+                             circle);
   }
   problem.SetParameterLowerBound(circle, 2, 1e-3);
   ceres::Solver::Options options;
@@ -80,8 +82,11 @@ std::optional<Circle> FitCircleAlgebraic(const std::vector<Eigen::Vector2d>& poi
 }
 
 // The circle through three points, if they are not collinear.
-std::optional<Circle> CircleThrough(const Eigen::Vector2d& a, const Eigen::Vector2d& b, const Eigen::Vector2d& c) {
-  const double d = 2 * (a.x() * (b.y() - c.y()) + b.x() * (c.y() - a.y()) + c.x() * (a.y() - b.y()));
+std::optional<Circle> CircleThrough(const Eigen::Vector2d& a,
+                                    const Eigen::Vector2d& b,
+                                    const Eigen::Vector2d& c) {
+  const double d =
+      2 * (a.x() * (b.y() - c.y()) + b.x() * (c.y() - a.y()) + c.x() * (a.y() - b.y()));
   if (std::abs(d) < 1e-9) return std::nullopt;
   const double a2 = a.squaredNorm(), b2 = b.squaredNorm(), c2 = c.squaredNorm();
   const double x = (a2 * (b.y() - c.y()) + b2 * (c.y() - a.y()) + c2 * (a.y() - b.y())) / d;
@@ -103,11 +108,14 @@ std::vector<uint8_t> ConsensusSet(const std::vector<Eigen::Vector2d>& points, do
     const auto c = CircleThrough(points[pick(rng)], points[pick(rng)], points[pick(rng)]);
     if (!c || !(c->radius_px > 2)) continue;
     size_t count = 0;
-    for (const auto& p : points) count += std::abs(std::hypot(p.x() - c->cx_px, p.y() - c->cy_px) - c->radius_px) <= tolerance_px;
+    for (const auto& p : points)
+      count +=
+          std::abs(std::hypot(p.x() - c->cx_px, p.y() - c->cy_px) - c->radius_px) <= tolerance_px;
     if (count > best_count) {
       best_count = count;
       for (size_t i = 0; i < points.size(); ++i) {
-        best[i] = std::abs(std::hypot(points[i].x() - c->cx_px, points[i].y() - c->cy_px) - c->radius_px) <= tolerance_px;
+        best[i] = std::abs(std::hypot(points[i].x() - c->cx_px, points[i].y() - c->cy_px) -
+                           c->radius_px) <= tolerance_px;
       }
     }
   }
@@ -122,11 +130,13 @@ std::optional<CircleFit> FitCircleRobust(const std::vector<Eigen::Vector2d>& poi
   double circle[3] = {initial->cx_px, initial->cy_px, initial->radius_px};
   // Start from the consensus set of a RANSAC search, then let the geometric
   // fit's outlier rounds settle which points belong.
-  std::vector<uint8_t> use = consensus ? ConsensusSet(points, std::max(0.75, 0.01 * initial->radius_px))
-                                       : std::vector<uint8_t>(points.size(), 1);
+  std::vector<uint8_t> use = consensus
+                                 ? ConsensusSet(points, std::max(0.75, 0.01 * initial->radius_px))
+                                 : std::vector<uint8_t>(points.size(), 1);
   if (consensus && std::count(use.begin(), use.end(), 1) >= 3) {
     std::vector<Eigen::Vector2d> consensus;
-    for (size_t i = 0; i < points.size(); ++i) if (use[i]) consensus.push_back(points[i]);
+    for (size_t i = 0; i < points.size(); ++i)
+      if (use[i]) consensus.push_back(points[i]);
     if (auto a = FitCircleAlgebraic(consensus)) {
       circle[0] = a->cx_px;
       circle[1] = a->cy_px;
@@ -138,14 +148,16 @@ std::optional<CircleFit> FitCircleRobust(const std::vector<Eigen::Vector2d>& poi
   std::vector<double> distance(points.size());
   auto measure = [&] {
     for (size_t i = 0; i < points.size(); ++i) {
-      distance[i] = std::abs(std::hypot(points[i].x() - circle[0], points[i].y() - circle[1]) - circle[2]);
+      distance[i] =
+          std::abs(std::hypot(points[i].x() - circle[0], points[i].y() - circle[1]) - circle[2]);
     }
   };
   for (int round = 0; round < 4; ++round) {
     GeometricFit(points, use, 0.5, circle);
     measure();
     std::vector<double> used;
-    for (size_t i = 0; i < points.size(); ++i) if (use[i]) used.push_back(distance[i]);
+    for (size_t i = 0; i < points.size(); ++i)
+      if (use[i]) used.push_back(distance[i]);
     // 1.4826 MAD estimates sigma for Gaussian scatter; the floor keeps a
     // near-perfect fit from discarding good points over round-off.
     const double limit = std::max(3.0 * 1.4826 * Median(used), 0.3);
@@ -170,7 +182,8 @@ std::optional<CircleFit> FitCircleRobust(const std::vector<Eigen::Vector2d>& poi
     ++fit.inliers;
     sum2 += distance[i] * distance[i];
   }
-  if (fit.inliers < 3 || !std::isfinite(circle[0]) || !std::isfinite(circle[2])) return std::nullopt;
+  if (fit.inliers < 3 || !std::isfinite(circle[0]) || !std::isfinite(circle[2]))
+    return std::nullopt;
   fit.residual_px = std::sqrt(sum2 / fit.inliers);
   Eigen::Matrix3d ata = Eigen::Matrix3d::Zero();
   for (size_t i = 0; i < points.size(); ++i) {

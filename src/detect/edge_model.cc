@@ -29,7 +29,8 @@ EdgeModel::EdgeModel(double sigma_px) : sigma_(sigma_px), table_x0_(-12.0), tabl
   // Tabulate all basis functions: LocateEdge evaluates them for every sample
   // at every trial edge, and erfc/exp there were a tenth of a detection.
   basis_table_.resize(size_t(n) * kNumBasis);
-  for (int i = 0; i < n; ++i) ExactBasis(table_x0_ + i * table_step_, &basis_table_[size_t(i) * kNumBasis]);
+  for (int i = 0; i < n; ++i)
+    ExactBasis(table_x0_ + i * table_step_, &basis_table_[size_t(i) * kNumBasis]);
 }
 
 void EdgeModel::Basis(double x, double out[kNumBasis]) const {
@@ -49,8 +50,8 @@ void EdgeModel::Basis(double x, double out[kNumBasis]) const {
 void EdgeModel::ExactBasis(double x, double out[kNumBasis]) const {
   const double z = x / sigma_;
   out[0] = 1.0;
-  out[1] = Phi(z);                                      // K * H(x)
-  out[2] = x * Phi(z) + sigma_ * GaussianPdf(z);        // K * x H(x)
+  out[1] = Phi(z);                                // K * H(x)
+  out[2] = x * Phi(z) + sigma_ * GaussianPdf(z);  // K * x H(x)
   const double f = (x - table_x0_) / table_step_;
   if (f <= 0) {
     out[3] = std::sqrt(std::max(0.0, -x));
@@ -61,11 +62,15 @@ void EdgeModel::ExactBasis(double x, double out[kNumBasis]) const {
     const double a = f - i;
     out[3] = (1 - a) * sqrt_table_[i] + a * sqrt_table_[i + 1];  // K * sqrt(-x) H(-x)
   }
-  out[4] = -x * Phi(-z) + sigma_ * GaussianPdf(z);      // K * (-x) H(-x)
+  out[4] = -x * Phi(-z) + sigma_ * GaussianPdf(z);  // K * (-x) H(-x)
 }
 
-double EdgeModel::LocateEdge(const std::vector<double>& profile, double t0, double step, double center,
-                             double search, double window) const {
+double EdgeModel::LocateEdge(const std::vector<double>& profile,
+                             double t0,
+                             double step,
+                             double center,
+                             double search,
+                             double window) const {
   const double kScanStep = 0.05;
   const int scans = int(std::round(2 * search / kScanStep)) + 1;
   std::vector<double> sse(scans, std::numeric_limits<double>::infinity());

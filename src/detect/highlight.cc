@@ -1,10 +1,10 @@
 #include "ctfit/detect/highlight.h"
 
-#include "ctfit/image/color.h"
-
 #include <algorithm>
 #include <cmath>
 #include <vector>
+
+#include "ctfit/image/color.h"
 
 namespace ctfit {
 

@@ -57,7 +57,9 @@ LightEstimate EstimateLightDirection(const Image& image, const Circle& circle) {
   for (int row = y0; row <= y1; row += step) {
     for (int col = x0; col <= x1; col += step) {
       const auto n = SphereNormalAt(circle, col + 0.5, row + 0.5);
-      if (!n || NormalizedRadius(circle, col + 0.5, row + 0.5) > 0.95 || image.IsSaturated(col, row)) continue;
+      if (!n || NormalizedRadius(circle, col + 0.5, row + 0.5) > 0.95 ||
+          image.IsSaturated(col, row))
+        continue;
       const double y = Rec709Luminance(image.At(col, row));
       if (std::isfinite(y)) pixels.push_back({*n, y});
     }
@@ -92,14 +94,16 @@ LightEstimate EstimateLightDirection(const Image& image, const Circle& circle) {
     // is far outside the residuals' spread (MAD) and fit again.
     std::vector<double> residuals;
     for (size_t i = 0; i < pixels.size(); ++i) {
-      if (pixels[i].n.dot(next) > 0.15) residuals.push_back(std::abs(pixels[i].y - a - b.dot(pixels[i].n)));
+      if (pixels[i].n.dot(next) > 0.15)
+        residuals.push_back(std::abs(pixels[i].y - a - b.dot(pixels[i].n)));
     }
     if (residuals.empty()) break;
     std::nth_element(residuals.begin(), residuals.begin() + residuals.size() / 2, residuals.end());
     spread = 1.4826 * residuals[residuals.size() / 2];
     size_t changed = 0;
     for (size_t i = 0; i < pixels.size(); ++i) {
-      const bool is_outlier = pixels[i].y - a - b.dot(pixels[i].n) > 4.0 * spread + 1e-6 || pixels[i].y >= bright;
+      const bool is_outlier =
+          pixels[i].y - a - b.dot(pixels[i].n) > 4.0 * spread + 1e-6 || pixels[i].y >= bright;
       changed += is_outlier != bool(outlier[i]);
       outlier[i] = is_outlier;
     }
@@ -134,7 +138,8 @@ LightEstimate EstimateLightDirection(const Image& image, const Circle& circle) {
     }
   }
   const double diffuse_peak = std::max(a + b.norm(), 1e-6);
-  const bool stands_out = weight > 0 && peak_excess > 0.05 * diffuse_peak && peak_excess > 8.0 * spread;
+  const bool stands_out =
+      weight > 0 && peak_excess > 0.05 * diffuse_peak && peak_excess > 8.0 * spread;
   if (stands_out && h.norm() > 0) {
     const Eigen::Vector3d n = h.normalized();
     out.direction = (2.0 * n.dot(kViewDirection) * n - kViewDirection).normalized();

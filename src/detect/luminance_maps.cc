@@ -1,12 +1,12 @@
 // Luminance images for the sphere detector (luminance_maps.h).
 #include "luminance_maps.h"
 
-#include "ctfit/image/color.h"
-
 #include <algorithm>
 #include <cmath>
 #include <opencv2/imgproc.hpp>
 #include <vector>
+
+#include "ctfit/image/color.h"
 
 namespace ctfit::detect_internal {
 
@@ -100,7 +100,8 @@ cv::Mat1f LogLuminance(const cv::Mat1f& lum, double white) {
 // ring crosses: at 24 MP the whole-image smoothing took 1.3 s, the ring's
 // tiles a few hundredths.
 
-RingImages SmoothRing(const Image& image, const Circle& c, double inner, double outer, double white) {
+RingImages SmoothRing(
+    const Image& image, const Circle& c, double inner, double outer, double white) {
   const cv::Rect whole(0, 0, image.width, image.height);
   RingImages ring;
   ring.x0 = std::max(0, int(std::floor(c.cx_px - outer)));
@@ -132,12 +133,14 @@ RingImages SmoothRing(const Image& image, const Circle& c, double inner, double 
   std::vector<cv::Mat1f> tile_lum;
   std::vector<double> noise;
   for (const cv::Rect& t : tiles) {
-    padded_tiles.push_back(cv::Rect(t.x - pad, t.y - pad, t.width + 2 * pad, t.height + 2 * pad) & whole);
+    padded_tiles.push_back(cv::Rect(t.x - pad, t.y - pad, t.width + 2 * pad, t.height + 2 * pad) &
+                           whole);
     tile_lum.push_back(BlockLuminance(image, padded_tiles.back(), 1));
     noise.push_back(NoiseSigma(tile_lum.back()));
   }
   std::nth_element(noise.begin(), noise.begin() + noise.size() / 2, noise.end());
-  const float eps = float(std::max(kLogOffset * white, 3.0 * (noise.empty() ? 0.0 : noise[noise.size() / 2])));
+  const float eps =
+      float(std::max(kLogOffset * white, 3.0 * (noise.empty() ? 0.0 : noise[noise.size() / 2])));
   for (size_t k = 0; k < tiles.size(); ++k) {
     const cv::Rect& t = tiles[k];
     const cv::Rect& padded = padded_tiles[k];
@@ -145,13 +148,15 @@ RingImages SmoothRing(const Image& image, const Circle& c, double inner, double 
     const cv::Rect inside(t.x - padded.x, t.y - padded.y, t.width, t.height);
     const cv::Rect target(t.x - ring.x0, t.y - ring.y0, t.width, t.height);
     cv::Mat1f blurred;
-    cv::GaussianBlur(lum, blurred, cv::Size(0, 0), kSmoothingSigma, kSmoothingSigma, cv::BORDER_REPLICATE);
+    cv::GaussianBlur(
+        lum, blurred, cv::Size(0, 0), kSmoothingSigma, kSmoothingSigma, cv::BORDER_REPLICATE);
     blurred(inside).copyTo(ring.smooth(target));
     cv::Mat1f logged;
     cv::max(lum, 0.0f, logged);
     logged += eps;
     cv::log(logged, logged);
-    cv::GaussianBlur(logged, blurred, cv::Size(0, 0), kSmoothingSigma, kSmoothingSigma, cv::BORDER_REPLICATE);
+    cv::GaussianBlur(
+        logged, blurred, cv::Size(0, 0), kSmoothingSigma, kSmoothingSigma, cv::BORDER_REPLICATE);
     blurred(inside).copyTo(ring.search(target));
   }
   return ring;

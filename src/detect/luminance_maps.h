@@ -25,6 +25,7 @@ struct RingImages {
   cv::Mat1f smooth, search;
   int x0 = 0, y0 = 0;
 };
-RingImages SmoothRing(const Image& image, const Circle& c, double inner, double outer, double white);
+RingImages SmoothRing(
+    const Image& image, const Circle& c, double inner, double outer, double white);
 
 }  // namespace ctfit::detect_internal

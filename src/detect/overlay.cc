@@ -7,7 +7,9 @@
 
 namespace ctfit {
 
-void WriteDetectionOverlay(const std::string& path, const Image& image, const std::vector<DetectedSphere>& spheres) {
+void WriteDetectionOverlay(const std::string& path,
+                           const Image& image,
+                           const std::vector<DetectedSphere>& spheres) {
   std::vector<uint8_t> rgb = ToneMapToSrgb8(image, AutoExposureWhite(image));
   cv::Mat picture(image.height, image.width, CV_8UC3, rgb.data());
   // Sub-pixel drawing: OpenCV takes fixed-point coordinates with `shift`
@@ -18,15 +20,39 @@ void WriteDetectionOverlay(const std::string& path, const Image& image, const st
   for (size_t k = 0; k < spheres.size(); ++k) {
     const Circle& c = spheres[k].circle;
     const cv::Scalar colour = k == 0 ? cv::Scalar(40, 255, 40) : cv::Scalar(255, 200, 0);
-    const cv::Point centre(int(std::lround((c.cx_px - 0.5) * unit)), int(std::lround((c.cy_px - 0.5) * unit)));
-    cv::circle(picture, centre, int(std::lround(c.radius_px * unit)), colour, thickness, cv::LINE_AA, kShift);
+    const cv::Point centre(int(std::lround((c.cx_px - 0.5) * unit)),
+                           int(std::lround((c.cy_px - 0.5) * unit)));
+    cv::circle(picture,
+               centre,
+               int(std::lround(c.radius_px * unit)),
+               colour,
+               thickness,
+               cv::LINE_AA,
+               kShift);
     const int arm = int(std::max(4.0, 0.05 * c.radius_px) * unit);
-    cv::line(picture, centre - cv::Point(arm, 0), centre + cv::Point(arm, 0), colour, thickness, cv::LINE_AA, kShift);
-    cv::line(picture, centre - cv::Point(0, arm), centre + cv::Point(0, arm), colour, thickness, cv::LINE_AA, kShift);
+    cv::line(picture,
+             centre - cv::Point(arm, 0),
+             centre + cv::Point(arm, 0),
+             colour,
+             thickness,
+             cv::LINE_AA,
+             kShift);
+    cv::line(picture,
+             centre - cv::Point(0, arm),
+             centre + cv::Point(0, arm),
+             colour,
+             thickness,
+             cv::LINE_AA,
+             kShift);
     const double font = std::max(0.4, std::min(image.width, image.height) / 600.0);
-    cv::putText(picture, std::to_string(k + 1),
+    cv::putText(picture,
+                std::to_string(k + 1),
                 cv::Point(int(c.cx_px + 0.72 * c.radius_px), int(c.cy_px - 0.72 * c.radius_px)),
-                cv::FONT_HERSHEY_SIMPLEX, font, colour, std::max(1, thickness), cv::LINE_AA);
+                cv::FONT_HERSHEY_SIMPLEX,
+                font,
+                colour,
+                std::max(1, thickness),
+                cv::LINE_AA);
   }
   WriteDisplayImage(path, image.width, image.height, rgb);
 }

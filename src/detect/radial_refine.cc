@@ -19,12 +19,11 @@ double Bilinear(const cv::Mat1f& m, double x, double y) {
     cy = std::min(std::max(cy, 0), m.rows - 1);
     return double(m(cy, cx));
   };
-  return (1 - ay) * ((1 - ax) * at(x0, y0) + ax * at(x0 + 1, y0)) + ay * ((1 - ax) * at(x0, y0 + 1) + ax * at(x0 + 1, y0 + 1));
+  return (1 - ay) * ((1 - ax) * at(x0, y0) + ax * at(x0 + 1, y0)) +
+         ay * ((1 - ax) * at(x0, y0 + 1) + ax * at(x0 + 1, y0 + 1));
 }
 
 }  // namespace
-
-
 
 // Sub-pixel silhouette points along rays from the circle's centre, searched
 // within +-band_px of its radius, on the smoothed luminance. Each ray's edge is
@@ -33,16 +32,26 @@ double Bilinear(const cv::Mat1f& m, double x, double y) {
 // carry an edge is still decided on `smooth`). The derivative's noise level is
 // measured beyond each ray's edge (on the background) unless given: a narrow
 // band has too few such samples.
-EdgeScan RadialEdges(const cv::Mat1f& smooth, const Circle& c, double band_px, double noise,
-                     const EdgeModel* model, const cv::Mat1f* model_image, int peaks_per_ray) {
+EdgeScan RadialEdges(const cv::Mat1f& smooth,
+                     const Circle& c,
+                     double band_px,
+                     double noise,
+                     const EdgeModel* model,
+                     const cv::Mat1f* model_image,
+                     int peaks_per_ray) {
   EdgeScan scan;
-  constexpr double kStep = 0.25;  // px along the ray
+  constexpr double kStep = 0.25;            // px along the ray
   const double margin = model ? 4.0 : 0.0;  // room for the model's window
   const int samples = int(std::ceil(2 * (band_px + margin) / kStep)) + 1;
   scan.rays = std::clamp(int(std::round(2 * M_PI * c.radius_px / 1.5)), 90, 2400);
-  struct Peak { double t, strength; int ray; bool primary; };
+  struct Peak {
+    double t, strength;
+    int ray;
+    bool primary;
+  };
   std::vector<Peak> peaks;
-  std::vector<double> profile(samples + 2), d(samples + 2), model_profile(samples + 2), away_derivatives;
+  std::vector<double> profile(samples + 2), d(samples + 2), model_profile(samples + 2),
+      away_derivatives;
   const double t0 = c.radius_px - band_px - margin - kStep;
   const int first = 1 + int(margin / kStep), last = samples - int(margin / kStep);
   for (int k = 0; k < scan.rays; ++k) {
@@ -59,8 +68,14 @@ EdgeScan RadialEdges(const cv::Mat1f& smooth, const Circle& c, double band_px, d
     double best_d = 0;
     for (int s = 1; s <= samples; ++s) {
       d[s] = (profile[s + 1] - profile[s - 1]) / (2 * kStep);
-      if (!std::isfinite(d[s])) { d[s] = 0; continue; }
-      if (s >= first && s <= last && std::abs(d[s]) > best_d) { best_d = std::abs(d[s]); best = s; }
+      if (!std::isfinite(d[s])) {
+        d[s] = 0;
+        continue;
+      }
+      if (s >= first && s <= last && std::abs(d[s]) > best_d) {
+        best_d = std::abs(d[s]);
+        best = s;
+      }
     }
     if (best <= 1 || best >= samples) continue;
     // The strongest local maxima of |d| on the ray: more than one where a
@@ -74,7 +89,8 @@ EdgeScan RadialEdges(const cv::Mat1f& smooth, const Circle& c, double band_px, d
         if (s != best && v > std::abs(d[s - 1]) && v >= std::abs(d[s + 1])) local.push_back({v, s});
       }
       std::sort(local.begin(), local.end(), std::greater<>());
-      for (size_t j = 0; j < local.size() && int(maxima.size()) < peaks_per_ray; ++j) maxima.push_back(local[j].second);
+      for (size_t j = 0; j < local.size() && int(maxima.size()) < peaks_per_ray; ++j)
+        maxima.push_back(local[j].second);
     }
     if (noise <= 0 && k % 2 == 0) {
       const int away = int(std::ceil((3 * kSmoothingSigma + 1.5) / kStep));
@@ -95,7 +111,8 @@ EdgeScan RadialEdges(const cv::Mat1f& smooth, const Circle& c, double band_px, d
     }
   }
   if (noise <= 0 && !away_derivatives.empty()) {
-    std::nth_element(away_derivatives.begin(), away_derivatives.begin() + away_derivatives.size() / 2,
+    std::nth_element(away_derivatives.begin(),
+                     away_derivatives.begin() + away_derivatives.size() / 2,
                      away_derivatives.end());
     noise = away_derivatives[away_derivatives.size() / 2];
   }
@@ -103,7 +120,8 @@ EdgeScan RadialEdges(const cv::Mat1f& smooth, const Circle& c, double band_px, d
   // Keep rays whose edge stands out: above the derivative's noise and not
   // negligible next to this sphere's strong edges.
   std::vector<double> strengths;
-  for (const Peak& p : peaks) if (p.primary && p.strength > 0) strengths.push_back(p.strength);
+  for (const Peak& p : peaks)
+    if (p.primary && p.strength > 0) strengths.push_back(p.strength);
   if (strengths.empty()) return scan;
   const size_t q = size_t(0.9 * double(strengths.size() - 1));
   std::nth_element(strengths.begin(), strengths.begin() + q, strengths.end());
@@ -127,24 +145,30 @@ EdgeScan RadialEdges(const cv::Mat1f& smooth, const Circle& c, double band_px, d
 // rim, which in linear values is the stronger edge and drags the circle
 // inward on the unlit side (seen on DiLiGenT's ball). first_peaks > 1 offers
 // the first search's consensus fit that many edges per ray.
-std::optional<DetectedSphere> Refine(const cv::Mat1f& search, const cv::Mat1f& smooth, const Circle& guess,
-                                     std::vector<double> bands, const EdgeModel* model, int first_peaks) {
+std::optional<DetectedSphere> Refine(const cv::Mat1f& search,
+                                     const cv::Mat1f& smooth,
+                                     const Circle& guess,
+                                     std::vector<double> bands,
+                                     const EdgeModel* model,
+                                     int first_peaks) {
   Circle c = guess;
   std::optional<CircleFit> fit;
   int rays = 0;
   double noise = 0.0;
   for (size_t i = 0; i < bands.size(); ++i) {
     const bool last = i + 1 == bands.size();
-    const EdgeScan scan =
-        RadialEdges(search, c, bands[i], noise, last ? model : nullptr, &smooth, i == 0 ? first_peaks : 1);
+    const EdgeScan scan = RadialEdges(
+        search, c, bands[i], noise, last ? model : nullptr, &smooth, i == 0 ? first_peaks : 1);
     noise = scan.noise;
     rays = scan.rays;
     // Too few edges on the first, widest search: no circle here worth the
     // narrower ones.
     if (i == 0 && scan.rays_with_edge < 0.15 * scan.rays) return std::nullopt;
     auto next = FitCircleRobust(scan.points, c, /*consensus=*/i == 0);
-    if (!next || next->circle.radius_px <= 2 || !std::isfinite(next->circle.cx_px)) return std::nullopt;
-    if (std::hypot(next->circle.cx_px - c.cx_px, next->circle.cy_px - c.cy_px) > 0.5 * c.radius_px) return std::nullopt;
+    if (!next || next->circle.radius_px <= 2 || !std::isfinite(next->circle.cx_px))
+      return std::nullopt;
+    if (std::hypot(next->circle.cx_px - c.cx_px, next->circle.cy_px - c.cy_px) > 0.5 * c.radius_px)
+      return std::nullopt;
     fit = next;
     c = fit->circle;
   }
@@ -163,7 +187,9 @@ std::optional<DetectedSphere> Refine(const cv::Mat1f& search, const cv::Mat1f& s
 // more), then narrow ones from the refined centre, where rays cross the edge
 // squarely.
 std::vector<double> CoarseBands(double radius) {
-  return {std::max(4.0, 0.15 * radius), std::max(4.0, 0.1 * radius), std::max(3.0, 0.04 * radius),
+  return {std::max(4.0, 0.15 * radius),
+          std::max(4.0, 0.1 * radius),
+          std::max(3.0, 0.04 * radius),
           std::max(2.5, 0.02 * radius)};
 }
 
@@ -173,6 +199,5 @@ const EdgeModel& ProfileEdgeModel() {
   static const EdgeModel model(kProfileSigma);
   return model;
 }
-
 
 }  // namespace ctfit::detect_internal

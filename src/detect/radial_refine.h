@@ -6,8 +6,8 @@
 
 #include <Eigen/Core>
 #include <cmath>
-#include <optional>
 #include <opencv2/core.hpp>
+#include <optional>
 #include <vector>
 
 #include "ctfit/detect/edge_model.h"
@@ -18,19 +18,29 @@ namespace ctfit::detect_internal {
 
 // The total blur of a sampled profile: the smoothing, a pixel's footprint
 // (variance 1/12 in any direction) and bilinear interpolation (about 1/6).
-inline const double kProfileSigma = std::sqrt(kSmoothingSigma * kSmoothingSigma + 1.0 / 12 + 1.0 / 6);
+inline const double kProfileSigma =
+    std::sqrt(kSmoothingSigma * kSmoothingSigma + 1.0 / 12 + 1.0 / 6);
 
 struct EdgeScan {
   std::vector<Eigen::Vector2d> points;
   int rays = 0;
   int rays_with_edge = 0;  // rays whose strongest edge passed (points may hold more per ray)
-  double noise = 0.0;  // median |radial derivative| away from the edges
+  double noise = 0.0;      // median |radial derivative| away from the edges
 };
 
-EdgeScan RadialEdges(const cv::Mat1f& smooth, const Circle& c, double band_px, double noise,
-                     const EdgeModel* model, const cv::Mat1f* model_image, int peaks_per_ray = 1);
-std::optional<DetectedSphere> Refine(const cv::Mat1f& search, const cv::Mat1f& smooth, const Circle& guess,
-                                     std::vector<double> bands, const EdgeModel* model, int first_peaks = 1);
+EdgeScan RadialEdges(const cv::Mat1f& smooth,
+                     const Circle& c,
+                     double band_px,
+                     double noise,
+                     const EdgeModel* model,
+                     const cv::Mat1f* model_image,
+                     int peaks_per_ray = 1);
+std::optional<DetectedSphere> Refine(const cv::Mat1f& search,
+                                     const cv::Mat1f& smooth,
+                                     const Circle& guess,
+                                     std::vector<double> bands,
+                                     const EdgeModel* model,
+                                     int first_peaks = 1);
 std::vector<double> CoarseBands(double radius);
 const EdgeModel& ProfileEdgeModel();
 

@@ -23,7 +23,10 @@ std::vector<Circle> BlobCandidates(const cv::Mat1b& display, double min_r, doubl
   cv::threshold(display, binary, 0, 255, cv::THRESH_BINARY | cv::THRESH_OTSU);
   for (int polarity = 0; polarity < 2; ++polarity) {
     cv::Mat1b region = polarity == 0 ? binary : cv::Mat1b(255 - binary);
-    cv::morphologyEx(region, region, cv::MORPH_OPEN, cv::getStructuringElement(cv::MORPH_ELLIPSE, cv::Size(3, 3)));
+    cv::morphologyEx(region,
+                     region,
+                     cv::MORPH_OPEN,
+                     cv::getStructuringElement(cv::MORPH_ELLIPSE, cv::Size(3, 3)));
     std::vector<std::vector<cv::Point>> contours;
     cv::findContours(region, contours, cv::RETR_EXTERNAL, cv::CHAIN_APPROX_NONE);
     for (const auto& contour : contours) {
@@ -36,7 +39,8 @@ std::vector<Circle> BlobCandidates(const cv::Mat1b& display, double min_r, doubl
       // Contour points are pixel indices; ctfit's centres are at +0.5.
       out.push_back({centre.x + 0.5, centre.y + 0.5, enclosing});
       const cv::Moments mo = cv::moments(contour);
-      if (mo.m00 > 0) out.push_back({mo.m10 / mo.m00 + 0.5, mo.m01 / mo.m00 + 0.5, std::sqrt(area / M_PI)});
+      if (mo.m00 > 0)
+        out.push_back({mo.m10 / mo.m00 + 0.5, mo.m01 / mo.m00 + 0.5, std::sqrt(area / M_PI)});
     }
   }
   return out;
@@ -51,7 +55,8 @@ std::vector<Circle> HoughProposals(const cv::Mat1b& image, double min_r, double 
   const double votes = std::max(10.0, 0.25 * 2 * M_PI * lo);
   cv::HoughCircles(image, found, cv::HOUGH_GRADIENT, 1, std::max(4, lo), 60, votes, lo, hi);
   // An empty result may only mean the threshold was high for this image.
-  if (found.empty()) cv::HoughCircles(image, found, cv::HOUGH_GRADIENT, 1, std::max(4, lo), 30, 0.5 * votes, lo, hi);
+  if (found.empty())
+    cv::HoughCircles(image, found, cv::HOUGH_GRADIENT, 1, std::max(4, lo), 30, 0.5 * votes, lo, hi);
   std::vector<Circle> out;
   // OpenCV puts pixel i's centre at i, ctfit at i + 0.5.
   for (const cv::Vec3f& f : found) out.push_back({f[0] + 0.5, f[1] + 0.5, f[2]});
@@ -77,12 +82,19 @@ bool Duplicates(const Circle& s, const Circle& a) {
 // drop duplicates. Cheap, since the copy is small. Stage 2, at full
 // resolution: a copy pixel covers [i s, (i + 1) s) there, so coordinates
 // scale directly; narrow searches, the last with the model.
-std::vector<DetectedSphere> RefineCandidates(const Image& image, const std::vector<Circle>& candidates,
-                                             const cv::Mat1f& small_search, double white, double scale, double min_r,
-                                             double max_r, const DetectOptions& options, int first_peaks) {
+std::vector<DetectedSphere> RefineCandidates(const Image& image,
+                                             const std::vector<Circle>& candidates,
+                                             const cv::Mat1f& small_search,
+                                             double white,
+                                             double scale,
+                                             double min_r,
+                                             double max_r,
+                                             const DetectOptions& options,
+                                             int first_peaks) {
   std::vector<DetectedSphere> coarse;
   for (const Circle& guess : candidates) {
-    auto s = Refine(small_search, small_search, guess, CoarseBands(guess.radius_px), nullptr, first_peaks);
+    auto s = Refine(
+        small_search, small_search, guess, CoarseBands(guess.radius_px), nullptr, first_peaks);
     if (!s) continue;
     const double support = double(s->edge_points) / s->rays;
     // Loose here: the copy only has to bring the search within reach of
@@ -111,7 +123,8 @@ std::vector<DetectedSphere> RefineCandidates(const Image& image, const std::vect
     // Room for the model's window and the smoothing, and for the circle
     // moving a few pixels between searches.
     const double reach = band + 4.0 + 4 * kSmoothingSigma + 4.0;
-    const RingImages ring = SmoothRing(image, guess, guess.radius_px - reach, guess.radius_px + reach, white);
+    const RingImages ring =
+        SmoothRing(image, guess, guess.radius_px - reach, guess.radius_px + reach, white);
     if (ring.smooth.empty()) continue;
     const Circle local{guess.cx_px - ring.x0, guess.cy_px - ring.y0, guess.radius_px};
     auto refined = Refine(ring.search, ring.smooth, local, {band, 3.0, 2.0}, &model, first_peaks);
@@ -130,7 +143,8 @@ std::vector<DetectedSphere> RefineCandidates(const Image& image, const std::vect
 }  // namespace
 
 void DetectOptions::Check() const {
-  if (min_radius_px < 0 || max_radius_px < 0 || (max_radius_px > 0 && max_radius_px < min_radius_px)) {
+  if (min_radius_px < 0 || max_radius_px < 0 ||
+      (max_radius_px > 0 && max_radius_px < min_radius_px)) {
     throw std::invalid_argument("radius range [" + std::to_string(min_radius_px) + ", " +
                                 std::to_string(max_radius_px) + "] px is empty or negative");
   }
@@ -143,19 +157,27 @@ std::optional<DetectedSphere> RefineSphere(const Image& image, const Circle& gue
   std::vector<double> bands = CoarseBands(guess.radius_px);
   bands.push_back(2.0);
   const cv::Mat1f lum = BlockLuminance(image, cv::Rect(0, 0, image.width, image.height), 1);
-  return Refine(Smooth(LogLuminance(lum, std::max(1e-6, Percentile(lum, 0.995)))), Smooth(lum), guess, bands, &model);
+  return Refine(Smooth(LogLuminance(lum, std::max(1e-6, Percentile(lum, 0.995)))),
+                Smooth(lum),
+                guess,
+                bands,
+                &model);
 }
 
 std::vector<DetectedSphere> DetectSpheres(const Image& image, const DetectOptions& options) {
   options.Check();
   // The copy Hough and the first refinement run on: whole-pixel blocks, so
   // copy coordinates map to the image by one factor.
-  const int factor = std::max(1, int(std::floor(double(std::max(image.width, image.height)) / options.hough_max_side)));
+  const int factor = std::max(
+      1, int(std::floor(double(std::max(image.width, image.height)) / options.hough_max_side)));
   const double scale = factor;
-  const cv::Mat1f small_lum = BlockLuminance(image, cv::Rect(0, 0, image.width, image.height), factor);
-  const cv::Mat1b display = ToneMapForHough(small_lum, std::max(1e-6, Percentile(small_lum, 0.995)));
+  const cv::Mat1f small_lum =
+      BlockLuminance(image, cv::Rect(0, 0, image.width, image.height), factor);
+  const cv::Mat1b display =
+      ToneMapForHough(small_lum, std::max(1e-6, Percentile(small_lum, 0.995)));
   const double shorter = std::min(image.width, image.height);
-  const double min_r = options.min_radius_px > 0 ? options.min_radius_px : std::max(8.0, 0.02 * shorter);
+  const double min_r =
+      options.min_radius_px > 0 ? options.min_radius_px : std::max(8.0, 0.02 * shorter);
   const double max_r = options.max_radius_px > 0 ? options.max_radius_px : 0.6 * shorter;
 
   cv::Mat1b blurred;
@@ -167,13 +189,19 @@ std::vector<DetectedSphere> DetectSpheres(const Image& image, const DetectOption
   // segmentation (largest regions first), Hough on a coarse copy where
   // background texture averages out (large spheres), Hough on the copy.
   std::vector<Circle> blobs = BlobCandidates(blurred, min_r_small, max_r_small);
-  std::sort(blobs.begin(), blobs.end(), [](const Circle& a, const Circle& b) { return a.radius_px > b.radius_px; });
+  std::sort(blobs.begin(), blobs.end(), [](const Circle& a, const Circle& b) {
+    return a.radius_px > b.radius_px;
+  });
   std::vector<Circle> coarse_hough;
   constexpr int kCoarseSide = 160;
   if (std::max(blurred.cols, blurred.rows) > 1.5 * kCoarseSide) {
     const double f = double(std::max(blurred.cols, blurred.rows)) / kCoarseSide;
     cv::Mat1b tiny;
-    cv::resize(display, tiny, cv::Size(int(std::round(blurred.cols / f)), int(std::round(blurred.rows / f))), 0, 0,
+    cv::resize(display,
+               tiny,
+               cv::Size(int(std::round(blurred.cols / f)), int(std::round(blurred.rows / f))),
+               0,
+               0,
                cv::INTER_AREA);
     cv::GaussianBlur(tiny, tiny, cv::Size(0, 0), 1.0);
     const double lo = std::max(8.0, min_r_small / f);
@@ -188,7 +216,8 @@ std::vector<DetectedSphere> DetectSpheres(const Image& image, const DetectOption
   const std::vector<Circle>* sources[] = {&blobs, &coarse_hough, &fine_hough};
   const size_t quota[] = {6, 6, 16};
   for (int k = 0; k < 3; ++k) {
-    for (size_t i = 0; i < std::min(quota[k], sources[k]->size()); ++i) proposals.push_back((*sources[k])[i]);
+    for (size_t i = 0; i < std::min(quota[k], sources[k]->size()); ++i)
+      proposals.push_back((*sources[k])[i]);
   }
   std::vector<Circle> candidates;
   constexpr size_t max_candidates = 24;
@@ -204,14 +233,15 @@ std::vector<DetectedSphere> DetectSpheres(const Image& image, const DetectOption
 
   const double white = std::max(1e-6, Percentile(small_lum, 0.995));
   const cv::Mat1f small_search = Smooth(LogLuminance(small_lum, white));
-  std::vector<DetectedSphere> accepted = RefineCandidates(image, candidates, small_search, white, scale, min_r, max_r,
-                                                          options, 1);
+  std::vector<DetectedSphere> accepted =
+      RefineCandidates(image, candidates, small_search, white, scale, min_r, max_r, options, 1);
   // Nothing survived: a mirror ball's reflections can outshine the little
   // rim it shows on most rays. Try again, offering the consensus fits the
   // three strongest edges per ray (only here: where the strongest edge is
   // the rim, the extra ones can only add wrong consensus).
   if (accepted.empty()) {
-    accepted = RefineCandidates(image, candidates, small_search, white, scale, min_r, max_r, options, 3);
+    accepted =
+        RefineCandidates(image, candidates, small_search, white, scale, min_r, max_r, options, 3);
   }
   std::sort(accepted.begin(), accepted.end(), MoreEvidence);
   // The best circle is what the user photographed; a further one must look
@@ -220,7 +250,8 @@ std::vector<DetectedSphere> DetectSpheres(const Image& image, const DetectOption
   std::vector<DetectedSphere> out;
   for (const DetectedSphere& s : accepted) {
     const double support = double(s.edge_points) / s.rays;
-    if (out.empty() || (support >= options.min_support_extra && s.residual_px <= options.max_residual_extra_px)) {
+    if (out.empty() ||
+        (support >= options.min_support_extra && s.residual_px <= options.max_residual_extra_px)) {
       out.push_back(s);
     }
   }
@@ -230,25 +261,35 @@ std::vector<DetectedSphere> DetectSpheres(const Image& image, const DetectOption
 DetectedSphere SphereFromMask(const Image& mask) {
   cv::Mat1b inside(mask.height, mask.width);
   for (int row = 0; row < mask.height; ++row)
-    for (int col = 0; col < mask.width; ++col) inside(row, col) = mask.At(col, row)[0] > 0.5f ? 1 : 0;
+    for (int col = 0; col < mask.width; ++col)
+      inside(row, col) = mask.At(col, row)[0] > 0.5f ? 1 : 0;
   cv::Mat labels, stats, centroids;
   const int n = cv::connectedComponentsWithStats(inside, labels, stats, centroids, 8, CV_32S);
   int best = -1;
   for (int i = 1; i < n; ++i) {
-    if (best < 0 || stats.at<int>(i, cv::CC_STAT_AREA) > stats.at<int>(best, cv::CC_STAT_AREA)) best = i;
+    if (best < 0 || stats.at<int>(i, cv::CC_STAT_AREA) > stats.at<int>(best, cv::CC_STAT_AREA))
+      best = i;
   }
   if (best < 0 || stats.at<int>(best, cv::CC_STAT_AREA) < 30) {
-    throw std::runtime_error(mask.path + ": mask marks no region (expected a disc of values > 0.5)");
+    throw std::runtime_error(mask.path +
+                             ": mask marks no region (expected a disc of values > 0.5)");
   }
   // Area and centroid of the pixel centres inside: a good start for a disc.
   const double area = stats.at<int>(best, cv::CC_STAT_AREA);
-  const Circle guess{centroids.at<double>(best, 0) + 0.5, centroids.at<double>(best, 1) + 0.5, std::sqrt(area / M_PI)};
+  const Circle guess{centroids.at<double>(best, 0) + 0.5,
+                     centroids.at<double>(best, 1) + 0.5,
+                     std::sqrt(area / M_PI)};
   cv::Mat1f region(mask.height, mask.width);
   for (int row = 0; row < mask.height; ++row)
-    for (int col = 0; col < mask.width; ++col) region(row, col) = labels.at<int>(row, col) == best ? 1.0f : 0.0f;
+    for (int col = 0; col < mask.width; ++col)
+      region(row, col) = labels.at<int>(row, col) == best ? 1.0f : 0.0f;
   const EdgeModel& model = ProfileEdgeModel();
   const cv::Mat1f smooth_region = Smooth(region);
-  auto refined = Refine(smooth_region, smooth_region, guess, {std::max(3.0, 0.05 * guess.radius_px), 2.5, 2.0}, &model);
+  auto refined = Refine(smooth_region,
+                        smooth_region,
+                        guess,
+                        {std::max(3.0, 0.05 * guess.radius_px), 2.5, 2.0},
+                        &model);
   if (!refined || double(refined->edge_points) / refined->rays < 0.5) {
     throw std::runtime_error(mask.path + ": the mask's region is not a disc");
   }

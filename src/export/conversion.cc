@@ -15,7 +15,6 @@
 namespace ctfit {
 namespace {
 
-
 // GGX (Trowbridge-Reitz), normalised: D = a^2 / (pi ((n.h)^2 (a^2 - 1) + 1)^2).
 double GgxD(double n_dot_h, double alpha) {
   if (n_dot_h <= 0) return 0.0;
@@ -53,7 +52,9 @@ double Schlick(double f0, double cos_theta) {
 // uniform for half of them and within about 2 alpha of l's mirror direction
 // for the other half, where a sharp lobe lives. The fit and the stated
 // mismatch use this one distribution (with different seeds).
-std::vector<std::pair<Eigen::Vector3d, Eigen::Vector3d>> SamplePairs(double alpha, int count, unsigned seed) {
+std::vector<std::pair<Eigen::Vector3d, Eigen::Vector3d>> SamplePairs(double alpha,
+                                                                     int count,
+                                                                     unsigned seed) {
   std::mt19937 rng(seed);
   std::uniform_real_distribution<double> u(0.0, 1.0);
   auto direction = [&] {
@@ -67,7 +68,8 @@ std::vector<std::pair<Eigen::Vector3d, Eigen::Vector3d>> SamplePairs(double alph
     Eigen::Vector3d v = direction();
     if (out.size() % 2 == 0) {
       const Eigen::Vector3d mirror(-l.x(), -l.y(), l.z());
-      v = (mirror + 2.0 * std::max(alpha, 0.01) * Eigen::Vector3d(u(rng) - 0.5, u(rng) - 0.5, 0)).normalized();
+      v = (mirror + 2.0 * std::max(alpha, 0.01) * Eigen::Vector3d(u(rng) - 0.5, u(rng) - 0.5, 0))
+              .normalized();
       if (v.z() <= 0) continue;
     }
     out.emplace_back(l, v);
@@ -80,7 +82,7 @@ struct ReflectanceResidual {
   TargetModel model;
   const std::vector<std::pair<Eigen::Vector3d, Eigen::Vector3d>>* pairs;
   std::vector<Eigen::Vector3d> reference;  // ctfit's f (n.l)(n.v) per pair
-  double scale;                   // 1 / RMS of the reference
+  double scale;                            // 1 / RMS of the reference
 
   // x = (alpha, specular k, albedo factor b); alpha fixed (= m) for
   // roughplastic. Residuals: the RGB difference of f (n.l)(n.v) per pair.
@@ -112,14 +114,19 @@ constexpr int kMismatchPairs = 100000;
 
 const char* TargetModelName(TargetModel t) {
   switch (t) {
-    case TargetModel::kGltf: return "gltf-pbr-metallic-roughness (GGX, Smith, Schlick)";
-    case TargetModel::kStandardSurface: return "standard-surface (GGX, Smith, exact dielectric Fresnel)";
-    case TargetModel::kRoughPlastic: return "mitsuba-roughplastic (Beckmann, Smith, exact dielectric Fresnel)";
+    case TargetModel::kGltf:
+      return "gltf-pbr-metallic-roughness (GGX, Smith, Schlick)";
+    case TargetModel::kStandardSurface:
+      return "standard-surface (GGX, Smith, exact dielectric Fresnel)";
+    case TargetModel::kRoughPlastic:
+      return "mitsuba-roughplastic (Beckmann, Smith, exact dielectric Fresnel)";
   }
   return "?";
 }
 
-Eigen::Vector3d CtfitReflectance(const Material& material, const Eigen::Vector3d& l, const Eigen::Vector3d& v) {
+Eigen::Vector3d CtfitReflectance(const Material& material,
+                                 const Eigen::Vector3d& l,
+                                 const Eigen::Vector3d& v) {
   const Eigen::Vector3d n(0, 0, 1);
   if (l.z() <= 0 || v.z() <= 0) return Eigen::Vector3d::Zero();
   const ShadingCosines<double> c = ComputeShadingCosines<double>(n, l, v);
@@ -128,7 +135,9 @@ Eigen::Vector3d CtfitReflectance(const Material& material, const Eigen::Vector3d
   return material.kd * c.n_dot_l + material.ks * s;
 }
 
-Eigen::Vector3d TargetReflectance(const TargetParameters& p, const Eigen::Vector3d& l, const Eigen::Vector3d& v) {
+Eigen::Vector3d TargetReflectance(const TargetParameters& p,
+                                  const Eigen::Vector3d& l,
+                                  const Eigen::Vector3d& v) {
   if (l.z() <= 0 || v.z() <= 0) return Eigen::Vector3d::Zero();
   const Eigen::Vector3d h = (l + v).normalized();
   const double nl = l.z(), nv = v.z(), nh = h.z(), vh = std::max(0.0, v.dot(h));
@@ -186,19 +195,22 @@ TargetParameters ConvertMaterial(const Material& coloured, TargetModel target) {
   problem.AddResidualBlock(
       new ceres::NumericDiffCostFunction<ReflectanceResidual, ceres::CENTRAL, ceres::DYNAMIC, 3>(
           functor, ceres::TAKE_OWNERSHIP, int(3 * pairs.size())),
-      nullptr, x);
+      nullptr,
+      x);
   problem.SetParameterLowerBound(x, 0, 1e-3);
   problem.SetParameterUpperBound(x, 0, 1.0);
   problem.SetParameterLowerBound(x, 1, 0.0);
   problem.SetParameterLowerBound(x, 2, 0.0);
-  if (target == TargetModel::kRoughPlastic) problem.SetManifold(x, new ceres::SubsetManifold(3, {0}));
+  if (target == TargetModel::kRoughPlastic)
+    problem.SetManifold(x, new ceres::SubsetManifold(3, {0}));
   ceres::Solver::Options options;
   options.linear_solver_type = ceres::DENSE_QR;
   options.max_num_iterations = 100;
   options.logging_type = ceres::SILENT;
   options.num_threads = 1;
   ceres::Solver::Summary summary;
-  if (material.ks.x() > 0 || target != TargetModel::kRoughPlastic) ceres::Solve(options, &problem, &summary);
+  if (material.ks.x() > 0 || target != TargetModel::kRoughPlastic)
+    ceres::Solve(options, &problem, &summary);
 
   TargetParameters p = functor->Parameters(x);
   p.roughness = target == TargetModel::kRoughPlastic ? p.alpha : std::sqrt(p.alpha);
@@ -206,12 +218,16 @@ TargetParameters ConvertMaterial(const Material& coloured, TargetModel target) {
   p.exact_specular_factor = 4.0 * M_PI;
   // The stated mismatch: a fixed, large sample of MeasureMismatch's pairs
   // (tests check it with other seeds).
-  if (coloured.colored_specular && material.ks.x() > 0) p.specular_tint = coloured.ks / material.ks.x();
+  if (coloured.colored_specular && material.ks.x() > 0)
+    p.specular_tint = coloured.ks / material.ks.x();
   p.mismatch = MeasureMismatch(coloured, p, kMismatchPairs, 1);
   return p;
 }
 
-double MeasureMismatch(const Material& material, const TargetParameters& p, int count, unsigned seed) {
+double MeasureMismatch(const Material& material,
+                       const TargetParameters& p,
+                       int count,
+                       unsigned seed) {
   double diff2 = 0.0, ref2 = 0.0;
   for (const auto& [l, v] : SamplePairs(material.m, count, seed)) {
     // Weighted by n.v as well as n.l: f (n.l)(n.v) is the flux a pair of

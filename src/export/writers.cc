@@ -30,13 +30,15 @@ std::string Rgb(const Eigen::Vector3d& c, const char* sep = ", ") {
 
 // Base colours above 1 are not physical and most renderers clamp them; the
 // export clamps and says so.
-Eigen::Vector3d ClampedAlbedo(const TargetParameters& p) { return p.albedo.cwiseMin(1.0).cwiseMax(0.0); }
+Eigen::Vector3d ClampedAlbedo(const TargetParameters& p) {
+  return p.albedo.cwiseMin(1.0).cwiseMax(0.0);
+}
 
 std::string Provenance(const Material& m, const TargetParameters& p) {
   std::ostringstream s;
   s << "ctfit " << kCtfitVersion << ": Cook-Torrance m=" << Num(m.m) << " eta=" << Num(m.eta)
-    << " ks=" << FormatKs(m, 6)
-    << " kd=(" << Rgb(m.kd) << ") fresnel_angle=" << FresnelAngleName(m.fresnel_angle) << "; target "
+    << " ks=" << FormatKs(m, 6) << " kd=(" << Rgb(m.kd)
+    << ") fresnel_angle=" << FresnelAngleName(m.fresnel_angle) << "; target "
     << TargetModelName(p.model) << "; relative RMS mismatch of f*cos " << Num(p.mismatch)
     << " (docs/conventions.md, Exports)";
   if ((p.albedo.array() > 1.0).any()) s << "; albedo above 1 clamped";
@@ -47,7 +49,8 @@ std::string Base64(const std::vector<uint8_t>& data) {
   static const char* k = "ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
   std::string out;
   for (size_t i = 0; i < data.size(); i += 3) {
-    const uint32_t b = (uint32_t(data[i]) << 16) | (i + 1 < data.size() ? uint32_t(data[i + 1]) << 8 : 0) |
+    const uint32_t b = (uint32_t(data[i]) << 16) |
+                       (i + 1 < data.size() ? uint32_t(data[i + 1]) << 8 : 0) |
                        (i + 2 < data.size() ? uint32_t(data[i + 2]) : 0);
     out += k[(b >> 18) & 63];
     out += k[(b >> 12) & 63];
@@ -71,40 +74,54 @@ ExportFormat ParseExportFormat(const std::string& name) {
   if (name == "mitsuba") return ExportFormat::kMitsuba;
   if (name == "materialx") return ExportFormat::kMaterialX;
   if (name == "blender") return ExportFormat::kBlender;
-  throw std::invalid_argument("unknown export format '" + name + "' (gltf, mitsuba, materialx, blender)");
+  throw std::invalid_argument("unknown export format '" + name +
+                              "' (gltf, mitsuba, materialx, blender)");
 }
 
 const char* ExportFormatName(ExportFormat f) {
   switch (f) {
-    case ExportFormat::kGltf: return "gltf";
-    case ExportFormat::kMitsuba: return "mitsuba";
-    case ExportFormat::kMaterialX: return "materialx";
-    case ExportFormat::kBlender: return "blender";
+    case ExportFormat::kGltf:
+      return "gltf";
+    case ExportFormat::kMitsuba:
+      return "mitsuba";
+    case ExportFormat::kMaterialX:
+      return "materialx";
+    case ExportFormat::kBlender:
+      return "blender";
   }
   return "?";
 }
 
 const char* ExportExtension(ExportFormat f) {
   switch (f) {
-    case ExportFormat::kGltf: return ".gltf";
-    case ExportFormat::kMitsuba: return ".xml";
-    case ExportFormat::kMaterialX: return ".mtlx";
-    case ExportFormat::kBlender: return ".py";
+    case ExportFormat::kGltf:
+      return ".gltf";
+    case ExportFormat::kMitsuba:
+      return ".xml";
+    case ExportFormat::kMaterialX:
+      return ".mtlx";
+    case ExportFormat::kBlender:
+      return ".py";
   }
   return "";
 }
 
 TargetModel TargetFor(ExportFormat f) {
   switch (f) {
-    case ExportFormat::kGltf: return TargetModel::kGltf;
-    case ExportFormat::kMitsuba: return TargetModel::kRoughPlastic;
+    case ExportFormat::kGltf:
+      return TargetModel::kGltf;
+    case ExportFormat::kMitsuba:
+      return TargetModel::kRoughPlastic;
     case ExportFormat::kMaterialX:
-    case ExportFormat::kBlender: return TargetModel::kStandardSurface;
+    case ExportFormat::kBlender:
+      return TargetModel::kStandardSurface;
   }
   return TargetModel::kGltf;
 }
 
-std::string GltfDocument(const Material& material, const TargetParameters& p, const std::string& name) {
+std::string GltfDocument(const Material& material,
+                         const TargetParameters& p,
+                         const std::string& name) {
   // A UV sphere of radius 1: positions and normals (float32), triangle
   // indices (uint16), one buffer.
   constexpr int kRings = 24, kSegments = 48;
@@ -137,7 +154,8 @@ std::string GltfDocument(const Material& material, const TargetParameters& p, co
   const size_t vertices = positions.size() / 3;
 
   const Eigen::Vector3d base = ClampedAlbedo(p);
-  const double specular_factor = std::min(p.specular, 1.0), specular_color = std::max(p.specular, 1.0);
+  const double specular_factor = std::min(p.specular, 1.0),
+               specular_color = std::max(p.specular, 1.0);
   json m;
   m["name"] = name;
   m["pbrMetallicRoughness"] = {{"baseColorFactor", {base.x(), base.y(), base.z(), 1.0}},
@@ -145,8 +163,9 @@ std::string GltfDocument(const Material& material, const TargetParameters& p, co
                                {"roughnessFactor", std::clamp(p.roughness, 0.0, 1.0)}};
   m["extensions"]["KHR_materials_ior"] = {{"ior", p.ior}};
   const Eigen::Vector3d color = specular_color * p.specular_tint;
-  m["extensions"]["KHR_materials_specular"] = {{"specularFactor", specular_factor},
-                                               {"specularColorFactor", {color.x(), color.y(), color.z()}}};
+  m["extensions"]["KHR_materials_specular"] = {
+      {"specularFactor", specular_factor},
+      {"specularColorFactor", {color.x(), color.y(), color.z()}}};
   m["extras"]["ctfit"] = {{"provenance", Provenance(material, p)},
                           {"mismatch", p.mismatch},
                           {"alpha", p.alpha},
@@ -157,30 +176,50 @@ std::string GltfDocument(const Material& material, const TargetParameters& p, co
   doc["scene"] = 0;
   doc["scenes"] = json::array({{{"nodes", {0}}}});
   doc["nodes"] = json::array({{{"name", name + "_sphere"}, {"mesh", 0}}});
-  doc["meshes"] = json::array(
-      {{{"name", "sphere"},
-        {"primitives", json::array({{{"attributes", {{"POSITION", 0}, {"NORMAL", 1}}}, {"indices", 2}, {"material", 0}}})}}});
+  doc["meshes"] = json::array({{{"name", "sphere"},
+                                {"primitives",
+                                 json::array({{{"attributes", {{"POSITION", 0}, {"NORMAL", 1}}},
+                                               {"indices", 2},
+                                               {"material", 0}}})}}});
   doc["materials"] = json::array({m});
   doc["accessors"] = json::array(
-      {{{"bufferView", 0}, {"componentType", 5126}, {"count", vertices}, {"type", "VEC3"},
-        {"min", {-1.0, -1.0, -1.0}}, {"max", {1.0, 1.0, 1.0}}},
+      {{{"bufferView", 0},
+        {"componentType", 5126},
+        {"count", vertices},
+        {"type", "VEC3"},
+        {"min", {-1.0, -1.0, -1.0}},
+        {"max", {1.0, 1.0, 1.0}}},
        {{"bufferView", 1}, {"componentType", 5126}, {"count", vertices}, {"type", "VEC3"}},
-       {{"bufferView", 2}, {"componentType", 5123}, {"count", indices.size()}, {"type", "SCALAR"}}});
+       {{"bufferView", 2},
+        {"componentType", 5123},
+        {"count", indices.size()},
+        {"type", "SCALAR"}}});
   doc["bufferViews"] = json::array(
       {{{"buffer", 0}, {"byteOffset", 0}, {"byteLength", normals_offset}, {"target", 34962}},
-       {{"buffer", 0}, {"byteOffset", normals_offset}, {"byteLength", indices_offset - normals_offset}, {"target", 34962}},
-       {{"buffer", 0}, {"byteOffset", indices_offset}, {"byteLength", indices.size() * 2}, {"target", 34963}}});
-  doc["buffers"] = json::array(
-      {{{"byteLength", buffer.size()}, {"uri", "data:application/octet-stream;base64," + Base64(buffer)}}});
+       {{"buffer", 0},
+        {"byteOffset", normals_offset},
+        {"byteLength", indices_offset - normals_offset},
+        {"target", 34962}},
+       {{"buffer", 0},
+        {"byteOffset", indices_offset},
+        {"byteLength", indices.size() * 2},
+        {"target", 34963}}});
+  doc["buffers"] =
+      json::array({{{"byteLength", buffer.size()},
+                    {"uri", "data:application/octet-stream;base64," + Base64(buffer)}}});
   return doc.dump(2) + "\n";
 }
 
-std::string MitsubaXml(const Material& material, const TargetParameters& p, const std::string& name) {
+std::string MitsubaXml(const Material& material,
+                       const TargetParameters& p,
+                       const std::string& name) {
   std::ostringstream s;
   s << "<?xml version=\"1.0\" encoding=\"utf-8\"?>\n"
     << "<!-- " << Provenance(material, p) << " -->\n"
-    << "<!-- alpha = m exactly (Mitsuba's Beckmann alpha is the RMS slope); specular_reflectance is 4 pi ks ("
-    << Rgb(4 * M_PI * material.ks) << ") refitted for Smith G and Fresnel at v.h; diffuse_reflectance is pi kd refitted "
+    << "<!-- alpha = m exactly (Mitsuba's Beckmann alpha is the RMS slope); specular_reflectance "
+       "is 4 pi ks ("
+    << Rgb(4 * M_PI * material.ks)
+    << ") refitted for Smith G and Fresnel at v.h; diffuse_reflectance is pi kd refitted "
        "for the interface's transmission -->\n"
     << "<scene version=\"3.0.0\">\n"
     << "  <bsdf type=\"roughplastic\" id=\"" << name << "\">\n"
@@ -190,24 +229,30 @@ std::string MitsubaXml(const Material& material, const TargetParameters& p, cons
     << "    <float name=\"ext_ior\" value=\"1\"/>\n"
     << "    <boolean name=\"nonlinear\" value=\"false\"/>\n"
     << "    <rgb name=\"diffuse_reflectance\" value=\"" << Rgb(ClampedAlbedo(p)) << "\"/>\n"
-    << "    <rgb name=\"specular_reflectance\" value=\"" << Rgb(p.specular * p.specular_tint) << "\"/>\n"
+    << "    <rgb name=\"specular_reflectance\" value=\"" << Rgb(p.specular * p.specular_tint)
+    << "\"/>\n"
     << "  </bsdf>\n"
     << "</scene>\n";
   return s.str();
 }
 
-std::string MaterialXDocument(const Material& material, const TargetParameters& p, const std::string& name) {
+std::string MaterialXDocument(const Material& material,
+                              const TargetParameters& p,
+                              const std::string& name) {
   std::ostringstream s;
   s << "<?xml version=\"1.0\"?>\n"
     << "<!-- " << Provenance(material, p) << " -->\n"
     << "<materialx version=\"1.38\">\n"
     << "  <standard_surface name=\"SR_" << name << "\" type=\"surfaceshader\">\n"
     << "    <input name=\"base\" type=\"float\" value=\"1\"/>\n"
-    << "    <input name=\"base_color\" type=\"color3\" value=\"" << Rgb(ClampedAlbedo(p), ",") << "\"/>\n"
+    << "    <input name=\"base_color\" type=\"color3\" value=\"" << Rgb(ClampedAlbedo(p), ",")
+    << "\"/>\n"
     << "    <input name=\"metalness\" type=\"float\" value=\"0\"/>\n"
     << "    <input name=\"specular\" type=\"float\" value=\"" << Num(p.specular) << "\"/>\n"
-    << "    <input name=\"specular_color\" type=\"color3\" value=\"" << Rgb(p.specular_tint, ",") << "\"/>\n"
-    << "    <input name=\"specular_roughness\" type=\"float\" value=\"" << Num(std::clamp(p.roughness, 0.0, 1.0)) << "\"/>\n"
+    << "    <input name=\"specular_color\" type=\"color3\" value=\"" << Rgb(p.specular_tint, ",")
+    << "\"/>\n"
+    << "    <input name=\"specular_roughness\" type=\"float\" value=\""
+    << Num(std::clamp(p.roughness, 0.0, 1.0)) << "\"/>\n"
     << "    <input name=\"specular_IOR\" type=\"float\" value=\"" << Num(p.ior) << "\"/>\n"
     << "  </standard_surface>\n"
     << "  <surfacematerial name=\"" << name << "\" type=\"material\">\n"
@@ -217,19 +262,24 @@ std::string MaterialXDocument(const Material& material, const TargetParameters& 
   return s.str();
 }
 
-std::string BlenderScript(const Material& material, const TargetParameters& p, const std::string& name) {
+std::string BlenderScript(const Material& material,
+                          const TargetParameters& p,
+                          const std::string& name) {
   const Eigen::Vector3d base = ClampedAlbedo(p);
   std::ostringstream s;
-  s << "# Creates the ctfit material '" << name << "' (Principled BSDF). Run: blender -b --python THIS.py\n"
+  s << "# Creates the ctfit material '" << name
+    << "' (Principled BSDF). Run: blender -b --python THIS.py\n"
     << "# " << Provenance(material, p) << "\n"
     << "import bpy\n\n"
     << "NAME = " << nlohmann::json(name).dump() << "\n"
     << "BASE_COLOR = (" << Rgb(base) << ", 1.0)\n"
-    << "ROUGHNESS = " << Num(std::clamp(p.roughness, 0.0, 1.0)) << "  # GGX alpha = roughness^2 = " << Num(p.alpha) << "\n"
+    << "ROUGHNESS = " << Num(std::clamp(p.roughness, 0.0, 1.0))
+    << "  # GGX alpha = roughness^2 = " << Num(p.alpha) << "\n"
     << "IOR = " << Num(p.ior) << "\n"
     << "SPECULAR_SCALE = " << Num(p.specular) << "  # the specular layer's weight, 1 = physical\n"
     << "F0 = " << Num(p.f0) << "\n"
-    << "SPECULAR_TINT = (" << Rgb(p.specular_tint) << ", 1.0)  # ks per channel over its luminance\n\n"
+    << "SPECULAR_TINT = (" << Rgb(p.specular_tint)
+    << ", 1.0)  # ks per channel over its luminance\n\n"
     << "material = bpy.data.materials.get(NAME) or bpy.data.materials.new(NAME)\n"
     << "material.use_nodes = True\n"
     << "bsdf = material.node_tree.nodes.get(\"Principled BSDF\")\n"
@@ -254,10 +304,14 @@ std::string BlenderScript(const Material& material, const TargetParameters& p, c
 std::string ExportText(ExportFormat f, const Material& material, const std::string& name) {
   const TargetParameters p = ConvertMaterial(material, TargetFor(f));
   switch (f) {
-    case ExportFormat::kGltf: return GltfDocument(material, p, name);
-    case ExportFormat::kMitsuba: return MitsubaXml(material, p, name);
-    case ExportFormat::kMaterialX: return MaterialXDocument(material, p, name);
-    case ExportFormat::kBlender: return BlenderScript(material, p, name);
+    case ExportFormat::kGltf:
+      return GltfDocument(material, p, name);
+    case ExportFormat::kMitsuba:
+      return MitsubaXml(material, p, name);
+    case ExportFormat::kMaterialX:
+      return MaterialXDocument(material, p, name);
+    case ExportFormat::kBlender:
+      return BlenderScript(material, p, name);
   }
   return "";
 }

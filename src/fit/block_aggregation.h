@@ -32,13 +32,16 @@ namespace ctfit::fit_internal {
 struct BlockMember {
   Eigen::Vector3d n;  // unit normal at the pixel's centre
   double n_dot_l;
-  double value[3];    // divided by the light's intensity
+  double value[3];  // divided by the light's intensity
 };
 
 class BlockRule {
  public:
   // l, h: the light and half vector the block is judged under.
-  BlockRule(const Material& material, const Eigen::Vector3d& l, const Eigen::Vector3d& h, double tolerance)
+  BlockRule(const Material& material,
+            const Eigen::Vector3d& l,
+            const Eigen::Vector3d& h,
+            double tolerance)
       : material_(material),
         ks_(material.ks.maxCoeff()),
         l_(l),
@@ -48,7 +51,10 @@ class BlockRule {
 
   // Appends the block's sample to `out` and returns true if the rule takes
   // it; `members`: all k^2 pixels of the block, each selected and unsaturated.
-  bool Aggregate(const std::vector<BlockMember>& members, int col, int row, PixelSamples* out) const {
+  bool Aggregate(const std::vector<BlockMember>& members,
+                 int col,
+                 int row,
+                 PixelSamples* out) const {
     Eigen::Vector3d n_sum = Eigen::Vector3d::Zero();
     double n_dot_l = 0.0, value[3] = {0, 0, 0};
     bool lit = false, dark = false;
@@ -58,7 +64,8 @@ class BlockRule {
       n_dot_l += m.n_dot_l;
       (m.n_dot_l > 1e-3 ? lit : dark) = true;
       const double nh = m.n.dot(h_);
-      min_tan2 = std::min(min_tan2, nh > 0 ? (1.0 - nh * nh) / (nh * nh) : std::numeric_limits<double>::infinity());
+      min_tan2 = std::min(
+          min_tan2, nh > 0 ? (1.0 - nh * nh) / (nh * nh) : std::numeric_limits<double>::infinity());
       for (int c = 0; c < 3; ++c) value[c] += m.value[c];
     }
     if (members.size() < 2 || (lit && dark)) return false;
@@ -70,7 +77,8 @@ class BlockRule {
       double specular = 0.0;
       for (const BlockMember& m : members) specular += SpecularAt(m.n);
       const double brightness = (value[0] + value[1] + value[2]) / (3.0 * count);
-      if (std::abs(SpecularAt(n_sum.normalized()) - specular / count) > tolerance_ * std::max(brightness, 1e-3)) {
+      if (std::abs(SpecularAt(n_sum.normalized()) - specular / count) >
+          tolerance_ * std::max(brightness, 1e-3)) {
         return false;
       }
     }

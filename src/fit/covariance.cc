@@ -35,7 +35,8 @@ void NormalEquations(ceres::Problem& problem,
     for (size_t k = 0; k < lights.size(); ++k) {
       if (lights[k] == block) return kNumMaterialParameters + 3 * int(k);
     }
-    throw std::logic_error("covariance: a parameter block that is neither the material nor a light");
+    throw std::logic_error(
+        "covariance: a parameter block that is neither the material nor a light");
   };
   std::vector<ceres::ResidualBlockId> blocks;
   problem.GetResidualBlocks(&blocks);
@@ -86,13 +87,15 @@ void NormalEquations(ceres::Problem& problem,
       RowMajor j(rows, columns);
       std::vector<int> place;  // local column -> ambient column
       for (size_t p = 0, col = 0; p < sizes.size(); ++p) {
-        j.middleCols(col, sizes[p]) = Eigen::Map<const RowMajor>(jacobian[p].data(), rows, sizes[p]);
+        j.middleCols(col, sizes[p]) =
+            Eigen::Map<const RowMajor>(jacobian[p].data(), rows, sizes[p]);
         const int offset = offset_of(parameter_blocks[p]);
         for (int c = 0; c < sizes[p]; ++c) place.push_back(offset + c);
         col += sizes[p];
       }
       const Eigen::MatrixXd local = j.transpose() * j;
-      const Eigen::VectorXd local_r = j.transpose() * Eigen::Map<const Eigen::VectorXd>(residuals.data(), rows);
+      const Eigen::VectorXd local_r =
+          j.transpose() * Eigen::Map<const Eigen::VectorXd>(residuals.data(), rows);
       for (int a = 0; a < columns; ++a) {
         partial_r[t](place[a]) += local_r(a);
         for (int c = 0; c < columns; ++c) partial[t](place[a], place[c]) += local(a, c);
@@ -143,7 +146,10 @@ std::vector<double*> OtherBlocks(ceres::Problem& problem, const double* variable
 
 }  // namespace
 
-MaterialColumn CostGradient(ceres::Problem& problem, const double* variables, int threads, MaterialColumn* curvature) {
+MaterialColumn CostGradient(ceres::Problem& problem,
+                            const double* variables,
+                            int threads,
+                            MaterialColumn* curvature) {
   Eigen::MatrixXd jtj;
   Eigen::VectorXd jtr;
   NormalEquations(problem, variables, OtherBlocks(problem, variables), threads, &jtj, &jtr);
@@ -215,10 +221,11 @@ VariableCovariance ComputeVariableCovariance(
   out.reciprocal_condition = hi > 0 ? lo / hi : 0.0;
   constexpr double kMinReciprocalCondition = 1e-14;
   if (!(out.reciprocal_condition > kMinReciprocalCondition)) return out;
-  const Eigen::MatrixXd inverse = scale.asDiagonal() *
-                                  (eig.eigenvectors() * eig.eigenvalues().cwiseInverse().asDiagonal() *
-                                   eig.eigenvectors().transpose()) *
-                                  scale.asDiagonal();
+  const Eigen::MatrixXd inverse =
+      scale.asDiagonal() *
+      (eig.eigenvectors() * eig.eigenvalues().cwiseInverse().asDiagonal() *
+       eig.eigenvectors().transpose()) *
+      scale.asDiagonal();
   auto to_tangent = [&](const Eigen::MatrixXd& m) {
     Eigen::MatrixXd full = Eigen::MatrixXd::Zero(tangent, tangent);
     for (int r = 0; r < n; ++r)

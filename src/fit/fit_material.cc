@@ -44,8 +44,12 @@ class ProgressCallback : public ceres::IterationCallback {
     if (elapsed > 1.0 && elapsed - last_ > 0.5) {
       last_ = elapsed;
       char line[160];
-      std::snprintf(line, sizeof(line), "iteration %d  cost %.6g  elapsed %.1f s",
-                    it.iteration, it.cost, elapsed);
+      std::snprintf(line,
+                    sizeof(line),
+                    "iteration %d  cost %.6g  elapsed %.1f s",
+                    it.iteration,
+                    it.cost,
+                    elapsed);
       sink_(line);
     }
     return ceres::SOLVER_CONTINUE;
@@ -173,7 +177,8 @@ void AddWarnings(const std::vector<Observation>& observations,
     if (is_fixed(i) || IsTiedParameter(i, colored)) continue;
     const double lo = MaterialLowerBound(i), hi = MaterialUpperBound(i);
     const double span = std::isfinite(hi) ? hi - lo : 1.0;
-    if ((std::abs(p[i] - lo) < 1e-9 * span && lo > 0) || (std::isfinite(hi) && hi - p[i] < 1e-9 * span)) {
+    if ((std::abs(p[i] - lo) < 1e-9 * span && lo > 0) ||
+        (std::isfinite(hi) && hi - p[i] < 1e-9 * span)) {
       at_limit.push_back(i);
     }
   }
@@ -188,18 +193,22 @@ void AddWarnings(const std::vector<Observation>& observations,
     constexpr double kMinHighlightWidthPx = 4.0;
     if (result->highlight_width_px < kMinHighlightWidthPx) {
       std::ostringstream s;
-      s << "the highlight is only " << result->highlight_width_px << " px wide (m = " << result->material.m
-        << "): m, eta and ks rest on a few pixels and on the circle's sub-pixel accuracy; photograph a larger "
+      s << "the highlight is only " << result->highlight_width_px
+        << " px wide (m = " << result->material.m
+        << "): m, eta and ks rest on a few pixels and on the circle's sub-pixel accuracy; "
+           "photograph a larger "
            "sphere (or from closer)";
       result->warnings.push_back(s.str());
     }
     constexpr size_t kMinUnsaturatedHighlightPixels = 20;
     const size_t unsaturated = result->highlight_pixels - result->highlight_saturated;
     if (result->highlight_pixels > 0 &&
-        (unsaturated < kMinUnsaturatedHighlightPixels || result->highlight_saturated * 2 > result->highlight_pixels)) {
+        (unsaturated < kMinUnsaturatedHighlightPixels ||
+         result->highlight_saturated * 2 > result->highlight_pixels)) {
       std::ostringstream s;
       s << "only " << unsaturated << " of the highlight's " << result->highlight_pixels
-        << " core pixels are unsaturated: its peak, and so ks and m, are inferred from lower bounds; lower the "
+        << " core pixels are unsaturated: its peak, and so ks and m, are inferred from lower "
+           "bounds; lower the "
            "exposure (or bracket it)";
       result->warnings.push_back(s.str());
     }
@@ -211,8 +220,9 @@ void AddWarnings(const std::vector<Observation>& observations,
         "check the light, the circle and the colorspace");
   }
   if (options.compute_covariance && !result->covariance_ok) {
-    result->warnings.push_back("the covariance is rank deficient: some parameters are not "
-                               "determined by these pixels; hold them with --fix or add lights");
+    result->warnings.push_back(
+        "the covariance is rank deficient: some parameters are not "
+        "determined by these pixels; hold them with --fix or add lights");
   }
   if (result->covariance_ok) {
     // Strong correlation alone is normal here (eta and ks always trade off
@@ -283,7 +293,8 @@ void FitOptions::Check() const {
   if (initial) {
     initial->Check();
     if (initial->colored_specular && !colored_specular) {
-      throw std::invalid_argument("the starting material has ks per channel: fit it with --colored-specular");
+      throw std::invalid_argument(
+          "the starting material has ks per channel: fit it with --colored-specular");
     }
   }
   loss.Check();
@@ -340,10 +351,13 @@ FitResult FitRound(const std::vector<Observation>& observations,
   // and the brightest ones, the solve from one pass that aggregates.
   const size_t aggregate_above = options.selection.max_full_resolution_pixels;
   size_t candidates = 0;
-  for (const Observation& o : observations) candidates += CountCandidatePixels(o, options.selection);
+  for (const Observation& o : observations)
+    candidates += CountCandidatePixels(o, options.selection);
   const bool large = aggregate_above > 0 && candidates > aggregate_above;
-  constexpr double kSubsetPixels = 250000;  // the start's grid: ample for the scan's 40k and the polish's 8k
-  const int subset_stride = large ? std::max(1, int(std::sqrt(double(candidates) / kSubsetPixels))) : 1;
+  constexpr double kSubsetPixels =
+      250000;  // the start's grid: ample for the scan's 40k and the polish's 8k
+  const int subset_stride =
+      large ? std::max(1, int(std::sqrt(double(candidates) / kSubsetPixels))) : 1;
   const double subset_bright = std::min(0.01, 20000.0 / std::max(1.0, double(candidates)));
 
   std::vector<PixelSamples> samples;
@@ -354,8 +368,9 @@ FitResult FitRound(const std::vector<Observation>& observations,
     for (size_t k = 0; k < observations.size(); ++k) {
       Observation o = observations[k];
       o.light = lights[k];
-      samples.push_back(large ? SelectPixelSubset(o, int(k), options.selection, subset_stride, subset_bright)
-                              : SelectPixels(o, int(k), options.selection));
+      samples.push_back(
+          large ? SelectPixelSubset(o, int(k), options.selection, subset_stride, subset_bright)
+                : SelectPixels(o, int(k), options.selection));
       total += samples.back().size();
     }
   };
@@ -415,8 +430,8 @@ FitResult FitRound(const std::vector<Observation>& observations,
   const int threads = options.num_threads > 0
                           ? options.num_threads
                           : std::max(1, int(std::thread::hardware_concurrency()));
-  MaterialProblem::Settings settings{options.fresnel_angle, size_t(options.pixels_per_block), threads,
-                                     options.loss};
+  MaterialProblem::Settings settings{
+      options.fresnel_angle, size_t(options.pixels_per_block), threads, options.loss};
   // A later round of the circle refinement starts at the last round's
   // solution, which the circle's small step moves by a fraction of a sigma:
   // it need not crawl along the eta-ks valley to round-off.
@@ -481,7 +496,11 @@ FitResult FitRound(const std::vector<Observation>& observations,
       for (size_t k = 0; k < starts.size(); ++k) {
         MaterialVector x = parameterisation.FromMaterial(starts[k]);
         std::vector<Eigen::Vector3d> candidate_lights = initial_lights;
-        MaterialProblem polish(polish_samples, parameterisation, held_always, settings, x.data(),
+        MaterialProblem polish(polish_samples,
+                               parameterisation,
+                               held_always,
+                               settings,
+                               x.data(),
                                pointers(candidate_lights));
         const ceres::Solver::Summary summary = polish.Solve(50, nullptr);
         polished_cost[k] = summary.final_cost;
@@ -510,7 +529,8 @@ FitResult FitRound(const std::vector<Observation>& observations,
   result.start = starts[best_start];
   // Pixel footprints are decided at the start material: after the scan, so
   // the highlight's width is known.
-  const Material start_material = Material::FromVector(starts[best_start], options.fresnel_angle, colored);
+  const Material start_material =
+      Material::FromVector(starts[best_start], options.fresnel_angle, colored);
   if (large) {
     const int k = int(std::ceil(std::sqrt(double(candidates) / double(aggregate_above)) * 1.5));
     result.pixels = 0;
@@ -527,7 +547,8 @@ FitResult FitRound(const std::vector<Observation>& observations,
     result.aggregation = k;
   } else {
     for (const PixelSamples& s : samples) {
-      result.saturated_pixels += size_t(std::count(s.censored.begin(), s.censored.end(), uint8_t(1)));
+      result.saturated_pixels +=
+          size_t(std::count(s.censored.begin(), s.censored.end(), uint8_t(1)));
     }
   }
   size_t sample_count = 0;
@@ -606,23 +627,25 @@ FitResult FitRound(const std::vector<Observation>& observations,
   ceres::Solver::Summary summary;
   std::vector<int> held;
   int total_iterations = 0;
-  Eigen::Matrix<double, kNumMaterialParameters, 1> gradient = Eigen::Matrix<double, kNumMaterialParameters, 1>::Zero();
+  Eigen::Matrix<double, kNumMaterialParameters, 1> gradient =
+      Eigen::Matrix<double, kNumMaterialParameters, 1>::Zero();
   Eigen::Matrix<double, kNumMaterialParameters, 1> curvature = gradient;
   for (int round = 0; round < 4; ++round) {
     held = held_always;
     held.insert(held.end(), at_bound.begin(), at_bound.end());
     std::sort(held.begin(), held.end());
-    full = std::make_unique<MaterialProblem>(samples, parameterisation, held, settings, variables.data(),
-                                             pointers(lights));
+    full = std::make_unique<MaterialProblem>(
+        samples, parameterisation, held, settings, variables.data(), pointers(lights));
     summary = full->Solve(std::max(1, options.max_iterations - total_iterations), callback.get());
     total_iterations += int(summary.iterations.size()) - 1;
     if (at_bound.empty()) break;
     gradient = CostGradient(full->problem(), variables.data(), threads, &curvature);
     const double tolerance = 1e-9 * std::max(1.0, summary.final_cost);
     const size_t before = at_bound.size();
-    at_bound.erase(std::remove_if(at_bound.begin(), at_bound.end(),
-                                  [&](int i) { return gradient[i] < -tolerance; }),
-                   at_bound.end());
+    at_bound.erase(
+        std::remove_if(
+            at_bound.begin(), at_bound.end(), [&](int i) { return gradient[i] < -tolerance; }),
+        at_bound.end());
     if (at_bound.size() == before) break;
   }
   lap(&timing.solve);
@@ -635,7 +658,8 @@ FitResult FitRound(const std::vector<Observation>& observations,
   // scales the covariance and judges the parameters held at 0.
   const double residual_count = 3.0 * double(sample_count);
   const int free_count = kNumMaterialParameters - int(held.size());
-  const double residual_variance = 2.0 * summary.final_cost / std::max(1.0, residual_count - free_count);
+  const double residual_variance =
+      2.0 * summary.final_cost / std::max(1.0, residual_count - free_count);
   // "Held at 0" is said only where the pixels would take the parameter below
   // 0 by more than twice its uncertainty: the Gauss-Newton step -g/H from 0
   // against sigma = sqrt(s^2 / H). A parameter whose truth is 0 (a render
@@ -686,7 +710,8 @@ FitResult FitRound(const std::vector<Observation>& observations,
   for (const Eigen::Matrix3d& c : prior.circle_covariance) {
     result.circle_sigma_px = std::max(result.circle_sigma_px, std::sqrt(c.diagonal().maxCoeff()));
   }
-  if (options.compute_covariance && result.usable && free_count > 0 && residual_count > free_count) {
+  if (options.compute_covariance && result.usable && free_count > 0 &&
+      residual_count > free_count) {
     const fit_internal::FitView view{
         samples, observations, lights, prior, parameterisation, held, settings};
     GeometryJacobian geometry =
@@ -765,14 +790,17 @@ FitResult FitRound(const std::vector<Observation>& observations,
       const Eigen::Vector3d& l = lights[size_t(s.observation)];
       const Eigen::Vector3d h = (l + kViewDirection).normalized();
       const Circle& circle = observations[size_t(s.observation)].sphere;
-      result.highlight_width_px = std::max(result.highlight_width_px, 2.0 * fitted.m * circle.radius_px * h.z());
+      result.highlight_width_px =
+          std::max(result.highlight_width_px, 2.0 * fitted.m * circle.radius_px * h.z());
       for (size_t i = 0; i < s.size(); ++i) {
         const Eigen::Vector3d n(s.nx[i], s.ny[i], s.nz[i]);
         const ShadingCosines<double> c{n.dot(l), n.z(), n.dot(h), h.z()};
         const double w = s.Weight(i);
         specular += w * ks_luminance * CookTorranceS(c, fitted.m, fitted.eta, fitted.fresnel_angle);
         diffuse += w * kd_luminance * DiffuseCosine(c);
-        if (c.n_dot_h <= 0 || std::sqrt(std::max(0.0, 1 - c.n_dot_h * c.n_dot_h)) >= tan_core * c.n_dot_h) continue;
+        if (c.n_dot_h <= 0 ||
+            std::sqrt(std::max(0.0, 1 - c.n_dot_h * c.n_dot_h)) >= tan_core * c.n_dot_h)
+          continue;
         ++result.highlight_pixels;
         result.highlight_saturated += s.censored[i];
       }
@@ -863,8 +891,7 @@ FitResult FitMaterial(const std::vector<Observation>& observations, const FitOpt
     const Circle& owner = result.circles[round.circle_owner[c]];
     for (size_t o = 0; o < current.size(); ++o) {
       const Circle& s = result.circles[o];
-      if (SameCircle(s, owner))
-        result.circle_sigma[o] = sigma;
+      if (SameCircle(s, owner)) result.circle_sigma[o] = sigma;
     }
   }
   result.circle_offset = round.circle_offset;

@@ -53,8 +53,11 @@ void NormalEquations(const Moments& mo, bool colored_specular, Matrix9* a, Vecto
 
 // min x'Ax - 2b'x + ii with x >= 0 and held entries, by an active set: solve
 // the free entries, clamp the most negative to 0, repeat.
-double SolveNonNegative(const Matrix9& a, const Vector9& b, double ii,
-                        const std::array<std::optional<double>, kNumLinear>& held, Vector9* x) {
+double SolveNonNegative(const Matrix9& a,
+                        const Vector9& b,
+                        double ii,
+                        const std::array<std::optional<double>, kNumLinear>& held,
+                        Vector9* x) {
   std::array<bool, kNumLinear> is_free;
   for (int j = 0; j < kNumLinear; ++j) {
     is_free[j] = !held[j].has_value();
@@ -62,13 +65,15 @@ double SolveNonNegative(const Matrix9& a, const Vector9& b, double ii,
   }
   for (int round = 0; round <= kNumLinear; ++round) {
     std::vector<int> f;
-    for (int j = 0; j < kNumLinear; ++j) if (is_free[j]) f.push_back(j);
+    for (int j = 0; j < kNumLinear; ++j)
+      if (is_free[j]) f.push_back(j);
     if (f.empty()) break;
     Eigen::MatrixXd af(f.size(), f.size());
     Eigen::VectorXd bf(f.size());
     for (size_t p = 0; p < f.size(); ++p) {
       bf(p) = b(f[p]);
-      for (int k = 0; k < kNumLinear; ++k) if (!is_free[k]) bf(p) -= a(f[p], k) * (*x)(k);
+      for (int k = 0; k < kNumLinear; ++k)
+        if (!is_free[k]) bf(p) -= a(f[p], k) * (*x)(k);
       for (size_t q = 0; q < f.size(); ++q) af(p, q) = a(f[p], f[q]);
     }
     // A tiny ridge keeps the solve defined when a column vanishes (e.g. no
@@ -92,10 +97,12 @@ double SolveNonNegative(const Matrix9& a, const Vector9& b, double ii,
   return std::max(0.0, ii - 2.0 * b.dot(*x) + x->dot(a * (*x)));
 }
 
-std::array<std::optional<double>, kNumLinear> HeldLinear(const FixedParameters& fixed, bool colored_specular) {
+std::array<std::optional<double>, kNumLinear> HeldLinear(const FixedParameters& fixed,
+                                                         bool colored_specular) {
   std::array<std::optional<double>, kNumLinear> held;
   for (int j = 0; j < kNumLinear; ++j) held[j] = fixed[kFirstLinear + j];
-  if (!colored_specular) held[LinearKs(1, true)] = held[LinearKs(2, true)] = 0.0;  // not unknowns: copies of ks_r
+  if (!colored_specular)
+    held[LinearKs(1, true)] = held[LinearKs(2, true)] = 0.0;  // not unknowns: copies of ks_r
   return held;
 }
 
@@ -114,10 +121,14 @@ Moments DiffuseMoments(const std::vector<double>& diffuse, const std::vector<dou
   Moments mo;
   for (size_t i = 0; i < diffuse.size(); ++i) {
     const double d = diffuse[i];
-    mo.n += 1; mo.d += d; mo.dd += d * d;
+    mo.n += 1;
+    mo.d += d;
+    mo.dd += d * d;
     for (int c = 0; c < 3; ++c) {
       const double v = value[3 * i + c];
-      mo.i[c] += v; mo.di[c] += d * v; mo.ii += v * v;
+      mo.i[c] += v;
+      mo.di[c] += d * v;
+      mo.ii += v * v;
     }
   }
   return mo;
@@ -125,17 +136,23 @@ Moments DiffuseMoments(const std::vector<double>& diffuse, const std::vector<dou
 
 // `base` completed with the sums over the specular factor s_i = specular(i).
 template <typename Specular>
-Moments WithSpecular(Moments mo, const std::vector<double>& diffuse, const std::vector<double>& value,
+Moments WithSpecular(Moments mo,
+                     const std::vector<double>& diffuse,
+                     const std::vector<double>& value,
                      const Specular& specular) {
   for (size_t i = 0; i < diffuse.size(); ++i) {
     const double s = specular(i);
-    mo.s += s; mo.ss += s * s; mo.sd += s * diffuse[i];
+    mo.s += s;
+    mo.ss += s * s;
+    mo.sd += s * diffuse[i];
     for (int c = 0; c < 3; ++c) mo.si[c] += s * value[3 * i + c];
   }
   return mo;
 }
 
-double SolveFromMoments(const Moments& mo, const FixedParameters& fixed, bool colored_specular,
+double SolveFromMoments(const Moments& mo,
+                        const FixedParameters& fixed,
+                        bool colored_specular,
                         MaterialVector* params) {
   Matrix9 a;
   Vector9 b;
@@ -155,8 +172,8 @@ double SolveLinearPart(const std::vector<double>& diffuse,
                        const FixedParameters& fixed,
                        MaterialVector* params,
                        bool colored_specular) {
-  const Moments mo =
-      WithSpecular(DiffuseMoments(diffuse, value), diffuse, value, [&](size_t i) { return specular[i]; });
+  const Moments mo = WithSpecular(
+      DiffuseMoments(diffuse, value), diffuse, value, [&](size_t i) { return specular[i]; });
   return SolveFromMoments(mo, fixed, colored_specular, params);
 }
 
@@ -183,7 +200,8 @@ GridScanResult InitializeByGridScan(const std::vector<PixelSamples>& samples,
       diffuse.push_back(DiffuseCosine(c));
       n_dot_h.push_back(c.n_dot_h);
       fresnel_cosine.push_back(angle == FresnelAngle::kIncidence ? c.n_dot_l : c.v_dot_h);
-      geometry.push_back(lit ? BlinnG(c.n_dot_h, c.n_dot_l, c.n_dot_v, c.v_dot_h) / c.n_dot_v : 0.0);
+      geometry.push_back(lit ? BlinnG(c.n_dot_h, c.n_dot_l, c.n_dot_v, c.v_dot_h) / c.n_dot_v
+                             : 0.0);
       for (int ch = 0; ch < 3; ++ch) value.push_back(s.value[3 * i + ch]);
     }
   }
@@ -195,8 +213,9 @@ GridScanResult InitializeByGridScan(const std::vector<PixelSamples>& samples,
   std::vector<double> m_grid;
   for (int j = 0; j < 45; ++j) m_grid.push_back(0.01 * std::pow(150.0, j / 44.0));
   const std::vector<double> ms = Grid(fixed[kParamM], m_grid);
-  const std::vector<double> etas = Grid(
-      fixed[kParamEta], {1.05, 1.15, 1.3, 1.45, 1.6, 1.8, 2.0, 2.4, 3.0, 4.0, 5.5, 8.0, 12.0, 20.0, 40.0});
+  const std::vector<double> etas =
+      Grid(fixed[kParamEta],
+           {1.05, 1.15, 1.3, 1.45, 1.6, 1.8, 2.0, 2.4, 3.0, 4.0, 5.5, 8.0, 12.0, 20.0, 40.0});
 
   GridScanResult result;
   result.pixels = n;
@@ -208,7 +227,8 @@ GridScanResult InitializeByGridScan(const std::vector<PixelSamples>& samples,
   // F per pixel for each eta of the grid, computed once.
   std::vector<std::vector<double>> fresnel_table(etas.size(), std::vector<double>(n));
   for (size_t j = 0; j < etas.size(); ++j) {
-    for (size_t i = 0; i < n; ++i) fresnel_table[j][i] = FresnelDielectric(fresnel_cosine[i], etas[j]);
+    for (size_t i = 0; i < n; ++i)
+      fresnel_table[j][i] = FresnelDielectric(fresnel_cosine[i], etas[j]);
   }
   // Squared error of the best linear part for eta index j and the current D table.
   auto cell = [&](double m, size_t j, MaterialVector* params) {
@@ -216,7 +236,8 @@ GridScanResult InitializeByGridScan(const std::vector<PixelSamples>& samples,
     (*params)[kParamEta] = etas[j];
     ++result.cells;
     const std::vector<double>& f = fresnel_table[j];
-    const Moments mo = WithSpecular(diffuse_moments, diffuse, value, [&](size_t i) { return f[i] * d_of_m[i]; });
+    const Moments mo =
+        WithSpecular(diffuse_moments, diffuse, value, [&](size_t i) { return f[i] * d_of_m[i]; });
     return SolveFromMoments(mo, fixed, colored_specular, params);
   };
   std::vector<std::vector<double>> sse(ms.size(), std::vector<double>(etas.size()));
@@ -233,7 +254,8 @@ GridScanResult InitializeByGridScan(const std::vector<PixelSamples>& samples,
   for (size_t j = 0; j < etas.size(); ++j) {
     profile[j].first = std::numeric_limits<double>::infinity();
     size_t best = 0;
-    for (size_t a = 1; a < ms.size(); ++a) if (sse[a][j] < sse[best][j]) best = a;
+    for (size_t a = 1; a < ms.size(); ++a)
+      if (sse[a][j] < sse[best][j]) best = a;
     std::vector<double> m_candidates = {ms[best]};
     if (best > 0 && best + 1 < ms.size()) {
       const double y0 = sse[best - 1][j], y1 = sse[best][j], y2 = sse[best + 1][j];
@@ -258,8 +280,9 @@ GridScanResult InitializeByGridScan(const std::vector<PixelSamples>& samples,
     const bool right = j + 1 == etas.size() || profile[j].first <= profile[j + 1].first;
     if (left && right) result.candidates.push_back(profile[j]);
   }
-  std::sort(result.candidates.begin(), result.candidates.end(),
-            [](const auto& a, const auto& b) { return a.first < b.first; });
+  std::sort(result.candidates.begin(), result.candidates.end(), [](const auto& a, const auto& b) {
+    return a.first < b.first;
+  });
   result.sse = result.candidates.front().first;
   result.start = result.candidates.front().second;
   return result;

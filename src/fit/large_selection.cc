@@ -3,8 +3,8 @@
 #include <algorithm>
 #include <cmath>
 
-#include "ctfit/brdf/cook_torrance.h"
 #include "block_aggregation.h"
+#include "ctfit/brdf/cook_torrance.h"
 #include "selection_disc.h"
 
 namespace ctfit {
@@ -150,7 +150,13 @@ AggregatedSelection SelectAggregatedPixels(const Observation& observation,
         continue;
       }
       for (size_t j = 0; j < members.size(); ++j) {
-        PushSample(&out, members[j].col, members[j].row, block[j].n, block[j].n_dot_l, light.h, block[j].value,
+        PushSample(&out,
+                   members[j].col,
+                   members[j].row,
+                   block[j].n,
+                   block[j].n_dot_l,
+                   light.h,
+                   block[j].value,
                    members[j].p.saturated);
         out.weight.push_back(1.0f);
         out.mean_normal_length.push_back(1.0f);

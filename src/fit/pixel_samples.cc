@@ -4,10 +4,10 @@
 #include <cmath>
 #include <stdexcept>
 
+#include "block_aggregation.h"
 #include "ctfit/brdf/cook_torrance.h"
 #include "ctfit/material/material.h"
 #include "ctfit/util/huge_pages.h"
-#include "block_aggregation.h"
 #include "selection_disc.h"
 
 namespace ctfit {
@@ -49,7 +49,8 @@ PixelSamples SelectPixels(const Observation& observation,
   // arrays by doubling spent most of the selection in copies and page faults.
   const double reach = circle.radius_px * selection.rim_fraction;
   const size_t expected = size_t(M_PI * reach * reach) + size_t(8 * reach) + 16;
-  for (auto* v : {&out.nx, &out.ny, &out.nz, &out.n_dot_l, &out.n_dot_h}) ReserveOnHugePages(v, expected);
+  for (auto* v : {&out.nx, &out.ny, &out.nz, &out.n_dot_l, &out.n_dot_h})
+    ReserveOnHugePages(v, expected);
   ReserveOnHugePages(&out.col, expected);
   ReserveOnHugePages(&out.row, expected);
   ReserveOnHugePages(&out.value, 3 * expected);
@@ -62,7 +63,8 @@ PixelSamples SelectPixels(const Observation& observation,
       fit_internal::SelectionDisc::Pixel p;
       if (!disc.Take(col, row, &p)) continue;
       const Eigen::Vector3d n(p.nx, p.ny, p.nz);
-      const double value[3] = {p.rgb[0] / intensity[0], p.rgb[1] / intensity[1], p.rgb[2] / intensity[2]};
+      const double value[3] = {
+          p.rgb[0] / intensity[0], p.rgb[1] / intensity[1], p.rgb[2] / intensity[2]};
       fit_internal::PushSample(&out, col, row, n, n.dot(l), h, value, p.saturated);
     }
   }
@@ -210,7 +212,8 @@ size_t AddPixelFootprints(const Observation& observation,
   std::vector<Eigen::Vector3d> normals;
   for (size_t i = 0; i < s->size(); ++i) {
     s->footprint_begin[i] = uint32_t(s->sub_nz.size());
-    if (s->Weight(i) != 1.0) continue;  // an aggregated block (block_aggregation.h): smooth by construction
+    if (s->Weight(i) != 1.0)
+      continue;  // an aggregated block (block_aggregation.h): smooth by construction
     if (rule.SamplesPerSide(*s, i, &normals) == 0) continue;
     for (const Eigen::Vector3d& n : normals) {
       s->sub_n_dot_l.push_back(n.dot(l));
@@ -244,7 +247,8 @@ size_t AggregateSmoothPixels(const Observation& observation,
   const int w = col1 - col0 + 1, hgt = row1 - row0 + 1;
   std::vector<int32_t> index;
   AssignOnHugePages(&index, size_t(w) * hgt, int32_t(-1));
-  for (size_t i = 0; i < s->size(); ++i) index[size_t(s->row[i] - row0) * w + (s->col[i] - col0)] = int32_t(i);
+  for (size_t i = 0; i < s->size(); ++i)
+    index[size_t(s->row[i] - row0) * w + (s->col[i] - col0)] = int32_t(i);
   std::vector<uint8_t> taken(s->size(), 0);
   PixelSamples out;
   out.observation = s->observation;
@@ -269,7 +273,8 @@ size_t AggregateSmoothPixels(const Observation& observation,
       if (!whole) continue;
       block.clear();
       for (int32_t i : members) {
-        fit_internal::BlockMember b{Eigen::Vector3d(s->nx[i], s->ny[i], s->nz[i]), s->n_dot_l[i], {}};
+        fit_internal::BlockMember b{
+            Eigen::Vector3d(s->nx[i], s->ny[i], s->nz[i]), s->n_dot_l[i], {}};
         for (int c = 0; c < 3; ++c) b.value[c] = s->value[3 * i + c];
         block.push_back(b);
       }
@@ -280,8 +285,14 @@ size_t AggregateSmoothPixels(const Observation& observation,
   }
   for (size_t i = 0; i < s->size(); ++i) {
     if (taken[i]) continue;
-    fit_internal::PushSample(&out, s->col[i], s->row[i], Eigen::Vector3d(s->nx[i], s->ny[i], s->nz[i]), s->n_dot_l[i],
-                             h, &s->value[3 * i], s->censored[i]);
+    fit_internal::PushSample(&out,
+                             s->col[i],
+                             s->row[i],
+                             Eigen::Vector3d(s->nx[i], s->ny[i], s->nz[i]),
+                             s->n_dot_l[i],
+                             h,
+                             &s->value[3 * i],
+                             s->censored[i]);
     out.weight.push_back(1.0f);
     out.mean_normal_length.push_back(1.0f);
   }
@@ -294,7 +305,9 @@ std::vector<PixelSamples> Subsample(const std::vector<PixelSamples>& samples, si
   for (const auto& s : samples) total += s.size();
   if (total <= target || total == 0) return samples;
   const size_t stride = (total + target - 1) / target;
-  auto brightness = [](const PixelSamples& s, size_t i) { return s.value[3 * i] + s.value[3 * i + 1] + s.value[3 * i + 2]; };
+  auto brightness = [](const PixelSamples& s, size_t i) {
+    return s.value[3 * i] + s.value[3 * i + 1] + s.value[3 * i + 2];
+  };
   // The 99th percentile of brightness, from every k-th pixel (plenty for a
   // percentile; sorting all of a 24 MP photo's pixels is not).
   std::vector<double> sorted;

@@ -23,7 +23,8 @@ class SelectionDisc {
         image_(*observation.image),
         circle_(observation.sphere),
         censor_saturated_(selection.censor_saturated),
-        limit_(std::min(selection.rim_fraction * circle_.radius_px, circle_.radius_px - kHalfPixelDiagonal)),
+        limit_(std::min(selection.rim_fraction * circle_.radius_px,
+                        circle_.radius_px - kHalfPixelDiagonal)),
         inverse_radius_(1.0 / circle_.radius_px) {
     const double reach = std::max(0.0, limit_);
     row0_ = std::max(0, int(std::floor(circle_.cy_px - reach)));
@@ -51,8 +52,8 @@ class SelectionDisc {
   }
 
   struct Pixel {
-    double nx, ny, nz;   // the unit normal at the pixel's centre
-    const float* rgb;    // as decoded (not yet divided by the light's intensity)
+    double nx, ny, nz;  // the unit normal at the pixel's centre
+    const float* rgb;   // as decoded (not yet divided by the light's intensity)
     bool saturated;
   };
 
@@ -65,7 +66,8 @@ class SelectionDisc {
     p->saturated = image_.IsSaturated(col, row);
     if (p->saturated && !censor_saturated_) return false;
     p->rgb = image_.At(col, row);
-    if (!std::isfinite(p->rgb[0]) || !std::isfinite(p->rgb[1]) || !std::isfinite(p->rgb[2])) return false;
+    if (!std::isfinite(p->rgb[0]) || !std::isfinite(p->rgb[1]) || !std::isfinite(p->rgb[2]))
+      return false;
     // SphereNormalAt, inline (geometry/sphere.h): n = (dx, -dy, nz) / r.
     p->nx = dx * inverse_radius_;
     p->ny = -dy * inverse_radius_;
@@ -83,8 +85,14 @@ class SelectionDisc {
 };
 
 // Appends one sample (a pixel, or an aggregated block with weight > 1).
-inline void PushSample(PixelSamples* s, int col, int row, const Eigen::Vector3d& n, double n_dot_l,
-                       const Eigen::Vector3d& h, const double* value, bool censored) {
+inline void PushSample(PixelSamples* s,
+                       int col,
+                       int row,
+                       const Eigen::Vector3d& n,
+                       double n_dot_l,
+                       const Eigen::Vector3d& h,
+                       const double* value,
+                       bool censored) {
   s->col.push_back(col);
   s->row.push_back(row);
   s->nx.push_back(n.x());

@@ -13,7 +13,7 @@ struct SignalLevel {
   double spread = 0.0;  // luminance, 99th minus 1st percentile over the samples
   double noise =
       0.0;  // per-pixel noise sigma from horizontal neighbours' second differences (robust)
-  double level = 0.0;   // median luminance
+  double level = 0.0;  // median luminance
   // A signal is a spread of several noise sigmas, and more than round-off.
   bool HasSignal() const { return spread > 6.0 * noise && spread > 1e-9; }
 };

@@ -3,13 +3,12 @@
 #include "ctfit/image/image_io.h"
 
 #include <OpenImageIO/imageio.h>
-
 #include <fcntl.h>
 #include <unistd.h>
 
 #include <algorithm>
-#include <cstdio>
 #include <cmath>
+#include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <stdexcept>
@@ -21,7 +20,6 @@
 
 namespace ctfit {
 namespace {
-
 
 PixelFormat FormatOf(const OIIO::TypeDesc& t) {
   if (t == OIIO::TypeDesc::UINT8) return PixelFormat::kUint8;
@@ -40,9 +38,12 @@ bool IsIntegerFormat(const OIIO::TypeDesc& t) {
 
 const char* ColorspaceName(Colorspace c) {
   switch (c) {
-    case Colorspace::kAuto: return "auto";
-    case Colorspace::kSrgb: return "srgb";
-    case Colorspace::kLinear: return "linear";
+    case Colorspace::kAuto:
+      return "auto";
+    case Colorspace::kSrgb:
+      return "srgb";
+    case Colorspace::kLinear:
+      return "linear";
   }
   return "?";
 }
@@ -56,11 +57,16 @@ Colorspace ParseColorspace(const std::string& name) {
 
 const char* PixelFormatName(PixelFormat f) {
   switch (f) {
-    case PixelFormat::kUint8: return "uint8";
-    case PixelFormat::kUint16: return "uint16";
-    case PixelFormat::kHalf: return "half";
-    case PixelFormat::kFloat: return "float";
-    case PixelFormat::kOther: return "other";
+    case PixelFormat::kUint8:
+      return "uint8";
+    case PixelFormat::kUint16:
+      return "uint16";
+    case PixelFormat::kHalf:
+      return "half";
+    case PixelFormat::kFloat:
+      return "float";
+    case PixelFormat::kOther:
+      return "other";
   }
   return "?";
 }
@@ -113,12 +119,13 @@ void CheckPngChunks(const std::string& path) {
     unsigned char head[8];
     in.seekg(std::streamoff(at));
     if (!in.read(reinterpret_cast<char*>(head), 8)) return;
-    const uint64_t length = (uint64_t(head[0]) << 24) | (uint64_t(head[1]) << 16) | (uint64_t(head[2]) << 8) | head[3];
+    const uint64_t length =
+        (uint64_t(head[0]) << 24) | (uint64_t(head[1]) << 16) | (uint64_t(head[2]) << 8) | head[3];
     const std::string type(reinterpret_cast<const char*>(head + 4), 4);
     if (at + 12 + length > size) {
       throw std::runtime_error(path + ": truncated or corrupt PNG: chunk '" + type + "' claims " +
-                               std::to_string(length) + " bytes, the file has " + std::to_string(size - at - 12) +
-                               " left");
+                               std::to_string(length) + " bytes, the file has " +
+                               std::to_string(size - at - 12) + " left");
     }
     if (type == "IEND") return;
     at += 12 + length;
@@ -215,7 +222,8 @@ Image ReadImageQuietly(const std::string& path, const ReadOptions& options) {
       for (int c = 0; c < 3; ++c) {
         const float v = raw[i * nch + channel_of[c]];
         saturated = saturated || (check_saturation && v >= options.float_saturation);
-        image.rgb[i * 3 + c] = cs == Colorspace::kSrgb ? float(SrgbToLinear(std::clamp(v, 0.0f, 1.0f))) : v;
+        image.rgb[i * 3 + c] =
+            cs == Colorspace::kSrgb ? float(SrgbToLinear(std::clamp(v, 0.0f, 1.0f))) : v;
       }
       image.saturated[i] = saturated ? 1 : 0;
     }
@@ -247,7 +255,8 @@ OutputEncoding EncodingForPath(const std::string& path, const WriteOptions& opti
   }
   if (ext == ".exr" || ext == ".hdr") {
     if (depth == 8 || depth == 16) {
-      throw std::invalid_argument(path + ": " + ext + " files are float; --bit-depth does not apply");
+      throw std::invalid_argument(path + ": " + ext +
+                                  " files are float; --bit-depth does not apply");
     }
     return {PixelFormat::kFloat, false};
   }
@@ -271,7 +280,12 @@ OutputEncoding EncodingForPath(const std::string& path, const WriteOptions& opti
 
 namespace {
 
-void WritePixels(const std::string& path, int width, int height, OIIO::TypeDesc type, const void* data, bool srgb) {
+void WritePixels(const std::string& path,
+                 int width,
+                 int height,
+                 OIIO::TypeDesc type,
+                 const void* data,
+                 bool srgb) {
   TemporaryFile temp(path);
   auto out = OIIO::ImageOutput::create(temp.path());
   if (!out) {
@@ -292,12 +306,16 @@ void WritePixels(const std::string& path, int width, int height, OIIO::TypeDesc 
 
 }  // namespace
 
-void WriteDisplayImage(const std::string& path, int width, int height, const std::vector<uint8_t>& srgb8) {
+void WriteDisplayImage(const std::string& path,
+                       int width,
+                       int height,
+                       const std::vector<uint8_t>& srgb8) {
   const OutputEncoding enc = EncodingForPath(path, {});
   if (enc.format != PixelFormat::kUint8) {
     throw std::invalid_argument(path + ": pictures are written as .png or .jpg");
   }
-  if (srgb8.size() != size_t(width) * height * 3) throw std::invalid_argument(path + ": picture size mismatch");
+  if (srgb8.size() != size_t(width) * height * 3)
+    throw std::invalid_argument(path + ": picture size mismatch");
   WritePixels(path, width, height, OIIO::TypeDesc::UINT8, srgb8.data(), true);
 }
 
@@ -308,7 +326,8 @@ void WriteImage(const std::string& path, const Image& image, const WriteOptions&
   // the encoding is explicit and the same for every writer.
   auto quantise = [&](auto* out, double max_code) {
     for (size_t i = 0; i < count; ++i) {
-      const double v = enc.srgb ? LinearToSrgb(image.rgb[i]) : std::clamp<double>(image.rgb[i], 0, 1);
+      const double v =
+          enc.srgb ? LinearToSrgb(image.rgb[i]) : std::clamp<double>(image.rgb[i], 0, 1);
       out[i] = static_cast<std::remove_pointer_t<decltype(out)>>(std::lround(v * max_code));
     }
   };

@@ -28,7 +28,8 @@ std::vector<uint8_t> ToneMapToSrgb8(const Image& image, double white) {
   constexpr int kTable = 4096;
   static const std::vector<uint8_t> table = [] {
     std::vector<uint8_t> t(kTable + 1);
-    for (int i = 0; i <= kTable; ++i) t[i] = uint8_t(std::lround(255.0 * LinearToSrgb(double(i) / kTable)));
+    for (int i = 0; i <= kTable; ++i)
+      t[i] = uint8_t(std::lround(255.0 * LinearToSrgb(double(i) / kTable)));
     return t;
   }();
   const double gain = kTable / white;

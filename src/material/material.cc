@@ -12,8 +12,17 @@
 
 namespace ctfit {
 namespace {
-constexpr const char* kNames[kNumMaterialParameters] = {
-    "m", "eta", "ks_r", "kd_r", "kd_g", "kd_b", "ambient_r", "ambient_g", "ambient_b", "ks_g", "ks_b"};
+constexpr const char* kNames[kNumMaterialParameters] = {"m",
+                                                        "eta",
+                                                        "ks_r",
+                                                        "kd_r",
+                                                        "kd_g",
+                                                        "kd_b",
+                                                        "ambient_r",
+                                                        "ambient_g",
+                                                        "ambient_b",
+                                                        "ks_g",
+                                                        "ks_b"};
 }
 
 const char* MaterialParameterName(int index, bool colored_specular) {
@@ -42,22 +51,38 @@ std::optional<int> MaterialParameterFromName(const std::string& name) {
 
 double MaterialLowerBound(int index) {
   switch (index) {
-    case kParamM: return kMinRoughness;
-    case kParamEta: return kMinEta;
-    default: return 0.0;
+    case kParamM:
+      return kMinRoughness;
+    case kParamEta:
+      return kMinEta;
+    default:
+      return 0.0;
   }
 }
 
 double MaterialUpperBound(int index) {
   switch (index) {
-    case kParamM: return kMaxRoughness;
-    case kParamEta: return kMaxEta;
-    default: return std::numeric_limits<double>::infinity();
+    case kParamM:
+      return kMaxRoughness;
+    case kParamEta:
+      return kMaxEta;
+    default:
+      return std::numeric_limits<double>::infinity();
   }
 }
 
 MaterialVector Material::ToVector() const {
-  return {m, eta, ks.x(), kd.x(), kd.y(), kd.z(), ambient.x(), ambient.y(), ambient.z(), ks.y(), ks.z()};
+  return {m,
+          eta,
+          ks.x(),
+          kd.x(),
+          kd.y(),
+          kd.z(),
+          ambient.x(),
+          ambient.y(),
+          ambient.z(),
+          ks.y(),
+          ks.z()};
 }
 
 Material Material::FromVector(const MaterialVector& p, FresnelAngle angle, bool colored_specular) {
@@ -81,13 +106,14 @@ double Material::ks_luminance() const {
 void Material::Check() const {
   const MaterialVector p = ToVector();
   if (!colored_specular && !(ks.x() == ks.y() && ks.x() == ks.z())) {
-    throw std::invalid_argument("ks differs between channels but the material is not colored_specular");
+    throw std::invalid_argument(
+        "ks differs between channels but the material is not colored_specular");
   }
   for (int i = 0; i < kNumMaterialParameters; ++i) {
     if (!std::isfinite(p[i]) || p[i] < MaterialLowerBound(i) || p[i] > MaterialUpperBound(i)) {
       std::ostringstream s;
-      s << MaterialParameterName(i, colored_specular) << " = " << p[i] << " is outside [" << MaterialLowerBound(i)
-        << ", " << MaterialUpperBound(i) << "]";
+      s << MaterialParameterName(i, colored_specular) << " = " << p[i] << " is outside ["
+        << MaterialLowerBound(i) << ", " << MaterialUpperBound(i) << "]";
       throw std::invalid_argument(s.str());
     }
   }
@@ -96,7 +122,15 @@ void Material::Check() const {
 std::string FormatKs(const Material& m, int digits) {
   char text[128];
   if (m.colored_specular) {
-    std::snprintf(text, sizeof(text), "(%.*g,%.*g,%.*g)", digits, m.ks.x(), digits, m.ks.y(), digits, m.ks.z());
+    std::snprintf(text,
+                  sizeof(text),
+                  "(%.*g,%.*g,%.*g)",
+                  digits,
+                  m.ks.x(),
+                  digits,
+                  m.ks.y(),
+                  digits,
+                  m.ks.z());
   } else {
     std::snprintf(text, sizeof(text), "%.*g", digits, m.ks.x());
   }

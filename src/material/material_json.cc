@@ -36,10 +36,16 @@ json ModelBlock(const Material& material) {
 }
 
 // ks: a number, or [r, g, b] for a material with coloured specular.
-json Ks(const Eigen::Vector3d& ks, bool colored_specular) { return colored_specular ? Vec(ks) : json(ks.x()); }
+json Ks(const Eigen::Vector3d& ks, bool colored_specular) {
+  return colored_specular ? Vec(ks) : json(ks.x());
+}
 
 json ParametersBlock(const Material& m) {
-  return {{"m", m.m}, {"eta", m.eta}, {"ks", Ks(m.ks, m.colored_specular)}, {"kd", Vec(m.kd)}, {"ambient", Vec(m.ambient)}};
+  return {{"m", m.m},
+          {"eta", m.eta},
+          {"ks", Ks(m.ks, m.colored_specular)},
+          {"kd", Vec(m.kd)},
+          {"ambient", Vec(m.ambient)}};
 }
 
 json DerivedBlock(const Material& m) {
@@ -57,16 +63,20 @@ json ExportsBlock(const Material& m) {
                   {"F0", FresnelNormalIncidence(m.eta)},
                   {"ior", m.eta},
                   {"beckmann_alpha", m.m},
-                  {"note", "f = kd + ks F D G/((n.l)(n.v)) is rho/pi + k F D_n G/(4 (n.l)(n.v)) with albedo rho = pi kd, "
-                           "k = 4 pi ks, D_n = D/pi the normalised Beckmann distribution of alpha = m"}};
-  const std::pair<const char*, TargetModel> targets[] = {{"gltf", TargetModel::kGltf},
-                                                         {"standard_surface", TargetModel::kStandardSurface},
-                                                         {"mitsuba_roughplastic", TargetModel::kRoughPlastic}};
+                  {"note",
+                   "f = kd + ks F D G/((n.l)(n.v)) is rho/pi + k F D_n G/(4 (n.l)(n.v)) with "
+                   "albedo rho = pi kd, "
+                   "k = 4 pi ks, D_n = D/pi the normalised Beckmann distribution of alpha = m"}};
+  const std::pair<const char*, TargetModel> targets[] = {
+      {"gltf", TargetModel::kGltf},
+      {"standard_surface", TargetModel::kStandardSurface},
+      {"mitsuba_roughplastic", TargetModel::kRoughPlastic}};
   // The three conversions are independent fits (about 50 ms each): side by
   // side on their own threads.
   std::vector<std::future<TargetParameters>> converted;
   for (const auto& entry : targets) {
-    converted.push_back(std::async(std::launch::async, [&m, target = entry.second] { return ConvertMaterial(m, target); }));
+    converted.push_back(std::async(
+        std::launch::async, [&m, target = entry.second] { return ConvertMaterial(m, target); }));
   }
   for (size_t t = 0; t < converted.size(); ++t) {
     const auto& [key, target] = targets[t];
@@ -86,7 +96,8 @@ json ExportsBlock(const Material& m) {
 bool AllFinite(const json& j) {
   if (j.is_number_float()) return std::isfinite(j.get<double>());
   if (j.is_array() || j.is_object()) {
-    for (const auto& e : j) if (!AllFinite(e)) return false;
+    for (const auto& e : j)
+      if (!AllFinite(e)) return false;
   }
   return true;
 }
@@ -132,7 +143,8 @@ Eigen::Vector3d Rgb(const json& j, const std::string& key, const std::string& la
   if (!j.contains(key)) throw std::runtime_error(label + ": missing key parameters." + key);
   const json& v = j.at(key);
   if (v.is_number()) return Eigen::Vector3d::Constant(v.get<double>());
-  if (!v.is_array() || v.size() != 3 || !v[0].is_number() || !v[1].is_number() || !v[2].is_number()) {
+  if (!v.is_array() || v.size() != 3 || !v[0].is_number() || !v[1].is_number() ||
+      !v[2].is_number()) {
     throw std::runtime_error(label + ": parameters." + key + " is not a number or [r, g, b]");
   }
   return {v[0].get<double>(), v[1].get<double>(), v[2].get<double>()};
@@ -273,13 +285,15 @@ std::string FitResultJson(const FitResult& r,
   for (size_t k = 0; k < observations.size(); ++k) {
     const Observation& o = observations[k];
     const Eigen::Vector3d l = k < r.lights.size() ? r.lights[k] : o.light.normalized();
-    json input = {{"path", o.label},
-                  {"sphere", {{"cx", o.sphere.cx_px}, {"cy", o.sphere.cy_px}, {"radius", o.sphere.radius_px}}},
-                  {"light", Vec(l)},
-                  {"light_source", options.fit_light ? "fitted" : o.light_source},
-                  {"intensity", Vec(o.intensity)},
-                  {"colorspace", o.image ? ColorspaceName(o.image->decoded_as) : "unknown"},
-                  {"format", o.image ? PixelFormatName(o.image->source_format) : "unknown"}};
+    json input = {
+        {"path", o.label},
+        {"sphere",
+         {{"cx", o.sphere.cx_px}, {"cy", o.sphere.cy_px}, {"radius", o.sphere.radius_px}}},
+        {"light", Vec(l)},
+        {"light_source", options.fit_light ? "fitted" : o.light_source},
+        {"intensity", Vec(o.intensity)},
+        {"colorspace", o.image ? ColorspaceName(o.image->decoded_as) : "unknown"},
+        {"format", o.image ? PixelFormatName(o.image->source_format) : "unknown"}};
     if (k < r.circles.size() && !o.sphere_covariance.isZero(0.0)) {
       const Circle& c = r.circles[k];
       input["sphere_measured"] = input["sphere"];
@@ -316,19 +330,20 @@ std::string RenderTruthJson(const Material& material,
   j["model"] = ModelBlock(material);
   j["parameters"] = ParametersBlock(material);
   j["derived"] = DerivedBlock(material);
-  j["render"] = {{"image", image_path},
-                 {"encoding", encoding},
-                 {"width", o.width},
-                 {"height", o.height},
-                 {"sphere", {{"cx", o.circle.cx_px}, {"cy", o.circle.cy_px}, {"radius", o.circle.radius_px}}},
-                 {"light", Vec(o.light.normalized())},
-                 {"light_intensity", Vec(o.light_intensity)},
-                 {"background", Vec(o.background)},
-                 {"backdrop", BackdropName(o.backdrop)},
-                 {"supersamples", o.supersamples},
-                 {"edge_supersamples", o.edge_supersamples},
-                 {"noise_sigma", o.noise_sigma},
-                 {"seed", o.seed}};
+  j["render"] = {
+      {"image", image_path},
+      {"encoding", encoding},
+      {"width", o.width},
+      {"height", o.height},
+      {"sphere", {{"cx", o.circle.cx_px}, {"cy", o.circle.cy_px}, {"radius", o.circle.radius_px}}},
+      {"light", Vec(o.light.normalized())},
+      {"light_intensity", Vec(o.light_intensity)},
+      {"background", Vec(o.background)},
+      {"backdrop", BackdropName(o.backdrop)},
+      {"supersamples", o.supersamples},
+      {"edge_supersamples", o.edge_supersamples},
+      {"noise_sigma", o.noise_sigma},
+      {"seed", o.seed}};
   return Dump(j);
 }
 

@@ -9,20 +9,30 @@ namespace ctfit {
 
 const char* BackdropName(Backdrop b) {
   switch (b) {
-    case Backdrop::kFlat: return "flat";
-    case Backdrop::kGradient: return "gradient";
-    case Backdrop::kNoise: return "noise";
-    case Backdrop::kBright: return "bright";
-    case Backdrop::kFloor: return "floor";
+    case Backdrop::kFlat:
+      return "flat";
+    case Backdrop::kGradient:
+      return "gradient";
+    case Backdrop::kNoise:
+      return "noise";
+    case Backdrop::kBright:
+      return "bright";
+    case Backdrop::kFloor:
+      return "floor";
   }
   return "?";
 }
 
 Backdrop ParseBackdrop(const std::string& name) {
-  for (Backdrop b : {Backdrop::kFlat, Backdrop::kGradient, Backdrop::kNoise, Backdrop::kBright, Backdrop::kFloor}) {
+  for (Backdrop b : {Backdrop::kFlat,
+                     Backdrop::kGradient,
+                     Backdrop::kNoise,
+                     Backdrop::kBright,
+                     Backdrop::kFloor}) {
     if (name == BackdropName(b)) return b;
   }
-  throw std::invalid_argument("backdrop '" + name + "' is not flat, gradient, noise, bright or floor");
+  throw std::invalid_argument("backdrop '" + name +
+                              "' is not flat, gradient, noise, bright or floor");
 }
 
 namespace {
@@ -43,13 +53,17 @@ class BackdropSampler {
 
   Eigen::Vector3d operator()(double x, double y) const {
     switch (o_.backdrop) {
-      case Backdrop::kFlat: return o_.background;
-      case Backdrop::kGradient: return Eigen::Vector3d::Constant(0.05 + 0.55 * x / o_.width);
-      case Backdrop::kBright: return Eigen::Vector3d::Constant(0.95);
+      case Backdrop::kFlat:
+        return o_.background;
+      case Backdrop::kGradient:
+        return Eigen::Vector3d::Constant(0.05 + 0.55 * x / o_.width);
+      case Backdrop::kBright:
+        return Eigen::Vector3d::Constant(0.95);
       case Backdrop::kFloor: {
         const double horizon = o_.circle.cy_px + 0.5 * o_.circle.radius_px;
         if (y < horizon) return o_.background;
-        return Eigen::Vector3d::Constant(0.25 + 0.2 * std::min(1.0, (y - horizon) / (o_.height - horizon + 1)));
+        return Eigen::Vector3d::Constant(
+            0.25 + 0.2 * std::min(1.0, (y - horizon) / (o_.height - horizon + 1)));
       }
       case Backdrop::kNoise: {
         // Bilinear value noise on a coarse random grid: smooth at the scale
@@ -122,7 +136,8 @@ Image RenderSphere(const Material& material, const RenderOptions& options) {
       const double dist = NormalizedRadius(circle, p.x(), p.y()) * circle.radius_px;
       Eigen::Vector3d value;
       if (dist > circle.radius_px + kHalfPixelDiagonal) {
-        value = options.backdrop == Backdrop::kFlat ? options.background : sample_pixel(col, row, 2);
+        value =
+            options.backdrop == Backdrop::kFlat ? options.background : sample_pixel(col, row, 2);
       } else if (dist < circle.radius_px - kHalfPixelDiagonal) {
         value = sample_pixel(col, row, options.supersamples);
       } else {

@@ -14,10 +14,10 @@
 namespace ctfit {
 namespace {
 
-constexpr int kPanel = 240;   // panel side, px
+constexpr int kPanel = 240;  // panel side, px
 constexpr int kGap = 8;
 constexpr int kHeaderLine = 20;  // px per header line
-constexpr int kRowExtra = 44;  // title above, colour scale and labels below a panel row
+constexpr int kRowExtra = 44;    // title above, colour scale and labels below a panel row
 
 const cv::Scalar kText(230, 230, 230);
 const cv::Scalar kBackground(32, 32, 32);
@@ -67,7 +67,8 @@ double Luma(const Eigen::Vector3d& p) { return Rec709Luminance(p[0], p[1], p[2])
 
 cv::Vec3b Srgb(const Eigen::Vector3d& linear, double white) {
   cv::Vec3b out;
-  for (int c = 0; c < 3; ++c) out[2 - c] = cv::saturate_cast<uchar>(255.0 * LinearToSrgb(linear[c] / white));  // BGR
+  for (int c = 0; c < 3; ++c)
+    out[2 - c] = cv::saturate_cast<uchar>(255.0 * LinearToSrgb(linear[c] / white));  // BGR
   return out;
 }
 
@@ -101,7 +102,8 @@ void WriteFitReport(const std::string& path,
   const Material& m = result.material;
   for (size_t k = 0; k < header.size(); ++k)
     Label(canvas, header[k], {kGap, 19 + kHeaderLine * int(k)}, 0.5);
-  const char* titles[] = {"input", "fitted", "residual (input - fit)", "pixels used", "row through highlight"};
+  const char* titles[] = {
+      "input", "fitted", "residual (input - fit)", "pixels used", "row through highlight"};
 
   for (int k = 0; k < rows; ++k) {
     const Observation& o = observations[k];
@@ -112,13 +114,19 @@ void WriteFitReport(const std::string& path,
     const double half = 1.06 * c.radius_px;
     const double px_per_panel = 2 * half / kPanel;
     const int top = header_height + k * (kPanel + kRowExtra) + 16;
-    for (int p = 0; p < panels; ++p) Label(canvas, titles[p], {kGap + p * (kPanel + kGap), top - 3}, 0.42);
+    for (int p = 0; p < panels; ++p)
+      Label(canvas, titles[p], {kGap + p * (kPanel + kGap), top - 3}, 0.42);
 
     // Exposure: the input's 99.5th percentile inside the disc.
     std::vector<double> lum;
-    for (int r = std::max(0, int(c.cy_px - c.radius_px)); r < std::min(img.height, int(c.cy_px + c.radius_px) + 1); ++r)
-      for (int col = std::max(0, int(c.cx_px - c.radius_px)); col < std::min(img.width, int(c.cx_px + c.radius_px) + 1); ++col)
-        if (NormalizedRadius(c, col + 0.5, r + 0.5) < 1) lum.push_back(Luma(img.At(col, r)) / Luma(o.intensity));
+    for (int r = std::max(0, int(c.cy_px - c.radius_px));
+         r < std::min(img.height, int(c.cy_px + c.radius_px) + 1);
+         ++r)
+      for (int col = std::max(0, int(c.cx_px - c.radius_px));
+           col < std::min(img.width, int(c.cx_px + c.radius_px) + 1);
+           ++col)
+        if (NormalizedRadius(c, col + 0.5, r + 0.5) < 1)
+          lum.push_back(Luma(img.At(col, r)) / Luma(o.intensity));
     if (lum.empty()) continue;
     std::nth_element(lum.begin(), lum.begin() + size_t(0.995 * (lum.size() - 1)), lum.end());
     const double white = std::max(1e-6, lum[size_t(0.995 * (lum.size() - 1))]);
@@ -137,7 +145,8 @@ void WriteFitReport(const std::string& path,
           const float* p = img.At(col, row);
           measured = Eigen::Vector3d(p[0], p[1], p[2]).cwiseQuotient(o.intensity);
         }
-        canvas.at<cv::Vec3b>(top + v, kGap + u) = in_image ? Srgb(measured, white) : cv::Vec3b(0, 0, 0);
+        canvas.at<cv::Vec3b>(top + v, kGap + u) =
+            in_image ? Srgb(measured, white) : cv::Vec3b(0, 0, 0);
         const auto n = SphereNormalAt(c, col + 0.5, row + 0.5);
         if (!n || !in_image) continue;
         const Eigen::Vector3d fitted = ShadeMaterial(m, *n, l, Eigen::Vector3d::Ones());
@@ -154,16 +163,21 @@ void WriteFitReport(const std::string& path,
         // agrees with it (a censored residual of 0): neutral, not blue.
         const bool agrees = saturated && residual < 0;
         canvas.at<cv::Vec3b>(top + v, 3 * kGap + 2 * kPanel + u) =
-            !used ? cv::Vec3b(70, 70, 70) : (agrees ? cv::Vec3b(255, 255, 255) : Diverging(residual / scale));
+            !used ? cv::Vec3b(70, 70, 70)
+                  : (agrees ? cv::Vec3b(255, 255, 255) : Diverging(residual / scale));
         canvas.at<cv::Vec3b>(top + v, 4 * kGap + 3 * kPanel + u) =
-            !used ? cv::Vec3b(50, 50, 50) : (saturated ? cv::Vec3b(40, 40, 230) : cv::Vec3b(60, 170, 60));
+            !used ? cv::Vec3b(50, 50, 50)
+                  : (saturated ? cv::Vec3b(40, 40, 230) : cv::Vec3b(60, 170, 60));
       }
     }
     // Colour scale under the residual panel.
     const int bar_y = top + kPanel + 3;
     for (int u = 0; u < kPanel; ++u) {
       const cv::Vec3b colour = Diverging(2.0 * (u + 0.5) / kPanel - 1.0);
-      cv::line(canvas, {3 * kGap + 2 * kPanel + u, bar_y}, {3 * kGap + 2 * kPanel + u, bar_y + 5}, cv::Scalar(colour));
+      cv::line(canvas,
+               {3 * kGap + 2 * kPanel + u, bar_y},
+               {3 * kGap + 2 * kPanel + u, bar_y + 5},
+               cv::Scalar(colour));
     }
     std::snprintf(line, sizeof(line), "-%.2g", scale);
     Label(canvas, line, {3 * kGap + 2 * kPanel, bar_y + 16}, 0.38);
@@ -173,8 +187,12 @@ void WriteFitReport(const std::string& path,
 
     // The profile along the highlight's row: measured dots, fitted line.
     const int plot_x = 5 * kGap + 4 * kPanel;
-    cv::rectangle(canvas, {plot_x, top}, {plot_x + kPanel - 1, top + kPanel - 1}, cv::Scalar(60, 60, 60));
-    cv::line(canvas, {kGap, top + highlight_row}, {kGap + kPanel - 1, top + highlight_row}, cv::Scalar(0, 200, 255));
+    cv::rectangle(
+        canvas, {plot_x, top}, {plot_x + kPanel - 1, top + kPanel - 1}, cv::Scalar(60, 60, 60));
+    cv::line(canvas,
+             {kGap, top + highlight_row},
+             {kGap + kPanel - 1, top + highlight_row},
+             cv::Scalar(0, 200, 255));
     const double y_max = 1.1 * std::max(white, best);
     std::vector<cv::Point> fitted_line;
     for (int u = 0; u < kPanel; ++u) {
@@ -184,13 +202,17 @@ void WriteFitReport(const std::string& path,
       if (col < 0 || row < 0 || col >= img.width || row >= img.height) continue;
       const auto n = SphereNormalAt(c, col + 0.5, row + 0.5);
       if (!n) continue;
-      auto to_y = [&](double value) { return top + kPanel - 1 - int(std::clamp(value / y_max, 0.0, 1.0) * (kPanel - 1)); };
+      auto to_y = [&](double value) {
+        return top + kPanel - 1 - int(std::clamp(value / y_max, 0.0, 1.0) * (kPanel - 1));
+      };
       const float* p = img.At(col, row);
       const double measured = Luma(Eigen::Vector3d(p[0], p[1], p[2]).cwiseQuotient(o.intensity));
       cv::circle(canvas, {plot_x + u, to_y(measured)}, 1, cv::Scalar(230, 230, 230), cv::FILLED);
-      fitted_line.push_back({plot_x + u, to_y(Luma(ShadeMaterial(m, *n, l, Eigen::Vector3d::Ones())))});
+      fitted_line.push_back(
+          {plot_x + u, to_y(Luma(ShadeMaterial(m, *n, l, Eigen::Vector3d::Ones())))});
     }
-    if (fitted_line.size() > 1) cv::polylines(canvas, fitted_line, false, cv::Scalar(0, 160, 255), 1, cv::LINE_AA);
+    if (fitted_line.size() > 1)
+      cv::polylines(canvas, fitted_line, false, cv::Scalar(0, 160, 255), 1, cv::LINE_AA);
     Label(canvas, "dots measured, line fitted", {plot_x + 4, top + 14}, 0.38);
     std::string name = o.label.substr(o.label.find_last_of('/') + 1);
     Label(canvas, name, {kGap + 3, top + kPanel - 6}, 0.4);

@@ -66,7 +66,8 @@ std::pair<int, int> ParseImageSize(const std::string& text, const std::string& w
   auto positive = [&](const std::string& part) {
     const double v = ParseNumber(part, what);
     if (v < 1 || v > 1e6 || v != std::floor(v)) {
-      throw std::invalid_argument(what + ": '" + text + "' is not W or WxH in whole pixels (1 to 1000000)");
+      throw std::invalid_argument(what + ": '" + text +
+                                  "' is not W or WxH in whole pixels (1 to 1000000)");
     }
     return int(v);
   };

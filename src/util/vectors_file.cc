@@ -20,7 +20,8 @@ std::string Slurp(const std::string& path) {
 }
 
 std::vector<std::string> Tokens(std::string line) {
-  for (char& c : line) if (c == ',' || c == '\t' || c == '\r') c = ' ';
+  for (char& c : line)
+    if (c == ',' || c == '\t' || c == '\r') c = ' ';
   std::istringstream s(line);
   std::vector<std::string> out;
   std::string t;
@@ -41,13 +42,15 @@ std::vector<Eigen::Vector3d> ParseVectorsText(const std::string& text, const std
     if (tokens.empty() || tokens[0][0] == '#') continue;
     rows.emplace_back(number, tokens);
   }
-  if (rows.empty()) throw std::runtime_error(label + ": no vectors (expected lines of three numbers)");
+  if (rows.empty())
+    throw std::runtime_error(label + ": no vectors (expected lines of three numbers)");
   size_t first = 0;
   if (rows[0].second.size() == 1) {
     const std::string where = label + ":" + std::to_string(rows[0].first);
     const double count = ParseNumber(rows[0].second[0], where);
     if (count != std::floor(count) || count != double(rows.size() - 1)) {
-      throw std::runtime_error(where + ": a header line must give the number of vectors that follow (" +
+      throw std::runtime_error(where +
+                               ": a header line must give the number of vectors that follow (" +
                                std::to_string(rows.size() - 1) + ")");
     }
     first = 1;
@@ -56,7 +59,8 @@ std::vector<Eigen::Vector3d> ParseVectorsText(const std::string& text, const std
   for (size_t i = first; i < rows.size(); ++i) {
     const std::string where = label + ":" + std::to_string(rows[i].first);
     if (rows[i].second.size() != 3) {
-      throw std::runtime_error(where + ": expected three numbers, found " + std::to_string(rows[i].second.size()));
+      throw std::runtime_error(where + ": expected three numbers, found " +
+                               std::to_string(rows[i].second.size()));
     }
     Eigen::Vector3d v;
     try {
@@ -70,14 +74,17 @@ std::vector<Eigen::Vector3d> ParseVectorsText(const std::string& text, const std
   return out;
 }
 
-std::vector<Eigen::Vector3d> ReadVectorsFile(const std::string& path) { return ParseVectorsText(Slurp(path), path); }
+std::vector<Eigen::Vector3d> ReadVectorsFile(const std::string& path) {
+  return ParseVectorsText(Slurp(path), path);
+}
 
 std::vector<std::string> ReadLines(const std::string& path) {
   std::istringstream in(Slurp(path));
   std::vector<std::string> out;
   std::string line;
   while (std::getline(in, line)) {
-    while (!line.empty() && (line.back() == '\r' || line.back() == ' ' || line.back() == '\t')) line.pop_back();
+    while (!line.empty() && (line.back() == '\r' || line.back() == ' ' || line.back() == '\t'))
+      line.pop_back();
     if (!line.empty()) out.push_back(line);
   }
   return out;

@@ -40,7 +40,8 @@ TEST(Beckmann, ProjectedIntegralIsPiWithoutNormalisation) {
     const int n = 20000;
     for (int i = 0; i < n; ++i) {
       const double delta = (i + 0.5) * (M_PI / 2) / n;
-      sum += BeckmannD(std::cos(delta), m) * std::cos(delta) * std::sin(delta) * 2 * M_PI * (M_PI / 2) / n;
+      sum += BeckmannD(std::cos(delta), m) * std::cos(delta) * std::sin(delta) * 2 * M_PI *
+             (M_PI / 2) / n;
     }
     EXPECT_NEAR(sum, M_PI, 1e-6) << m;
   }

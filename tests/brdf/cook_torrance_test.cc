@@ -83,11 +83,18 @@ TEST(CookTorrance, GivesNoSpecularWhenLightOrViewIsBehindTheSurface) {
   const Vec3 v(0, 0, 1);
   const Vec3 n = Vec3(1, 0, 0.2).normalized();
   const Vec3 l_behind = Vec3(-1, 0, 0.1).normalized();
-  EXPECT_EQ(CookTorranceS(ComputeShadingCosines<double>(n, l_behind, v), 0.3, 1.5, FresnelAngle::kIncidence), 0.0);
+  EXPECT_EQ(CookTorranceS(
+                ComputeShadingCosines<double>(n, l_behind, v), 0.3, 1.5, FresnelAngle::kIncidence),
+            0.0);
   const Vec3 n_away = Vec3(1, 0, -0.1).normalized();
-  EXPECT_EQ(CookTorranceS(ComputeShadingCosines<double>(n_away, Vec3(1, 0, 0), v), 0.3, 1.5, FresnelAngle::kHalf), 0.0);
+  EXPECT_EQ(
+      CookTorranceS(
+          ComputeShadingCosines<double>(n_away, Vec3(1, 0, 0), v), 0.3, 1.5, FresnelAngle::kHalf),
+      0.0);
   // l = -v: the half vector is undefined.
-  EXPECT_EQ(CookTorranceS(ComputeShadingCosines<double>(Vec3(0, 0, 1), -v, v), 0.3, 1.5, FresnelAngle::kHalf), 0.0);
+  EXPECT_EQ(CookTorranceS(
+                ComputeShadingCosines<double>(Vec3(0, 0, 1), -v, v), 0.3, 1.5, FresnelAngle::kHalf),
+            0.0);
 }
 
 TEST(CookTorrance, IsFiniteEverywhereOnTheVisibleSphereIncludingTheRim) {

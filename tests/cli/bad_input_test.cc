@@ -39,7 +39,10 @@ class BadInput : public ::testing::Test {
   static void SetUpTestSuite() {
     d_ = Dir();
     for (const char* name : {"ok.png", "ok.exr", "ok.jpg"}) {
-      ASSERT_EQ(Ctfit("render -o " + (d_ / name).string() + " --m 0.3 --eta 1.5 --ks 0.3 --kd 0.5 --size 96").code, 0);
+      ASSERT_EQ(Ctfit("render -o " + (d_ / name).string() +
+                      " --m 0.3 --eta 1.5 --ks 0.3 --kd 0.5 --size 96")
+                    .code,
+                0);
     }
     Truncate(d_ / "ok.png", d_ / "trunc.png", 300);
     Truncate(d_ / "ok.jpg", d_ / "trunc.jpg", 600);
@@ -49,7 +52,8 @@ class BadInput : public ::testing::Test {
     fs::create_directories(d_ / "folder.png");
     std::ofstream(d_ / "bad.json") << "{\"parameters\": {\"m\": 0.3, \"eta\": \"glass\"}}";
     std::ofstream(d_ / "broken.json") << "{\"parameters\": ";
-    std::ofstream(d_ / "negative.json") << "{\"parameters\": {\"m\": 0.3, \"eta\": 1.5, \"ks\": -1, \"kd\": 0.5}}";
+    std::ofstream(d_ / "negative.json")
+        << "{\"parameters\": {\"m\": 0.3, \"eta\": 1.5, \"ks\": -1, \"kd\": 0.5}}";
     std::ofstream(d_ / "two.txt") << "0 0 1\n0 0.1 1\n";
     std::ofstream(d_ / "word.txt") << "0 zero 1\n";
   }
@@ -58,7 +62,7 @@ class BadInput : public ::testing::Test {
 fs::path BadInput::d_;
 
 struct Case {
-  std::string args;      // with {d} for the folder
+  std::string args;  // with {d} for the folder
   int code;
   std::string mentions;  // the error line must contain this
 };
@@ -88,7 +92,9 @@ TEST_F(BadInput, EachFailsCleanlyWithItsExitCodeAndNoOutput) {
       {"fit {d}/ok.png --light 0,0,1 --circle 5000,5000,10" + out, 4, "ok.png"},
       {"fit {d}/ok.png --light 0,0,1 -o {d}/ok.png", 2, "refusing to overwrite"},
       {"fit {d}/ok.png --light 0,0,1 -o {d}/nowhere/out.json", 3, "does not exist"},
-      {"render --material {d}/bad.json -o {d}/out.png", 3, "bad.json: parameters.eta is not a number"},
+      {"render --material {d}/bad.json -o {d}/out.png",
+       3,
+       "bad.json: parameters.eta is not a number"},
       {"render --material {d}/broken.json -o {d}/out.png", 3, "broken.json: not valid JSON"},
       {"render --material {d}/negative.json -o {d}/out.png", 3, "negative.json: ks"},
       {"render --m 0.3 --eta 1.5 --ks 0.3 --kd 0.5 --size 0 -o {d}/out.png", 2, "--size"},
@@ -136,9 +142,9 @@ void WritePngHeader(const fs::path& path, uint32_t width, uint32_t height) {
   };
   const std::string ihdr = "IHDR" + be32(width) + be32(height) + std::string{8, 2, 0, 0, 0};
   // An (empty) IDAT so that a decoder reads the header and stops there.
-  std::ofstream(path, std::ios::binary) << std::string("\x89PNG\r\n\x1a\n", 8) << be32(13) << ihdr
-                                        << be32(crc32(ihdr)) << be32(0) << "IDAT" << be32(crc32("IDAT")) << be32(0)
-                                        << "IEND" << be32(crc32("IEND"));
+  std::ofstream(path, std::ios::binary)
+      << std::string("\x89PNG\r\n\x1a\n", 8) << be32(13) << ihdr << be32(crc32(ihdr)) << be32(0)
+      << "IDAT" << be32(crc32("IDAT")) << be32(0) << "IEND" << be32(crc32("IEND"));
 }
 
 Outcome Shell(const std::string& command) { return ctfit::testing::RunShell(command); }
@@ -157,29 +163,40 @@ TEST(BadInputMore, OddFilesFitOrFailCleanly) {
   ASSERT_EQ(Shell(oiio + " --ch R,G,B,A=1 -d uint8 -o " + (d / "rgba.png").string()).code, 0);
   ASSERT_EQ(Shell(oiio + " -d half -o " + (d / "half.exr").string()).code, 0);
   // NaN and Inf on part of the sphere: those pixels are skipped.
-  ASSERT_EQ(Shell("/usr/bin/python3 -c \"import OpenImageIO as oiio, numpy as np; b=oiio.ImageBuf('" +
-                  (d / "rgb.exr").string() + "'); a=b.get_pixels(oiio.FLOAT); a[40:44,40:60,:]=np.nan; "
-                  "a[50:52,30:60,1]=np.inf; o=oiio.ImageBuf(oiio.ImageSpec(96,96,3,oiio.FLOAT)); o.set_pixels(o.roi, a); "
-                  "o.write('" + (d / "nan.exr").string() + "'); a[:]=np.nan; o.set_pixels(o.roi, a); o.write('" +
-                  (d / "all_nan.exr").string() + "')\"")
-                .code,
-            0);
-  ASSERT_EQ(Shell(oiio + " --fill:color=0,0,0 0,0,96,96 -d uint8 -o " + (d / "black.png").string()).code, 0);
-  ASSERT_EQ(Shell(oiio + " --fill:color=1,1,1 0,0,96,96 -d uint8 -o " + (d / "white.png").string()).code, 0);
+  ASSERT_EQ(
+      Shell("/usr/bin/python3 -c \"import OpenImageIO as oiio, numpy as np; b=oiio.ImageBuf('" +
+            (d / "rgb.exr").string() +
+            "'); a=b.get_pixels(oiio.FLOAT); a[40:44,40:60,:]=np.nan; "
+            "a[50:52,30:60,1]=np.inf; o=oiio.ImageBuf(oiio.ImageSpec(96,96,3,oiio.FLOAT)); "
+            "o.set_pixels(o.roi, a); "
+            "o.write('" +
+            (d / "nan.exr").string() + "'); a[:]=np.nan; o.set_pixels(o.roi, a); o.write('" +
+            (d / "all_nan.exr").string() + "')\"")
+          .code,
+      0);
+  ASSERT_EQ(
+      Shell(oiio + " --fill:color=0,0,0 0,0,96,96 -d uint8 -o " + (d / "black.png").string()).code,
+      0);
+  ASSERT_EQ(
+      Shell(oiio + " --fill:color=1,1,1 0,0,96,96 -d uint8 -o " + (d / "white.png").string()).code,
+      0);
   ASSERT_EQ(Shell("oiiotool --create 1x1 3 -d uint8 -o " + (d / "one.png").string()).code, 0);
   ASSERT_EQ(Ctfit("render -o " + (d / "cut.png").string() + sphere + " --circle 10,48,38").code, 0);
   WritePngHeader(d / "giant.png", 100000, 100000);
 
   const fs::path out = d / "out.json";
-  for (const std::string name : {"grey.png", "grey_alpha.png", "rgba.png", "rgb16.png", "half.exr", "nan.exr"}) {
+  for (const std::string name :
+       {"grey.png", "grey_alpha.png", "rgba.png", "rgb16.png", "half.exr", "nan.exr"}) {
     fs::remove(out);
-    const Outcome r = Ctfit("fit " + (d / name).string() + " --light 0,0,1 --circle 48,48,38.4 -q -o " + out.string());
+    const Outcome r = Ctfit("fit " + (d / name).string() +
+                            " --light 0,0,1 --circle 48,48,38.4 -q -o " + out.string());
     EXPECT_EQ(r.code, 0) << name << "\n" << r.output;
     EXPECT_TRUE(fs::exists(out)) << name;
   }
   // A sphere cut by the border: fitted from the part in view.
   fs::remove(out);
-  const Outcome cut = Ctfit("fit " + (d / "cut.png").string() + " --light 0,0,1 --circle 10,48,38 -q -o " + out.string());
+  const Outcome cut = Ctfit("fit " + (d / "cut.png").string() +
+                            " --light 0,0,1 --circle 10,48,38 -q -o " + out.string());
   EXPECT_EQ(cut.code, 0) << cut.output;
   const Case failures[] = {
       {"fit {d}/all_nan.exr --light 0,0,1 --circle 48,48,38.4", 4, "all_nan.exr"},
@@ -190,12 +207,15 @@ TEST(BadInputMore, OddFilesFitOrFailCleanly) {
       {"detect {d}/giant.png", 3, "refusing to allocate"},
       {"fit {d}/rgb.exr --light 0,0,1 --max-pixels 1000", 3, "more than the limit of 1000"},
       {"fit {d}/rgb.exr --light 0,0,1 --max-pixels 0", 2, "max-pixels"},
-      {"fit {d}/rgb.exr --light 0,0,1 --circle 48,48,38.4 -o /proc/ctfit_out.json", 3, "ctfit_out.json"},
+      {"fit {d}/rgb.exr --light 0,0,1 --circle 48,48,38.4 -o /proc/ctfit_out.json",
+       3,
+       "ctfit_out.json"},
   };
   for (const Case& c : failures) {
     const std::string args = InDir(c.args, d);
     fs::remove(out);
-    const Outcome r = Ctfit(args + (args.find(" -o ") == std::string::npos ? " -o " + out.string() : ""));
+    const Outcome r =
+        Ctfit(args + (args.find(" -o ") == std::string::npos ? " -o " + out.string() : ""));
     EXPECT_EQ(r.code, c.code) << args << "\n" << r.output;
     EXPECT_NE(r.output.find(c.mentions), std::string::npos) << args << "\n" << r.output;
     EXPECT_FALSE(fs::exists(out)) << args;
@@ -207,17 +227,24 @@ TEST(BadInputMore, OddFilesFitOrFailCleanly) {
 TEST(BadInputMore, ConcurrentWritersLeaveOneWholeFile) {
   const fs::path d = Dir() / "concurrent";
   fs::create_directories(d);
-  const std::string a = (d / "a.exr").string(), b = (d / "b.exr").string(), out = (d / "same.json").string();
-  ASSERT_EQ(Ctfit("render -o " + a + " --m 0.2 --eta 1.5 --ks 0.3 --kd 0.5 --size 96 --light 0,0,1").code, 0);
-  ASSERT_EQ(Ctfit("render -o " + b + " --m 0.4 --eta 1.5 --ks 0.3 --kd 0.2 --size 96 --light 0,0,1").code, 0);
+  const std::string a = (d / "a.exr").string(), b = (d / "b.exr").string(),
+                    out = (d / "same.json").string();
+  ASSERT_EQ(
+      Ctfit("render -o " + a + " --m 0.2 --eta 1.5 --ks 0.3 --kd 0.5 --size 96 --light 0,0,1").code,
+      0);
+  ASSERT_EQ(
+      Ctfit("render -o " + b + " --m 0.4 --eta 1.5 --ks 0.3 --kd 0.2 --size 96 --light 0,0,1").code,
+      0);
   for (int round = 0; round < 3; ++round) {
     const std::string fit = std::string(CTFIT_BINARY) + " fit ";
-    const Outcome r = Shell("(" + fit + a + " --light 0,0,1 --circle 48,48,38.4 -q -o " + out + " & " + fit + b +
-                            " --light 0,0,1 --circle 48,48,38.4 -q -o " + out + " & wait)");
+    const Outcome r =
+        Shell("(" + fit + a + " --light 0,0,1 --circle 48,48,38.4 -q -o " + out + " & " + fit + b +
+              " --light 0,0,1 --circle 48,48,38.4 -q -o " + out + " & wait)");
     EXPECT_EQ(r.code, 0) << r.output;
     std::ifstream in(out);
     std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
-    const bool from_a = text.find("a.exr") != std::string::npos, from_b = text.find("b.exr") != std::string::npos;
+    const bool from_a = text.find("a.exr") != std::string::npos,
+               from_b = text.find("b.exr") != std::string::npos;
     EXPECT_NE(from_a, from_b) << "one writer's file, whole";
     EXPECT_EQ(text.back(), '\n');
     EXPECT_EQ(std::count(text.begin(), text.end(), '{'), std::count(text.begin(), text.end(), '}'));

@@ -30,8 +30,8 @@ nlohmann::json Load(const fs::path& p) {
 TEST(Cli, RenderThenFitRecoversTheTruthSidecar) {
   const fs::path d = Dir();
   const RunResult render = Ctfit("render -o " + (d / "s.exr").string() +
-                           " --m 0.25 --eta 1.7 --ks 0.45 --kd 0.5,0.35,0.2 --ambient 0.02 "
-                           "--light -0.5,0.2,1 --size 160x150 --circle 81.3,74.6,60.2");
+                                 " --m 0.25 --eta 1.7 --ks 0.45 --kd 0.5,0.35,0.2 --ambient 0.02 "
+                                 "--light -0.5,0.2,1 --size 160x150 --circle 81.3,74.6,60.2");
   ASSERT_EQ(render.code, 0) << render.output;
   ASSERT_TRUE(fs::exists(d / "s.truth.json"));
   const RunResult fit = Ctfit("fit " + (d / "s.exr").string() +
@@ -51,7 +51,9 @@ TEST(Cli, RenderThenFitRecoversTheTruthSidecar) {
   // model agree to its tolerance (2e-5 of a pixel's value), which leaves the
   // weakly determined eta and ks within a few tenths of a percent.
   for (const char* k : {"m", "eta", "ks"}) {
-    EXPECT_NEAR(got["parameters"][k].get<double>(), truth[k].get<double>(), 5e-3 * truth[k].get<double>()) << k;
+    EXPECT_NEAR(
+        got["parameters"][k].get<double>(), truth[k].get<double>(), 5e-3 * truth[k].get<double>())
+        << k;
   }
   for (int c = 0; c < 3; ++c) {
     EXPECT_NEAR(got["parameters"]["kd"][c].get<double>(), truth["kd"][c].get<double>(), 1e-3);
@@ -66,19 +68,24 @@ TEST(Cli, RenderThenFitRecoversTheTruthSidecar) {
 
 TEST(Cli, RenderFromAFittedMaterialJson) {
   const fs::path d = Dir();
-  ASSERT_EQ(Ctfit("render -o " + (d / "a.png").string() + " --m 0.3 --eta 1.5 --ks 0.3 --kd 0.4").code, 0);
-  const RunResult again = Ctfit("render -o " + (d / "b.exr").string() + " --material " + (d / "a.truth.json").string());
+  ASSERT_EQ(
+      Ctfit("render -o " + (d / "a.png").string() + " --m 0.3 --eta 1.5 --ks 0.3 --kd 0.4").code,
+      0);
+  const RunResult again =
+      Ctfit("render -o " + (d / "b.exr").string() + " --material " + (d / "a.truth.json").string());
   EXPECT_EQ(again.code, 0) << again.output;
   EXPECT_EQ(Load(d / "b.truth.json")["parameters"], Load(d / "a.truth.json")["parameters"]);
 }
 
 TEST(Cli, BadOptionsExitTwoWithOneLineNamingTheOption) {
   const fs::path d = Dir();
-  const RunResult r = Ctfit("render -o " + (d / "x.png").string() + " --m 0.3 --eta 1.5 --ks 0.3 --kd 0.4 --light 1,2");
+  const RunResult r = Ctfit("render -o " + (d / "x.png").string() +
+                            " --m 0.3 --eta 1.5 --ks 0.3 --kd 0.4 --light 1,2");
   EXPECT_EQ(r.code, 2) << r.output;
   EXPECT_NE(r.output.find("ctfit render: error: --light"), std::string::npos) << r.output;
   EXPECT_FALSE(fs::exists(d / "x.png"));
-  const RunResult z = Ctfit("render -o " + (d / "x.png").string() + " --m 0.3 --eta 1.5 --ks 0.3 --kd 0.4 --light 0,0,0");
+  const RunResult z = Ctfit("render -o " + (d / "x.png").string() +
+                            " --m 0.3 --eta 1.5 --ks 0.3 --kd 0.4 --light 0,0,0");
   EXPECT_EQ(z.code, 2) << z.output;
   const RunResult missing = Ctfit("render -o " + (d / "x.png").string() + " --m 0.3");
   EXPECT_EQ(missing.code, 2) << missing.output;
@@ -88,8 +95,8 @@ TEST(Cli, BadOptionsExitTwoWithOneLineNamingTheOption) {
 TEST(Cli, UnreadableImageExitsThreeAndWritesNothing) {
   const fs::path d = Dir();
   std::ofstream(d / "fake.png") << "not an image";
-  const RunResult r = Ctfit("fit " + (d / "fake.png").string() + " --light 0,0,1 --circle 10,10,5 -o " +
-                      (d / "out.json").string());
+  const RunResult r = Ctfit("fit " + (d / "fake.png").string() +
+                            " --light 0,0,1 --circle 10,10,5 -o " + (d / "out.json").string());
   EXPECT_EQ(r.code, 3) << r.output;
   EXPECT_NE(r.output.find("fake.png"), std::string::npos) << r.output;
   EXPECT_FALSE(fs::exists(d / "out.json"));
@@ -97,19 +104,24 @@ TEST(Cli, UnreadableImageExitsThreeAndWritesNothing) {
 
 TEST(Cli, RefusesToOverwriteItsInput) {
   const fs::path d = Dir();
-  ASSERT_EQ(Ctfit("render -o " + (d / "in.exr").string() + " --m 0.3 --eta 1.5 --ks 0.3 --kd 0.4").code, 0);
+  ASSERT_EQ(
+      Ctfit("render -o " + (d / "in.exr").string() + " --m 0.3 --eta 1.5 --ks 0.3 --kd 0.4").code,
+      0);
   const auto before = fs::file_size(d / "in.exr");
-  const RunResult r = Ctfit("fit " + (d / "in.exr").string() + " --light 0.3,0.4,1 --circle 128,128,102.4 -o " +
-                      (d / "in.exr").string());
+  const RunResult r =
+      Ctfit("fit " + (d / "in.exr").string() + " --light 0.3,0.4,1 --circle 128,128,102.4 -o " +
+            (d / "in.exr").string());
   EXPECT_EQ(r.code, 2) << r.output;
   EXPECT_EQ(fs::file_size(d / "in.exr"), before);
 }
 
 TEST(Cli, SphereOutsideTheImageIsAFitFailure) {
   const fs::path d = Dir();
-  ASSERT_EQ(Ctfit("render -o " + (d / "c.exr").string() + " --m 0.3 --eta 1.5 --ks 0.3 --kd 0.4").code, 0);
-  const RunResult r = Ctfit("fit " + (d / "c.exr").string() + " --light 0,0,1 --circle 5000,5000,10 -o " +
-                      (d / "c.json").string());
+  ASSERT_EQ(
+      Ctfit("render -o " + (d / "c.exr").string() + " --m 0.3 --eta 1.5 --ks 0.3 --kd 0.4").code,
+      0);
+  const RunResult r = Ctfit("fit " + (d / "c.exr").string() +
+                            " --light 0,0,1 --circle 5000,5000,10 -o " + (d / "c.json").string());
   EXPECT_EQ(r.code, 4) << r.output;
   EXPECT_FALSE(fs::exists(d / "c.json"));
 }
@@ -121,17 +133,20 @@ namespace {
 TEST(Cli, DetectPrintsTheSphereAndDrawsAnOverlay) {
   const fs::path d = Dir();
   ASSERT_EQ(Ctfit("render -o " + (d / "det.png").string() +
-                  " --m 0.3 --eta 1.5 --ks 0.3 --kd 0.5,0.4,0.3 --size 300x240 --circle 140.3,118.6,80.4 --backdrop gradient")
+                  " --m 0.3 --eta 1.5 --ks 0.3 --kd 0.5,0.4,0.3 --size 300x240 --circle "
+                  "140.3,118.6,80.4 --backdrop gradient")
                 .code,
             0);
-  const RunResult r = Ctfit("detect " + (d / "det.png").string() + " -o " + (d / "spheres.json").string() +
-                            " --overlay " + (d / "overlay.png").string());
+  const RunResult r =
+      Ctfit("detect " + (d / "det.png").string() + " -o " + (d / "spheres.json").string() +
+            " --overlay " + (d / "overlay.png").string());
   ASSERT_EQ(r.code, 0) << r.output;
   const auto list = Load(d / "spheres.json");
   ASSERT_EQ(list.size(), 1u);
   EXPECT_NEAR(list[0]["cx"].get<double>(), 140.3, 0.1);
   EXPECT_NEAR(list[0]["radius"].get<double>(), 80.4, 0.1);
-  for (const char* key : {"score", "edge_points", "residual_px", "cy"}) EXPECT_TRUE(list[0].contains(key)) << key;
+  for (const char* key : {"score", "edge_points", "residual_px", "cy"})
+    EXPECT_TRUE(list[0].contains(key)) << key;
   EXPECT_TRUE(fs::exists(d / "overlay.png"));
 }
 
@@ -144,7 +159,8 @@ TEST(Cli, DetectWithoutASphereExitsFourWithAHint) {
   const RunResult r = Ctfit("detect " + (d / "empty.png").string());
   EXPECT_EQ(r.code, 4) << r.output;
   EXPECT_NE(r.output.find("--circle"), std::string::npos) << r.output;
-  const RunResult f = Ctfit("fit " + (d / "empty.png").string() + " --light 0,0,1 -o " + (d / "e.json").string());
+  const RunResult f =
+      Ctfit("fit " + (d / "empty.png").string() + " --light 0,0,1 -o " + (d / "e.json").string());
   EXPECT_EQ(f.code, 4) << f.output;
   EXPECT_FALSE(fs::exists(d / "e.json"));
 }
@@ -155,8 +171,8 @@ TEST(Cli, FitFindsTheSphereItselfAndReadsALightsFile) {
   const char* lights[] = {"0.3,0.4,1", "-0.5,0.2,1", "0.1,-0.6,0.8"};
   std::ofstream list(d / "lights.txt");
   for (int k = 0; k < 3; ++k) {
-    ASSERT_EQ(Ctfit("render -o " + (d / ("multi" + std::to_string(k) + ".exr")).string() + material +
-                    " --size 220 --circle 108.2,112.7,85.3 --light " + lights[k])
+    ASSERT_EQ(Ctfit("render -o " + (d / ("multi" + std::to_string(k) + ".exr")).string() +
+                    material + " --size 220 --circle 108.2,112.7,85.3 --light " + lights[k])
                   .code,
               0);
     std::string l = lights[k];
@@ -179,27 +195,32 @@ TEST(Cli, FitFindsTheSphereItselfAndReadsALightsFile) {
   EXPECT_NEAR(j["parameters"]["eta"].get<double>(), 1.6, 0.05);
   EXPECT_NEAR(j["parameters"]["kd"][0].get<double>(), 0.5, 0.005);
   // And a report picture a person can judge the fit by.
-  const RunResult rep = Ctfit("fit " + (d / "multi0.exr").string() + " --light 0.3,0.4,1 --circle 108.2,112.7,85.3 -q -o " +
-                              (d / "single.json").string() + " --report " + (d / "report.png").string());
+  const RunResult rep = Ctfit(
+      "fit " + (d / "multi0.exr").string() + " --light 0.3,0.4,1 --circle 108.2,112.7,85.3 -q -o " +
+      (d / "single.json").string() + " --report " + (d / "report.png").string());
   ASSERT_EQ(rep.code, 0) << rep.output;
   EXPECT_GT(fs::file_size(d / "report.png"), 10000u);
-  const RunResult bad = Ctfit("fit " + (d / "multi0.exr").string() + " --light 0.3,0.4,1 --circle 108.2,112.7,85.3 -q -o " +
-                              (d / "never.json").string() + " --report " + (d / "report.bmpx").string());
+  const RunResult bad = Ctfit(
+      "fit " + (d / "multi0.exr").string() + " --light 0.3,0.4,1 --circle 108.2,112.7,85.3 -q -o " +
+      (d / "never.json").string() + " --report " + (d / "report.bmpx").string());
   EXPECT_EQ(bad.code, 2) << bad.output;
   EXPECT_FALSE(fs::exists(d / "never.json"));
 }
 
 TEST(Cli, LightsFileWithTheWrongNumberOfRowsIsRefusedByName) {
   const fs::path d = Dir();
-  ASSERT_EQ(Ctfit("render -o " + (d / "one.exr").string() + " --m 0.3 --eta 1.5 --ks 0.3 --kd 0.4").code, 0);
+  ASSERT_EQ(
+      Ctfit("render -o " + (d / "one.exr").string() + " --m 0.3 --eta 1.5 --ks 0.3 --kd 0.4").code,
+      0);
   std::ofstream(d / "two_lights.txt") << "0 0 1\n0.1 0.2 0.9\n";
-  const RunResult r = Ctfit("fit " + (d / "one.exr").string() + " --lights " + (d / "two_lights.txt").string() +
-                            " --circle 128,128,102.4");
+  const RunResult r = Ctfit("fit " + (d / "one.exr").string() + " --lights " +
+                            (d / "two_lights.txt").string() + " --circle 128,128,102.4");
   EXPECT_EQ(r.code, 3) << r.output;
-  EXPECT_NE(r.output.find("two_lights.txt: 2 light directions for 1 images"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("two_lights.txt: 2 light directions for 1 images"), std::string::npos)
+      << r.output;
   std::ofstream(d / "bad_lights.txt") << "0 0 x\n";
-  const RunResult b = Ctfit("fit " + (d / "one.exr").string() + " --lights " + (d / "bad_lights.txt").string() +
-                            " --circle 128,128,102.4");
+  const RunResult b = Ctfit("fit " + (d / "one.exr").string() + " --lights " +
+                            (d / "bad_lights.txt").string() + " --circle 128,128,102.4");
   EXPECT_EQ(b.code, 3) << b.output;
   EXPECT_NE(b.output.find("bad_lights.txt:1"), std::string::npos) << b.output;
 }
@@ -218,7 +239,9 @@ TEST(Cli, FitIsDeterministicApartFromTiming) {
   std::vector<nlohmann::json> runs;
   for (int k = 0; k < 3; ++k) {
     const fs::path out = d / ("det" + std::to_string(k) + ".json");
-    ASSERT_EQ(Ctfit("fit " + (d / "det8.png").string() + " --light 0.3,0.4,1 -q -o " + out.string()).code, 0);
+    ASSERT_EQ(
+        Ctfit("fit " + (d / "det8.png").string() + " --light 0.3,0.4,1 -q -o " + out.string()).code,
+        0);
     auto j = Load(out);
     j["fit"].erase("seconds");
     j["fit"].erase("timing");
@@ -237,14 +260,18 @@ namespace {
 // the given directions are only compared. Plus --loss and --saturation.
 TEST(Cli, FitLightWithASphereThatMovesBetweenImages) {
   const fs::path d = Dir();
-  const std::string material = " --m 0.15 --eta 1.6 --ks 0.6 --kd 0.5,0.3,0.2 --ambient 0.01 --size 200";
+  const std::string material =
+      " --m 0.15 --eta 1.6 --ks 0.6 --kd 0.5,0.3,0.2 --ambient 0.01 --size 200";
   const char* lights[] = {"0.3,0.4,1", "-0.5,0.2,1", "0.1,-0.6,0.8"};
   const char* circles[] = {"100.3,98.2,70.4", "92.6,104.1,66.8", "106.9,101.5,74.2"};
   std::ofstream list(d / "moving_lights.txt");
   std::string images;
   for (int k = 0; k < 3; ++k) {
     const std::string image = (d / ("moving" + std::to_string(k) + ".exr")).string();
-    ASSERT_EQ(Ctfit("render -o " + image + material + " --circle " + circles[k] + " --light " + lights[k]).code, 0);
+    ASSERT_EQ(
+        Ctfit("render -o " + image + material + " --circle " + circles[k] + " --light " + lights[k])
+            .code,
+        0);
     images += " " + image;
     std::string l = lights[k];
     std::replace(l.begin(), l.end(), ',', ' ');
@@ -252,7 +279,8 @@ TEST(Cli, FitLightWithASphereThatMovesBetweenImages) {
   }
   list.close();
   const fs::path out = d / "moving.json";
-  const RunResult r = Ctfit("fit" + images + " --detect-each --fit-light --lights " + (d / "moving_lights.txt").string() +
+  const RunResult r = Ctfit("fit" + images + " --detect-each --fit-light --lights " +
+                            (d / "moving_lights.txt").string() +
                             " --loss huber --loss-scale 0.05 -o " + out.string());
   ASSERT_EQ(r.code, 0) << r.output;
   EXPECT_NE(r.output.find("3 lights fitted"), std::string::npos) << r.output;
@@ -272,9 +300,11 @@ TEST(Cli, FitLightWithASphereThatMovesBetweenImages) {
 
   // --saturation: pixels at or above the level leave the fit (as censored
   // observations), so the same image fits with fewer ordinary pixels.
-  const std::string one = (d / "moving0.exr").string() + " --light 0.3,0.4,1 --circle 100.3,98.2,70.4 -q";
+  const std::string one =
+      (d / "moving0.exr").string() + " --light 0.3,0.4,1 --circle 100.3,98.2,70.4 -q";
   const RunResult plain = Ctfit("fit " + one + " -o " + (d / "plain.json").string());
-  const RunResult clipped = Ctfit("fit " + one + " --saturation 0.4 -o " + (d / "clipped.json").string());
+  const RunResult clipped =
+      Ctfit("fit " + one + " --saturation 0.4 -o " + (d / "clipped.json").string());
   ASSERT_EQ(plain.code, 0) << plain.output;
   ASSERT_EQ(clipped.code, 0) << clipped.output;
   EXPECT_EQ(Load(d / "plain.json")["fit"]["saturated_pixels"], 0);
@@ -298,17 +328,25 @@ namespace {
 TEST(Cli, MaskZeroAreaIsLeftOut) {
   const fs::path d = Dir();
   const std::string img = (d / "masked.png").string(), mask = (d / "half_mask.png").string();
-  ASSERT_EQ(Ctfit("render -o " + img + " --m 0.2 --eta 1.5 --ks 0.3 --kd 0.5 --size 128 --light 0.3,0.4,1").code, 0);
+  ASSERT_EQ(Ctfit("render -o " + img +
+                  " --m 0.2 --eta 1.5 --ks 0.3 --kd 0.5 --size 128 --light 0.3,0.4,1")
+                .code,
+            0);
   ASSERT_EQ(ctfit::testing::RunShell("oiiotool --create 128x128 3 --fill:color=1,1,1 0,0,128,128 "
-                                     "--fill:color=0,0,0 0,0,64,128 -d uint8 -o " + mask).code,
+                                     "--fill:color=0,0,0 0,0,64,128 -d uint8 -o " +
+                                     mask)
+                .code,
             0);
   const std::string base = "fit " + img + " --light 0.3,0.4,1 --circle 64,64,51.2 -q -o ";
   ASSERT_EQ(Ctfit(base + (d / "all.json").string()).code, 0);
   ASSERT_EQ(Ctfit(base + (d / "half.json").string() + " --mask " + mask).code, 0);
-  const int all = Load(d / "all.json")["fit"]["pixels"], half = Load(d / "half.json")["fit"]["pixels"];
+  const int all = Load(d / "all.json")["fit"]["pixels"],
+            half = Load(d / "half.json")["fit"]["pixels"];
   EXPECT_NEAR(double(half) / all, 0.5, 0.03);
   EXPECT_NEAR(Load(d / "half.json")["parameters"]["m"].get<double>(), 0.2, 0.005);
-  EXPECT_EQ(Ctfit("fit " + img + " --light 0.3,0.4,1 --mask " + (d / "all.json").string() + " -q").code, 3);
+  EXPECT_EQ(
+      Ctfit("fit " + img + " --light 0.3,0.4,1 --mask " + (d / "all.json").string() + " -q").code,
+      3);
 }
 
 }  // namespace
@@ -318,33 +356,41 @@ namespace {
 TEST(Cli, ColoredSpecularFitsAMetalsHighlightPerChannel) {
   const fs::path d = Dir();
   const std::string image = (d / "gold.exr").string();
-  const RunResult render = Ctfit("render -o " + image +
-                                 " --m 0.15 --eta 4 --ks 0.9,0.6,0.25 --kd 0.05,0.04,0.02 --ambient 0.01 "
-                                 "--light 0.3,0.4,1 --size 160 --circle 80.3,79.8,64");
+  const RunResult render =
+      Ctfit("render -o " + image +
+            " --m 0.15 --eta 4 --ks 0.9,0.6,0.25 --kd 0.05,0.04,0.02 --ambient 0.01 "
+            "--light 0.3,0.4,1 --size 160 --circle 80.3,79.8,64");
   ASSERT_EQ(render.code, 0) << render.output;
   EXPECT_TRUE(Load(d / "gold.truth.json")["parameters"]["ks"].is_array());
   const std::string out = (d / "gold.json").string();
-  const RunResult fit = Ctfit("fit " + image + " --light 0.3,0.4,1 --circle 80.3,79.8,64 --colored-specular "
-                              "--fix eta=4 -q -o " + out);
+  const RunResult fit = Ctfit("fit " + image +
+                              " --light 0.3,0.4,1 --circle 80.3,79.8,64 --colored-specular "
+                              "--fix eta=4 -q -o " +
+                              out);
   ASSERT_EQ(fit.code, 0) << fit.output;
   EXPECT_NE(fit.output.find("ks (0.9"), std::string::npos) << fit.output;
   const auto j = Load(out);
   EXPECT_EQ(j["model"]["specular_colour"], "per-channel");
   const double want[] = {0.9, 0.6, 0.25};
-  for (int c = 0; c < 3; ++c) EXPECT_NEAR(j["parameters"]["ks"][c].get<double>(), want[c], 0.01 * want[c]) << c;
+  for (int c = 0; c < 3; ++c)
+    EXPECT_NEAR(j["parameters"]["ks"][c].get<double>(), want[c], 0.01 * want[c]) << c;
   // The same image with one scalar ks fits visibly worse.
-  const RunResult scalar = Ctfit("fit " + image + " --light 0.3,0.4,1 --circle 80.3,79.8,64 --fix eta=4 -q -o " +
-                                 (d / "gold_scalar.json").string());
+  const RunResult scalar =
+      Ctfit("fit " + image + " --light 0.3,0.4,1 --circle 80.3,79.8,64 --fix eta=4 -q -o " +
+            (d / "gold_scalar.json").string());
   ASSERT_EQ(scalar.code, 0) << scalar.output;
-  EXPECT_GT(Load(d / "gold_scalar.json")["fit"]["rmse"].get<double>(), 10 * j["fit"]["rmse"].get<double>());
+  EXPECT_GT(Load(d / "gold_scalar.json")["fit"]["rmse"].get<double>(),
+            10 * j["fit"]["rmse"].get<double>());
   // The export carries the colour: glTF's specularColorFactor is warm.
   const std::string gltf = (d / "gold.gltf").string();
   ASSERT_EQ(Ctfit("export " + out + " --to gltf -o " + gltf).code, 0);
-  const auto color = Load(gltf)["materials"][0]["extensions"]["KHR_materials_specular"]["specularColorFactor"];
+  const auto color =
+      Load(gltf)["materials"][0]["extensions"]["KHR_materials_specular"]["specularColorFactor"];
   EXPECT_GT(color[0].get<double>(), color[1].get<double>());
   EXPECT_GT(color[1].get<double>(), color[2].get<double>());
   // And render --material reads the per-channel ks back.
-  const RunResult again = Ctfit("render -o " + (d / "gold_again.exr").string() + " --material " + out);
+  const RunResult again =
+      Ctfit("render -o " + (d / "gold_again.exr").string() + " --material " + out);
   ASSERT_EQ(again.code, 0) << again.output;
   EXPECT_TRUE(Load(d / "gold_again.truth.json")["parameters"]["ks"].is_array());
 }
@@ -455,7 +501,8 @@ TEST(Cli, PerChannelKsFixNeedsColoredSpecular) {
   const RunResult r = Ctfit("fit " + (d / "none.exr").string() + " --light 0,0,1 --fix ks_g=0.5");
   EXPECT_EQ(r.code, 2) << r.output;
   EXPECT_NE(r.output.find("--colored-specular"), std::string::npos) << r.output;
-  const RunResult rgb = Ctfit("fit " + (d / "none.exr").string() + " --light 0,0,1 --fix ks=0.5,0.4,0.3");
+  const RunResult rgb =
+      Ctfit("fit " + (d / "none.exr").string() + " --light 0,0,1 --fix ks=0.5,0.4,0.3");
   EXPECT_EQ(rgb.code, 2) << rgb.output;
 }
 

@@ -67,7 +67,8 @@ TEST_F(DiligentFit, JointFitConvergesWithFiniteSigmasAndAPlausibleMaterial) {
   ASSERT_TRUE(r.usable) << r.termination;
   EXPECT_EQ(r.termination, "convergence");
   ASSERT_TRUE(r.covariance_ok);
-  for (int i = 0; i < kNumMaterialParameters; ++i) EXPECT_TRUE(std::isfinite(r.sigma[i])) << MaterialParameterName(i);
+  for (int i = 0; i < kNumMaterialParameters; ++i)
+    EXPECT_TRUE(std::isfinite(r.sigma[i])) << MaterialParameterName(i);
   // A sharp plastic highlight: small m, a weak specular, F0 of a plastic.
   EXPECT_LT(r.material.m, 0.05);
   EXPECT_GT(r.material.ks.x(), 0.0);
@@ -122,8 +123,13 @@ TEST_F(DiligentFit, KsFittedPerChannelIsNeutral) {
   ASSERT_TRUE(r.usable) << r.termination;
   ASSERT_TRUE(r.covariance_ok);
   const Eigen::Vector3d ks = r.material.ks;
-  std::printf("DiLiGenT ks per channel: %.4f %.4f %.4f (sigma %.2g %.2g %.2g)\n", ks.x(), ks.y(), ks.z(),
-              r.sigma[kParamKs], r.sigma[kParamKsG], r.sigma[kParamKsB]);
+  std::printf("DiLiGenT ks per channel: %.4f %.4f %.4f (sigma %.2g %.2g %.2g)\n",
+              ks.x(),
+              ks.y(),
+              ks.z(),
+              r.sigma[kParamKs],
+              r.sigma[kParamKsG],
+              r.sigma[kParamKsB]);
   for (int c = 0; c < 3; ++c) {
     EXPECT_NEAR(ks[c] / ks.mean(), 1.0, 0.2) << "channel " << c;
   }
@@ -136,16 +142,22 @@ TEST_F(DiligentFit, KsFittedPerChannelIsNeutral) {
 TEST_F(DiligentFit, HalfTheImagesPredictTheOtherHalf) {
   for (int parity = 0; parity < 2; ++parity) {
     std::vector<Observation> train, test;
-    for (size_t k = 0; k < observations_.size(); ++k) (k % 2 == size_t(parity) ? train : test).push_back(observations_[k]);
+    for (size_t k = 0; k < observations_.size(); ++k)
+      (k % 2 == size_t(parity) ? train : test).push_back(observations_[k]);
     const FitResult r = FitMaterial(train, Held());
     ASSERT_TRUE(r.usable);
     const PredictionError on_train = EvaluatePrediction(train, r.material);
     const PredictionError on_test = EvaluatePrediction(test, r.material);
-    std::printf("parity %d: train relative rmse %.4f, test %.4f (ratio %.3f)\n", parity, on_train.relative_rmse,
-                on_test.relative_rmse, on_test.relative_rmse / on_train.relative_rmse);
-    EXPECT_NEAR(on_train.rmse, r.rmse, 1e-3 * r.rmse) << "the prediction sees the pixels the fit saw";
+    std::printf("parity %d: train relative rmse %.4f, test %.4f (ratio %.3f)\n",
+                parity,
+                on_train.relative_rmse,
+                on_test.relative_rmse,
+                on_test.relative_rmse / on_train.relative_rmse);
+    EXPECT_NEAR(on_train.rmse, r.rmse, 1e-3 * r.rmse)
+        << "the prediction sees the pixels the fit saw";
     EXPECT_LE(on_test.relative_rmse, 1.2 * on_train.relative_rmse)
-        << "parity " << parity << ": train " << on_train.relative_rmse << ", test " << on_test.relative_rmse;
+        << "parity " << parity << ": train " << on_train.relative_rmse << ", test "
+        << on_test.relative_rmse;
   }
 }
 
@@ -159,9 +171,11 @@ TEST_F(DiligentFit, FittedLightsAgreeWithTheCalibratedDirections) {
   const FitResult r = FitMaterial(started, options);
   ASSERT_TRUE(r.usable);
   std::vector<double> angles;
-  for (size_t k = 0; k < observations_.size(); ++k) angles.push_back(AngleBetweenDegrees(r.lights[k], observations_[k].light));
+  for (size_t k = 0; k < observations_.size(); ++k)
+    angles.push_back(AngleBetweenDegrees(r.lights[k], observations_[k].light));
   std::nth_element(angles.begin(), angles.begin() + angles.size() / 2, angles.end());
-  std::printf("fitted lights: median %.3f deg, max %.3f deg from light_directions.txt\n", angles[angles.size() / 2],
+  std::printf("fitted lights: median %.3f deg, max %.3f deg from light_directions.txt\n",
+              angles[angles.size() / 2],
               *std::max_element(angles.begin(), angles.end()));
   EXPECT_LE(angles[angles.size() / 2], 2.0);
   EXPECT_LE(*std::max_element(angles.begin(), angles.end()), 4.0);
@@ -197,11 +211,17 @@ TEST(UwGreyFit, LightsFromTheChromeBallGiveAMostlyDiffuseMaterial) {
     observations.push_back(o);
   }
   FitOptions options;
-  options.fixed[kParamEta] = 1.5;  // not determined by these lights either (the fit warns when free)
+  options.fixed[kParamEta] =
+      1.5;  // not determined by these lights either (the fit warns when free)
   const FitResult r = FitMaterial(observations, options);
   ASSERT_TRUE(r.usable);
-  std::printf("UW grey: m %.3f ks %.3f kd (%.3f, %.3f, %.3f), specular share %.3f\n", r.material.m, r.material.ks.x(),
-              r.material.kd.x(), r.material.kd.y(), r.material.kd.z(), r.specular_fraction);
+  std::printf("UW grey: m %.3f ks %.3f kd (%.3f, %.3f, %.3f), specular share %.3f\n",
+              r.material.m,
+              r.material.ks.x(),
+              r.material.kd.x(),
+              r.material.kd.y(),
+              r.material.kd.z(),
+              r.specular_fraction);
   EXPECT_LT(r.specular_fraction, 0.25);
   // Grey: kd about equal in the three channels.
   EXPECT_LT((r.material.kd.maxCoeff() - r.material.kd.minCoeff()) / r.material.kd.mean(), 0.05);

@@ -56,18 +56,26 @@ TEST(RealPhotos, DiligentBallIsFoundInMostImagesAndItsCircleMatches) {
   }
   ASSERT_EQ(images, 24);
   const Circle median{Median(cx), Median(cy), Median(r)};
-  std::printf("DiLiGenT ball: found in %zu of %d images; median circle (%.3f, %.3f) r %.3f\n", r.size(), images,
-              median.cx_px, median.cy_px, median.radius_px);
+  std::printf("DiLiGenT ball: found in %zu of %d images; median circle (%.3f, %.3f) r %.3f\n",
+              r.size(),
+              images,
+              median.cx_px,
+              median.cy_px,
+              median.radius_px);
   // All 24 are found (measured); images lit from below or behind are the
   // hard ones, where the floor's reflection and a dim rim leave little edge.
   EXPECT_GE(r.size(), 23u);
-  EXPECT_LE(std::hypot(median.cx_px - kDiligentCircle.cx_px, median.cy_px - kDiligentCircle.cy_px), 0.5);
+  EXPECT_LE(std::hypot(median.cx_px - kDiligentCircle.cx_px, median.cy_px - kDiligentCircle.cy_px),
+            0.5);
   // The photographed silhouette is about 0.45 px wider than the normals'
   // circle (the rim pixels' coverage puts its edges at 237.15 and 379.6 on
   // row 264, against 237.62 and 379.12): the radius is held to 0.6 px.
   EXPECT_LE(std::abs(median.radius_px - kDiligentCircle.radius_px), 0.6);
   const double angle = MeanNormalAngleDegrees(median, kDiligentCircle, 612, 512);
-  std::printf("DiLiGenT ball: normals from the detected circle are %.3f deg from the ground truth's circle\n", angle);
+  std::printf(
+      "DiLiGenT ball: normals from the detected circle are %.3f deg from the ground truth's "
+      "circle\n",
+      angle);
   EXPECT_LT(angle, 1.0);
 }
 
@@ -77,7 +85,9 @@ TEST(RealPhotos, DiligentMaskGivesTheGroundTruthCircle) {
   ReadOptions linear;
   linear.colorspace = Colorspace::kLinear;
   const DetectedSphere s = SphereFromMask(ReadImage(mask, linear));
-  EXPECT_LE(std::hypot(s.circle.cx_px - kDiligentCircle.cx_px, s.circle.cy_px - kDiligentCircle.cy_px), 0.1);
+  EXPECT_LE(
+      std::hypot(s.circle.cx_px - kDiligentCircle.cx_px, s.circle.cy_px - kDiligentCircle.cy_px),
+      0.1);
   EXPECT_LE(std::abs(s.circle.radius_px - kDiligentCircle.radius_px), 0.1);
   EXPECT_LT(MeanNormalAngleDegrees(s.circle, kDiligentCircle, 612, 512), 0.1);
 }
@@ -86,7 +96,8 @@ TEST(RealPhotos, DiligentGroundTruthNormalsAreUsableOrSaidNotToBe) {
   const std::string path = kData + "/diligent_ball/normal_gt.exr";
   if (!std::filesystem::exists(path)) GTEST_SKIP() << path << " is absent";
   const Image normals = ReadImage(path);
-  const bool constant = std::all_of(normals.rgb.begin(), normals.rgb.end(), [&](float v) { return v == normals.rgb[0]; });
+  const bool constant = std::all_of(
+      normals.rgb.begin(), normals.rgb.end(), [&](float v) { return v == normals.rgb[0]; });
   if (constant) {
     GTEST_SKIP() << path << " holds one constant value (" << normals.rgb[0]
                  << ") in every pixel, so normals are compared with the README's circle instead";
@@ -100,7 +111,9 @@ TEST(RealPhotos, DiligentGroundTruthNormalsAreUsableOrSaidNotToBe) {
       if (n[2] <= 0.2f) continue;
       const auto c = SphereNormalAt(kDiligentCircle, col + 0.5, row + 0.5);
       if (!c) continue;
-      sum += std::acos(std::clamp(c->dot(Eigen::Vector3d(n[0], n[1], n[2]).normalized()), -1.0, 1.0)) * 180 / M_PI;
+      sum +=
+          std::acos(std::clamp(c->dot(Eigen::Vector3d(n[0], n[1], n[2]).normalized()), -1.0, 1.0)) *
+          180 / M_PI;
       ++count;
     }
   }
@@ -141,9 +154,14 @@ TEST(RealPhotos, UwChromeBallIsFoundWhereItsRimShows) {
     const auto found = DetectSpheres(ReadImage(path));
     if (found.empty()) continue;
     ++found_any;
-    const double off = std::hypot(found[0].circle.cx_px - mask.cx_px, found[0].circle.cy_px - mask.cy_px);
-    std::printf("chrome.%d: (%.2f, %.2f) r %.2f, %.2f px from the mask's centre\n", k, found[0].circle.cx_px,
-                found[0].circle.cy_px, found[0].circle.radius_px, off);
+    const double off =
+        std::hypot(found[0].circle.cx_px - mask.cx_px, found[0].circle.cy_px - mask.cy_px);
+    std::printf("chrome.%d: (%.2f, %.2f) r %.2f, %.2f px from the mask's centre\n",
+                k,
+                found[0].circle.cx_px,
+                found[0].circle.cy_px,
+                found[0].circle.radius_px,
+                off);
     if (off <= 1.5 && std::abs(found[0].circle.radius_px - mask.radius_px) <= 1.5) ++found_ok;
   }
   // A mirror ball under one light is black but for the highlight: in some
@@ -153,7 +171,8 @@ TEST(RealPhotos, UwChromeBallIsFoundWhereItsRimShows) {
   // 0's rim is outshone by its reflections on most rays: found by the
   // second, three-edges-per-ray consensus, 1.8 px from the drawn mask (the
   // others' median is itself 1.1 px from it).
-  std::printf("UW chrome ball: found in %d of 12 images on its own, %d within 1.5 px of the mask\n", found_any,
+  std::printf("UW chrome ball: found in %d of 12 images on its own, %d within 1.5 px of the mask\n",
+              found_any,
               found_ok);
   EXPECT_GE(found_any, 10);
   EXPECT_GE(found_ok, 8);

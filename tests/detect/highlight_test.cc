@@ -12,14 +12,17 @@ namespace ctfit {
 namespace {
 
 TEST(Highlight, MirrorBallGivesTheLightDirection) {
-  for (const Eigen::Vector3d& light : {Eigen::Vector3d(0.3, 0.4, 1.0), Eigen::Vector3d(-0.6, 0.1, 0.8),
-                                       Eigen::Vector3d(0.0, 0.0, 1.0), Eigen::Vector3d(0.2, -0.7, 0.6)}) {
+  for (const Eigen::Vector3d& light : {Eigen::Vector3d(0.3, 0.4, 1.0),
+                                       Eigen::Vector3d(-0.6, 0.1, 0.8),
+                                       Eigen::Vector3d(0.0, 0.0, 1.0),
+                                       Eigen::Vector3d(0.2, -0.7, 0.6)}) {
     RenderOptions o;
     o.width = o.height = 300;
     o.circle = {150.4, 149.7, 120.3};
     o.light = light;
     // Nearly a mirror: a sharp, bright highlight where n = h.
-    const Image img = RenderSphere(testing::MakeMaterial(0.02, 1.5, 1.0, {0.02, 0.02, 0.02}, {0, 0, 0}), o);
+    const Image img =
+        RenderSphere(testing::MakeMaterial(0.02, 1.5, 1.0, {0.02, 0.02, 0.02}, {0, 0, 0}), o);
     const auto h = FindHighlight(img, o.circle);
     ASSERT_TRUE(h);
     const Eigen::Vector3d l = MirrorLightDirection(o.circle, h->centroid_px);
@@ -51,13 +54,17 @@ TEST(Highlight, UwChromeBallAgreesWithItsLightsFile) {
   const Circle circle = SphereFromMask(ReadImage(dir + "/chrome/chrome.mask.tga", linear)).circle;
   std::vector<double> angles;
   for (int k = 0; k < 12; ++k) {
-    const auto h = FindHighlight(ReadImage(dir + "/chrome/chrome." + std::to_string(k) + ".tga"), circle);
+    const auto h =
+        FindHighlight(ReadImage(dir + "/chrome/chrome." + std::to_string(k) + ".tga"), circle);
     ASSERT_TRUE(h) << k;
     const Eigen::Vector3d l = MirrorLightDirection(circle, h->centroid_px);
-    angles.push_back(std::acos(std::clamp(l.dot(reference[k].normalized()), -1.0, 1.0)) * 180 / M_PI);
+    angles.push_back(std::acos(std::clamp(l.dot(reference[k].normalized()), -1.0, 1.0)) * 180 /
+                     M_PI);
   }
   std::sort(angles.begin(), angles.end());
-  std::printf("UW chrome lights: median %.2f deg, max %.2f deg from lights.txt\n", angles[6], angles.back());
+  std::printf("UW chrome lights: median %.2f deg, max %.2f deg from lights.txt\n",
+              angles[6],
+              angles.back());
   // lights.txt was made from the same highlights by another program; two of
   // its rows sit 5-8 degrees from the saturated cores' centroids.
   EXPECT_LT(angles[6], 3.0);

@@ -26,14 +26,16 @@ Image RenderScene(const Scene& s, std::mt19937& rng, Circle* truth) {
   const int margin = int(std::max(12.0, 0.3 * s.radius));
   o.width = int(2 * s.radius) + 2 * margin + 17;
   o.height = int(2 * s.radius) + 2 * margin;
-  o.circle = {margin + s.radius + 3 + jitter(rng), margin + s.radius + jitter(rng), s.radius + jitter(rng)};
+  o.circle = {
+      margin + s.radius + 3 + jitter(rng), margin + s.radius + jitter(rng), s.radius + jitter(rng)};
   o.light = s.light;
   o.backdrop = s.backdrop;
   o.background = {0.0, 0.0, 0.0};
   o.noise_sigma = s.noise;
   o.seed = rng();
   *truth = o.circle;
-  return RenderSphere(testing::MakeMaterial(0.25, 1.5, 0.4, {0.55, 0.35, 0.25}, {0.01, 0.01, 0.01}), o);
+  return RenderSphere(testing::MakeMaterial(0.25, 1.5, 0.4, {0.55, 0.35, 0.25}, {0.01, 0.01, 0.01}),
+                      o);
 }
 
 TEST(CircleFit, RecoversAnExactArcGeometrically) {
@@ -54,8 +56,8 @@ TEST(CircleFit, RecoversAnExactArcGeometrically) {
 
 TEST(SphereDetector, IsSubPixelAccurateOverRadiiBackdropsLightsAndNoise) {
   const double radii[] = {30, 55, 100, 240, 500, 1000};
-  const Backdrop backdrops[] = {Backdrop::kFlat, Backdrop::kGradient, Backdrop::kNoise, Backdrop::kBright,
-                                Backdrop::kFloor};
+  const Backdrop backdrops[] = {
+      Backdrop::kFlat, Backdrop::kGradient, Backdrop::kNoise, Backdrop::kBright, Backdrop::kFloor};
   // Frontal, side, and from behind-left (a lit crescent, most of the disc in shadow).
   const Eigen::Vector3d lights[] = {{0.0, 0.0, 1.0}, {0.8, 0.3, 0.5}, {-0.9, 0.35, -0.15}};
   const double noises[] = {0.0, 0.01, 0.02};
@@ -69,17 +71,18 @@ TEST(SphereDetector, IsSubPixelAccurateOverRadiiBackdropsLightsAndNoise) {
       Circle truth;
       const Image img = RenderScene(s, rng, &truth);
       const auto found = DetectSpheres(img);
-      if (found.empty()) WriteImage(testing::TempPath("undetected" + std::to_string(k) + ".exr"), img);
-      EXPECT_FALSE(found.empty()) << "r " << r << " backdrop " << BackdropName(s.backdrop) << " light "
-                                  << s.light.transpose() << " noise " << s.noise;
+      if (found.empty())
+        WriteImage(testing::TempPath("undetected" + std::to_string(k) + ".exr"), img);
+      EXPECT_FALSE(found.empty()) << "r " << r << " backdrop " << BackdropName(s.backdrop)
+                                  << " light " << s.light.transpose() << " noise " << s.noise;
       if (found.empty()) continue;
       const Circle& c = found.front().circle;
       const double ec = std::hypot(c.cx_px - truth.cx_px, c.cy_px - truth.cy_px);
       const double er = std::abs(c.radius_px - truth.radius_px);
       centre_errors.push_back(ec);
       radius_errors.push_back(er);
-      EXPECT_LE(ec, 0.3) << "centre, r " << r << " " << BackdropName(s.backdrop) << " light " << s.light.transpose()
-                         << " noise " << s.noise;
+      EXPECT_LE(ec, 0.3) << "centre, r " << r << " " << BackdropName(s.backdrop) << " light "
+                         << s.light.transpose() << " noise " << s.noise;
       EXPECT_LE(er, 0.3) << "radius, r " << r << " " << BackdropName(s.backdrop) << " light "
                          << s.light.transpose() << " noise " << s.noise;
       EXPECT_EQ(found.size(), 1u) << "r " << r << " " << BackdropName(s.backdrop);
@@ -89,10 +92,14 @@ TEST(SphereDetector, IsSubPixelAccurateOverRadiiBackdropsLightsAndNoise) {
     std::nth_element(v.begin(), v.begin() + v.size() / 2, v.end());
     return v[v.size() / 2];
   };
-  std::printf("detection over %zu scenes: centre error median %.4f max %.4f px; radius error median %.4f max %.4f px\n",
-              centre_errors.size(), median(centre_errors),
-              *std::max_element(centre_errors.begin(), centre_errors.end()), median(radius_errors),
-              *std::max_element(radius_errors.begin(), radius_errors.end()));
+  std::printf(
+      "detection over %zu scenes: centre error median %.4f max %.4f px; radius error median %.4f "
+      "max %.4f px\n",
+      centre_errors.size(),
+      median(centre_errors),
+      *std::max_element(centre_errors.begin(), centre_errors.end()),
+      median(radius_errors),
+      *std::max_element(radius_errors.begin(), radius_errors.end()));
   EXPECT_LE(median(centre_errors), 0.1);
   EXPECT_LE(median(radius_errors), 0.1);
 }
@@ -131,8 +138,8 @@ TEST(SphereDetector, FindsEverySphereInAComposite) {
         return std::hypot(s.circle.cx_px - truth.cx_px, s.circle.cy_px - truth.cy_px) < 0.3 &&
                std::abs(s.circle.radius_px - truth.radius_px) < 0.3;
       });
-      EXPECT_NE(match, found.end()) << "sphere at " << truth.cx_px << "," << truth.cy_px << " on "
-                                    << BackdropName(backdrop);
+      EXPECT_NE(match, found.end())
+          << "sphere at " << truth.cx_px << "," << truth.cy_px << " on " << BackdropName(backdrop);
     }
   }
 }
@@ -144,7 +151,8 @@ TEST(SphereDetector, FindsNothingInAnImageWithoutASphere) {
   o.backdrop = Backdrop::kGradient;
   o.circle = {-1000, -1000, 10};  // off the picture
   o.noise_sigma = 0.01;
-  EXPECT_TRUE(DetectSpheres(RenderSphere(testing::MakeMaterial(0.3, 1.5, 0.3, {0.5, 0.5, 0.5}), o)).empty());
+  EXPECT_TRUE(DetectSpheres(RenderSphere(testing::MakeMaterial(0.3, 1.5, 0.3, {0.5, 0.5, 0.5}), o))
+                  .empty());
 }
 
 TEST(SphereDetector, MaskGivesItsDiscToSubPixelAccuracy) {
@@ -173,14 +181,17 @@ namespace {
 // and in log luminance the terminator (where shading rises from 0) looks like
 // one. It must not drag the circle (it did before the RANSAC start).
 TEST(SphereDetector, TerminatorOfAnUnlitSideDoesNotDragTheCircle) {
-  for (const Eigen::Vector3d& light : {Eigen::Vector3d(0.3, 0.4, 1.0), Eigen::Vector3d(-0.8, 0.2, 0.5)}) {
+  for (const Eigen::Vector3d& light :
+       {Eigen::Vector3d(0.3, 0.4, 1.0), Eigen::Vector3d(-0.8, 0.2, 0.5)}) {
     RenderOptions o;
     o.width = o.height = 128;
     o.circle = {64.0, 64.0, 51.2};
     o.light = light;
-    const auto found = DetectSpheres(RenderSphere(testing::MakeMaterial(0.3, 1.5, 0.3, {0.5, 0.5, 0.5}, {0, 0, 0}), o));
+    const auto found = DetectSpheres(
+        RenderSphere(testing::MakeMaterial(0.3, 1.5, 0.3, {0.5, 0.5, 0.5}, {0, 0, 0}), o));
     ASSERT_FALSE(found.empty()) << light.transpose();
-    EXPECT_LT(std::hypot(found[0].circle.cx_px - 64.0, found[0].circle.cy_px - 64.0), 0.15) << light.transpose();
+    EXPECT_LT(std::hypot(found[0].circle.cx_px - 64.0, found[0].circle.cy_px - 64.0), 0.15)
+        << light.transpose();
     EXPECT_LT(std::abs(found[0].circle.radius_px - 51.2), 0.15) << light.transpose();
   }
 }

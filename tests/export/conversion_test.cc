@@ -12,7 +12,8 @@
 namespace ctfit {
 namespace {
 
-const TargetModel kTargets[] = {TargetModel::kGltf, TargetModel::kStandardSurface, TargetModel::kRoughPlastic};
+const TargetModel kTargets[] = {
+    TargetModel::kGltf, TargetModel::kStandardSurface, TargetModel::kRoughPlastic};
 
 // Without a specular term ctfit is Lambert with albedo pi kd, which every
 // target represents exactly (its specular weight fitted to 0).
@@ -21,7 +22,8 @@ TEST(Conversion, LambertIsExactWithAlbedoPiKd) {
   for (const TargetModel t : {TargetModel::kGltf, TargetModel::kStandardSurface}) {
     const TargetParameters p = ConvertMaterial(matte, t);
     EXPECT_NEAR(p.specular, 0.0, 1e-6) << TargetModelName(t);
-    for (int c = 0; c < 3; ++c) EXPECT_NEAR(p.albedo[c], M_PI * matte.kd[c], 1e-6) << TargetModelName(t);
+    for (int c = 0; c < 3; ++c)
+      EXPECT_NEAR(p.albedo[c], M_PI * matte.kd[c], 1e-6) << TargetModelName(t);
     EXPECT_LT(p.mismatch, 1e-6) << TargetModelName(t);
   }
 }
@@ -42,10 +44,13 @@ TEST(Conversion, ColouredKsIsTintedLuminance) {
     EXPECT_DOUBLE_EQ(coloured.alpha, plain.alpha) << TargetModelName(t);
     EXPECT_DOUBLE_EQ(coloured.specular, plain.specular) << TargetModelName(t);
     for (int c = 0; c < 3; ++c) {
-      EXPECT_NEAR(coloured.specular_tint[c], gold.ks[c] / gold.ks_luminance(), 1e-12) << TargetModelName(t);
+      EXPECT_NEAR(coloured.specular_tint[c], gold.ks[c] / gold.ks_luminance(), 1e-12)
+          << TargetModelName(t);
       EXPECT_EQ(plain.specular_tint[c], 1.0);
     }
-    std::printf("%-70s coloured mismatch %.4f, luminance material %.4f\n", TargetModelName(t), coloured.mismatch,
+    std::printf("%-70s coloured mismatch %.4f, luminance material %.4f\n",
+                TargetModelName(t),
+                coloured.mismatch,
                 plain.mismatch);
     EXPECT_LT(coloured.mismatch, 1.1 * plain.mismatch + 0.01) << TargetModelName(t);
   }
@@ -55,7 +60,8 @@ TEST(Conversion, ColouredKsIsTintedLuminance) {
 // alpha = m) and the Fresnel cosine ctfit's half variant uses, only Smith
 // against Blinn's G differs: the fitted specular scale is near 4 pi ks.
 TEST(Conversion, BeckmannTargetKeepsAlphaAndFourPiKs) {
-  const Material m = testing::MakeMaterial(0.2, 1.5, 0.05, {0.2, 0.1, 0.05}, {0, 0, 0}, FresnelAngle::kHalf);
+  const Material m =
+      testing::MakeMaterial(0.2, 1.5, 0.05, {0.2, 0.1, 0.05}, {0, 0, 0}, FresnelAngle::kHalf);
   const TargetParameters p = ConvertMaterial(m, TargetModel::kRoughPlastic);
   EXPECT_DOUBLE_EQ(p.alpha, m.m);
   // (Smith G loses energy at grazing angles that Blinn G keeps; the fitted
@@ -66,17 +72,26 @@ TEST(Conversion, BeckmannTargetKeepsAlphaAndFourPiKs) {
 }
 
 TEST(Conversion, StatedMismatchHoldsOnFreshDirections) {
-  const Material materials[] = {testing::MakeMaterial(0.1, 1.5, 0.05, {0.2, 0.1, 0.05}, {0, 0, 0}),
-                                testing::MakeMaterial(0.3, 1.6, 0.03, {0.5, 0.4, 0.3}, {0, 0, 0}),
-                                testing::MakeMaterial(0.5, 2.0, 0.02, {0.1, 0.3, 0.2}, {0, 0, 0}, FresnelAngle::kHalf)};
+  const Material materials[] = {
+      testing::MakeMaterial(0.1, 1.5, 0.05, {0.2, 0.1, 0.05}, {0, 0, 0}),
+      testing::MakeMaterial(0.3, 1.6, 0.03, {0.5, 0.4, 0.3}, {0, 0, 0}),
+      testing::MakeMaterial(0.5, 2.0, 0.02, {0.1, 0.3, 0.2}, {0, 0, 0}, FresnelAngle::kHalf)};
   for (const Material& m : materials) {
     for (const TargetModel t : kTargets) {
       const TargetParameters p = ConvertMaterial(m, t);
-      std::printf("m %.2f eta %.2f ks %.2f -> %-70s alpha %.4f k %.4f albedo %.3f mismatch %.4f\n", m.m, m.eta, m.ks.x(),
-                  TargetModelName(t), p.alpha, p.specular, p.albedo.x(), p.mismatch);
+      std::printf("m %.2f eta %.2f ks %.2f -> %-70s alpha %.4f k %.4f albedo %.3f mismatch %.4f\n",
+                  m.m,
+                  m.eta,
+                  m.ks.x(),
+                  TargetModelName(t),
+                  p.alpha,
+                  p.specular,
+                  p.albedo.x(),
+                  p.mismatch);
       for (unsigned seed : {7u, 8u}) {
         const double fresh = MeasureMismatch(m, p, 200000, seed);
-        EXPECT_NEAR(fresh, p.mismatch, 0.1 * p.mismatch + 1e-4) << TargetModelName(t) << " seed " << seed << " m " << m.m;
+        EXPECT_NEAR(fresh, p.mismatch, 0.1 * p.mismatch + 1e-4)
+            << TargetModelName(t) << " seed " << seed << " m " << m.m;
       }
       // A fitted conversion is not worse than the unfitted constant factors.
       TargetParameters plain = p;

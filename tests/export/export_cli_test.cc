@@ -40,10 +40,11 @@ TEST(Export, GltfPassesTheKhronosValidator) {
   EXPECT_TRUE(m["extras"]["ctfit"].contains("mismatch"));
   const std::string modules = std::string(CTFIT_TOOLS_DIR) + "/node_modules";
   if (!fs::exists(modules + "/gltf-validator")) {
-    GTEST_SKIP() << "gltf-validator is not installed in " << modules << " (scripts/setup installs it where npm is)";
+    GTEST_SKIP() << "gltf-validator is not installed in " << modules
+                 << " (scripts/setup installs it where npm is)";
   }
-  const RunResult v = Shell("node " + std::string(CTFIT_SOURCE_DIR) + "/tests/export/validate_gltf.js " + modules + " " +
-                          out.string());
+  const RunResult v = Shell("node " + std::string(CTFIT_SOURCE_DIR) +
+                            "/tests/export/validate_gltf.js " + modules + " " + out.string());
   EXPECT_EQ(v.code, 0) << v.output;
   EXPECT_NE(v.output.find("errors 0"), std::string::npos) << v.output;
 }
@@ -54,17 +55,20 @@ TEST(Export, MitsubaAndMaterialXParseAsXml) {
     const RunResult r = Ctfit("export " + kMaterial + " --to " + to + " -o " + out.string());
     ASSERT_EQ(r.code, 0) << r.output;
     // Python's XML parser; print the element the renderer reads.
-    const std::string query =
-        to == "mitsuba"
-            ? "b=r.find('bsdf'); print(r.tag, b.get('type'), {e.get('name'): e.get('value') for e in b})"
-            : "s=r.find('standard_surface'); print(r.tag, s.get('type'), {e.get('name'): e.get('value') for e in s})";
-    const RunResult p = Shell("/usr/bin/python3 -c \"import xml.etree.ElementTree as E; r=E.parse('" + out.string() +
-                            "').getroot(); " + query + "\"");
+    const std::string query = to == "mitsuba"
+                                  ? "b=r.find('bsdf'); print(r.tag, b.get('type'), {e.get('name'): "
+                                    "e.get('value') for e in b})"
+                                  : "s=r.find('standard_surface'); print(r.tag, s.get('type'), "
+                                    "{e.get('name'): e.get('value') for e in s})";
+    const RunResult p =
+        Shell("/usr/bin/python3 -c \"import xml.etree.ElementTree as E; r=E.parse('" +
+              out.string() + "').getroot(); " + query + "\"");
     ASSERT_EQ(p.code, 0) << p.output;
     if (to == "mitsuba") {
       EXPECT_NE(p.output.find("scene roughplastic"), std::string::npos) << p.output;
       EXPECT_NE(p.output.find("'distribution': 'beckmann'"), std::string::npos) << p.output;
-      EXPECT_NE(p.output.find("'alpha': '0.2'"), std::string::npos) << p.output;  // alpha = m exactly
+      EXPECT_NE(p.output.find("'alpha': '0.2'"), std::string::npos)
+          << p.output;  // alpha = m exactly
       EXPECT_NE(p.output.find("'int_ior': '1.5'"), std::string::npos) << p.output;
     } else {
       EXPECT_NE(p.output.find("materialx surfaceshader"), std::string::npos) << p.output;
@@ -76,10 +80,12 @@ TEST(Export, MitsubaAndMaterialXParseAsXml) {
 
 TEST(Export, BlenderScriptSetsThePrincipledBsdfInBlender3And4) {
   const fs::path out = Dir() / "plastic.py";
-  ASSERT_EQ(Ctfit("export " + kMaterial + " --to blender --name Plastic -o " + out.string()).code, 0);
+  ASSERT_EQ(Ctfit("export " + kMaterial + " --to blender --name Plastic -o " + out.string()).code,
+            0);
   for (const std::string version : {"3.6", "4.2"}) {
-    const RunResult r = Shell("/usr/bin/python3 " + std::string(CTFIT_SOURCE_DIR) + "/tests/export/blender_mock.py " +
-                            out.string() + " " + version + " | tail -1");
+    const RunResult r =
+        Shell("/usr/bin/python3 " + std::string(CTFIT_SOURCE_DIR) +
+              "/tests/export/blender_mock.py " + out.string() + " " + version + " | tail -1");
     ASSERT_EQ(r.code, 0) << r.output;
     const auto j = nlohmann::json::parse(r.output);
     const auto& inputs = j["Plastic"]["inputs"];
@@ -93,13 +99,18 @@ TEST(Export, BlenderScriptSetsThePrincipledBsdfInBlender3And4) {
 
 TEST(Export, PreviewAloneAndBesideAPhoto) {
   const fs::path d = Dir();
-  ASSERT_EQ(Ctfit("render --material " + kMaterial + " --size 160 -o " + (d / "photo.png").string()).code, 0);
-  ASSERT_EQ(Ctfit("fit " + (d / "photo.png").string() + " --light 0.3,0.4,1 -q -o " + (d / "fit.json").string()).code,
+  ASSERT_EQ(
+      Ctfit("render --material " + kMaterial + " --size 160 -o " + (d / "photo.png").string()).code,
+      0);
+  ASSERT_EQ(Ctfit("fit " + (d / "photo.png").string() + " --light 0.3,0.4,1 -q -o " +
+                  (d / "fit.json").string())
+                .code,
             0);
-  const RunResult alone = Ctfit("preview " + (d / "fit.json").string() + " --size 128 -o " + (d / "alone.png").string());
+  const RunResult alone = Ctfit("preview " + (d / "fit.json").string() + " --size 128 -o " +
+                                (d / "alone.png").string());
   ASSERT_EQ(alone.code, 0) << alone.output;
-  const RunResult beside = Ctfit("preview " + (d / "fit.json").string() + " --beside " + (d / "photo.png").string() +
-                                 " -o " + (d / "beside.png").string());
+  const RunResult beside = Ctfit("preview " + (d / "fit.json").string() + " --beside " +
+                                 (d / "photo.png").string() + " -o " + (d / "beside.png").string());
   ASSERT_EQ(beside.code, 0) << beside.output;
   // Side by side: twice the photo's width plus a 4 px gap.
   const RunResult size = Shell("oiiotool --info " + (d / "beside.png").string());
@@ -107,8 +118,8 @@ TEST(Export, PreviewAloneAndBesideAPhoto) {
   // Refusals: unknown format, output onto the input.
   EXPECT_EQ(Ctfit("export " + kMaterial + " --to obj").code, 2);
   EXPECT_NE(Ctfit("export " + kMaterial + " --to gltf -o " + kMaterial).code, 0);
-  EXPECT_NE(Ctfit("preview " + (d / "fit.json").string() + " --beside " + (d / "photo.png").string() + " -o " +
-                  (d / "photo.png").string())
+  EXPECT_NE(Ctfit("preview " + (d / "fit.json").string() + " --beside " +
+                  (d / "photo.png").string() + " -o " + (d / "photo.png").string())
                 .code,
             0);
 }

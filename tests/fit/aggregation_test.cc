@@ -2,16 +2,15 @@
 // residual samples, the same material.
 #include <gtest/gtest.h>
 
+#include <Eigen/Geometry>
+#include <algorithm>
+#include <tuple>
+
 #include "../support/test_scenes.h"
 #include "ctfit/fit/fit_material.h"
 #include "ctfit/fit/large_selection.h"
 #include "ctfit/fit/pixel_block_residual.h"
 #include "ctfit/geometry/sphere.h"
-
-#include <Eigen/Geometry>
-
-#include <algorithm>
-#include <tuple>
 
 namespace ctfit {
 namespace {
@@ -30,7 +29,8 @@ void ExpectAggregationFitsTheSameMaterial(bool fit_light) {
   Observation obs = testing::RenderObservation(truth, o);
   if (fit_light) {
     const Eigen::Vector3d l = o.light.normalized();
-    obs.light = Eigen::AngleAxisd(2.0 * M_PI / 180.0, l.cross(Eigen::Vector3d::UnitX()).normalized()) * l;
+    obs.light =
+        Eigen::AngleAxisd(2.0 * M_PI / 180.0, l.cross(Eigen::Vector3d::UnitX()).normalized()) * l;
   }
   FitOptions full;
   full.fit_light = fit_light;
@@ -43,8 +43,8 @@ void ExpectAggregationFitsTheSameMaterial(bool fit_light) {
   EXPECT_EQ(a.aggregation, 1);
   EXPECT_EQ(a.samples, a.pixels);
   EXPECT_EQ(b.aggregation, 4);
-  EXPECT_EQ(b.pixels, a.pixels);          // the same camera pixels are represented
-  EXPECT_LT(b.samples, a.samples / 3);    // by far fewer samples
+  EXPECT_EQ(b.pixels, a.pixels);        // the same camera pixels are represented
+  EXPECT_LT(b.samples, a.samples / 3);  // by far fewer samples
   const MaterialVector pa = a.material.ToVector(), pb = b.material.ToVector();
   for (int i = 0; i < kNumMaterialParameters; ++i) {
     // Averaging changes the noise each sample sees, not the model: the two
@@ -62,9 +62,13 @@ void ExpectAggregationFitsTheSameMaterial(bool fit_light) {
   }
 }
 
-TEST(Aggregation, BlocksOfSmoothPixelsFitTheSameMaterial) { ExpectAggregationFitsTheSameMaterial(false); }
+TEST(Aggregation, BlocksOfSmoothPixelsFitTheSameMaterial) {
+  ExpectAggregationFitsTheSameMaterial(false);
+}
 
-TEST(Aggregation, BlocksOfSmoothPixelsFitTheSameMaterialAndLight) { ExpectAggregationFitsTheSameMaterial(true); }
+TEST(Aggregation, BlocksOfSmoothPixelsFitTheSameMaterialAndLight) {
+  ExpectAggregationFitsTheSameMaterial(true);
+}
 
 // The one-pass selection for large inputs gives the samples SelectPixels
 // followed by AggregateSmoothPixels gives: the same pixels, blocks and
@@ -81,7 +85,8 @@ TEST(Aggregation, OnePassSelectionEqualsSelectThenAggregate) {
   Observation obs = testing::RenderObservation(truth, o);
   auto image = std::make_shared<Image>(*obs.image);
   for (int row = 40; row < 50; ++row) image->At(120, row)[1] = std::nanf("");
-  for (size_t i = 0; i < image->saturated.size(); ++i) image->saturated[i] = image->rgb[3 * i] > 0.9f;
+  for (size_t i = 0; i < image->saturated.size(); ++i)
+    image->saturated[i] = image->rgb[3 * i] > 0.9f;
   obs.image = image;
   auto mask = std::make_shared<std::vector<uint8_t>>(size_t(o.width) * o.height, 1);
   for (int row = 150; row < 175; ++row)
@@ -93,7 +98,8 @@ TEST(Aggregation, OnePassSelectionEqualsSelectThenAggregate) {
   for (const int k : {3, 4}) {
     PixelSamples two_pass = SelectPixels(obs, 0, selection);
     const size_t pixels = two_pass.size();
-    const size_t saturated = size_t(std::count(two_pass.censored.begin(), two_pass.censored.end(), uint8_t(1)));
+    const size_t saturated =
+        size_t(std::count(two_pass.censored.begin(), two_pass.censored.end(), uint8_t(1)));
     const size_t blocks = AggregateSmoothPixels(obs, truth, k, 1e-4, &two_pass);
     const AggregatedSelection one_pass = SelectAggregatedPixels(obs, 0, selection, truth, k, 1e-4);
     EXPECT_EQ(one_pass.pixels, pixels);
@@ -101,7 +107,9 @@ TEST(Aggregation, OnePassSelectionEqualsSelectThenAggregate) {
     EXPECT_EQ(one_pass.aggregated_blocks, blocks);
     EXPECT_GT(blocks, 1000u);
     ASSERT_EQ(one_pass.samples.size(), two_pass.size());
-    auto key = [](const PixelSamples& s, size_t i) { return std::make_tuple(s.row[i], s.col[i], s.weight[i]); };
+    auto key = [](const PixelSamples& s, size_t i) {
+      return std::make_tuple(s.row[i], s.col[i], s.weight[i]);
+    };
     auto order = [&](const PixelSamples& s) {
       std::vector<size_t> idx(s.size());
       for (size_t i = 0; i < idx.size(); ++i) idx[i] = i;
@@ -136,7 +144,8 @@ TEST(Aggregation, SubsetKeepsTheGridAndEveryBrightPixel) {
   const PixelSamples subset = SelectPixelSubset(obs, 0, {}, 5, 0.01);
   EXPECT_LT(subset.size(), all.size() / 10);
   double brightest = 0;
-  for (size_t i = 0; i < all.size(); ++i) brightest = std::max(brightest, all.value[3 * i] + all.value[3 * i + 1] + all.value[3 * i + 2]);
+  for (size_t i = 0; i < all.size(); ++i)
+    brightest = std::max(brightest, all.value[3 * i] + all.value[3 * i + 1] + all.value[3 * i + 2]);
   size_t on_grid = 0, bright = 0;
   for (size_t i = 0; i < all.size(); ++i) {
     on_grid += all.col[i] % 5 == 0 && all.row[i] % 5 == 0;
@@ -145,7 +154,8 @@ TEST(Aggregation, SubsetKeepsTheGridAndEveryBrightPixel) {
   size_t subset_grid = 0, subset_bright = 0;
   for (size_t i = 0; i < subset.size(); ++i) {
     subset_grid += subset.col[i] % 5 == 0 && subset.row[i] % 5 == 0;
-    subset_bright += subset.value[3 * i] + subset.value[3 * i + 1] + subset.value[3 * i + 2] > 0.9 * brightest;
+    subset_bright +=
+        subset.value[3 * i] + subset.value[3 * i + 1] + subset.value[3 * i + 2] > 0.9 * brightest;
   }
   EXPECT_EQ(subset_grid, on_grid);
   EXPECT_EQ(subset_bright, bright);  // the highlight's core, whole
@@ -160,8 +170,8 @@ TEST(Aggregation, SubsetKeepsTheGridAndEveryBrightPixel) {
 // a noiseless render both leave only the aggregation's own specular
 // tolerance (the two paths place the block's specular slightly differently:
 // the given light's with the members' mean n.l in G and F, the fitted one's
-// with the mean normal's; they differ by as much as each is off); without the mean normal's length the fitted-light residual of
-// 6 x 6 blocks was 40 times larger (0.0106 against 0.00026, measured).
+// with the mean normal's; they differ by as much as each is off); without the mean normal's length
+// the fitted-light residual of 6 x 6 blocks was 40 times larger (0.0106 against 0.00026, measured).
 TEST(Aggregation, AggregatedSamplesUnderAFittedLightAreAsGoodAsUnderAGivenOne) {
   const Material truth = testing::MakeMaterial(0.3, 1.6, 0.2, {0.6, 0.4, 0.3}, {0.0, 0.0, 0.0});
   RenderOptions o;
@@ -173,8 +183,8 @@ TEST(Aggregation, AggregatedSamplesUnderAFittedLightAreAsGoodAsUnderAGivenOne) {
   const AggregatedSelection a = SelectAggregatedPixels(obs, 0, {}, truth, 6, 1e-4);
   ASSERT_GT(a.aggregated_blocks, 100u);
   const Parameterisation param(1.0, false, false);
-  std::unique_ptr<ceres::CostFunction> cost(
-      PixelBlockResidual::Create(&a.samples, 0, a.samples.size(), FresnelAngle::kIncidence, param, {}, true));
+  std::unique_ptr<ceres::CostFunction> cost(PixelBlockResidual::Create(
+      &a.samples, 0, a.samples.size(), FresnelAngle::kIncidence, param, {}, true));
   MaterialVector x = truth.ToVector();
   Eigen::Vector3d light = o.light.normalized();
   const double* blocks[] = {x.data(), light.data()};
@@ -192,14 +202,23 @@ TEST(Aggregation, AggregatedSamplesUnderAFittedLightAreAsGoodAsUnderAGivenOne) {
   double worst_given = 0, worst_pixel = 0;
   for (size_t i = 0; i < a.samples.size(); ++i) {
     for (int c = 0; c < 3; ++c) {
-      if (a.samples.weight[i] > 1) worst_given = std::max(worst_given, std::abs(g[3 * i + c]));
-      else worst_pixel = std::max(worst_pixel, std::abs(r[3 * i + c]));
+      if (a.samples.weight[i] > 1)
+        worst_given = std::max(worst_given, std::abs(g[3 * i + c]));
+      else
+        worst_pixel = std::max(worst_pixel, std::abs(r[3 * i + c]));
     }
   }
   double worst_difference = 0;
-  for (size_t i = 0; i < r.size(); ++i) worst_difference = std::max(worst_difference, std::abs(r[i] - g[i]));
-  std::printf("largest aggregated residual at the truth: fitted light %.3g, given light %.3g (pixels %.3g); "
-              "largest difference %.3g\n", worst_block, worst_given, worst_pixel, worst_difference);
+  for (size_t i = 0; i < r.size(); ++i)
+    worst_difference = std::max(worst_difference, std::abs(r[i] - g[i]));
+  std::printf(
+      "largest aggregated residual at the truth: fitted light %.3g, given light %.3g (pixels "
+      "%.3g); "
+      "largest difference %.3g\n",
+      worst_block,
+      worst_given,
+      worst_pixel,
+      worst_difference);
   EXPECT_LT(worst_pixel, 1e-6);
   EXPECT_LT(worst_block, 1.2 * worst_given);
 }

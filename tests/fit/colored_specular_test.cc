@@ -24,7 +24,9 @@ Material Gold() {
   return m;
 }
 
-RenderOptions Scene(const Eigen::Vector3d& light, int size = 160) { return testing::CentreSampledScene(light, size); }
+RenderOptions Scene(const Eigen::Vector3d& light, int size = 160) {
+  return testing::CentreSampledScene(light, size);
+}
 
 FitOptions Colored() {
   FitOptions options;
@@ -45,7 +47,8 @@ TEST(ColoredSpecular, LinearPartSolvesEachChannelsKs) {
     value.push_back(0.03 + 0.02 * d + 0.25 * s);
   }
   MaterialVector p{};
-  EXPECT_NEAR(SolveLinearPart(diffuse, specular, value, {}, &p, /*colored_specular=*/true), 0.0, 1e-18);
+  EXPECT_NEAR(
+      SolveLinearPart(diffuse, specular, value, {}, &p, /*colored_specular=*/true), 0.0, 1e-18);
   EXPECT_NEAR(p[kParamKs], 0.9, 1e-9);
   EXPECT_NEAR(p[kParamKsG], 0.6, 1e-9);
   EXPECT_NEAR(p[kParamKsB], 0.25, 1e-9);
@@ -62,7 +65,8 @@ TEST(ColoredSpecular, NoiselessMetalRoundTripRecoversEveryChannel) {
   // Two lights: with one, eta and the ks amplitudes trade off more.
   const Eigen::Vector3d lights[] = {{0.3, 0.4, 1.0}, {-0.5, 0.1, 1.0}};
   std::vector<Observation> obs;
-  for (const Eigen::Vector3d& l : lights) obs.push_back(testing::RenderObservation(truth, Scene(l)));
+  for (const Eigen::Vector3d& l : lights)
+    obs.push_back(testing::RenderObservation(truth, Scene(l)));
   for (const bool wrong_start : {false, true}) {
     SCOPED_TRACE(wrong_start ? "wrong start" : "grid scan");
     FitOptions options = Colored();
@@ -96,7 +100,8 @@ TEST(ColoredSpecular, ADielectricFittedPerChannelComesBackNeutral) {
   const Material truth = testing::MakeMaterial(0.25, 1.6, 0.4, {0.5, 0.3, 0.2}, {0.01, 0.01, 0.01});
   std::vector<Observation> obs;
   int seed = 5;
-  for (const Eigen::Vector3d& l : {Eigen::Vector3d(0.3, 0.4, 1.0), Eigen::Vector3d(-0.5, 0.1, 1.0)}) {
+  for (const Eigen::Vector3d& l :
+       {Eigen::Vector3d(0.3, 0.4, 1.0), Eigen::Vector3d(-0.5, 0.1, 1.0)}) {
     RenderOptions o = Scene(l, 192);
     o.noise_sigma = 0.005;
     o.seed = seed++;
@@ -105,9 +110,15 @@ TEST(ColoredSpecular, ADielectricFittedPerChannelComesBackNeutral) {
   const FitResult r = FitMaterial(obs, Colored());
   ASSERT_TRUE(r.usable);
   ASSERT_TRUE(r.covariance_ok);
-  std::printf("neutral dielectric, ks per channel: %.4f %.4f %.4f (sigma %.4f %.4f %.4f), eta %.3f\n",
-              r.material.ks.x(), r.material.ks.y(), r.material.ks.z(), r.sigma[kParamKs], r.sigma[kParamKsG],
-              r.sigma[kParamKsB], r.material.eta);
+  std::printf(
+      "neutral dielectric, ks per channel: %.4f %.4f %.4f (sigma %.4f %.4f %.4f), eta %.3f\n",
+      r.material.ks.x(),
+      r.material.ks.y(),
+      r.material.ks.z(),
+      r.sigma[kParamKs],
+      r.sigma[kParamKsG],
+      r.sigma[kParamKsB],
+      r.material.eta);
   // Each channel within 3 sigma of the truth's one value. The channels share
   // m and eta, so their ratios are better determined than ks itself: within 1%.
   for (int c = 0; c < 3; ++c) {
@@ -193,8 +204,10 @@ TEST(ColoredSpecular, FitsWithUnknownLightDirections) {
   options.fit_light = true;
   const FitResult r = FitMaterial(obs, options);
   ASSERT_TRUE(r.usable);
-  for (size_t k = 0; k < 2; ++k) EXPECT_LT(AngleBetweenDegrees(r.lights[k], lights[k]), 0.1) << "light " << k;
-  for (int c = 0; c < 3; ++c) EXPECT_NEAR(r.material.ks[c], truth.ks[c], 1e-3 * truth.ks[c]) << "channel " << c;
+  for (size_t k = 0; k < 2; ++k)
+    EXPECT_LT(AngleBetweenDegrees(r.lights[k], lights[k]), 0.1) << "light " << k;
+  for (int c = 0; c < 3; ++c)
+    EXPECT_NEAR(r.material.ks[c], truth.ks[c], 1e-3 * truth.ks[c]) << "channel " << c;
   EXPECT_NEAR(r.material.m, truth.m, 1e-3 * truth.m);
 }
 

@@ -31,8 +31,10 @@ TEST(Covariance, MatchesCeresDenseSvdCovariance) {
     ceres::Problem problem;
     for (size_t b = 0; b < s.size(); b += 100) {
       problem.AddResidualBlock(
-          PixelBlockResidual::Create(&s, b, std::min(s.size(), b + 100), FresnelAngle::kIncidence, param),
-          nullptr, x.data());
+          PixelBlockResidual::Create(
+              &s, b, std::min(s.size(), b + 100), FresnelAngle::kIncidence, param),
+          nullptr,
+          x.data());
     }
     if (!fixed.empty()) problem.SetManifold(x.data(), new ceres::SubsetManifold(n, fixed));
     std::vector<int> held = fixed;
@@ -62,7 +64,8 @@ TEST(Covariance, MatchesCeresDenseSvdCovariance) {
 
 TEST(Covariance, ReportsRankDeficiencyInsteadOfInventingSigmas) {
   // Half Fresnel, one light: F is constant, eta is not determined.
-  const Material truth = testing::MakeMaterial(0.2, 1.7, 0.4, {0.5, 0.3, 0.2}, {0.01, 0.01, 0.01}, FresnelAngle::kHalf);
+  const Material truth = testing::MakeMaterial(
+      0.2, 1.7, 0.4, {0.5, 0.3, 0.2}, {0.01, 0.01, 0.01}, FresnelAngle::kHalf);
   RenderOptions o;
   o.width = o.height = 64;
   o.circle = {32, 32, 25};
@@ -71,7 +74,8 @@ TEST(Covariance, ReportsRankDeficiencyInsteadOfInventingSigmas) {
   const Parameterisation param(s.v_dot_h, true, true);
   MaterialVector x = param.FromMaterial(truth.ToVector());
   ceres::Problem problem;
-  problem.AddResidualBlock(PixelBlockResidual::Create(&s, 0, s.size(), FresnelAngle::kHalf, param), nullptr, x.data());
+  problem.AddResidualBlock(
+      PixelBlockResidual::Create(&s, 0, s.size(), FresnelAngle::kHalf, param), nullptr, x.data());
   // Scalar ks: the tied slots are not in the block; the deficiency is eta's.
   const std::vector<int> tied = {kParamKsG, kParamKsB};
   EXPECT_FALSE(ComputeVariableCovariance(problem, x.data(), tied, 1).ok);
@@ -80,8 +84,10 @@ TEST(Covariance, ReportsRankDeficiencyInsteadOfInventingSigmas) {
   const Material lit = testing::MakeMaterial(0.2, 1.7, 0.4, {0.5, 0.3, 0.2}, {0.01, 0.01, 0.01});
   const PixelSamples t = SelectPixels(testing::RenderObservation(lit, o), 0, {});
   MaterialVector y = param.FromMaterial(lit.ToVector());
-  determined.AddResidualBlock(PixelBlockResidual::Create(&t, 0, t.size(), FresnelAngle::kIncidence, param), nullptr,
-                              y.data());
+  determined.AddResidualBlock(
+      PixelBlockResidual::Create(&t, 0, t.size(), FresnelAngle::kIncidence, param),
+      nullptr,
+      y.data());
   EXPECT_TRUE(ComputeVariableCovariance(determined, y.data(), tied, 1).ok);
 }
 

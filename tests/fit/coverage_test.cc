@@ -54,14 +54,18 @@ void ExpectHonestSigmas(const Material& truth, bool colored_specular) {
   }
   for (int i = 0; i < kNumMaterialParameters; ++i) {
     if (IsTiedParameter(i, colored_specular)) continue;  // copies of ks
-    std::printf("%-10s covered %2d / %d, mean sigma %.3g\n", MaterialParameterName(i, colored_specular), covered[i],
-                kTrials, mean_sigma[i]);
+    std::printf("%-10s covered %2d / %d, mean sigma %.3g\n",
+                MaterialParameterName(i, colored_specular),
+                covered[i],
+                kTrials,
+                mean_sigma[i]);
     EXPECT_GE(covered[i], 45) << MaterialParameterName(i, colored_specular);
   }
 }
 
 TEST(Uncertainty, TwoSigmaCoversTheTruthInNineOfTenNoisyRenders) {
-  ExpectHonestSigmas(testing::MakeMaterial(0.25, 1.6, 0.5, {0.5, 0.3, 0.2}, {0.02, 0.03, 0.01}), false);
+  ExpectHonestSigmas(testing::MakeMaterial(0.25, 1.6, 0.5, {0.5, 0.3, 0.2}, {0.02, 0.03, 0.01}),
+                     false);
 }
 
 // The same with ks per channel, on a metal-like material.

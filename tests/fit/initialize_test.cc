@@ -47,7 +47,8 @@ TEST(GridScan, StartsNearTheTruthOfARender) {
   o.width = o.height = 128;
   o.circle = {64, 64, 50};
   const Observation obs = testing::RenderObservation(truth, o);
-  const GridScanResult scan = InitializeByGridScan({SelectPixels(obs, 0, {})}, {}, FresnelAngle::kIncidence);
+  const GridScanResult scan =
+      InitializeByGridScan({SelectPixels(obs, 0, {})}, {}, FresnelAngle::kIncidence);
   EXPECT_NEAR(scan.start[kParamM], 0.12, 0.12 * 0.15);
   EXPECT_NEAR(scan.start[kParamKdG], 0.5, 0.05);
   EXPECT_GT(scan.cells, 100);

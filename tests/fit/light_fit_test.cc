@@ -14,7 +14,9 @@
 namespace ctfit {
 namespace {
 
-RenderOptions Scene(const Eigen::Vector3d& light, int size = 160) { return testing::CentreSampledScene(light, size); }
+RenderOptions Scene(const Eigen::Vector3d& light, int size = 160) {
+  return testing::CentreSampledScene(light, size);
+}
 
 const Eigen::Vector3d kLights[] = {{-0.3, 0.4, 1.0}, {0.6, 0.1, 1.0}, {0.1, -0.7, 0.8}};
 
@@ -60,7 +62,8 @@ TEST(LightFit, RecoversKnownLightDirectionsOnNoiselessRenders) {
     FitOptions options;
     options.selection.footprint_samples = 1;  // centre samples, like the render
     options.fit_light = true;
-    if (truth.ks.x() == 0.0) options.fixed[kParamEta] = truth.eta;  // no specular: eta means nothing
+    if (truth.ks.x() == 0.0)
+      options.fixed[kParamEta] = truth.eta;  // no specular: eta means nothing
     const FitResult r = FitMaterial(observations, options);
     ASSERT_TRUE(r.usable);
     ASSERT_EQ(r.lights.size(), 3u);
@@ -101,9 +104,12 @@ TEST(LightFit, CovarianceWithLightsMatchesCeres) {
   ceres::Problem problem;
   for (const PixelSamples& s : samples) {
     for (size_t b = 0; b < s.size(); b += 100) {
-      problem.AddResidualBlock(PixelBlockResidual::Create(&s, b, std::min(s.size(), b + 100),
-                                                          FresnelAngle::kIncidence, param, {}, true),
-                               nullptr, x.data(), lights[s.observation].data());
+      problem.AddResidualBlock(
+          PixelBlockResidual::Create(
+              &s, b, std::min(s.size(), b + 100), FresnelAngle::kIncidence, param, {}, true),
+          nullptr,
+          x.data(),
+          lights[s.observation].data());
     }
   }
   for (Eigen::Vector3d& l : lights) problem.SetManifold(l.data(), new ceres::SphereManifold<3>());
@@ -121,8 +127,10 @@ TEST(LightFit, CovarianceWithLightsMatchesCeres) {
   reference.GetCovarianceBlockInTangentSpace(x.data(), x.data(), c);
   for (int i = 0; i < kNumMaterialParameters; ++i) {
     for (int j = 0; j < kNumMaterialParameters; ++j) {
-      const double scale = std::sqrt(c[i * kNumMaterialParameters + i] * c[j * kNumMaterialParameters + j]);
-      EXPECT_NEAR(ours.covariance(i, j), c[i * kNumMaterialParameters + j], 1e-7 * scale) << i << "," << j;
+      const double scale =
+          std::sqrt(c[i * kNumMaterialParameters + i] * c[j * kNumMaterialParameters + j]);
+      EXPECT_NEAR(ours.covariance(i, j), c[i * kNumMaterialParameters + j], 1e-7 * scale)
+          << i << "," << j;
     }
   }
   for (size_t k = 0; k < lights.size(); ++k) {

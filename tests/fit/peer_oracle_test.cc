@@ -42,10 +42,11 @@ TEST(PeerOracle, CentreSampledPeerRenderFitsBackExactly) {
   int k = 0;
   for (const PeerCase& c : cases) {
     const std::string path = testing::TempPath("peer" + std::to_string(k++) + ".exr");
-    const std::string cmd = std::string("/usr/bin/python3 ") + CTFIT_SHARED_PEERS + "/render_sphere.py " + path +
-                            " --size 200 --circle 100.5,99.25,80.3 --ss 1 --m " + std::to_string(c.m) +
-                            " --eta " + std::to_string(c.eta) + " --ks " + std::to_string(c.ks) + " --kd=" + c.kd +
-                            " --ambient 0.01,0.02,0.03 --light=" + c.light + " --fresnel " + c.fresnel;
+    const std::string cmd =
+        std::string("/usr/bin/python3 ") + CTFIT_SHARED_PEERS + "/render_sphere.py " + path +
+        " --size 200 --circle 100.5,99.25,80.3 --ss 1 --m " + std::to_string(c.m) + " --eta " +
+        std::to_string(c.eta) + " --ks " + std::to_string(c.ks) + " --kd=" + c.kd +
+        " --ambient 0.01,0.02,0.03 --light=" + c.light + " --fresnel " + c.fresnel;
     ASSERT_EQ(std::system(cmd.c_str()), 0) << cmd;
     Observation obs;
     obs.image = std::make_shared<Image>(ReadImage(path));
@@ -55,7 +56,8 @@ TEST(PeerOracle, CentreSampledPeerRenderFitsBackExactly) {
     FitOptions options;
     options.light_sigma_deg = 0.0;            // the peer renders with exactly this light
     options.selection.footprint_samples = 1;  // the peer sampled pixel centres
-    options.fresnel_angle = std::string(c.fresnel) == "nl" ? FresnelAngle::kIncidence : FresnelAngle::kHalf;
+    options.fresnel_angle =
+        std::string(c.fresnel) == "nl" ? FresnelAngle::kIncidence : FresnelAngle::kHalf;
     if (options.fresnel_angle == FresnelAngle::kHalf) options.fixed[kParamEta] = c.eta;
     const FitResult r = FitMaterial({obs}, options);
     EXPECT_NEAR(r.material.m, c.m, 1e-4 * c.m) << cmd;

@@ -25,53 +25,58 @@ PixelSamples SamplesFor(const Material& truth, const Eigen::Vector3d& light) {
 }
 
 void CheckJacobian(FresnelAngle angle, const MaterialVector& at) {
-  const Material truth = testing::MakeMaterial(0.25, 1.6, 0.5, {0.4, 0.3, 0.2}, {0.01, 0.01, 0.01}, angle);
+  const Material truth =
+      testing::MakeMaterial(0.25, 1.6, 0.5, {0.4, 0.3, 0.2}, {0.01, 0.01, 0.01}, angle);
   const PixelSamples samples = SamplesFor(truth, {0.4, 0.3, 1.0});
   ASSERT_GT(samples.size(), 300u);
   for (const bool colored : {false, true}) {
-  for (const bool reparameterise : {false, true}) {
-  SCOPED_TRACE(std::string(reparameterise ? "r and amplitude variables" : "plain variables") +
-               (colored ? ", ks per channel" : ", scalar ks"));
-  const Parameterisation parameterisation(0.93, reparameterise, reparameterise, colored);
-  std::unique_ptr<ceres::CostFunction> cost(
-      PixelBlockResidual::Create(&samples, 100, 300, angle, parameterisation));
-  ceres::NumericDiffOptions numeric;
-  numeric.ridders_relative_initial_step_size = 1e-4;
-  ceres::GradientChecker checker(cost.get(), static_cast<const std::vector<const ceres::Manifold*>*>(nullptr), numeric);
-  ceres::GradientChecker::ProbeResults results;
-  MaterialVector p = reparameterise ? parameterisation.FromMaterial(at) : at;
-  const double* blocks[] = {p.data()};
-  checker.Probe(blocks, 1e-7, &results);
-  // Ceres' per-entry relative error flags entries of 1e-13 whose numeric
-  // estimate is at round-off (far from the highlight the specular derivatives
-  // underflow); compare each entry against its column's scale instead.
-  const ceres::Matrix& autodiff = results.jacobians[0];
-  const ceres::Matrix& numeric_jacobian = results.numeric_jacobians[0];
-  ASSERT_EQ(autodiff.cols(), parameterisation.NumVariables());
-  for (int col = 0; col < autodiff.cols(); ++col) {
-    const double scale = numeric_jacobian.col(col).cwiseAbs().maxCoeff();
-    ASSERT_TRUE(std::isfinite(scale));
-    for (int row = 0; row < autodiff.rows(); ++row) {
-      EXPECT_NEAR(autodiff(row, col), numeric_jacobian(row, col), 1e-8 * scale + 1e-11)
-          << "d r" << row << " / d " << MaterialParameterName(col);
-    }
-  }
-  // Per-channel ks: each channel's residuals depend on its own ks slot only.
-  for (int row = 0; colored && row < autodiff.rows(); ++row) {
-    for (int c = 0; c < 3; ++c) {
-      if (row % 3 != c) {
-        EXPECT_EQ(autodiff(row, KsParameter(c)), 0.0) << "d r" << row << " / d ks, channel " << c;
+    for (const bool reparameterise : {false, true}) {
+      SCOPED_TRACE(std::string(reparameterise ? "r and amplitude variables" : "plain variables") +
+                   (colored ? ", ks per channel" : ", scalar ks"));
+      const Parameterisation parameterisation(0.93, reparameterise, reparameterise, colored);
+      std::unique_ptr<ceres::CostFunction> cost(
+          PixelBlockResidual::Create(&samples, 100, 300, angle, parameterisation));
+      ceres::NumericDiffOptions numeric;
+      numeric.ridders_relative_initial_step_size = 1e-4;
+      ceres::GradientChecker checker(
+          cost.get(), static_cast<const std::vector<const ceres::Manifold*>*>(nullptr), numeric);
+      ceres::GradientChecker::ProbeResults results;
+      MaterialVector p = reparameterise ? parameterisation.FromMaterial(at) : at;
+      const double* blocks[] = {p.data()};
+      checker.Probe(blocks, 1e-7, &results);
+      // Ceres' per-entry relative error flags entries of 1e-13 whose numeric
+      // estimate is at round-off (far from the highlight the specular derivatives
+      // underflow); compare each entry against its column's scale instead.
+      const ceres::Matrix& autodiff = results.jacobians[0];
+      const ceres::Matrix& numeric_jacobian = results.numeric_jacobians[0];
+      ASSERT_EQ(autodiff.cols(), parameterisation.NumVariables());
+      for (int col = 0; col < autodiff.cols(); ++col) {
+        const double scale = numeric_jacobian.col(col).cwiseAbs().maxCoeff();
+        ASSERT_TRUE(std::isfinite(scale));
+        for (int row = 0; row < autodiff.rows(); ++row) {
+          EXPECT_NEAR(autodiff(row, col), numeric_jacobian(row, col), 1e-8 * scale + 1e-11)
+              << "d r" << row << " / d " << MaterialParameterName(col);
+        }
+      }
+      // Per-channel ks: each channel's residuals depend on its own ks slot only.
+      for (int row = 0; colored && row < autodiff.rows(); ++row) {
+        for (int c = 0; c < 3; ++c) {
+          if (row % 3 != c) {
+            EXPECT_EQ(autodiff(row, KsParameter(c)), 0.0)
+                << "d r" << row << " / d ks, channel " << c;
+          }
+        }
       }
     }
-  }
-  }
   }
 }
 
 TEST(PixelBlockResidual, AutodiffJacobianMatchesNumericForIncidenceFresnel) {
-  CheckJacobian(FresnelAngle::kIncidence, {0.3, 1.8, 0.4, 0.5, 0.2, 0.3, 0.02, 0.0, 0.01, 0.4, 0.4});
+  CheckJacobian(FresnelAngle::kIncidence,
+                {0.3, 1.8, 0.4, 0.5, 0.2, 0.3, 0.02, 0.0, 0.01, 0.4, 0.4});
   CheckJacobian(FresnelAngle::kIncidence, {0.08, 4.0, 0.1, 0.9, 0.9, 0.1, 0.1, 0.2, 0.3, 0.1, 0.1});
-  CheckJacobian(FresnelAngle::kIncidence, {0.2, 2.5, 0.9, 0.05, 0.04, 0.03, 0.01, 0.0, 0.02, 0.6, 0.3});  // a metal
+  CheckJacobian(FresnelAngle::kIncidence,
+                {0.2, 2.5, 0.9, 0.05, 0.04, 0.03, 0.01, 0.0, 0.02, 0.6, 0.3});  // a metal
 }
 
 TEST(PixelBlockResidual, AutodiffJacobianMatchesNumericForHalfFresnel) {
@@ -81,8 +86,8 @@ TEST(PixelBlockResidual, AutodiffJacobianMatchesNumericForHalfFresnel) {
 TEST(PixelBlockResidual, IsZeroAtTheTruth) {
   const Material truth = testing::MakeMaterial(0.25, 1.6, 0.5, {0.4, 0.3, 0.2});
   const PixelSamples samples = SamplesFor(truth, {-0.5, 0.2, 1.0});
-  std::unique_ptr<ceres::CostFunction> cost(
-      PixelBlockResidual::Create(&samples, 0, samples.size(), FresnelAngle::kIncidence, Parameterisation(1.0, false, false)));
+  std::unique_ptr<ceres::CostFunction> cost(PixelBlockResidual::Create(
+      &samples, 0, samples.size(), FresnelAngle::kIncidence, Parameterisation(1.0, false, false)));
   MaterialVector p = truth.ToVector();
   const double* blocks[] = {p.data()};
   std::vector<double> r(3 * samples.size());
@@ -104,16 +109,22 @@ TEST(PixelBlockResidual, AutodiffJacobianMatchesNumericWithTheLightAndARobustLos
   for (const LossKind kind : {LossKind::kNone, LossKind::kHuber, LossKind::kCauchy}) {
     SCOPED_TRACE(LossKindName(kind));
     const Parameterisation parameterisation(0.93, true, true);
-    std::unique_ptr<ceres::CostFunction> cost(PixelBlockResidual::Create(
-        &samples, 100, 300, FresnelAngle::kIncidence, parameterisation, RobustLoss{kind, 0.01}, true));
+    std::unique_ptr<ceres::CostFunction> cost(PixelBlockResidual::Create(&samples,
+                                                                         100,
+                                                                         300,
+                                                                         FresnelAngle::kIncidence,
+                                                                         parameterisation,
+                                                                         RobustLoss{kind, 0.01},
+                                                                         true));
     ceres::NumericDiffOptions numeric;
     numeric.ridders_relative_initial_step_size = 1e-4;
-    ceres::GradientChecker checker(cost.get(), static_cast<const std::vector<const ceres::Manifold*>*>(nullptr),
-                                   numeric);
+    ceres::GradientChecker checker(
+        cost.get(), static_cast<const std::vector<const ceres::Manifold*>*>(nullptr), numeric);
     ceres::GradientChecker::ProbeResults results;
     // A material and light away from the truth, so residuals are large
     // enough for the robust losses' outer branches.
-    MaterialVector p = parameterisation.FromMaterial({0.3, 1.8, 0.4, 0.5, 0.2, 0.3, 0.02, 0.0, 0.01, 0.4, 0.4});
+    MaterialVector p =
+        parameterisation.FromMaterial({0.3, 1.8, 0.4, 0.5, 0.2, 0.3, 0.02, 0.0, 0.01, 0.4, 0.4});
     Eigen::Vector3d light = Eigen::Vector3d(0.45, 0.25, 1.0).normalized();
     const double* blocks[] = {p.data(), light.data()};
     checker.Probe(blocks, 1e-7, &results);
@@ -143,11 +154,12 @@ TEST(PixelBlockResidual, LightBlockAgreesWithPrecomputedCosines) {
   const Eigen::Vector3d light(-0.5, 0.2, 1.0);
   const PixelSamples samples = SamplesFor(truth, light);
   const Parameterisation parameterisation(samples.v_dot_h, true, true);
-  std::unique_ptr<ceres::CostFunction> given(
-      PixelBlockResidual::Create(&samples, 0, samples.size(), FresnelAngle::kIncidence, parameterisation));
+  std::unique_ptr<ceres::CostFunction> given(PixelBlockResidual::Create(
+      &samples, 0, samples.size(), FresnelAngle::kIncidence, parameterisation));
   std::unique_ptr<ceres::CostFunction> fitted(PixelBlockResidual::Create(
       &samples, 0, samples.size(), FresnelAngle::kIncidence, parameterisation, {}, true));
-  MaterialVector p = parameterisation.FromMaterial({0.2, 1.5, 0.4, 0.5, 0.2, 0.3, 0.02, 0.0, 0.01, 0.4, 0.4});
+  MaterialVector p =
+      parameterisation.FromMaterial({0.2, 1.5, 0.4, 0.5, 0.2, 0.3, 0.02, 0.0, 0.01, 0.4, 0.4});
   Eigen::Vector3d l = light.normalized();
   const double* one[] = {p.data()};
   const double* two[] = {p.data(), l.data()};
@@ -177,7 +189,8 @@ TEST(FastPixelBlockResidual, EqualsTheAutodiffResidualAndJacobian) {
   o.light = {0.4, 0.3, 1.0};
   Observation obs = testing::RenderObservation(truth, o);
   auto clipped = std::make_shared<Image>(*obs.image);
-  for (size_t i = 0; i < clipped->saturated.size(); ++i) clipped->saturated[i] = clipped->rgb[3 * i] > 0.6f;
+  for (size_t i = 0; i < clipped->saturated.size(); ++i)
+    clipped->saturated[i] = clipped->rgb[3 * i] > 0.6f;
   obs.image = clipped;
   PixelSamples s = SelectPixels(obs, 0, {});
   ASSERT_GT(AddPixelFootprints(obs, truth, {}, &s), 10u);
@@ -185,32 +198,42 @@ TEST(FastPixelBlockResidual, EqualsTheAutodiffResidualAndJacobian) {
   for (const FresnelAngle angle : {FresnelAngle::kIncidence, FresnelAngle::kHalf}) {
     for (const bool reparameterise : {false, true}) {
       for (const LossKind kind : {LossKind::kNone, LossKind::kHuber, LossKind::kCauchy}) {
-       for (const bool colored : {false, true}) {
-        const Parameterisation param(0.93, reparameterise, reparameterise, colored);
-        const RobustLoss loss{kind, 0.02};
-        std::unique_ptr<ceres::CostFunction> reference(PixelBlockResidual::Create(&s, 0, s.size(), angle, param, loss));
-        const FastPixelBlockResidual fast(&s, 0, s.size(), angle, param, loss);
-        ASSERT_EQ(fast.num_residuals(), reference->num_residuals());
-        MaterialVector x = param.FromMaterial({0.15, 1.8, 0.4, 0.5, 0.2, 0.3, 0.02, 0.0, 0.01, colored ? 0.3 : 0.4,
-                                               colored ? 0.2 : 0.4});
-        const double* blocks[] = {x.data()};
-        const size_t n = size_t(fast.num_residuals());
-        const size_t columns = size_t(param.NumVariables());
-        ASSERT_EQ(fast.parameter_block_sizes()[0], int(columns));
-        ASSERT_EQ(reference->parameter_block_sizes()[0], int(columns));
-        std::vector<double> ra(n), rb(n), ja(n * columns), jb(n * columns);
-        double* jacobians_a[] = {ja.data()};
-        double* jacobians_b[] = {jb.data()};
-        ASSERT_TRUE(reference->Evaluate(blocks, ra.data(), jacobians_a));
-        ASSERT_TRUE(fast.Evaluate(blocks, rb.data(), jacobians_b));
-        for (size_t i = 0; i < n; ++i) ASSERT_NEAR(ra[i], rb[i], 1e-12) << "residual " << i;
-        for (size_t i = 0; i < ja.size(); ++i) {
-          ASSERT_NEAR(ja[i], jb[i], 1e-10 * std::max(1.0, std::abs(ja[i])))
-              << "row " << i / columns << " d/d " << MaterialParameterName(int(i % columns))
-              << " " << FresnelAngleName(angle) << " " << LossKindName(kind) << " reparameterised " << reparameterise
-              << " colored " << colored;
+        for (const bool colored : {false, true}) {
+          const Parameterisation param(0.93, reparameterise, reparameterise, colored);
+          const RobustLoss loss{kind, 0.02};
+          std::unique_ptr<ceres::CostFunction> reference(
+              PixelBlockResidual::Create(&s, 0, s.size(), angle, param, loss));
+          const FastPixelBlockResidual fast(&s, 0, s.size(), angle, param, loss);
+          ASSERT_EQ(fast.num_residuals(), reference->num_residuals());
+          MaterialVector x = param.FromMaterial({0.15,
+                                                 1.8,
+                                                 0.4,
+                                                 0.5,
+                                                 0.2,
+                                                 0.3,
+                                                 0.02,
+                                                 0.0,
+                                                 0.01,
+                                                 colored ? 0.3 : 0.4,
+                                                 colored ? 0.2 : 0.4});
+          const double* blocks[] = {x.data()};
+          const size_t n = size_t(fast.num_residuals());
+          const size_t columns = size_t(param.NumVariables());
+          ASSERT_EQ(fast.parameter_block_sizes()[0], int(columns));
+          ASSERT_EQ(reference->parameter_block_sizes()[0], int(columns));
+          std::vector<double> ra(n), rb(n), ja(n * columns), jb(n * columns);
+          double* jacobians_a[] = {ja.data()};
+          double* jacobians_b[] = {jb.data()};
+          ASSERT_TRUE(reference->Evaluate(blocks, ra.data(), jacobians_a));
+          ASSERT_TRUE(fast.Evaluate(blocks, rb.data(), jacobians_b));
+          for (size_t i = 0; i < n; ++i) ASSERT_NEAR(ra[i], rb[i], 1e-12) << "residual " << i;
+          for (size_t i = 0; i < ja.size(); ++i) {
+            ASSERT_NEAR(ja[i], jb[i], 1e-10 * std::max(1.0, std::abs(ja[i])))
+                << "row " << i / columns << " d/d " << MaterialParameterName(int(i % columns))
+                << " " << FresnelAngleName(angle) << " " << LossKindName(kind)
+                << " reparameterised " << reparameterise << " colored " << colored;
+          }
         }
-       }
       }
     }
   }

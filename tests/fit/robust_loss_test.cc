@@ -66,7 +66,8 @@ TEST(RobustLoss, FitThroughSpeckleRecoversTheMaterial) {
   }
   obs.image = image;
   auto error = [&](const Material& got) {
-    return std::max({std::abs(got.m / truth.m - 1), std::abs(got.ks.x() / truth.ks.x() - 1),
+    return std::max({std::abs(got.m / truth.m - 1),
+                     std::abs(got.ks.x() / truth.ks.x() - 1),
                      (got.kd - truth.kd).cwiseAbs().maxCoeff() / truth.kd.maxCoeff()});
   };
   FitOptions plain;

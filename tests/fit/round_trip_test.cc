@@ -38,8 +38,10 @@ std::vector<Case> MaterialGrid() {
   const double ms[] = {0.05, 0.1, 0.2, 0.4, 0.8};
   const double etas[] = {1.2, 1.5, 2.5, 4.0, 10.0};
   const double kss[] = {0.05, 0.3, 1.0, 0.6, 0.15};
-  const Eigen::Vector3d kds[] = {{0.05, 0.1, 0.2}, {0.5, 0.3, 0.2}, {1.0, 0.8, 0.6}, {0.2, 0.6, 0.3}};
-  const Eigen::Vector3d lights[] = {{0.3, 0.4, 1.0}, {-0.5, 0.2, 1.0}, {0.0, 0.0, 1.0}, {0.6, -0.5, 0.8}};
+  const Eigen::Vector3d kds[] = {
+      {0.05, 0.1, 0.2}, {0.5, 0.3, 0.2}, {1.0, 0.8, 0.6}, {0.2, 0.6, 0.3}};
+  const Eigen::Vector3d lights[] = {
+      {0.3, 0.4, 1.0}, {-0.5, 0.2, 1.0}, {0.0, 0.0, 1.0}, {0.6, -0.5, 0.8}};
   std::vector<Case> cases;
   int k = 0;
   for (int i = 0; i < 5; ++i) {
@@ -49,11 +51,12 @@ std::vector<Case> MaterialGrid() {
       // eta to 1e-4 in a float32 image of this size (measured: 2e-3, at an
       // rmse of 1e-8, the storage precision): give eta = 10 a visible ks.
       const double ks = j == 4 ? std::max(0.3, kss[(i + j) % 5]) : kss[(i + j) % 5];
-      cases.push_back({testing::MakeMaterial(ms[i], etas[j], ks, kds[k % 4],
-                                             {0.01 * (k % 3), 0.02, 0.005 * (k % 5)}, angle),
-                       // Frontal light with eta = 10 has two exact roots in
-                       // eta (RoundTrip.HighIndexUnderFrontalLightHasTwoEtaRoots).
-                       j == 4 && lights[(k + i) % 4].head<2>().isZero() ? lights[1] : lights[(k + i) % 4]});
+      cases.push_back(
+          {testing::MakeMaterial(
+               ms[i], etas[j], ks, kds[k % 4], {0.01 * (k % 3), 0.02, 0.005 * (k % 5)}, angle),
+           // Frontal light with eta = 10 has two exact roots in
+           // eta (RoundTrip.HighIndexUnderFrontalLightHasTwoEtaRoots).
+           j == 4 && lights[(k + i) % 4].head<2>().isZero() ? lights[1] : lights[(k + i) % 4]});
     }
   }
   return cases;
@@ -70,8 +73,8 @@ RenderOptions SceneFor(const Case& c, int size = 192) {
   return o;
 }
 
-void ExpectRelative(double got, double want, double tolerance, const std::string& what,
-                    const std::string& where) {
+void ExpectRelative(
+    double got, double want, double tolerance, const std::string& what, const std::string& where) {
   EXPECT_LE(std::abs(got - want), tolerance * std::abs(want) + 1e-12)
       << what << " = " << got << ", truth " << want << " for " << where;
 }
@@ -104,7 +107,8 @@ TEST(RoundTrip, NoiselessExrRecoversEveryParameterForAGridOfMaterials) {
 
 TEST(RoundTrip, RecoversTheTruthFromADeliberatelyWrongStart) {
   const Case c{testing::MakeMaterial(0.15, 1.7, 0.5, {0.6, 0.4, 0.2}), {0.3, 0.4, 1.0}};
-  const Observation obs = testing::RenderThroughFile(c.truth, SceneFor(c, 160), testing::TempPath("wrong.exr"));
+  const Observation obs =
+      testing::RenderThroughFile(c.truth, SceneFor(c, 160), testing::TempPath("wrong.exr"));
   FitOptions options = CentreSampled();
   // Every parameter off: m twice the truth, eta and ks off by 30-60%, kd grey.
   options.initial = testing::MakeMaterial(0.3, 2.4, 0.2, {0.3, 0.3, 0.3}, {0.05, 0.05, 0.05});
@@ -119,14 +123,15 @@ TEST(RoundTrip, RecoversTheTruthFromADeliberatelyWrongStart) {
 TEST(RoundTrip, NoisySrgb8RecoversRoughnessDiffuseAndSpecular) {
   const double sigma = 0.005;
   int trial = 0;
-  for (const Case& c : {Case{testing::MakeMaterial(0.3, 1.8, 0.4, {0.5, 0.3, 0.2}), {0.3, 0.4, 1.0}},
-                        Case{testing::MakeMaterial(0.1, 1.5, 0.3, {0.2, 0.4, 0.6}), {-0.4, 0.3, 1.0}},
-                        Case{testing::MakeMaterial(0.5, 2.5, 0.8, {0.6, 0.6, 0.6}), {0.0, 0.0, 1.0}}}) {
+  for (const Case& c :
+       {Case{testing::MakeMaterial(0.3, 1.8, 0.4, {0.5, 0.3, 0.2}), {0.3, 0.4, 1.0}},
+        Case{testing::MakeMaterial(0.1, 1.5, 0.3, {0.2, 0.4, 0.6}), {-0.4, 0.3, 1.0}},
+        Case{testing::MakeMaterial(0.5, 2.5, 0.8, {0.6, 0.6, 0.6}), {0.0, 0.0, 1.0}}}) {
     RenderOptions o = SceneFor(c, 256);
     o.noise_sigma = sigma;
     o.seed = 11 + trial;
-    const Observation obs =
-        testing::RenderThroughFile(c.truth, o, testing::TempPath("noisy" + std::to_string(trial++) + ".png"));
+    const Observation obs = testing::RenderThroughFile(
+        c.truth, o, testing::TempPath("noisy" + std::to_string(trial++) + ".png"));
     ASSERT_EQ(obs.image->decoded_as, Colorspace::kSrgb);
     const std::string where = Describe(c);
     // With one light, eta and ks trade off almost perfectly (correlation
@@ -137,23 +142,27 @@ TEST(RoundTrip, NoisySrgb8RecoversRoughnessDiffuseAndSpecular) {
     const FitResult free = FitMaterial({obs}, CentreSampled());
     ASSERT_TRUE(free.usable);
     ExpectRelative(free.material.m, c.truth.m, 0.03, "m (eta free)", where);
-    for (int ch = 0; ch < 3; ++ch) ExpectRelative(free.material.kd[ch], c.truth.kd[ch], 0.02, "kd (eta free)", where);
+    for (int ch = 0; ch < 3; ++ch)
+      ExpectRelative(free.material.kd[ch], c.truth.kd[ch], 0.02, "kd (eta free)", where);
     FitOptions held = CentreSampled();
     held.fixed[kParamEta] = c.truth.eta;
     const FitResult r = FitMaterial({obs}, held);
     ASSERT_TRUE(r.usable);
     ExpectRelative(r.material.m, c.truth.m, 0.03, "m", where);
     ExpectRelative(r.material.ks.x(), c.truth.ks.x(), 0.10, "ks", where);
-    for (int ch = 0; ch < 3; ++ch) ExpectRelative(r.material.kd[ch], c.truth.kd[ch], 0.02, "kd", where);
+    for (int ch = 0; ch < 3; ++ch)
+      ExpectRelative(r.material.kd[ch], c.truth.kd[ch], 0.02, "kd", where);
     EXPECT_TRUE(r.covariance_ok) << where;
     EXPECT_GT(r.sigma[kParamM], 0.0);
   }
 }
 
 TEST(RoundTrip, WarnsThatEtaIsUndeterminedForOneLightWithHalfFresnel) {
-  const Case c{testing::MakeMaterial(0.2, 1.6, 0.5, {0.3, 0.3, 0.3}, {0, 0, 0}, FresnelAngle::kHalf),
-               {0.3, 0.2, 1.0}};
-  const Observation obs = testing::RenderThroughFile(c.truth, SceneFor(c), testing::TempPath("half.exr"));
+  const Case c{
+      testing::MakeMaterial(0.2, 1.6, 0.5, {0.3, 0.3, 0.3}, {0, 0, 0}, FresnelAngle::kHalf),
+      {0.3, 0.2, 1.0}};
+  const Observation obs =
+      testing::RenderThroughFile(c.truth, SceneFor(c), testing::TempPath("half.exr"));
   FitOptions options = CentreSampled();
   options.fresnel_angle = FresnelAngle::kHalf;
   // By default eta is found undetermined and held at its prior...
@@ -171,12 +180,19 @@ TEST(RoundTrip, WarnsThatEtaIsUndeterminedForOneLightWithHalfFresnel) {
   const FitResult r = FitMaterial({obs}, options);
   EXPECT_EQ(r.status[kParamEta], ParameterStatus::kFitted);
   bool warned = false;
-  for (const auto& w : r.warnings) warned = warned || w.find("eta is not determined") != std::string::npos;
+  for (const auto& w : r.warnings)
+    warned = warned || w.find("eta is not determined") != std::string::npos;
   EXPECT_TRUE(warned);
   // ks * F is what the data fix.
-  EXPECT_NEAR(r.material.ks.x() * FresnelDielectric(obs.light.normalized().dot((obs.light.normalized() + kViewDirection).normalized()), r.material.eta),
-              c.truth.ks.x() * FresnelDielectric(c.light.normalized().dot((c.light.normalized() + kViewDirection).normalized()), c.truth.eta),
-              1e-4 * c.truth.ks.x());
+  EXPECT_NEAR(
+      r.material.ks.x() *
+          FresnelDielectric(
+              obs.light.normalized().dot((obs.light.normalized() + kViewDirection).normalized()),
+              r.material.eta),
+      c.truth.ks.x() * FresnelDielectric(c.light.normalized().dot(
+                                             (c.light.normalized() + kViewDirection).normalized()),
+                                         c.truth.eta),
+      1e-4 * c.truth.ks.x());
 }
 
 // A limit of the model, not of the fitter: with the light at the camera, the
@@ -185,7 +201,8 @@ TEST(RoundTrip, WarnsThatEtaIsUndeterminedForOneLightWithHalfFresnel) {
 // regime (fresnel_test.cc), so two indices fit a noiseless image equally well.
 TEST(RoundTrip, HighIndexUnderFrontalLightHasTwoEtaRoots) {
   const Case c{testing::MakeMaterial(0.1, 10.0, 0.3, {0.5, 0.3, 0.2}), {0.0, 0.0, 1.0}};
-  const Observation obs = testing::RenderThroughFile(c.truth, SceneFor(c), testing::TempPath("roots.exr"));
+  const Observation obs =
+      testing::RenderThroughFile(c.truth, SceneFor(c), testing::TempPath("roots.exr"));
   auto rmse_at = [&](double eta) {
     FitOptions options = CentreSampled();
     options.fixed[kParamEta] = eta;
@@ -199,7 +216,8 @@ TEST(RoundTrip, HighIndexUnderFrontalLightHasTwoEtaRoots) {
 
 TEST(RoundTrip, HoldsFixedParametersExactly) {
   const Case c{testing::MakeMaterial(0.2, 1.6, 0.5, {0.3, 0.3, 0.3}), {0.3, 0.2, 1.0}};
-  const Observation obs = testing::RenderThroughFile(c.truth, SceneFor(c), testing::TempPath("fixed.exr"));
+  const Observation obs =
+      testing::RenderThroughFile(c.truth, SceneFor(c), testing::TempPath("fixed.exr"));
   FitOptions options = CentreSampled();
   options.fixed[kParamEta] = 1.9;
   options.fixed[kParamKdG] = 0.3;
@@ -214,28 +232,44 @@ TEST(RoundTrip, HoldsFixedParametersExactly) {
 // highlight on a 102 px sphere. Centre samples bias the fit (the SciPy peer
 // measured ks 14% and eta 2% off); the footprint mean must not.
 TEST(PixelFootprint, SupersampledRenderOfASharpHighlightFitsBackWithinOnePercent) {
-  const Case c{testing::MakeMaterial(0.08, 1.4, 0.3, {0.5, 0.35, 0.25}, {0.01, 0.01, 0.01}), {0.3, 0.4, 1.0}};
+  const Case c{testing::MakeMaterial(0.08, 1.4, 0.3, {0.5, 0.35, 0.25}, {0.01, 0.01, 0.01}),
+               {0.3, 0.4, 1.0}};
   RenderOptions o;
   o.width = o.height = 256;
   o.circle = {128.2, 127.7, 102.0};
   o.light = c.light;
   o.supersamples = 4;
-  const Observation obs = testing::RenderThroughFile(c.truth, o, testing::TempPath("footprint.exr"));
+  const Observation obs =
+      testing::RenderThroughFile(c.truth, o, testing::TempPath("footprint.exr"));
   FitOptions exact_light;  // footprints on, as by default
   exact_light.light_sigma_deg = 0.0;
   const FitResult integrated = FitMaterial({obs}, exact_light);
   ASSERT_TRUE(integrated.usable);
   EXPECT_GT(integrated.footprint_pixels, 100u);
   const std::string where = Describe(c);
-  for (int i : {int(kParamM), int(kParamEta), int(kParamKs), int(kParamKdR), int(kParamKdG), int(kParamKdB)}) {
-    ExpectRelative(integrated.material.ToVector()[i], c.truth.ToVector()[i], 0.01, MaterialParameterName(i), where);
+  for (int i : {int(kParamM),
+                int(kParamEta),
+                int(kParamKs),
+                int(kParamKdR),
+                int(kParamKdG),
+                int(kParamKdB)}) {
+    ExpectRelative(integrated.material.ToVector()[i],
+                   c.truth.ToVector()[i],
+                   0.01,
+                   MaterialParameterName(i),
+                   where);
   }
   // The bias the footprint removes is real: centre samples miss by more.
   const FitResult centre = FitMaterial({obs}, CentreSampled());
   EXPECT_GT(std::abs(centre.material.ks.x() / c.truth.ks.x() - 1), 0.02);
-  std::printf("footprint: ks %.4f (centre samples %.4f), eta %.4f (%.4f); truth 0.3, 1.4; %zu pixels integrated\n",
-              integrated.material.ks.x(), centre.material.ks.x(), integrated.material.eta, centre.material.eta,
-              integrated.footprint_pixels);
+  std::printf(
+      "footprint: ks %.4f (centre samples %.4f), eta %.4f (%.4f); truth 0.3, 1.4; %zu pixels "
+      "integrated\n",
+      integrated.material.ks.x(),
+      centre.material.ks.x(),
+      integrated.material.eta,
+      centre.material.eta,
+      integrated.footprint_pixels);
 }
 
 TEST(Fit, RefusesAnImageWithoutUsablePixels) {
@@ -275,7 +309,8 @@ TEST(Warnings, SphereTooSmallForItsRoughness) {
   large.circle = {300.2, 299.7, 250};
   const FitResult big = FitMaterial({testing::RenderObservation(sharp, large)}, FitOptions{});
   EXPECT_GT(big.highlight_width_px, 10.0);
-  EXPECT_FALSE(HasWarning(big, "photograph a larger sphere")) << ::testing::PrintToString(big.warnings);
+  EXPECT_FALSE(HasWarning(big, "photograph a larger sphere"))
+      << ::testing::PrintToString(big.warnings);
 }
 
 TEST(Warnings, HighlightMostlySaturated) {

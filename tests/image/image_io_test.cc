@@ -13,14 +13,16 @@ namespace {
 namespace fs = std::filesystem;
 
 std::string TempPath(const std::string& name) {
-  return (fs::temp_directory_path() / ("ctfit_img_" + std::to_string(::getpid()) + "_" + name)).string();
+  return (fs::temp_directory_path() / ("ctfit_img_" + std::to_string(::getpid()) + "_" + name))
+      .string();
 }
 
 Image Ramp(int w, int h) {
   Image img(w, h);
   for (int r = 0; r < h; ++r)
     for (int c = 0; c < w; ++c)
-      for (int k = 0; k < 3; ++k) img.At(c, r)[k] = float((c + r * w) / double(w * h - 1)) * (k + 1) / 3.0f;
+      for (int k = 0; k < 3; ++k)
+        img.At(c, r)[k] = float((c + r * w) / double(w * h - 1)) * (k + 1) / 3.0f;
   return img;
 }
 
@@ -51,7 +53,8 @@ TEST(ImageIo, Png8IsSrgbEncodedAndDecodedWithinQuantisation) {
   for (size_t i = 0; i < img.rgb.size(); ++i) {
     // Half a code value of sRGB, mapped to linear.
     const double v = img.rgb[i];
-    const double step = std::abs(SrgbToLinear(std::min(1.0, LinearToSrgb(v) + 0.5 / 255)) - v) + 1e-7;
+    const double step =
+        std::abs(SrgbToLinear(std::min(1.0, LinearToSrgb(v) + 0.5 / 255)) - v) + 1e-7;
     EXPECT_NEAR(back.rgb[i], v, step);
   }
   // Read as linear on request: the raw code values.
@@ -70,7 +73,8 @@ TEST(ImageIo, Png16IsLinear) {
   const Image back = ReadImage(p);
   EXPECT_EQ(back.source_format, PixelFormat::kUint16);
   EXPECT_EQ(back.decoded_as, Colorspace::kLinear);
-  for (size_t i = 0; i < img.rgb.size(); ++i) EXPECT_NEAR(back.rgb[i], img.rgb[i], 0.5 / 65535 + 1e-7);
+  for (size_t i = 0; i < img.rgb.size(); ++i)
+    EXPECT_NEAR(back.rgb[i], img.rgb[i], 0.5 / 65535 + 1e-7);
 }
 
 TEST(ImageIo, MarksSaturatedIntegerPixels) {

@@ -11,7 +11,11 @@ namespace {
 
 TEST(MaterialJson, TruthSidecarReadsBackAsTheSameMaterial) {
   Material m;
-  m.m = 0.21; m.eta = 1.9; m.SetScalarKs(0.33); m.kd = {0.1, 0.2, 0.3}; m.ambient = {0.01, 0.0, 0.02};
+  m.m = 0.21;
+  m.eta = 1.9;
+  m.SetScalarKs(0.33);
+  m.kd = {0.1, 0.2, 0.3};
+  m.ambient = {0.01, 0.0, 0.02};
   m.fresnel_angle = FresnelAngle::kHalf;
   const std::string text = RenderTruthJson(m, RenderOptions(), "x.exr", "float linear");
   const Material back = ParseMaterialJson(text, "truth");
@@ -34,7 +38,8 @@ TEST(MaterialJson, RejectsMalformedAndOutOfRangeDocumentsNamingTheProblem) {
       {R"({"parameters": {"m": 0.3, "eta": 0.5, "ks": 0.1, "kd": 0.1}})", "eta"},
       {R"({"parameters": {"m": 0.3, "eta": 1.5, "ks": 0.1, "kd": [0.1, 0.2]}})", "kd"},
       {R"({"schema": "other/2", "parameters": {}})", "schema"},
-      {R"({"model": {"fresnel_angle": "sideways"}, "parameters": {"m": 0.3, "eta": 1.5, "ks": 0.1, "kd": 0.1}})", "sideways"},
+      {R"({"model": {"fresnel_angle": "sideways"}, "parameters": {"m": 0.3, "eta": 1.5, "ks": 0.1, "kd": 0.1}})",
+       "sideways"},
   };
   for (const auto& [text, expect] : bad) {
     try {

@@ -7,7 +7,11 @@ namespace {
 
 Material Plastic() {
   Material m;
-  m.m = 0.3; m.eta = 1.5; m.SetScalarKs(0.4); m.kd = {0.5, 0.3, 0.2}; m.ambient = {0.02, 0.02, 0.02};
+  m.m = 0.3;
+  m.eta = 1.5;
+  m.SetScalarKs(0.4);
+  m.kd = {0.5, 0.3, 0.2};
+  m.ambient = {0.02, 0.02, 0.02};
   return m;
 }
 
@@ -22,7 +26,8 @@ TEST(RenderSphere, InteriorPixelsEqualTheModelAtThePixelCentre) {
     for (int col = 10; col < 54; col += 7) {
       if (!PixelInsideCircle(o.circle, col, row)) continue;
       const Eigen::Vector2d p = PixelCenter(col, row);
-      const Eigen::Vector3d expect = ShadeMaterial(Plastic(), *SphereNormalAt(o.circle, p.x(), p.y()), l, {1, 1, 1});
+      const Eigen::Vector3d expect =
+          ShadeMaterial(Plastic(), *SphereNormalAt(o.circle, p.x(), p.y()), l, {1, 1, 1});
       for (int c = 0; c < 3; ++c) EXPECT_NEAR(img.At(col, row)[c], expect[c], 1e-6);
     }
   }
@@ -37,7 +42,11 @@ TEST(RenderSphere, SupersampledPixelsAverageTheirFootprint) {
   const Eigen::Vector3d l = o.light.normalized();
   Eigen::Vector3d mean = Eigen::Vector3d::Zero();
   for (int sy = 0; sy < 4; ++sy)
-    for (int sx = 0; sx < 4; ++sx) mean += ShadeMaterial(Plastic(), *SphereNormalAt(o.circle, 40 + (sx + 0.5) / 4, 27 + (sy + 0.5) / 4), l, {1, 1, 1});
+    for (int sx = 0; sx < 4; ++sx)
+      mean += ShadeMaterial(Plastic(),
+                            *SphereNormalAt(o.circle, 40 + (sx + 0.5) / 4, 27 + (sy + 0.5) / 4),
+                            l,
+                            {1, 1, 1});
   mean /= 16;
   for (int c = 0; c < 3; ++c) EXPECT_NEAR(img.At(40, 27)[c], mean[c], 1e-6);
 }
@@ -48,7 +57,9 @@ TEST(RenderSphere, SilhouetteIsAntiAliased) {
   o.circle = {32.0, 32.0, 20.25};
   o.background = {1, 1, 1};
   Material black = Plastic();
-  black.kd.setZero(); black.SetScalarKs(0); black.ambient.setZero();
+  black.kd.setZero();
+  black.SetScalarKs(0);
+  black.ambient.setZero();
   const Image img = RenderSphere(black, o);
   // Row 31 (centre y 31.5) crosses the edge near x = 52.25: pixel 52 is part
   // covered, so neither the sphere's 0 nor the background's 1.
@@ -59,7 +70,8 @@ TEST(RenderSphere, SilhouetteIsAntiAliased) {
   EXPECT_EQ(img.At(32, 31)[0], 0.0f);
   // Coverage adds up to the disc's area within a pixel or so.
   double covered = 0;
-  for (int r = 0; r < 64; ++r) for (int c = 0; c < 64; ++c) covered += 1.0 - img.At(c, r)[0];
+  for (int r = 0; r < 64; ++r)
+    for (int c = 0; c < 64; ++c) covered += 1.0 - img.At(c, r)[0];
   EXPECT_NEAR(covered, M_PI * 20.25 * 20.25, 2.0);
 }
 

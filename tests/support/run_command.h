@@ -24,6 +24,8 @@ inline CommandResult RunShell(const std::string& command) {
   return {WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status), out};
 }
 
-inline CommandResult RunCtfit(const std::string& args) { return RunShell(std::string(CTFIT_BINARY) + " " + args); }
+inline CommandResult RunCtfit(const std::string& args) {
+  return RunShell(std::string(CTFIT_BINARY) + " " + args);
+}
 
 }  // namespace ctfit::testing

@@ -1,10 +1,11 @@
 #pragma once
 // Shared helpers for tests that render a sphere and fit it back.
 
+#include <unistd.h>
+
 #include <filesystem>
 #include <memory>
 #include <string>
-#include <unistd.h>
 
 #include "ctfit/fit/observation.h"
 #include "ctfit/image/image_io.h"
@@ -13,16 +14,25 @@
 namespace ctfit::testing {
 
 inline std::string TempPath(const std::string& name) {
-  const auto dir = std::filesystem::temp_directory_path() / ("ctfit_test_" + std::to_string(::getpid()));
+  const auto dir =
+      std::filesystem::temp_directory_path() / ("ctfit_test_" + std::to_string(::getpid()));
   std::filesystem::create_directories(dir);
   return (dir / name).string();
 }
 
-inline Material MakeMaterial(double m, double eta, double ks, Eigen::Vector3d kd,
+inline Material MakeMaterial(double m,
+                             double eta,
+                             double ks,
+                             Eigen::Vector3d kd,
                              Eigen::Vector3d ambient = {0.01, 0.015, 0.02},
                              FresnelAngle angle = FresnelAngle::kIncidence) {
   Material mat;
-  mat.m = m; mat.eta = eta; mat.SetScalarKs(ks); mat.kd = kd; mat.ambient = ambient; mat.fresnel_angle = angle;
+  mat.m = m;
+  mat.eta = eta;
+  mat.SetScalarKs(ks);
+  mat.kd = kd;
+  mat.ambient = ambient;
+  mat.fresnel_angle = angle;
   return mat;
 }
 
@@ -50,8 +60,10 @@ inline Observation RenderObservation(const Material& material, const RenderOptio
 
 // Renders, writes through `path` (so the file format is part of the trip),
 // reads back, and wraps the result as an observation.
-inline Observation RenderThroughFile(const Material& material, const RenderOptions& options,
-                                     const std::string& path, const WriteOptions& write = {}) {
+inline Observation RenderThroughFile(const Material& material,
+                                     const RenderOptions& options,
+                                     const std::string& path,
+                                     const WriteOptions& write = {}) {
   WriteImage(path, RenderSphere(material, options), write);
   Observation o;
   o.image = std::make_shared<Image>(ReadImage(path));

@@ -10,7 +10,8 @@ namespace {
 namespace fs = std::filesystem;
 
 fs::path FreshDir(const std::string& name) {
-  const fs::path d = fs::temp_directory_path() / ("ctfit_atomic_" + name + std::to_string(::getpid()));
+  const fs::path d =
+      fs::temp_directory_path() / ("ctfit_atomic_" + name + std::to_string(::getpid()));
   fs::remove_all(d);
   fs::create_directories(d);
   return d;

@@ -12,7 +12,8 @@ TEST(Parse, ReadsVectorsWithLeadingMinus) {
 }
 
 TEST(Parse, RejectsMalformedNumbersNamingTheOption) {
-  for (const char* bad : {"", "1,2", "1,2,3,4", "a,b,c", "1,,2", "1,2,nan", "1,2,inf", "1e999,0,0", "1,2,3x"}) {
+  for (const char* bad :
+       {"", "1,2", "1,2,3,4", "a,b,c", "1,,2", "1,2,nan", "1,2,inf", "1e999,0,0", "1,2,3x"}) {
     try {
       ParseVector3(bad, "--light");
       ADD_FAILURE() << "accepted '" << bad << "'";
@@ -54,9 +55,12 @@ TEST(VectorsFile, ReadsDiligentAndUwLayouts) {
 }
 
 TEST(VectorsFile, NamesTheLineOfEveryProblem) {
-  const std::pair<const char*, const char*> bad[] = {
-      {"", "no vectors"}, {"1 2\n", "l.txt:1: expected three numbers"}, {"1 2 x\n", "l.txt:1"},
-      {"3\n1 2 3\n", "header"}, {"1 2 3\n4 5 6 7\n", "l.txt:2"}, {"1 2 nan\n", "l.txt:1"}};
+  const std::pair<const char*, const char*> bad[] = {{"", "no vectors"},
+                                                     {"1 2\n", "l.txt:1: expected three numbers"},
+                                                     {"1 2 x\n", "l.txt:1"},
+                                                     {"3\n1 2 3\n", "header"},
+                                                     {"1 2 3\n4 5 6 7\n", "l.txt:2"},
+                                                     {"1 2 nan\n", "l.txt:1"}};
   for (const auto& [text, expect] : bad) {
     try {
       ParseVectorsText(text, "l.txt");

@@ -31,8 +31,12 @@ class EdgeModel {
   // Edge position within [center - search, center + search] for a profile
   // sampled at t = t0 + i * step; NaN samples are skipped. Returns NaN if the
   // fit is undetermined.
-  double LocateEdge(const std::vector<double>& profile, double t0, double step, double center,
-                    double search, double window) const;
+  double LocateEdge(const std::vector<double>& profile,
+                    double t0,
+                    double step,
+                    double center,
+                    double search,
+                    double window) const;
 
  private:
   double sigma_;

@@ -11,6 +11,8 @@
 namespace ctfit {
 
 // Writes the overlay to `path` (.png or .jpg) atomically.
-void WriteDetectionOverlay(const std::string& path, const Image& image, const std::vector<DetectedSphere>& spheres);
+void WriteDetectionOverlay(const std::string& path,
+                           const Image& image,
+                           const std::vector<DetectedSphere>& spheres);
 
 }  // namespace ctfit

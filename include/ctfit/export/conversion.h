@@ -24,8 +24,9 @@ namespace ctfit {
 // The families of target models (their formulas: conversion.cc and
 // docs/conventions.md).
 enum class TargetModel {
-  kGltf,             // glTF 2.0 pbrMetallicRoughness + KHR_materials_ior/_specular: GGX, Smith, Schlick
-  kStandardSurface,  // MaterialX standard_surface, Blender Principled: GGX, Smith, exact dielectric F
+  kGltf,  // glTF 2.0 pbrMetallicRoughness + KHR_materials_ior/_specular: GGX, Smith, Schlick
+  kStandardSurface,  // MaterialX standard_surface, Blender Principled: GGX, Smith, exact dielectric
+                     // F
   kRoughPlastic,     // Mitsuba 3 roughplastic: Beckmann (alpha = m), Smith, exact dielectric F
 };
 
@@ -33,20 +34,21 @@ const char* TargetModelName(TargetModel t);
 
 struct TargetParameters {
   TargetModel model = TargetModel::kGltf;
-  double alpha = 0.1;               // microfacet alpha (GGX: roughness^2; Beckmann: RMS slope)
-  double roughness = 0.3;           // the renderer's roughness slider: sqrt(alpha) for GGX, alpha for Beckmann
-  double ior = 1.5;                 // = eta
-  double f0 = 0.04;                 // ((ior - 1)/(ior + 1))^2
-  double specular = 1.0;            // the specular layer's scale k (1 = physical; glTF: specularFactor
-                                    // up to 1, beyond it specularColorFactor)
+  double alpha = 0.1;  // microfacet alpha (GGX: roughness^2; Beckmann: RMS slope)
+  double roughness =
+      0.3;           // the renderer's roughness slider: sqrt(alpha) for GGX, alpha for Beckmann
+  double ior = 1.5;  // = eta
+  double f0 = 0.04;  // ((ior - 1)/(ior + 1))^2
+  double specular = 1.0;  // the specular layer's scale k (1 = physical; glTF: specularFactor
+                          // up to 1, beyond it specularColorFactor)
   Eigen::Vector3d albedo{0.5, 0.5, 0.5};  // diffuse albedo (base color), linear
   // Per-channel factor on the specular layer: ks / ks's Rec. 709 luminance
   // for a material with coloured specular, (1, 1, 1) for scalar ks. The
   // scalar parameters above are fitted to the luminance material; the tint
   // then scales each channel's layer, as ks_c does in ctfit's model.
   Eigen::Vector3d specular_tint{1.0, 1.0, 1.0};
-  double mismatch = 0.0;            // MeasureMismatch against ctfit's BRDF (100000 pairs, seed 1)
-  double exact_albedo_factor = 0.0; // pi: rho = pi kd before any fitting
+  double mismatch = 0.0;             // MeasureMismatch against ctfit's BRDF (100000 pairs, seed 1)
+  double exact_albedo_factor = 0.0;  // pi: rho = pi kd before any fitting
   double exact_specular_factor = 0.0;  // 4 pi: k = 4 pi ks before any fitting
 };
 
@@ -56,14 +58,21 @@ TargetParameters ConvertMaterial(const Material& material, TargetModel target);
 
 // The target BRDF times n.l (linear RGB), and ctfit's, for a local frame with
 // n = +z; exposed for tests that check the stated mismatch.
-Eigen::Vector3d TargetReflectance(const TargetParameters& p, const Eigen::Vector3d& l, const Eigen::Vector3d& v);
-Eigen::Vector3d CtfitReflectance(const Material& material, const Eigen::Vector3d& l, const Eigen::Vector3d& v);
+Eigen::Vector3d TargetReflectance(const TargetParameters& p,
+                                  const Eigen::Vector3d& l,
+                                  const Eigen::Vector3d& v);
+Eigen::Vector3d CtfitReflectance(const Material& material,
+                                 const Eigen::Vector3d& l,
+                                 const Eigen::Vector3d& v);
 
 // Relative RMS difference sqrt(sum |t - c|^2 / sum |c|^2) of the two
 // BRDFs as f (n.l)(n.v) (RGB; the flux between the pair's solid angles, so
-// grazing views, where Cook-Torrance's 1/(n.v) diverges, do not rule it) over `count` seeded direction pairs: l uniform
-// on the hemisphere, v uniform for half the pairs and within about 2 alpha
-// of the mirror direction for the other half (where the lobe is), alpha = m.
-double MeasureMismatch(const Material& material, const TargetParameters& p, int count, unsigned seed);
+// grazing views, where Cook-Torrance's 1/(n.v) diverges, do not rule it) over `count` seeded
+// direction pairs: l uniform on the hemisphere, v uniform for half the pairs and within about 2
+// alpha of the mirror direction for the other half (where the lobe is), alpha = m.
+double MeasureMismatch(const Material& material,
+                       const TargetParameters& p,
+                       int count,
+                       unsigned seed);
 
 }  // namespace ctfit

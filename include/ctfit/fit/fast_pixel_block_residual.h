@@ -30,12 +30,19 @@ class FastPixelBlockResidual final : public ceres::CostFunction {
                          FresnelAngle angle,
                          const Parameterisation& parameterisation,
                          const RobustLoss& loss = {})
-      : samples_(samples), begin_(begin), end_(end), angle_(angle), parameterisation_(parameterisation), loss_(loss) {
+      : samples_(samples),
+        begin_(begin),
+        end_(end),
+        angle_(angle),
+        parameterisation_(parameterisation),
+        loss_(loss) {
     set_num_residuals(int(3 * (end - begin)));
     mutable_parameter_block_sizes()->push_back(parameterisation.NumVariables());
   }
 
-  bool Evaluate(double const* const* parameters, double* residuals, double** jacobians) const override {
+  bool Evaluate(double const* const* parameters,
+                double* residuals,
+                double** jacobians) const override {
     using Jet = ceres::Jet<double, 2>;
     const double* x = parameters[0];
     const PixelSamples& s = *samples_;
@@ -43,10 +50,12 @@ class FastPixelBlockResidual final : public ceres::CostFunction {
     // (r = (eta-1)/(eta+1), or eta itself where held).
     const Jet m(x[kParamM], 0);
     const Jet eta_slot(x[kParamEta], 1);
-    const Jet eta = parameterisation_.eta_as_r() ? (Jet(1.0) + eta_slot) / (Jet(1.0) - eta_slot) : eta_slot;
-    const Jet inverse_fref = parameterisation_.ks_as_amplitude()
-                                 ? Jet(1.0) / FresnelDielectric(Jet(parameterisation_.reference_cosine()), eta)
-                                 : Jet(1.0);
+    const Jet eta =
+        parameterisation_.eta_as_r() ? (Jet(1.0) + eta_slot) / (Jet(1.0) - eta_slot) : eta_slot;
+    const Jet inverse_fref =
+        parameterisation_.ks_as_amplitude()
+            ? Jet(1.0) / FresnelDielectric(Jet(parameterisation_.reference_cosine()), eta)
+            : Jet(1.0);
     const Jet v_dot_h(s.v_dot_h);
     double* jac = jacobians ? jacobians[0] : nullptr;
     const int columns = parameterisation_.NumVariables();
@@ -57,7 +66,8 @@ class FastPixelBlockResidual final : public ceres::CostFunction {
       if (s.HasFootprint(i)) {
         const uint32_t first = s.footprint_begin[i], last = s.footprint_begin[i + 1];
         for (uint32_t j = first; j < last; ++j) {
-          const ShadingCosines<Jet> c{Jet(s.sub_n_dot_l[j]), Jet(s.sub_nz[j]), Jet(s.sub_n_dot_h[j]), v_dot_h};
+          const ShadingCosines<Jet> c{
+              Jet(s.sub_n_dot_l[j]), Jet(s.sub_nz[j]), Jet(s.sub_n_dot_h[j]), v_dot_h};
           specular += CookTorranceS(c, m, eta, angle_);
           diffuse += std::max(s.sub_n_dot_l[j], 0.0);
         }
@@ -74,7 +84,8 @@ class FastPixelBlockResidual final : public ceres::CostFunction {
       for (int c = 0; c < 3; ++c) {
         const int ks_slot = parameterisation_.KsSlot(c);
         const double amplitude = x[ks_slot];
-        double value = x[kParamAmbientR + c] + x[kParamKdR + c] * diffuse + amplitude * q.a - s.value[3 * i + c];
+        double value = x[kParamAmbientR + c] + x[kParamKdR + c] * diffuse + amplitude * q.a -
+                       s.value[3 * i + c];
         // d(residual)/d(value): 0 where a censored pixel's prediction is above
         // it, the robust loss's slope otherwise.
         double slope = 1.0;

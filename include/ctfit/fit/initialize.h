@@ -22,12 +22,12 @@ using FixedParameters = std::array<std::optional<double>, kNumMaterialParameters
 
 struct GridScanResult {
   MaterialVector start;
-  double sse = 0.0;      // squared error of the start over the scanned pixels
+  double sse = 0.0;  // squared error of the start over the scanned pixels
   // Local minima of the profile of the squared error over eta (with m and the
   // linear part at their best for each eta), best first; start is the first.
   std::vector<std::pair<double, MaterialVector>> candidates;
-  int cells = 0;         // (m, eta) cells evaluated
-  size_t pixels = 0;     // pixels scanned (a subsample of large inputs)
+  int cells = 0;      // (m, eta) cells evaluated
+  size_t pixels = 0;  // pixels scanned (a subsample of large inputs)
 };
 
 // Throws std::invalid_argument if there are no pixels.

@@ -36,8 +36,8 @@ PixelSamples SelectPixelSubset(const Observation& observation,
 
 struct AggregatedSelection {
   PixelSamples samples;
-  size_t pixels = 0;             // camera pixels the samples stand for
-  size_t saturated_pixels = 0;   // of them, saturated (censored) ones
+  size_t pixels = 0;            // camera pixels the samples stand for
+  size_t saturated_pixels = 0;  // of them, saturated (censored) ones
   size_t aggregated_blocks = 0;
 };
 

@@ -34,7 +34,9 @@ class Parameterisation {
  public:
   // reference_cosine: c_ref; reparameterise_eta / _ks: false where held (any
   // ks slot, for colored specular).
-  Parameterisation(double reference_cosine, bool reparameterise_eta, bool reparameterise_ks,
+  Parameterisation(double reference_cosine,
+                   bool reparameterise_eta,
+                   bool reparameterise_ks,
                    bool colored_specular = false)
       : reference_cosine_(reference_cosine),
         eta_as_r_(reparameterise_eta),
@@ -49,7 +51,8 @@ class Parameterisation {
     if (eta_as_r_) p[kParamEta] = (T(1.0) + x[kParamEta]) / (T(1.0) - x[kParamEta]);
     if (ks_as_amplitude_) {
       const T inverse_f = T(1.0) / FresnelDielectric(T(reference_cosine_), p[kParamEta]);
-      for (int c = 0; c < (colored_specular_ ? 3 : 1); ++c) p[KsParameter(c)] = x[KsParameter(c)] * inverse_f;
+      for (int c = 0; c < (colored_specular_ ? 3 : 1); ++c)
+        p[KsParameter(c)] = x[KsParameter(c)] * inverse_f;
     }
     if (!colored_specular_) p[kParamKsG] = p[kParamKsB] = p[kParamKs];
   }
@@ -58,7 +61,9 @@ class Parameterisation {
   int KsSlot(int channel) const { return colored_specular_ ? KsParameter(channel) : kParamKs; }
   // The optimiser's variables: the first NumVariables() material slots (the
   // ks_g and ks_b slots only with per-channel ks).
-  int NumVariables() const { return colored_specular_ ? kNumMaterialParameters : kNumScalarKsVariables; }
+  int NumVariables() const {
+    return colored_specular_ ? kNumMaterialParameters : kNumScalarKsVariables;
+  }
 
   MaterialVector ToMaterial(const MaterialVector& x) const;
   MaterialVector FromMaterial(const MaterialVector& p) const;

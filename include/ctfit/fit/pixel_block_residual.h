@@ -75,10 +75,12 @@ class PixelBlockResidual {
     using ceres::AutoDiffCostFunction;
     using ceres::DYNAMIC;
     if (fit_light) {
-      if (colored) return new AutoDiffCostFunction<PixelBlockResidual, DYNAMIC, kColored, 3>(functor, rows);
+      if (colored)
+        return new AutoDiffCostFunction<PixelBlockResidual, DYNAMIC, kColored, 3>(functor, rows);
       return new AutoDiffCostFunction<PixelBlockResidual, DYNAMIC, kScalar, 3>(functor, rows);
     }
-    if (colored) return new AutoDiffCostFunction<PixelBlockResidual, DYNAMIC, kColored>(functor, rows);
+    if (colored)
+      return new AutoDiffCostFunction<PixelBlockResidual, DYNAMIC, kColored>(functor, rows);
     return new AutoDiffCostFunction<PixelBlockResidual, DYNAMIC, kScalar>(functor, rows);
   }
 
@@ -121,9 +123,13 @@ class PixelBlockResidual {
         const uint32_t first = s.footprint_begin[i], last = s.footprint_begin[i + 1];
         for (uint32_t j = first; j < last; ++j) {
           const ShadingCosines<T> c =
-              light ? ShadingCosines<T>{s.sub_nx[j] * l[0] + s.sub_ny[j] * l[1] + s.sub_nz[j] * l[2], T(s.sub_nz[j]),
-                                        s.sub_nx[j] * h[0] + s.sub_ny[j] * h[1] + s.sub_nz[j] * h[2], v_dot_h}
-                    : ShadingCosines<T>{T(s.sub_n_dot_l[j]), T(s.sub_nz[j]), T(s.sub_n_dot_h[j]), v_dot_h};
+              light
+                  ? ShadingCosines<T>{s.sub_nx[j] * l[0] + s.sub_ny[j] * l[1] + s.sub_nz[j] * l[2],
+                                      T(s.sub_nz[j]),
+                                      s.sub_nx[j] * h[0] + s.sub_ny[j] * h[1] + s.sub_nz[j] * h[2],
+                                      v_dot_h}
+                  : ShadingCosines<T>{
+                        T(s.sub_n_dot_l[j]), T(s.sub_nz[j]), T(s.sub_n_dot_h[j]), v_dot_h};
           specular += CookTorranceS(c, m, eta, angle_);
           diffuse += DiffuseCosine(c);
         }
@@ -132,8 +138,10 @@ class PixelBlockResidual {
         diffuse *= inverse_count;
       } else {
         const ShadingCosines<T> c =
-            light ? ShadingCosines<T>{s.nx[i] * l[0] + s.ny[i] * l[1] + s.nz[i] * l[2], T(s.nz[i]),
-                                      s.nx[i] * h[0] + s.ny[i] * h[1] + s.nz[i] * h[2], v_dot_h}
+            light ? ShadingCosines<T>{s.nx[i] * l[0] + s.ny[i] * l[1] + s.nz[i] * l[2],
+                                      T(s.nz[i]),
+                                      s.nx[i] * h[0] + s.ny[i] * h[1] + s.nz[i] * h[2],
+                                      v_dot_h}
                   : ShadingCosines<T>{T(s.n_dot_l[i]), T(s.nz[i]), T(s.n_dot_h[i]), v_dot_h};
         specular = CookTorranceS(c, m, eta, angle_);
         diffuse = DiffuseCosine(c);
@@ -144,8 +152,12 @@ class PixelBlockResidual {
       const double scale = s.weight.empty() ? 1.0 : std::sqrt(double(s.weight[i]));
       for (int c = 0; c < 3; ++c) {
         // ks per channel: ks_r, ks_g, ks_b (copies of ks_r for scalar ks).
-        T residual = CookTorranceChannel(diffuse, specular, material[KsParameter(c)], material[kParamKdR + c],
-                                         material[kParamAmbientR + c], one) -
+        T residual = CookTorranceChannel(diffuse,
+                                         specular,
+                                         material[KsParameter(c)],
+                                         material[kParamKdR + c],
+                                         material[kParamAmbientR + c],
+                                         one) -
                      T(s.value[3 * i + c]);
         // A saturated pixel only says the truth is not darker than its value:
         // a prediction above it costs nothing (a one-sided, censored residual).

@@ -70,9 +70,12 @@ inline LossKind ParseLossKind(const std::string& name) {
 
 inline const char* LossKindName(LossKind kind) {
   switch (kind) {
-    case LossKind::kNone: return "none";
-    case LossKind::kHuber: return "huber";
-    case LossKind::kCauchy: return "cauchy";
+    case LossKind::kNone:
+      return "none";
+    case LossKind::kHuber:
+      return "huber";
+    case LossKind::kCauchy:
+      return "cauchy";
   }
   return "?";
 }

@@ -34,7 +34,7 @@ struct Image {
   // (a clipped highlight); such pixels carry no usable value.
   std::vector<uint8_t> saturated;
 
-  std::string path;                       // source file, "" if made in memory
+  std::string path;  // source file, "" if made in memory
   PixelFormat source_format = PixelFormat::kFloat;
   int source_channels = 3;
   Colorspace decoded_as = Colorspace::kLinear;  // never kAuto once read

@@ -52,6 +52,9 @@ void WriteImage(const std::string& path, const Image& image, const WriteOptions&
 
 // Writes an 8-bit display picture (3 bytes per pixel, sRGB-encoded, row-major)
 // atomically, for overlays and reports. Throws std::runtime_error.
-void WriteDisplayImage(const std::string& path, int width, int height, const std::vector<uint8_t>& srgb8);
+void WriteDisplayImage(const std::string& path,
+                       int width,
+                       int height,
+                       const std::vector<uint8_t>& srgb8);
 
 }  // namespace ctfit

@@ -18,7 +18,7 @@
 
 #include "ctfit/fit/fast_pixel_block_residual.h"
 #include "ctfit/fit/fit_material.h"
-#include "ctfit/fit/parameterisation.h"
+#include "ctfit/fit/parameterization.h"
 #include "ctfit/fit/pixel_block_residual.h"
 #include "ctfit/render/render_sphere.h"
 #include "ctfit/util/parse.h"
@@ -33,7 +33,7 @@ double Seconds(Clock::time_point t0) {
 double JacobianPassSeconds(const ctfit::Observation& obs) {
   using namespace ctfit;
   const PixelSamples s = SelectPixels(obs, 0, {});
-  const Parameterisation param(s.v_dot_h, true, true);
+  const Parameterization param(s.v_dot_h, true, true);
   Material guess;
   MaterialVector x = param.FromMaterial(guess.ToVector());
   const double* blocks[] = {x.data()};

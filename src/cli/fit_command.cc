@@ -319,9 +319,8 @@ int Run(const FitArgs& a) {
   }
   if (!a.report.empty()) {
     // The report shows the fit: with the lights it found.
-    for (size_t k = 0; k < observations.size() && k < result.lights.size(); ++k)
-      observations[k].light = result.lights[k];
-    WriteFitReport(a.report, observations, result, options.selection);
+    WriteFitReport(
+        a.report, ObservationsWithLights(observations, result.lights), result, options.selection);
     Log("fit", "report: " + a.report);
   }
   Log("fit", FitSummary(result));
@@ -387,10 +386,9 @@ std::function<int()> SetupFitCommand(CLI::App& app) {
       args->fit_light,
       "Fit each image's light direction with the material, starting from the highlight and shading "
       "(given directions are then only compared)");
-  sub->add_flag(
-      "--colored-specular",
-      args->colored_specular,
-      "Fit ks per colour channel (metals: gold, copper); default one ks for all channels");
+  sub->add_flag("--colored-specular",
+                args->colored_specular,
+                "Fit ks per color channel (metals: gold, copper); default one ks for all channels");
   sub->add_flag(
       "--detect-each",
       args->detect_each,

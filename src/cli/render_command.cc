@@ -19,7 +19,7 @@ struct RenderArgs {
   std::string output;
   std::string material_path;
   std::optional<double> m, eta;
-  std::string ks;  // one number, or r,g,b for a coloured specular (metal)
+  std::string ks;  // one number, or r,g,b for a colored specular (metal)
   std::string kd, ambient;
   std::string light = "0.3,0.4,1";
   std::string size = "256";
@@ -120,7 +120,7 @@ std::function<int()> SetupRenderCommand(CLI::App& app) {
   sub->add_option("--m", args->m, "RMS slope m (roughness)");
   sub->add_option("--eta", args->eta, "Relative refractive index eta (> 1)");
   sub->add_option(
-      "--ks", args->ks, "Specular weight ks: one number, or R,G,B (a metal's coloured highlight)");
+      "--ks", args->ks, "Specular weight ks: one number, or R,G,B (a metal's colored highlight)");
   sub->add_option("--kd", args->kd, "Diffuse weight R,G,B (or one value for all)");
   sub->add_option("--ambient", args->ambient, "Ambient term R,G,B (default 0)");
   sub->add_option("--light", args->light, "Direction toward the light X,Y,Z (camera frame)")

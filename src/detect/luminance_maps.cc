@@ -109,7 +109,7 @@ RingImages SmoothRing(
   const int x1 = std::min(image.width, int(std::ceil(c.cx_px + outer)) + 1);
   const int y1 = std::min(image.height, int(std::ceil(c.cy_px + outer)) + 1);
   if (x1 <= ring.x0 || y1 <= ring.y0) return ring;
-  // Left uninitialised outside the ring's tiles: the rays never sample there
+  // Left uninitialized outside the ring's tiles: the rays never sample there
   // (the caller's reach covers every sample and its bilinear neighbours), and
   // zeroing the whole box cost a 72 MB memset at 24 MP.
   ring.smooth.create(y1 - ring.y0, x1 - ring.x0);

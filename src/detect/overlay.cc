@@ -19,13 +19,13 @@ void WriteDetectionOverlay(const std::string& path,
   const int thickness = std::max(1, std::min(image.width, image.height) / 400);
   for (size_t k = 0; k < spheres.size(); ++k) {
     const Circle& c = spheres[k].circle;
-    const cv::Scalar colour = k == 0 ? cv::Scalar(40, 255, 40) : cv::Scalar(255, 200, 0);
+    const cv::Scalar color = k == 0 ? cv::Scalar(40, 255, 40) : cv::Scalar(255, 200, 0);
     const cv::Point centre(int(std::lround((c.cx_px - 0.5) * unit)),
                            int(std::lround((c.cy_px - 0.5) * unit)));
     cv::circle(picture,
                centre,
                int(std::lround(c.radius_px * unit)),
-               colour,
+               color,
                thickness,
                cv::LINE_AA,
                kShift);
@@ -33,14 +33,14 @@ void WriteDetectionOverlay(const std::string& path,
     cv::line(picture,
              centre - cv::Point(arm, 0),
              centre + cv::Point(arm, 0),
-             colour,
+             color,
              thickness,
              cv::LINE_AA,
              kShift);
     cv::line(picture,
              centre - cv::Point(0, arm),
              centre + cv::Point(0, arm),
-             colour,
+             color,
              thickness,
              cv::LINE_AA,
              kShift);
@@ -50,7 +50,7 @@ void WriteDetectionOverlay(const std::string& path,
                 cv::Point(int(c.cx_px + 0.72 * c.radius_px), int(c.cy_px - 0.72 * c.radius_px)),
                 cv::FONT_HERSHEY_SIMPLEX,
                 font,
-                colour,
+                color,
                 std::max(1, thickness),
                 cv::LINE_AA);
   }

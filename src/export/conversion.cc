@@ -15,7 +15,7 @@
 namespace ctfit {
 namespace {
 
-// GGX (Trowbridge-Reitz), normalised: D = a^2 / (pi ((n.h)^2 (a^2 - 1) + 1)^2).
+// GGX (Trowbridge-Reitz), normalized: D = a^2 / (pi ((n.h)^2 (a^2 - 1) + 1)^2).
 double GgxD(double n_dot_h, double alpha) {
   if (n_dot_h <= 0) return 0.0;
   const double a2 = alpha * alpha;
@@ -160,7 +160,7 @@ Eigen::Vector3d TargetReflectance(const TargetParameters& p,
       break;
     }
     case TargetModel::kRoughPlastic: {
-      // F D G / (4 (n.l)(n.v)) with normalised Beckmann D and Smith G; the
+      // F D G / (4 (n.l)(n.v)) with normalized Beckmann D and Smith G; the
       // diffuse base seen through the interface on the way in and out.
       const double f = FresnelDielectric(vh, p.ior);
       const double d = BeckmannD(nh, p.alpha) / M_PI;
@@ -173,12 +173,12 @@ Eigen::Vector3d TargetReflectance(const TargetParameters& p,
   return (p.albedo / M_PI * diffuse_weight + specular * p.specular_tint) * nl;
 }
 
-TargetParameters ConvertMaterial(const Material& coloured, TargetModel target) {
-  coloured.Check();
+TargetParameters ConvertMaterial(const Material& colored, TargetModel target) {
+  colored.Check();
   // The targets' specular layers are scalar: fit them to the material with
   // ks at its luminance, then tint each channel (TargetParameters).
-  Material material = coloured;
-  if (coloured.colored_specular) material.SetScalarKs(coloured.ks_luminance());
+  Material material = colored;
+  if (colored.colored_specular) material.SetScalarKs(colored.ks_luminance());
   constexpr int kFitPairs = 2000;
   const auto pairs = SamplePairs(material.m, kFitPairs, 2);
   auto* functor = new ReflectanceResidual{&material, target, &pairs, {}, 1.0};
@@ -218,9 +218,9 @@ TargetParameters ConvertMaterial(const Material& coloured, TargetModel target) {
   p.exact_specular_factor = 4.0 * M_PI;
   // The stated mismatch: a fixed, large sample of MeasureMismatch's pairs
   // (tests check it with other seeds).
-  if (coloured.colored_specular && material.ks.x() > 0)
-    p.specular_tint = coloured.ks / material.ks.x();
-  p.mismatch = MeasureMismatch(coloured, p, kMismatchPairs, 1);
+  if (colored.colored_specular && material.ks.x() > 0)
+    p.specular_tint = colored.ks / material.ks.x();
+  p.mismatch = MeasureMismatch(colored, p, kMismatchPairs, 1);
   return p;
 }
 

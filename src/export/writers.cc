@@ -28,7 +28,7 @@ std::string Rgb(const Eigen::Vector3d& c, const char* sep = ", ") {
   return Num(c.x()) + sep + Num(c.y()) + sep + Num(c.z());
 }
 
-// Base colours above 1 are not physical and most renderers clamp them; the
+// Base colors above 1 are not physical and most renderers clamp them; the
 // export clamps and says so.
 Eigen::Vector3d ClampedAlbedo(const TargetParameters& p) {
   return p.albedo.cwiseMin(1.0).cwiseMax(0.0);
@@ -294,7 +294,7 @@ std::string BlenderScript(const Material& material,
     << "else:\n"
     << "    # 3.x: 'Specular' sets F0 = 0.08 x Specular for dielectrics (0.5 is F0 = 0.04).\n"
     << "    bsdf.inputs[\"Specular\"].default_value = F0 * SPECULAR_SCALE / 0.08\n"
-    << "    # 3.x's 'Specular Tint' only blends toward the base colour: a coloured\n"
+    << "    # 3.x's 'Specular Tint' only blends toward the base color: a colored\n"
     << "    # ks (SPECULAR_TINT) has no exact input there.\n"
     << "material[\"ctfit\"] = " << nlohmann::json(Provenance(material, p)).dump() << "\n"
     << "print(\"ctfit: material\", NAME, \"created\")\n";

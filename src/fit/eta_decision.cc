@@ -43,17 +43,17 @@ double ResidualVariance(MaterialProblem& problem, int free_variables, int thread
 EtaDecision DecideEta(const FitView& view,
                       const MaterialVector& start_variables,
                       const std::vector<Eigen::Vector3d>& fitted_lights) {
-  const Parameterisation& parameterisation = view.parameterisation;
+  const Parameterization& parameterization = view.parameterization;
   const std::vector<int>& held = view.held;
   const MaterialProblem::Settings& settings = view.settings;
   MaterialVector x = start_variables;
   std::vector<Eigen::Vector3d> lights = fitted_lights;
   std::vector<double*> pointers;
   for (Eigen::Vector3d& l : lights) pointers.push_back(l.data());
-  MaterialProblem problem(view.samples, parameterisation, held, settings, x.data(), pointers);
+  MaterialProblem problem(view.samples, parameterization, held, settings, x.data(), pointers);
   const int free_count =
-      parameterisation.NumVariables() - int(std::count_if(held.begin(), held.end(), [&](int i) {
-        return i < parameterisation.NumVariables();
+      parameterization.NumVariables() - int(std::count_if(held.begin(), held.end(), [&](int i) {
+        return i < parameterization.NumVariables();
       }));
   const double s2 = ResidualVariance(problem, free_count, settings.threads);
   GeometryJacobian geometry = ComputeGeometryJacobian(view, x.data(), pointers);
@@ -63,7 +63,7 @@ EtaDecision DecideEta(const FitView& view,
   const double var = cov.ok ? s2 * cov.covariance(kParamEta, kParamEta) +
                                   cov.geometry_covariance(kParamEta, kParamEta)
                             : std::numeric_limits<double>::infinity();
-  return RangeTest(parameterisation.eta_as_r() ? x[kParamEta] : EtaToR(x[kParamEta]), var);
+  return RangeTest(parameterization.eta_as_r() ? x[kParamEta] : EtaToR(x[kParamEta]), var);
 }
 
 }  // namespace ctfit::fit_internal

@@ -3,8 +3,8 @@
 // solve, so that an undetermined eta never sends the optimiser crawling along
 // the flat valley ks F = const (docs/conventions.md, "Verdicts").
 //
-// Linearised at the start x0, the estimate of r = (eta - 1)/(eta + 1) (the
-// optimiser's eta variable, parameterisation.h) has the variance
+// Linearized at the start x0, the estimate of r = (eta - 1)/(eta + 1) (the
+// optimiser's eta variable, parameterization.h) has the variance
 // s^2 [(J^T J)^-1]_rr from pixel noise plus what the held geometry adds
 // (geometry_uncertainty.h). Eta is determined when the dielectric range the
 // brief names, eta 1.2 to 3, is not all compatible with the pixels: chi^2 =
@@ -20,7 +20,7 @@
 namespace ctfit::fit_internal {
 
 // 5 sigma: a part of the range is excluded far beyond chance. A 3-sigma
-// threshold (9) let barely determined etas through whose linearised sigma
+// threshold (9) let barely determined etas through whose linearized sigma
 // was too small: on 8-bit renders under one light near the view, such etas
 // lay within 2 sigma of the truth in only half the trials.
 inline constexpr double kEtaChi2Threshold = 25.0;

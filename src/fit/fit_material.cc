@@ -420,7 +420,7 @@ FitResult FitRound(const std::vector<Observation>& observations,
   result.pixels = total;
   const bool colored = options.colored_specular;
   // Held in the optimiser: the --fix'ed parameters, and with scalar ks the
-  // ks_g and ks_b slots (copies of ks_r, parameterisation.h).
+  // ks_g and ks_b slots (copies of ks_r, parameterization.h).
   std::vector<int> held_always;
   for (int i = 0; i < kNumMaterialParameters; ++i) {
     if (fixed[i]) result.fixed.push_back(i);
@@ -436,7 +436,7 @@ FitResult FitRound(const std::vector<Observation>& observations,
   // solution, which the circle's small step moves by a fraction of a sigma:
   // it need not crawl along the eta-ks valley to round-off.
   if (round->start) settings.function_tolerance = 1e-7;
-  Parameterisation parameterisation(samples.front().v_dot_h, !fixed[kParamEta], ks_free, colored);
+  Parameterization parameterization(samples.front().v_dot_h, !fixed[kParamEta], ks_free, colored);
 
   // The start. With fitted lights the grid scan sees the pixels under the
   // starting lights, which may be degrees off (a broad lobe's highlight is not
@@ -456,8 +456,8 @@ FitResult FitRound(const std::vector<Observation>& observations,
     if (pass > 0) {
       select_pixels();
       lap(&timing.select);
-      parameterisation =
-          Parameterisation(samples.front().v_dot_h, !fixed[kParamEta], ks_free, colored);
+      parameterization =
+          Parameterization(samples.front().v_dot_h, !fixed[kParamEta], ks_free, colored);
     }
     starts.clear();
     if (initial) {
@@ -494,17 +494,17 @@ FitResult FitRound(const std::vector<Observation>& observations,
       for (const PixelSamples& p : polish_samples) polish_residuals += 3 * p.size();
       polish_pixels = polish_residuals / 3;
       for (size_t k = 0; k < starts.size(); ++k) {
-        MaterialVector x = parameterisation.FromMaterial(starts[k]);
+        MaterialVector x = parameterization.FromMaterial(starts[k]);
         std::vector<Eigen::Vector3d> candidate_lights = initial_lights;
         MaterialProblem polish(polish_samples,
-                               parameterisation,
+                               parameterization,
                                held_always,
                                settings,
                                x.data(),
                                pointers(candidate_lights));
         const ceres::Solver::Summary summary = polish.Solve(50, nullptr);
         polished_cost[k] = summary.final_cost;
-        const MaterialVector polished = parameterisation.ToMaterial(x);
+        const MaterialVector polished = parameterization.ToMaterial(x);
         if (summary.final_cost < best_cost) {
           best_cost = summary.final_cost;
           best_start = k;
@@ -569,15 +569,15 @@ FitResult FitRound(const std::vector<Observation>& observations,
   if (round->eta_decision) result.eta_decision = *round->eta_decision;
   if (decide_eta) {
     const fit_internal::FitView view{
-        samples, observations, lights, prior, parameterisation, held_always, settings};
+        samples, observations, lights, prior, parameterization, held_always, settings};
     result.eta_decision = fit_internal::DecideEta(view,
-                                                  parameterisation.FromMaterial(starts[best_start]),
+                                                  parameterization.FromMaterial(starts[best_start]),
                                                   options.fit_light ? lights : no_lights);
   }
   if (result.eta_decision.tested) {
     if (!result.eta_decision.determined) {
       MaterialVector& start = starts[best_start];
-      const double c_ref = parameterisation.reference_cosine();
+      const double c_ref = parameterization.reference_cosine();
       const double ratio =
           FresnelDielectric(c_ref, start[kParamEta]) / FresnelDielectric(c_ref, options.eta_prior);
       if (ks_free) {
@@ -587,7 +587,7 @@ FitResult FitRound(const std::vector<Observation>& observations,
       fixed[kParamEta] = options.eta_prior;
       held_always.push_back(kParamEta);
       std::sort(held_always.begin(), held_always.end());
-      parameterisation = Parameterisation(c_ref, false, ks_free, colored);
+      parameterization = Parameterization(c_ref, false, ks_free, colored);
       result.eta_prior = options.eta_prior;
     } else if (starts.size() > 1 && polish_variance > 0) {
       // Other basins of the eta profile that fit the polish's pixels alike.
@@ -605,7 +605,7 @@ FitResult FitRound(const std::vector<Observation>& observations,
       }
     }
   }
-  MaterialVector variables = parameterisation.FromMaterial(starts[best_start]);
+  MaterialVector variables = parameterization.FromMaterial(starts[best_start]);
   std::unique_ptr<ProgressCallback> callback;
   if (options.progress)
     callback = std::make_unique<ProgressCallback>(options.progress, round->started);
@@ -635,7 +635,7 @@ FitResult FitRound(const std::vector<Observation>& observations,
     held.insert(held.end(), at_bound.begin(), at_bound.end());
     std::sort(held.begin(), held.end());
     full = std::make_unique<MaterialProblem>(
-        samples, parameterisation, held, settings, variables.data(), pointers(lights));
+        samples, parameterization, held, settings, variables.data(), pointers(lights));
     summary = full->Solve(std::max(1, options.max_iterations - total_iterations), callback.get());
     total_iterations += int(summary.iterations.size()) - 1;
     if (at_bound.empty()) break;
@@ -686,7 +686,7 @@ FitResult FitRound(const std::vector<Observation>& observations,
     }
   }
 
-  MaterialVector params = parameterisation.ToMaterial(variables);
+  MaterialVector params = parameterization.ToMaterial(variables);
   for (int i = 0; i < kNumMaterialParameters; ++i) {
     if (fixed[i]) params[i] = *fixed[i];  // exactly, whatever the mapping
   }
@@ -705,7 +705,7 @@ FitResult FitRound(const std::vector<Observation>& observations,
   result.converged = summary.termination_type == ceres::CONVERGENCE ||
                      summary.termination_type == ceres::USER_SUCCESS;
   result.correlation.setZero();
-  result.reference_cosine = parameterisation.reference_cosine();
+  result.reference_cosine = parameterization.reference_cosine();
   result.light_sigma_deg_used = prior.lights_fitted ? 0.0 : options.light_sigma_deg;
   for (const Eigen::Matrix3d& c : prior.circle_covariance) {
     result.circle_sigma_px = std::max(result.circle_sigma_px, std::sqrt(c.diagonal().maxCoeff()));
@@ -713,7 +713,7 @@ FitResult FitRound(const std::vector<Observation>& observations,
   if (options.compute_covariance && result.usable && free_count > 0 &&
       residual_count > free_count) {
     const fit_internal::FitView view{
-        samples, observations, lights, prior, parameterisation, held, settings};
+        samples, observations, lights, prior, parameterization, held, settings};
     GeometryJacobian geometry =
         fit_internal::ComputeGeometryJacobian(view, block, pointers(lights), &round->circle_owner);
     geometry.residual_variance = residual_variance;
@@ -730,7 +730,7 @@ FitResult FitRound(const std::vector<Observation>& observations,
       // The joint part (with the circles estimated) is for unit residual
       // variance: scaled by s^2; the given lights' part is absolute. The
       // split reported: pixel noise alone, and what the geometry adds.
-      const auto jac = parameterisation.Jacobian(variables);
+      const auto jac = parameterization.Jacobian(variables);
       const MaterialMatrix noise = jac * cov.noise_only * jac.transpose() * residual_variance;
       const MaterialMatrix cp = jac * cov.covariance * jac.transpose() * residual_variance +
                                 jac * cov.geometry_covariance * jac.transpose();

@@ -65,7 +65,7 @@ GeometryJacobian ComputeGeometryJacobian(const FitView& view,
   const std::vector<PixelSamples>& samples = view.samples;
   const std::vector<Observation>& observations = view.observations;
   const GeometryPrior& prior = view.prior;
-  const Parameterisation& parameterisation = view.parameterisation;
+  const Parameterization& parameterization = view.parameterization;
   const MaterialProblem::Settings& settings = view.settings;
   // The geometry vector: three entries per distinct uncertain circle, then
   // two per given, uncertain light.
@@ -122,7 +122,7 @@ GeometryJacobian ComputeGeometryJacobian(const FitView& view,
   // round-off.
   constexpr double kCircleStepPx = 0.01;
   constexpr double kLightStepRad = 1e-4;
-  std::vector<double> x(variables, variables + parameterisation.NumVariables());
+  std::vector<double> x(variables, variables + parameterization.NumVariables());
   std::vector<Eigen::Vector3d> light_copies;
   for (double* l : lights) light_copies.emplace_back(l[0], l[1], l[2]);
   auto residuals = [&](PixelSamples moved) {
@@ -132,7 +132,7 @@ GeometryJacobian ComputeGeometryJacobian(const FitView& view,
     std::vector<Eigen::Vector3d> lv = light_copies;
     std::vector<double*> pointers;
     for (Eigen::Vector3d& l : lv) pointers.push_back(l.data());
-    MaterialProblem problem(one, parameterisation, view.held, settings, xv.data(), pointers);
+    MaterialProblem problem(one, parameterization, view.held, settings, xv.data(), pointers);
     return problem.Residuals(settings.threads);
   };
   for (size_t k = 0; k < samples.size(); ++k) {

@@ -48,7 +48,7 @@ struct FitView {
   const std::vector<Observation>& observations;
   const std::vector<Eigen::Vector3d>& light_directions;  // per observation, fitted or given
   const GeometryPrior& prior;
-  const Parameterisation& parameterisation;
+  const Parameterization& parameterization;
   const std::vector<int>& held;
   const MaterialProblem::Settings& settings;
 };

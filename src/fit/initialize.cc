@@ -187,7 +187,7 @@ GridScanResult InitializeByGridScan(const std::vector<PixelSamples>& samples,
   constexpr size_t kScanPixels = 40000;
   const std::vector<PixelSamples> scanned = Subsample(samples, kScanPixels);
 
-  // S = F(c, eta) D(n.h, m) G / (n.v) factorises into a part that depends on
+  // S = F(c, eta) D(n.h, m) G / (n.v) factorizes into a part that depends on
   // eta only, one that depends on m only, and one that depends on neither;
   // tabulating the parts makes each (m, eta) cell a product per pixel. The
   // factors are the same templates CookTorranceS evaluates, with its guards.

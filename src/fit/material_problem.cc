@@ -10,7 +10,7 @@
 namespace ctfit::fit_internal {
 
 MaterialProblem::MaterialProblem(const std::vector<PixelSamples>& samples,
-                                 const Parameterisation& parameterisation,
+                                 const Parameterization& parameterization,
                                  const std::vector<int>& fixed,
                                  const Settings& settings,
                                  double* variables,
@@ -24,9 +24,9 @@ MaterialProblem::MaterialProblem(const std::vector<PixelSamples>& samples,
       // the cost); fitted lights: autodiff over both blocks.
       ceres::CostFunction* cost =
           fit_light ? PixelBlockResidual::Create(
-                          &s, begin, end, settings.angle, parameterisation, settings.loss, true)
+                          &s, begin, end, settings.angle, parameterization, settings.loss, true)
                     : new FastPixelBlockResidual(
-                          &s, begin, end, settings.angle, parameterisation, settings.loss);
+                          &s, begin, end, settings.angle, parameterization, settings.loss);
       if (fit_light) {
         problem_.AddResidualBlock(cost, nullptr, variables, lights.at(size_t(s.observation)));
       } else {
@@ -38,11 +38,11 @@ MaterialProblem::MaterialProblem(const std::vector<PixelSamples>& samples,
     if (problem_.HasParameterBlock(light))
       problem_.SetManifold(light, new ceres::SphereManifold<3>());
   }
-  const int n = parameterisation.NumVariables();
+  const int n = parameterization.NumVariables();
   for (int i = 0; i < n; ++i) {
-    problem_.SetParameterLowerBound(variables, i, parameterisation.LowerBound(i));
-    if (std::isfinite(parameterisation.UpperBound(i))) {
-      problem_.SetParameterUpperBound(variables, i, parameterisation.UpperBound(i));
+    problem_.SetParameterLowerBound(variables, i, parameterization.LowerBound(i));
+    if (std::isfinite(parameterization.UpperBound(i))) {
+      problem_.SetParameterUpperBound(variables, i, parameterization.UpperBound(i));
     }
   }
   std::vector<int> held;

@@ -2,13 +2,13 @@
 // The least-squares problem of a fit: one residual block per run of pixels of
 // one observation, over the optimiser's material variables (and, with fitted
 // lights, one unit 3-vector per observation on the sphere manifold), within
-// the parameterisation's bounds, with some slots held.
+// the parameterization's bounds, with some slots held.
 
 #include <ceres/ceres.h>
 
 #include <vector>
 
-#include "ctfit/fit/parameterisation.h"
+#include "ctfit/fit/parameterization.h"
 #include "ctfit/fit/pixel_samples.h"
 #include "ctfit/fit/robust_loss.h"
 
@@ -32,7 +32,7 @@ class MaterialProblem {
   // sphere. `fixed` may name the tied ks_g, ks_b slots of scalar ks: they are
   // not in the problem's material block (its first NumVariables() slots).
   MaterialProblem(const std::vector<PixelSamples>& samples,
-                  const Parameterisation& parameterisation,
+                  const Parameterization& parameterization,
                   const std::vector<int>& fixed,
                   const Settings& settings,
                   double* variables,

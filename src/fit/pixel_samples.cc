@@ -12,24 +12,6 @@
 
 namespace ctfit {
 
-void Observation::Check() const {
-  if (!image || image->width <= 0 || image->height <= 0) {
-    throw std::invalid_argument(label + ": no image");
-  }
-  try {
-    sphere.Check();
-    NormalizedDirection(light, "light");
-  } catch (const std::invalid_argument& e) {
-    throw std::invalid_argument(label + ": " + e.what());
-  }
-  if (!intensity.allFinite() || (intensity.array() <= 0).any()) {
-    throw std::invalid_argument(label + ": light intensity must be finite and > 0");
-  }
-  if (mask && mask->size() != size_t(image->width) * size_t(image->height)) {
-    throw std::invalid_argument(label + ": the mask is not the image's size");
-  }
-}
-
 PixelSamples SelectPixels(const Observation& observation,
                           int observation_index,
                           const PixelSelection& selection) {

@@ -3,7 +3,7 @@
 #include <cmath>
 #include <stdexcept>
 
-#include "ctfit/fit/parameterisation.h"
+#include "ctfit/fit/parameterization.h"
 #include "ctfit/fit/pixel_block_residual.h"
 
 namespace ctfit {
@@ -14,7 +14,7 @@ PredictionError EvaluatePrediction(const std::vector<Observation>& observations,
   material.Check();
   PredictionError out;
   double sum_r2 = 0.0, sum_i2 = 0.0;
-  const Parameterisation identity(1.0, false, false);
+  const Parameterization identity(1.0, false, false);
   const MaterialVector p = material.ToVector();
   for (size_t k = 0; k < observations.size(); ++k) {
     PixelSamples s = SelectPixels(observations[k], int(k), selection);

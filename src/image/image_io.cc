@@ -322,7 +322,7 @@ void WriteDisplayImage(const std::string& path,
 void WriteImage(const std::string& path, const Image& image, const WriteOptions& options) {
   const OutputEncoding enc = EncodingForPath(path, options);
   const size_t count = size_t(image.width) * image.height * 3;
-  // Quantise here (round to nearest, clamp) rather than leave it to OIIO, so
+  // Quantize here (round to nearest, clamp) rather than leave it to OIIO, so
   // the encoding is explicit and the same for every writer.
   auto quantise = [&](auto* out, double max_code) {
     for (size_t i = 0; i < count; ++i) {

@@ -23,19 +23,21 @@ json ModelBlock(const Material& material) {
           {"geometry_term", kGeometryTermName},
           {"fresnel", kFresnelName},
           {"fresnel_angle", FresnelAngleName(material.fresnel_angle)},
+          {"specular_color", material.colored_specular ? kPerChannelSpecular : kScalarSpecular},
+          // The British spelling earlier versions wrote, kept for their readers.
           {"specular_colour", material.colored_specular ? kPerChannelSpecular : kScalarSpecular},
           {"formula", kModelFormula},
           {"conventions",
            {{"pixel", kPixelConvention},
             {"camera", kCameraConvention},
-            {"colour", kColourConvention},
-            {"distribution_normalisation", "none (no 1/pi): D(0) = 1/m^2"},
+            {"color", kColorConvention},
+            {"distribution_normalization", "none (no 1/pi): D(0) = 1/m^2"},
             {"specular_denominator", "n.v only (no pi, no 4)"},
             {"diffuse", "kd*max(n.l,0), no 1/pi"},
             {"light_intensity", "pixel values divided by each light's RGB intensity, so Is = 1"}}}};
 }
 
-// ks: a number, or [r, g, b] for a material with coloured specular.
+// ks: a number, or [r, g, b] for a material with colored specular.
 json Ks(const Eigen::Vector3d& ks, bool colored_specular) {
   return colored_specular ? Vec(ks) : json(ks.x());
 }
@@ -66,7 +68,7 @@ json ExportsBlock(const Material& m) {
                   {"note",
                    "f = kd + ks F D G/((n.l)(n.v)) is rho/pi + k F D_n G/(4 (n.l)(n.v)) with "
                    "albedo rho = pi kd, "
-                   "k = 4 pi ks, D_n = D/pi the normalised Beckmann distribution of alpha = m"}};
+                   "k = 4 pi ks, D_n = D/pi the normalized Beckmann distribution of alpha = m"}};
   const std::pair<const char*, TargetModel> targets[] = {
       {"gltf", TargetModel::kGltf},
       {"standard_surface", TargetModel::kStandardSurface},
@@ -209,7 +211,7 @@ std::string FitResultJson(const FitResult& r,
         {"chi2_eta_3", r.eta_decision.chi2_high},
         {"threshold", r.eta_decision.threshold},
         {"rule",
-         "at the polished start, linearised with noise and geometry: eta is determined when "
+         "at the polished start, linearized with noise and geometry: eta is determined when "
          "chi2 of eta 1.2 or of eta 3 exceeds the threshold (r = (eta-1)/(eta+1)); else eta "
          "is held at the prior"}};
     if (!r.eta_decision.determined) eta_decision["prior"] = r.eta_prior;
@@ -251,7 +253,7 @@ std::string FitResultJson(const FitResult& r,
       {"initial_cost", r.initial_cost},
       {"final_cost", r.final_cost},
       {"start", PerParameter(r.start, colored)},
-      {"initialisation",
+      {"initialization",
        options.initial ? "given"
                        : "grid scan of (m, eta), linear least squares for ks, kd, ambient"},
       {"grid_cells", r.grid_cells},

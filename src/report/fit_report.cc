@@ -17,7 +17,7 @@ namespace {
 constexpr int kPanel = 240;  // panel side, px
 constexpr int kGap = 8;
 constexpr int kHeaderLine = 20;  // px per header line
-constexpr int kRowExtra = 44;    // title above, colour scale and labels below a panel row
+constexpr int kRowExtra = 44;    // title above, color scale and labels below a panel row
 
 const cv::Scalar kText(230, 230, 230);
 const cv::Scalar kBackground(32, 32, 32);
@@ -130,7 +130,7 @@ void WriteFitReport(const std::string& path,
     if (lum.empty()) continue;
     std::nth_element(lum.begin(), lum.begin() + size_t(0.995 * (lum.size() - 1)), lum.end());
     const double white = std::max(1e-6, lum[size_t(0.995 * (lum.size() - 1))]);
-    const double scale = 3.0 * std::max(result.rmse, 1e-9);  // residual colour scale: +-3 rmse
+    const double scale = 3.0 * std::max(result.rmse, 1e-9);  // residual color scale: +-3 rmse
 
     double best = -1;
     int highlight_row = kPanel / 2;
@@ -170,14 +170,14 @@ void WriteFitReport(const std::string& path,
                   : (saturated ? cv::Vec3b(40, 40, 230) : cv::Vec3b(60, 170, 60));
       }
     }
-    // Colour scale under the residual panel.
+    // Color scale under the residual panel.
     const int bar_y = top + kPanel + 3;
     for (int u = 0; u < kPanel; ++u) {
-      const cv::Vec3b colour = Diverging(2.0 * (u + 0.5) / kPanel - 1.0);
+      const cv::Vec3b color = Diverging(2.0 * (u + 0.5) / kPanel - 1.0);
       cv::line(canvas,
                {3 * kGap + 2 * kPanel + u, bar_y},
                {3 * kGap + 2 * kPanel + u, bar_y + 5},
-               cv::Scalar(colour));
+               cv::Scalar(color));
     }
     std::snprintf(line, sizeof(line), "-%.2g", scale);
     Label(canvas, line, {3 * kGap + 2 * kPanel, bar_y + 16}, 0.38);

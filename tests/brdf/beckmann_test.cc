@@ -33,7 +33,7 @@ TEST(Beckmann, FallsMonotonicallyAwayFromTheNormalForSmoothSurfaces) {
   }
 }
 
-TEST(Beckmann, ProjectedIntegralIsPiWithoutNormalisation) {
+TEST(Beckmann, ProjectedIntegralIsPiWithoutNormalization) {
   // The lecture's D has no 1/pi: int D cos(delta) dOmega = pi.
   for (double m : {0.1, 0.3, 0.6}) {
     double sum = 0.0;

@@ -1,5 +1,5 @@
 // Fresnel: reference values worked out by hand and against the textbook
-// s/p-polarised Fresnel equations (Born & Wolf, Principles of Optics, 1.5.2).
+// s/p-polarized Fresnel equations (Born & Wolf, Principles of Optics, 1.5.2).
 #include "ctfit/brdf/fresnel.h"
 
 #include <gtest/gtest.h>
@@ -11,9 +11,9 @@ namespace {
 
 double Radians(double degrees) { return degrees * M_PI / 180.0; }
 
-// The mean of the s- and p-polarised reflectances, with Snell's law
+// The mean of the s- and p-polarized reflectances, with Snell's law
 // sin(t) = sin(i) / eta: an independent form of the same physics.
-double FresnelFromPolarised(double cos_i, double eta) {
+double FresnelFromPolarized(double cos_i, double eta) {
   const double sin_t = std::sqrt(1.0 - cos_i * cos_i) / eta;
   const double cos_t = std::sqrt(1.0 - sin_t * sin_t);
   const double rs = (cos_i - eta * cos_t) / (cos_i + eta * cos_t);
@@ -46,7 +46,7 @@ TEST(Fresnel, MatchesSpotValuesForEtaTwoAndTen) {
     double eta, degrees, f;
   };
   // Evaluated to 16 digits from the formula in fresnel.h and confirmed
-  // against the polarised form below.
+  // against the polarized form below.
   const Spot spots[] = {
       {2.0, 0.0, 0.1111111111111111},
       {2.0, 30.0, 0.1129538084456976},
@@ -64,15 +64,15 @@ TEST(Fresnel, MatchesSpotValuesForEtaTwoAndTen) {
   for (const Spot& s : spots) {
     const double c = std::cos(Radians(s.degrees));
     EXPECT_NEAR(FresnelDielectric(c, s.eta), s.f, 1e-12) << s.eta << " at " << s.degrees;
-    EXPECT_NEAR(FresnelFromPolarised(c, s.eta), s.f, 1e-12) << s.eta << " at " << s.degrees;
+    EXPECT_NEAR(FresnelFromPolarized(c, s.eta), s.f, 1e-12) << s.eta << " at " << s.degrees;
   }
 }
 
-TEST(Fresnel, AgreesWithPolarisedFresnelEquationsEverywhere) {
+TEST(Fresnel, AgreesWithPolarizedFresnelEquationsEverywhere) {
   for (double eta : {1.01, 1.1, 1.5, 2.4, 5.0, 40.0}) {
     for (int i = 0; i <= 100; ++i) {
       const double c = std::max(1e-3, i / 100.0);
-      EXPECT_NEAR(FresnelDielectric(c, eta), FresnelFromPolarised(c, eta), 1e-12);
+      EXPECT_NEAR(FresnelDielectric(c, eta), FresnelFromPolarized(c, eta), 1e-12);
     }
   }
 }
@@ -85,8 +85,8 @@ TEST(Fresnel, RisesToOneAtGrazingIncidence) {
   }
 }
 
-// Monotone in the angle for moderate indices. Above eta ~ 3.5 the p-polarised
-// Brewster minimum makes the unpolarised reflectance dip before it rises (see
+// Monotone in the angle for moderate indices. Above eta ~ 3.5 the p-polarized
+// Brewster minimum makes the unpolarized reflectance dip before it rises (see
 // the eta = 10 spot values), so monotonicity is not a property to test there.
 TEST(Fresnel, IsMonotoneInAngleForModerateIndices) {
   for (double eta : {1.01, 1.2, 1.5, 2.0, 3.0}) {

@@ -370,7 +370,8 @@ TEST(Cli, ColoredSpecularFitsAMetalsHighlightPerChannel) {
   ASSERT_EQ(fit.code, 0) << fit.output;
   EXPECT_NE(fit.output.find("ks (0.9"), std::string::npos) << fit.output;
   const auto j = Load(out);
-  EXPECT_EQ(j["model"]["specular_colour"], "per-channel");
+  EXPECT_EQ(j["model"]["specular_color"], "per-channel");
+  EXPECT_EQ(j["model"]["specular_colour"], "per-channel");  // the older spelling's alias
   const double want[] = {0.9, 0.6, 0.25};
   for (int c = 0; c < 3; ++c)
     EXPECT_NEAR(j["parameters"]["ks"][c].get<double>(), want[c], 0.01 * want[c]) << c;
@@ -381,7 +382,7 @@ TEST(Cli, ColoredSpecularFitsAMetalsHighlightPerChannel) {
   ASSERT_EQ(scalar.code, 0) << scalar.output;
   EXPECT_GT(Load(d / "gold_scalar.json")["fit"]["rmse"].get<double>(),
             10 * j["fit"]["rmse"].get<double>());
-  // The export carries the colour: glTF's specularColorFactor is warm.
+  // The export carries the color: glTF's specularColorFactor is warm.
   const std::string gltf = (d / "gold.gltf").string();
   ASSERT_EQ(Ctfit("export " + out + " --to gltf -o " + gltf).code, 0);
   const auto color =

@@ -81,7 +81,7 @@ TEST_F(DiligentFit, JointFitConvergesWithFiniteSigmasAndAPlausibleMaterial) {
 }
 
 // "ks is neutral" measured, not assumed: with ks free per channel. A
-// dielectric's highlight has the light's colour, which dividing by the
+// dielectric's highlight has the light's color, which dividing by the
 // calibrated intensities makes white. Measured: ks (0.0220, 0.0174, 0.0193),
 // ratios to their mean 1.13, 0.89, 0.99, each with sigma near 1e-5: the
 // channels' highlights differ by more than the noise explains, but far less
@@ -133,7 +133,7 @@ TEST_F(DiligentFit, KsFittedPerChannelIsNeutral) {
   for (int c = 0; c < 3; ++c) {
     EXPECT_NEAR(ks[c] / ks.mean(), 1.0, 0.2) << "channel " << c;
   }
-  // The diffuse colour is not neutral, so neutrality is not the fit's default.
+  // The diffuse color is not neutral, so neutrality is not the fit's default.
   EXPECT_GT(r.material.kd.x() / r.material.kd.z(), 1.3);
 }
 

@@ -33,26 +33,26 @@ TEST(Conversion, LambertIsExactWithAlbedoPiKd) {
 // the luminance material, the tint is ks / luminance, and the mismatch stays
 // that of the luminance material's conversion (the tint is exact where the
 // specular layer is linear in its scale; within 10% measured).
-TEST(Conversion, ColouredKsIsTintedLuminance) {
+TEST(Conversion, ColoredKsIsTintedLuminance) {
   Material gold = testing::MakeMaterial(0.2, 4.0, 0.5, {0.05, 0.04, 0.02}, {0, 0, 0});
   gold.ks = {0.9, 0.6, 0.25};
   gold.colored_specular = true;
   Material grey = gold;
   grey.SetScalarKs(gold.ks_luminance());
   for (const TargetModel t : kTargets) {
-    const TargetParameters coloured = ConvertMaterial(gold, t), plain = ConvertMaterial(grey, t);
-    EXPECT_DOUBLE_EQ(coloured.alpha, plain.alpha) << TargetModelName(t);
-    EXPECT_DOUBLE_EQ(coloured.specular, plain.specular) << TargetModelName(t);
+    const TargetParameters colored = ConvertMaterial(gold, t), plain = ConvertMaterial(grey, t);
+    EXPECT_DOUBLE_EQ(colored.alpha, plain.alpha) << TargetModelName(t);
+    EXPECT_DOUBLE_EQ(colored.specular, plain.specular) << TargetModelName(t);
     for (int c = 0; c < 3; ++c) {
-      EXPECT_NEAR(coloured.specular_tint[c], gold.ks[c] / gold.ks_luminance(), 1e-12)
+      EXPECT_NEAR(colored.specular_tint[c], gold.ks[c] / gold.ks_luminance(), 1e-12)
           << TargetModelName(t);
       EXPECT_EQ(plain.specular_tint[c], 1.0);
     }
-    std::printf("%-70s coloured mismatch %.4f, luminance material %.4f\n",
+    std::printf("%-70s colored mismatch %.4f, luminance material %.4f\n",
                 TargetModelName(t),
-                coloured.mismatch,
+                colored.mismatch,
                 plain.mismatch);
-    EXPECT_LT(coloured.mismatch, 1.1 * plain.mismatch + 0.01) << TargetModelName(t);
+    EXPECT_LT(colored.mismatch, 1.1 * plain.mismatch + 0.01) << TargetModelName(t);
   }
 }
 

@@ -182,7 +182,7 @@ TEST(Aggregation, AggregatedSamplesUnderAFittedLightAreAsGoodAsUnderAGivenOne) {
   const Observation obs = testing::RenderObservation(truth, o);
   const AggregatedSelection a = SelectAggregatedPixels(obs, 0, {}, truth, 6, 1e-4);
   ASSERT_GT(a.aggregated_blocks, 100u);
-  const Parameterisation param(1.0, false, false);
+  const Parameterization param(1.0, false, false);
   std::unique_ptr<ceres::CostFunction> cost(PixelBlockResidual::Create(
       &a.samples, 0, a.samples.size(), FresnelAngle::kIncidence, param, {}, true));
   MaterialVector x = truth.ToVector();

@@ -1,4 +1,4 @@
-// ks per colour channel (--colored-specular, issue 4): metals have a coloured
+// ks per color channel (--colored-specular, issue 4): metals have a colored
 // highlight that one scalar ks cannot fit. Round trips recover each channel's
 // ks; a dielectric fitted per channel comes back neutral; the JSON says which
 // it is and reads back the same material.
@@ -87,7 +87,7 @@ TEST(ColoredSpecular, NoiselessMetalRoundTripRecoversEveryChannel) {
     ASSERT_TRUE(r.covariance_ok);
     for (int c = 0; c < 3; ++c) EXPECT_GT(r.sigma[KsParameter(c)], 0.0);
   }
-  // The scalar model cannot explain a coloured highlight: its best fit
+  // The scalar model cannot explain a colored highlight: its best fit
   // leaves residuals four orders above the per-channel one.
   FitOptions scalar = Colored();
   scalar.colored_specular = false;
@@ -143,7 +143,7 @@ TEST(ColoredSpecular, HoldsAFixedChannelAndRefusesPerChannelFixesForScalarKs) {
   scalar.fixed[kParamKsB] = 0.3;
   EXPECT_THROW(scalar.Check(), std::invalid_argument);
   FitOptions start;
-  start.initial = truth;  // coloured, for a scalar fit
+  start.initial = truth;  // colored, for a scalar fit
   EXPECT_THROW(start.Check(), std::invalid_argument);
 }
 
@@ -154,7 +154,7 @@ TEST(ColoredSpecular, JsonSaysPerChannelAndReadsBack) {
   options.fixed[kParamEta] = 4.0;
   const FitResult r = FitMaterial({obs}, options);
   const auto j = nlohmann::json::parse(FitResultJson(r, {obs}, options));
-  EXPECT_EQ(j["model"]["specular_colour"], "per-channel");
+  EXPECT_EQ(j["model"]["specular_color"], "per-channel");
   ASSERT_TRUE(j["parameters"]["ks"].is_array());
   EXPECT_NEAR(j["parameters"]["ks"][2].get<double>(), 0.25, 1e-4);
   ASSERT_TRUE(j["uncertainty"]["ks"].is_array());
@@ -172,7 +172,7 @@ TEST(ColoredSpecular, JsonSaysPerChannelAndReadsBack) {
   const Observation p = testing::RenderObservation(plastic, Scene({0.3, 0.4, 1.0}));
   const FitResult s = FitMaterial({p}, scalar);
   const auto k = nlohmann::json::parse(FitResultJson(s, {p}, scalar));
-  EXPECT_EQ(k["model"]["specular_colour"], "scalar");
+  EXPECT_EQ(k["model"]["specular_color"], "scalar");
   EXPECT_TRUE(k["parameters"]["ks"].is_number());
   EXPECT_TRUE(k["uncertainty"]["ks"].is_number());
   EXPECT_EQ(k["correlation"]["order"].size(), 9u);

@@ -5,7 +5,7 @@
 #include <gtest/gtest.h>
 
 #include "../support/test_scenes.h"
-#include "ctfit/fit/parameterisation.h"
+#include "ctfit/fit/parameterization.h"
 #include "ctfit/fit/pixel_block_residual.h"
 
 namespace ctfit {
@@ -25,7 +25,7 @@ TEST(Covariance, MatchesCeresDenseSvdCovariance) {
   const std::pair<bool, std::vector<int>> cases[] = {
       {true, {}}, {false, {}}, {false, {kParamEta, kParamAmbientG}}};
   for (const auto& [colored, fixed] : cases) {
-    const Parameterisation param(s.v_dot_h, true, true, colored);
+    const Parameterization param(s.v_dot_h, true, true, colored);
     const int n = param.NumVariables();
     MaterialVector x = param.FromMaterial(truth.ToVector());
     ceres::Problem problem;
@@ -71,7 +71,7 @@ TEST(Covariance, ReportsRankDeficiencyInsteadOfInventingSigmas) {
   o.circle = {32, 32, 25};
   const Observation obs = testing::RenderObservation(truth, o);
   const PixelSamples s = SelectPixels(obs, 0, {});
-  const Parameterisation param(s.v_dot_h, true, true);
+  const Parameterization param(s.v_dot_h, true, true);
   MaterialVector x = param.FromMaterial(truth.ToVector());
   ceres::Problem problem;
   problem.AddResidualBlock(

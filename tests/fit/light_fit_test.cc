@@ -8,7 +8,7 @@
 #include "ctfit/detect/light_estimate.h"
 #include "ctfit/fit/covariance.h"
 #include "ctfit/fit/fit_material.h"
-#include "ctfit/fit/parameterisation.h"
+#include "ctfit/fit/parameterization.h"
 #include "ctfit/fit/pixel_block_residual.h"
 
 namespace ctfit {
@@ -99,7 +99,7 @@ TEST(LightFit, CovarianceWithLightsMatchesCeres) {
     lights.push_back(kLights[k].normalized());
   }
   // Per-channel ks, so every slot of the block is a variable.
-  const Parameterisation param(samples[0].v_dot_h, true, true, /*colored_specular=*/true);
+  const Parameterization param(samples[0].v_dot_h, true, true, /*colored_specular=*/true);
   MaterialVector x = param.FromMaterial(truth.ToVector());
   ceres::Problem problem;
   for (const PixelSamples& s : samples) {

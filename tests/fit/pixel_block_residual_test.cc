@@ -30,18 +30,18 @@ void CheckJacobian(FresnelAngle angle, const MaterialVector& at) {
   const PixelSamples samples = SamplesFor(truth, {0.4, 0.3, 1.0});
   ASSERT_GT(samples.size(), 300u);
   for (const bool colored : {false, true}) {
-    for (const bool reparameterise : {false, true}) {
-      SCOPED_TRACE(std::string(reparameterise ? "r and amplitude variables" : "plain variables") +
+    for (const bool reparameterize : {false, true}) {
+      SCOPED_TRACE(std::string(reparameterize ? "r and amplitude variables" : "plain variables") +
                    (colored ? ", ks per channel" : ", scalar ks"));
-      const Parameterisation parameterisation(0.93, reparameterise, reparameterise, colored);
+      const Parameterization parameterization(0.93, reparameterize, reparameterize, colored);
       std::unique_ptr<ceres::CostFunction> cost(
-          PixelBlockResidual::Create(&samples, 100, 300, angle, parameterisation));
+          PixelBlockResidual::Create(&samples, 100, 300, angle, parameterization));
       ceres::NumericDiffOptions numeric;
       numeric.ridders_relative_initial_step_size = 1e-4;
       ceres::GradientChecker checker(
           cost.get(), static_cast<const std::vector<const ceres::Manifold*>*>(nullptr), numeric);
       ceres::GradientChecker::ProbeResults results;
-      MaterialVector p = reparameterise ? parameterisation.FromMaterial(at) : at;
+      MaterialVector p = reparameterize ? parameterization.FromMaterial(at) : at;
       const double* blocks[] = {p.data()};
       checker.Probe(blocks, 1e-7, &results);
       // Ceres' per-entry relative error flags entries of 1e-13 whose numeric
@@ -49,7 +49,7 @@ void CheckJacobian(FresnelAngle angle, const MaterialVector& at) {
       // underflow); compare each entry against its column's scale instead.
       const ceres::Matrix& autodiff = results.jacobians[0];
       const ceres::Matrix& numeric_jacobian = results.numeric_jacobians[0];
-      ASSERT_EQ(autodiff.cols(), parameterisation.NumVariables());
+      ASSERT_EQ(autodiff.cols(), parameterization.NumVariables());
       for (int col = 0; col < autodiff.cols(); ++col) {
         const double scale = numeric_jacobian.col(col).cwiseAbs().maxCoeff();
         ASSERT_TRUE(std::isfinite(scale));
@@ -87,7 +87,7 @@ TEST(PixelBlockResidual, IsZeroAtTheTruth) {
   const Material truth = testing::MakeMaterial(0.25, 1.6, 0.5, {0.4, 0.3, 0.2});
   const PixelSamples samples = SamplesFor(truth, {-0.5, 0.2, 1.0});
   std::unique_ptr<ceres::CostFunction> cost(PixelBlockResidual::Create(
-      &samples, 0, samples.size(), FresnelAngle::kIncidence, Parameterisation(1.0, false, false)));
+      &samples, 0, samples.size(), FresnelAngle::kIncidence, Parameterization(1.0, false, false)));
   MaterialVector p = truth.ToVector();
   const double* blocks[] = {p.data()};
   std::vector<double> r(3 * samples.size());
@@ -108,12 +108,12 @@ TEST(PixelBlockResidual, AutodiffJacobianMatchesNumericWithTheLightAndARobustLos
   const PixelSamples samples = SamplesFor(truth, {0.4, 0.3, 1.0});
   for (const LossKind kind : {LossKind::kNone, LossKind::kHuber, LossKind::kCauchy}) {
     SCOPED_TRACE(LossKindName(kind));
-    const Parameterisation parameterisation(0.93, true, true);
+    const Parameterization parameterization(0.93, true, true);
     std::unique_ptr<ceres::CostFunction> cost(PixelBlockResidual::Create(&samples,
                                                                          100,
                                                                          300,
                                                                          FresnelAngle::kIncidence,
-                                                                         parameterisation,
+                                                                         parameterization,
                                                                          RobustLoss{kind, 0.01},
                                                                          true));
     ceres::NumericDiffOptions numeric;
@@ -124,7 +124,7 @@ TEST(PixelBlockResidual, AutodiffJacobianMatchesNumericWithTheLightAndARobustLos
     // A material and light away from the truth, so residuals are large
     // enough for the robust losses' outer branches.
     MaterialVector p =
-        parameterisation.FromMaterial({0.3, 1.8, 0.4, 0.5, 0.2, 0.3, 0.02, 0.0, 0.01, 0.4, 0.4});
+        parameterization.FromMaterial({0.3, 1.8, 0.4, 0.5, 0.2, 0.3, 0.02, 0.0, 0.01, 0.4, 0.4});
     Eigen::Vector3d light = Eigen::Vector3d(0.45, 0.25, 1.0).normalized();
     const double* blocks[] = {p.data(), light.data()};
     checker.Probe(blocks, 1e-7, &results);
@@ -153,13 +153,13 @@ TEST(PixelBlockResidual, LightBlockAgreesWithPrecomputedCosines) {
   const Material truth = testing::MakeMaterial(0.15, 1.6, 0.5, {0.4, 0.3, 0.2});
   const Eigen::Vector3d light(-0.5, 0.2, 1.0);
   const PixelSamples samples = SamplesFor(truth, light);
-  const Parameterisation parameterisation(samples.v_dot_h, true, true);
+  const Parameterization parameterization(samples.v_dot_h, true, true);
   std::unique_ptr<ceres::CostFunction> given(PixelBlockResidual::Create(
-      &samples, 0, samples.size(), FresnelAngle::kIncidence, parameterisation));
+      &samples, 0, samples.size(), FresnelAngle::kIncidence, parameterization));
   std::unique_ptr<ceres::CostFunction> fitted(PixelBlockResidual::Create(
-      &samples, 0, samples.size(), FresnelAngle::kIncidence, parameterisation, {}, true));
+      &samples, 0, samples.size(), FresnelAngle::kIncidence, parameterization, {}, true));
   MaterialVector p =
-      parameterisation.FromMaterial({0.2, 1.5, 0.4, 0.5, 0.2, 0.3, 0.02, 0.0, 0.01, 0.4, 0.4});
+      parameterization.FromMaterial({0.2, 1.5, 0.4, 0.5, 0.2, 0.3, 0.02, 0.0, 0.01, 0.4, 0.4});
   Eigen::Vector3d l = light.normalized();
   const double* one[] = {p.data()};
   const double* two[] = {p.data(), l.data()};
@@ -196,10 +196,10 @@ TEST(FastPixelBlockResidual, EqualsTheAutodiffResidualAndJacobian) {
   ASSERT_GT(AddPixelFootprints(obs, truth, {}, &s), 10u);
   ASSERT_GT(std::count(s.censored.begin(), s.censored.end(), uint8_t(1)), 3);
   for (const FresnelAngle angle : {FresnelAngle::kIncidence, FresnelAngle::kHalf}) {
-    for (const bool reparameterise : {false, true}) {
+    for (const bool reparameterize : {false, true}) {
       for (const LossKind kind : {LossKind::kNone, LossKind::kHuber, LossKind::kCauchy}) {
         for (const bool colored : {false, true}) {
-          const Parameterisation param(0.93, reparameterise, reparameterise, colored);
+          const Parameterization param(0.93, reparameterize, reparameterize, colored);
           const RobustLoss loss{kind, 0.02};
           std::unique_ptr<ceres::CostFunction> reference(
               PixelBlockResidual::Create(&s, 0, s.size(), angle, param, loss));
@@ -231,7 +231,7 @@ TEST(FastPixelBlockResidual, EqualsTheAutodiffResidualAndJacobian) {
             ASSERT_NEAR(ja[i], jb[i], 1e-10 * std::max(1.0, std::abs(ja[i])))
                 << "row " << i / columns << " d/d " << MaterialParameterName(int(i % columns))
                 << " " << FresnelAngleName(angle) << " " << LossKindName(kind)
-                << " reparameterised " << reparameterise << " colored " << colored;
+                << " reparameterized " << reparameterize << " colored " << colored;
           }
         }
       }

@@ -1,5 +1,5 @@
 // Render-then-fit round trips: the fit must recover the parameters it was
-// rendered with, from its own initialisation and from a deliberately wrong start.
+// rendered with, from its own initialization and from a deliberately wrong start.
 #include <gtest/gtest.h>
 
 #include "../support/test_scenes.h"

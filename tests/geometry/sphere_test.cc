@@ -46,7 +46,7 @@ TEST(Circle, RejectsNonPositiveOrNonFiniteRadius) {
   EXPECT_NO_THROW((Circle{0, 0, 1}).Check());
 }
 
-TEST(Direction, NormalisesAndRejectsZero) {
+TEST(Direction, NormalizesAndRejectsZero) {
   EXPECT_NEAR(NormalizedDirection({0, 3, 4}, "light").y(), 0.6, 1e-15);
   EXPECT_THROW(NormalizedDirection({0, 0, 0}, "light"), std::invalid_argument);
   EXPECT_THROW(NormalizedDirection({NAN, 0, 1}, "light"), std::invalid_argument);

@@ -43,7 +43,7 @@ TEST(ImageIo, ExrRoundTripIsExact) {
   for (size_t i = 0; i < img.rgb.size(); ++i) EXPECT_EQ(back.rgb[i], img.rgb[i]);
 }
 
-TEST(ImageIo, Png8IsSrgbEncodedAndDecodedWithinQuantisation) {
+TEST(ImageIo, Png8IsSrgbEncodedAndDecodedWithinQuantization) {
   const Image img = Ramp(16, 16);
   const std::string p = TempPath("a.png");
   WriteImage(p, img);

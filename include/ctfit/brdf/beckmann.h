@@ -6,9 +6,9 @@
 //   D(delta) = exp(-(tan(delta) / m)^2) / (m^2 cos^4(delta))
 // with delta the angle between the normal n and the half vector h.
 //
-// Normalisation (a convention, recorded in every JSON): there is NO 1/pi factor,
-// so D(0) = 1/m^2 and D is not a normalised density (its projected-area integral
-// over the hemisphere is pi, not 1). Renderers that use the normalised Beckmann
+// Normalization (a convention, recorded in every JSON): there is NO 1/pi factor,
+// so D(0) = 1/m^2 and D is not a normalized density (its projected-area integral
+// over the hemisphere is pi, not 1). Renderers that use the normalized Beckmann
 // D / pi need ks scaled accordingly (docs/conventions.md).
 
 #include <cmath>

@@ -6,7 +6,7 @@
 // Reference: R. L. Cook and K. E. Torrance, ACM TOG 1(1), 1982; J. F. Blinn,
 // SIGGRAPH 1977; the lecture this project follows.
 //   S = F D G / (n.v)
-//   I = ambient + kd (n.l) + ks Is S            per colour channel, linear units
+//   I = ambient + kd (n.l) + ks Is S            per color channel, linear units
 // with D = BeckmannD (beckmann.h, no 1/pi), G = BlinnG (geometry_term.h) and
 // F = FresnelDielectric (fresnel.h) at the cosine chosen by FresnelAngle.
 //

@@ -1,11 +1,11 @@
 #pragma once
-// Exact unpolarised Fresnel reflectance of a dielectric.
+// Exact unpolarized Fresnel reflectance of a dielectric.
 //
 // Reference: R. L. Cook and K. E. Torrance, "A Reflectance Model for Computer
 // Graphics", ACM TOG 1(1), 1982, eq. (F); the lecture's form of it:
 //   g^2 = eta^2 + c^2 - 1
 //   F   = 1/2 (g - c)^2 / (g + c)^2 * [1 + ((c (g + c) - 1) / (c (g - c) + 1))^2]
-// It equals the mean of the s- and p-polarised reflectances of the standard
+// It equals the mean of the s- and p-polarized reflectances of the standard
 // Fresnel equations (tested in tests/brdf/fresnel_test.cc).
 //
 // Which angle c is the cosine of is a modelling choice (see FresnelAngle in

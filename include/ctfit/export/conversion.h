@@ -4,7 +4,7 @@
 // ctfit's BRDF (docs/conventions.md, "Exports"): with a light of irradiance
 // Is at normal incidence, I = kd (n.l) Is + ks S Is, so
 //   f_ctfit(l, v) = kd + ks F D G / ((n.l)(n.v)),  D = exp(-tan^2/m^2)/(m^2 cos^4)
-// against the usual normalised microfacet BRDF
+// against the usual normalized microfacet BRDF
 //   f = rho/pi + k F D_n G / (4 (n.l)(n.v)),       D_n = D / pi,
 // hence two exact constant factors: albedo rho = pi kd, specular k = 4 pi ks.
 // What is not exact - GGX instead of Beckmann, Smith instead of Blinn's G,
@@ -43,7 +43,7 @@ struct TargetParameters {
                           // up to 1, beyond it specularColorFactor)
   Eigen::Vector3d albedo{0.5, 0.5, 0.5};  // diffuse albedo (base color), linear
   // Per-channel factor on the specular layer: ks / ks's Rec. 709 luminance
-  // for a material with coloured specular, (1, 1, 1) for scalar ks. The
+  // for a material with colored specular, (1, 1, 1) for scalar ks. The
   // scalar parameters above are fitted to the luminance material; the tint
   // then scales each channel's layer, as ks_c does in ctfit's model.
   Eigen::Vector3d specular_tint{1.0, 1.0, 1.0};

@@ -4,7 +4,7 @@
 //
 // The model is linear in 7 of the 9 variables: with the specular factor
 // Q(m, eta) = S(m, eta) / F(c_ref, eta) (or S where ks is held, see
-// parameterisation.h),
+// parameterization.h),
 //   r_c = ambient_c + kd_c max(n.l, 0) + A_c Q(m, eta) - I_c,
 // (A_c = A for scalar ks) so dr_c/dA_c = Q, dr_c/dkd_c = max(n.l, 0), dr_c/dambient_c = 1 need no
 // differentiation, and only Q is evaluated with dual numbers, of dimension 2
@@ -15,7 +15,7 @@
 #include <ceres/jet.h>
 
 #include "ctfit/brdf/cook_torrance.h"
-#include "ctfit/fit/parameterisation.h"
+#include "ctfit/fit/parameterization.h"
 #include "ctfit/fit/pixel_samples.h"
 #include "ctfit/fit/robust_loss.h"
 #include "ctfit/material/material.h"
@@ -28,16 +28,16 @@ class FastPixelBlockResidual final : public ceres::CostFunction {
                          size_t begin,
                          size_t end,
                          FresnelAngle angle,
-                         const Parameterisation& parameterisation,
+                         const Parameterization& parameterization,
                          const RobustLoss& loss = {})
       : samples_(samples),
         begin_(begin),
         end_(end),
         angle_(angle),
-        parameterisation_(parameterisation),
+        parameterization_(parameterization),
         loss_(loss) {
     set_num_residuals(int(3 * (end - begin)));
-    mutable_parameter_block_sizes()->push_back(parameterisation.NumVariables());
+    mutable_parameter_block_sizes()->push_back(parameterization.NumVariables());
   }
 
   bool Evaluate(double const* const* parameters,
@@ -51,14 +51,14 @@ class FastPixelBlockResidual final : public ceres::CostFunction {
     const Jet m(x[kParamM], 0);
     const Jet eta_slot(x[kParamEta], 1);
     const Jet eta =
-        parameterisation_.eta_as_r() ? (Jet(1.0) + eta_slot) / (Jet(1.0) - eta_slot) : eta_slot;
+        parameterization_.eta_as_r() ? (Jet(1.0) + eta_slot) / (Jet(1.0) - eta_slot) : eta_slot;
     const Jet inverse_fref =
-        parameterisation_.ks_as_amplitude()
-            ? Jet(1.0) / FresnelDielectric(Jet(parameterisation_.reference_cosine()), eta)
+        parameterization_.ks_as_amplitude()
+            ? Jet(1.0) / FresnelDielectric(Jet(parameterization_.reference_cosine()), eta)
             : Jet(1.0);
     const Jet v_dot_h(s.v_dot_h);
     double* jac = jacobians ? jacobians[0] : nullptr;
-    const int columns = parameterisation_.NumVariables();
+    const int columns = parameterization_.NumVariables();
     double* r = residuals;
     for (size_t i = begin_; i < end_; ++i) {
       Jet specular(0.0);
@@ -82,7 +82,7 @@ class FastPixelBlockResidual final : public ceres::CostFunction {
       const Jet q = specular * inverse_fref;
       const double scale = s.weight.empty() ? 1.0 : std::sqrt(double(s.weight[i]));
       for (int c = 0; c < 3; ++c) {
-        const int ks_slot = parameterisation_.KsSlot(c);
+        const int ks_slot = parameterization_.KsSlot(c);
         const double amplitude = x[ks_slot];
         double value = x[kParamAmbientR + c] + x[kParamKdR + c] * diffuse + amplitude * q.a -
                        s.value[3 * i + c];
@@ -121,7 +121,7 @@ class FastPixelBlockResidual final : public ceres::CostFunction {
   size_t begin_;
   size_t end_;
   FresnelAngle angle_;
-  Parameterisation parameterisation_;
+  Parameterization parameterization_;
   RobustLoss loss_;
 };
 

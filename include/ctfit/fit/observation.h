@@ -37,4 +37,10 @@ struct Observation {
   void Check() const;
 };
 
+// The observations with each one's light replaced by lights[k] (the fitted
+// lights of a FitResult; normalised). Where lights is shorter, the rest keep
+// their own. The one place a fit's lights go back into its observations.
+std::vector<Observation> ObservationsWithLights(const std::vector<Observation>& observations,
+                                                const std::vector<Eigen::Vector3d>& lights);
+
 }  // namespace ctfit

@@ -11,7 +11,7 @@
 // spend most of the time in Ceres' per-block bookkeeping.
 //
 // Parameter blocks: the optimiser's variables, laid out as MaterialParameter
-// and mapped to the material by a Parameterisation (parameterisation.h); and,
+// and mapped to the material by a Parameterization (parameterization.h); and,
 // when the light is fitted (--fit-light), the observation's light direction,
 // a 3-vector kept on the unit sphere by ceres::SphereManifold. Without it the
 // cosines that depend only on the pixel and the given light are read from
@@ -20,7 +20,7 @@
 #include <ceres/ceres.h>
 
 #include "ctfit/brdf/cook_torrance.h"
-#include "ctfit/fit/parameterisation.h"
+#include "ctfit/fit/parameterization.h"
 #include "ctfit/fit/pixel_samples.h"
 #include "ctfit/fit/robust_loss.h"
 #include "ctfit/material/material.h"
@@ -33,13 +33,13 @@ class PixelBlockResidual {
                      size_t begin,
                      size_t end,
                      FresnelAngle angle,
-                     const Parameterisation& parameterisation,
+                     const Parameterization& parameterization,
                      const RobustLoss& loss = {})
       : samples_(samples),
         begin_(begin),
         end_(end),
         angle_(angle),
-        parameterisation_(parameterisation),
+        parameterization_(parameterization),
         loss_(loss) {}
 
   // The light given: cosines precomputed.
@@ -49,7 +49,7 @@ class PixelBlockResidual {
   }
 
   // The light fitted: `light` is its direction (unit length on the manifold;
-  // normalised again here so a step off it cannot scale the shading).
+  // normalized again here so a step off it cannot scale the shading).
   template <typename T>
   bool operator()(const T* const variables, const T* const light, T* residuals) const {
     return Evaluate(variables, light, residuals);
@@ -63,14 +63,14 @@ class PixelBlockResidual {
                                      size_t begin,
                                      size_t end,
                                      FresnelAngle angle,
-                                     const Parameterisation& parameterisation,
+                                     const Parameterization& parameterization,
                                      const RobustLoss& loss = {},
                                      bool fit_light = false) {
-    auto* functor = new PixelBlockResidual(samples, begin, end, angle, parameterisation, loss);
+    auto* functor = new PixelBlockResidual(samples, begin, end, angle, parameterization, loss);
     // The material block: kNumScalarKsVariables slots with scalar ks, all
-    // kNumMaterialParameters with ks per channel (parameterisation.h).
+    // kNumMaterialParameters with ks per channel (parameterization.h).
     constexpr int kScalar = kNumScalarKsVariables, kColored = kNumMaterialParameters;
-    const bool colored = parameterisation.colored_specular();
+    const bool colored = parameterization.colored_specular();
     const int rows = functor->num_residuals();
     using ceres::AutoDiffCostFunction;
     using ceres::DYNAMIC;
@@ -109,7 +109,7 @@ class PixelBlockResidual {
       v_dot_h = h[2];
     }
     T material[kNumMaterialParameters];
-    parameterisation_.ToMaterial(variables, material);
+    parameterization_.ToMaterial(variables, material);
     const T& m = material[kParamM];
     const T& eta = material[kParamEta];
     const T one(1.0);
@@ -173,7 +173,7 @@ class PixelBlockResidual {
   size_t begin_;
   size_t end_;
   FresnelAngle angle_;
-  Parameterisation parameterisation_;
+  Parameterization parameterization_;
   RobustLoss loss_;
 };
 

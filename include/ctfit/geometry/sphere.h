@@ -39,7 +39,7 @@ inline Eigen::Vector2d PixelCenter(int col, int row) { return {col + 0.5, row + 
 // (rho >= 1, where the camera sees no sphere).
 std::optional<Eigen::Vector3d> SphereNormalAt(const Circle& circle, double x_px, double y_px);
 
-// rho = |(x, y) - centre| / r, the normalised distance from the centre.
+// rho = |(x, y) - centre| / r, the normalized distance from the centre.
 double NormalizedRadius(const Circle& circle, double x_px, double y_px);
 
 // Half the diagonal of a pixel: a pixel whose centre lies more than this from

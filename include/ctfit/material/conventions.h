@@ -16,17 +16,17 @@ inline constexpr const char* kModelFormula =
     "I = ambient + kd*max(n.l,0) + ks*Is*S; S = F*D*G/(n.v) (no 1/pi, no 4); "
     "D = exp(-(tan(d)/m)^2)/(m^2 cos^4 d) (Beckmann without 1/pi, D(0)=1/m^2); "
     "G = min(1, 2(n.h)(n.l)/(h.l), 2(n.h)(n.v)/(h.l)) (Blinn); "
-    "F = exact unpolarised dielectric Fresnel of eta at c (c = n.l for fresnel_angle "
+    "F = exact unpolarized dielectric Fresnel of eta at c (c = n.l for fresnel_angle "
     "'incidence', c = v.h for 'half'); Is = 1 (pixels divided by the light's intensity)";
 inline constexpr const char* kPixelConvention =
     "pixel (col,row) centre at (col+0.5,row+0.5); circle (cx,cy,radius) in those units";
 inline constexpr const char* kCameraConvention =
     "camera frame x right, y up, z toward the camera; orthographic, v = (0,0,1); "
     "n = ((x-cx)/r, -(y-cy)/r, sqrt(1-rho^2)); light = unit vector toward the light";
-inline constexpr const char* kColourConvention =
+inline constexpr const char* kColorConvention =
     "per-channel linear RGB; 8-bit inputs decoded as sRGB unless told otherwise; kd and ambient "
-    "per channel; ks one scalar for all channels unless model.specular_colour is 'per-channel'";
-// model.specular_colour: how ks is shared between channels.
+    "per channel; ks one scalar for all channels unless model.specular_color is 'per-channel'";
+// model.specular_color: how ks is shared between channels.
 inline constexpr const char* kScalarSpecular = "scalar";
 inline constexpr const char* kPerChannelSpecular = "per-channel";
 

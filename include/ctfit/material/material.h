@@ -24,7 +24,7 @@ enum MaterialParameter : int {
   kParamAmbientB,
   // ks, green and blue, for per-channel ks (--colored-specular). Last, so the
   // first kNumScalarKsVariables slots are the whole problem with scalar ks
-  // (the default), whose ks_g and ks_b are copies of ks_r (parameterisation.h).
+  // (the default), whose ks_g and ks_b are copies of ks_r (parameterization.h).
   kParamKsG,
   kParamKsB,
   kNumMaterialParameters,
@@ -98,7 +98,7 @@ struct Material {
   void Check() const;
 };
 
-// "0.3", or "(0.9,0.6,0.4)" for coloured specular: ks for one-line summaries
+// "0.3", or "(0.9,0.6,0.4)" for colored specular: ks for one-line summaries
 // and provenance strings, to `digits` significant digits.
 std::string FormatKs(const Material& material, int digits = 4);
 

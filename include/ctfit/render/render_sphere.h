@@ -31,7 +31,7 @@ struct RenderOptions {
   int width = 256;
   int height = 256;
   Circle circle{128.0, 128.0, 102.4};
-  Eigen::Vector3d light{0.3, 0.4, 1.0};            // toward the light; normalised here
+  Eigen::Vector3d light{0.3, 0.4, 1.0};            // toward the light; normalized here
   Eigen::Vector3d light_intensity{1.0, 1.0, 1.0};  // Is per channel
   Eigen::Vector3d background{0.0, 0.0, 0.0};       // linear value off the sphere
   Backdrop backdrop = Backdrop::kFlat;

@@ -1,7 +1,7 @@
 #pragma once
 // A picture of a fit for a person to judge it by: one row per image with the
 // input, the fitted render at the same exposure, the signed residual with its
-// colour scale, which pixels were used, and measured against fitted
+// color scale, which pixels were used, and measured against fitted
 // luminance along the row through the highlight. OpenCV draws it (privately).
 
 #include <string>

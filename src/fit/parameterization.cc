@@ -1,16 +1,16 @@
-#include "ctfit/fit/parameterisation.h"
+#include "ctfit/fit/parameterization.h"
 
 #include <ceres/jet.h>
 
 namespace ctfit {
 
-MaterialVector Parameterisation::ToMaterial(const MaterialVector& x) const {
+MaterialVector Parameterization::ToMaterial(const MaterialVector& x) const {
   MaterialVector p;
   ToMaterial(x.data(), p.data());
   return p;
 }
 
-MaterialVector Parameterisation::FromMaterial(const MaterialVector& p) const {
+MaterialVector Parameterization::FromMaterial(const MaterialVector& p) const {
   MaterialVector x = p;
   if (eta_as_r_) x[kParamEta] = EtaToR(p[kParamEta]);
   if (ks_as_amplitude_) {
@@ -20,7 +20,7 @@ MaterialVector Parameterisation::FromMaterial(const MaterialVector& p) const {
   return x;
 }
 
-Eigen::Matrix<double, kNumMaterialParameters, kNumMaterialParameters> Parameterisation::Jacobian(
+Eigen::Matrix<double, kNumMaterialParameters, kNumMaterialParameters> Parameterization::Jacobian(
     const MaterialVector& x) const {
   using Jet = ceres::Jet<double, kNumMaterialParameters>;
   Jet xj[kNumMaterialParameters], pj[kNumMaterialParameters];
@@ -31,12 +31,12 @@ Eigen::Matrix<double, kNumMaterialParameters, kNumMaterialParameters> Parameteri
   return j;
 }
 
-double Parameterisation::LowerBound(int i) const {
+double Parameterization::LowerBound(int i) const {
   if (i == kParamEta && eta_as_r_) return EtaToR(kMinEta);
   return MaterialLowerBound(i);  // A >= 0 as ks >= 0
 }
 
-double Parameterisation::UpperBound(int i) const {
+double Parameterization::UpperBound(int i) const {
   if (i == kParamEta && eta_as_r_) return EtaToR(kMaxEta);
   return MaterialUpperBound(i);
 }

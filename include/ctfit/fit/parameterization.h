@@ -1,7 +1,7 @@
 #pragma once
 // The variables the optimiser moves, and how they map to material parameters.
 //
-// Two slots of the material vector are reparameterised, because in the plain
+// Two slots of the material vector are reparameterized, because in the plain
 // variables the least-squares landscape has a curved valley and a plateau
 // that stalled Levenberg-Marquardt (measured on round trips, see the tests):
 //   - eta slot: r = (eta - 1)/(eta + 1) = sqrt(F0), in (0, 1). As eta grows F
@@ -30,17 +30,17 @@ namespace ctfit {
 // The eta slot's variable r = (eta - 1)/(eta + 1) = sqrt(F0), in (0, 1).
 inline double EtaToR(double eta) { return (eta - 1.0) / (eta + 1.0); }
 
-class Parameterisation {
+class Parameterization {
  public:
-  // reference_cosine: c_ref; reparameterise_eta / _ks: false where held (any
+  // reference_cosine: c_ref; reparameterize_eta / _ks: false where held (any
   // ks slot, for colored specular).
-  Parameterisation(double reference_cosine,
-                   bool reparameterise_eta,
-                   bool reparameterise_ks,
+  Parameterization(double reference_cosine,
+                   bool reparameterize_eta,
+                   bool reparameterize_ks,
                    bool colored_specular = false)
       : reference_cosine_(reference_cosine),
-        eta_as_r_(reparameterise_eta),
-        ks_as_amplitude_(reparameterise_ks),
+        eta_as_r_(reparameterize_eta),
+        ks_as_amplitude_(reparameterize_ks),
         colored_specular_(colored_specular) {}
 
   // Optimiser variables x -> material parameters p (any scalar type).

@@ -12,7 +12,7 @@ function(ctfit_test name)
 endfunction()
 
 ctfit_test(brdf_test brdf/fresnel_test.cc brdf/beckmann_test.cc brdf/geometry_term_test.cc
-  brdf/cook_torrance_test.cc)
+  brdf/cook_torrance_test.cc brdf/model_test.cc)
 ctfit_test(geometry_test geometry/sphere_test.cc)
 ctfit_test(util_test util/parse_test.cc util/atomic_file_test.cc)
 ctfit_test(image_test image/image_io_test.cc)
@@ -57,3 +57,4 @@ if(NOT CTFIT_SANITIZE AND NOT CTFIT_FUZZ)
   add_test(NAME Install.ConsumerBuildsAgainstTheInstalledPackage
     COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/install/consumer_test.sh ${PROJECT_BINARY_DIR} ${PROJECT_SOURCE_DIR})
 endif()
+

@@ -1,3 +1,5 @@
+// Whether a capture's pixels determine eta: the linearized range test at a
+// start or a solution (eta_decision.h).
 #include "eta_decision.h"
 
 #include <algorithm>

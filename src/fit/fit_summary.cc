@@ -1,3 +1,5 @@
+// The one-line and per-parameter summaries of a fit, with each parameter's
+// verdict (fit_summary.h).
 #include "ctfit/fit/fit_summary.h"
 
 #include <cstdio>

@@ -1,3 +1,5 @@
+// How the residuals move with the circle and the given lights: the geometry
+// Jacobian by forward differences over moved normals (geometry_uncertainty.h).
 #include "geometry_uncertainty.h"
 
 #include <algorithm>
@@ -58,71 +60,91 @@ PixelSamples MoveGeometry(const PixelSamples& s,
   return out;
 }
 
+namespace {
+
+// Where each observation's geometry enters the geometry vector: three
+// entries per distinct uncertain circle, then two per given, uncertain light.
+struct GeometryColumns {
+  std::vector<int> circle_column, light_column;  // per sample set; -1: none
+  std::vector<size_t> circle_owner;              // per circle, its first observation
+  std::vector<Eigen::Matrix3d> circle_blocks;    // per circle, its covariance
+  int size = 0;
+};
+
+GeometryColumns AssignColumns(const FitView& view) {
+  const std::vector<PixelSamples>& samples = view.samples;
+  const GeometryPrior& prior = view.prior;
+  GeometryColumns g;
+  g.circle_column.assign(samples.size(), -1);
+  g.light_column.assign(samples.size(), -1);
+  for (size_t k = 0; k < samples.size(); ++k) {
+    const size_t o = size_t(samples[k].observation);
+    if (prior.circle_covariance[o].isZero(0.0)) continue;
+    for (size_t c = 0; c < g.circle_owner.size(); ++c) {
+      if (SameCircle(view.observations[g.circle_owner[c]].sphere, view.observations[o].sphere)) {
+        g.circle_column[k] = 3 * int(c);
+      }
+    }
+    if (g.circle_column[k] < 0) {
+      g.circle_column[k] = 3 * int(g.circle_owner.size());
+      g.circle_owner.push_back(o);
+      g.circle_blocks.push_back(prior.circle_covariance[o]);
+    }
+  }
+  g.size = 3 * int(g.circle_owner.size());
+  if (!prior.lights_fitted && prior.light_sigma_rad > 0) {
+    for (size_t k = 0; k < samples.size(); ++k) {
+      g.light_column[k] = g.size;
+      g.size += 2;
+    }
+  }
+  return g;
+}
+
+// The geometry's prior covariance and the estimated circles' offsets.
+void SetPrior(const GeometryColumns& columns, const GeometryPrior& prior, GeometryJacobian* g) {
+  g->prior = Eigen::MatrixXd::Zero(columns.size, columns.size);
+  g->estimated = 3 * int(columns.circle_owner.size());
+  g->offset = Eigen::VectorXd::Zero(g->estimated);
+  for (size_t c = 0; c < columns.circle_owner.size(); ++c) {
+    if (columns.circle_owner[c] < prior.circle_offset.size())
+      g->offset.segment<3>(3 * c) = prior.circle_offset[columns.circle_owner[c]];
+  }
+  for (size_t c = 0; c < columns.circle_blocks.size(); ++c)
+    g->prior.block<3, 3>(3 * c, 3 * c) = columns.circle_blocks[c];
+  // An RMS angle sigma: sigma^2 / 2 along each tangent direction.
+  const double per_axis = prior.light_sigma_rad * prior.light_sigma_rad / 2.0;
+  for (int column : columns.light_column) {
+    if (column >= 0) g->prior.block<2, 2>(column, column) = Eigen::Matrix2d::Identity() * per_axis;
+  }
+}
+
+// (plus - at) / step, row by row.
+std::vector<double> ForwardDifference(const std::vector<double>& plus,
+                                      const std::vector<double>& at,
+                                      double step) {
+  std::vector<double> d(at.size());
+  for (size_t r = 0; r < at.size(); ++r) d[r] = (plus[r] - at[r]) / step;
+  return d;
+}
+
+}  // namespace
+
 GeometryJacobian ComputeGeometryJacobian(const FitView& view,
                                          const double* variables,
                                          const std::vector<double*>& lights,
                                          std::vector<size_t>* owners) {
-  const std::vector<PixelSamples>& samples = view.samples;
-  const std::vector<Observation>& observations = view.observations;
-  const GeometryPrior& prior = view.prior;
-  const Parameterization& parameterization = view.parameterization;
-  const MaterialProblem::Settings& settings = view.settings;
-  // The geometry vector: three entries per distinct uncertain circle, then
-  // two per given, uncertain light.
-  std::vector<std::vector<int>> columns(samples.size());
-  std::vector<int> circle_column(samples.size(), -1), light_column(samples.size(), -1);
-  std::vector<Eigen::Matrix3d> circle_blocks;
-  std::vector<size_t> circle_owner;
-  int size = 0;
-  for (size_t k = 0; k < samples.size(); ++k) {
-    const size_t o = size_t(samples[k].observation);
-    if (prior.circle_covariance[o].isZero(0.0)) continue;
-    for (size_t c = 0; c < circle_owner.size(); ++c) {
-      const Observation& a = observations[circle_owner[c]];
-      const Observation& b = observations[o];
-      if (SameCircle(a.sphere, b.sphere)) {
-        circle_column[k] = 3 * int(c);
-      }
-    }
-    if (circle_column[k] < 0) {
-      circle_column[k] = 3 * int(circle_owner.size());
-      circle_owner.push_back(o);
-      circle_blocks.push_back(prior.circle_covariance[o]);
-    }
-  }
-  size = 3 * int(circle_owner.size());
-  const bool light_columns = !prior.lights_fitted && prior.light_sigma_rad > 0;
-  if (light_columns) {
-    for (size_t k = 0; k < samples.size(); ++k) {
-      light_column[k] = size;
-      size += 2;
-    }
-  }
+  const GeometryColumns columns = AssignColumns(view);
   GeometryJacobian g;
-  g.prior = Eigen::MatrixXd::Zero(size, size);
-  g.estimated = 3 * int(circle_owner.size());
-  g.offset = Eigen::VectorXd::Zero(g.estimated);
-  for (size_t c = 0; c < circle_owner.size(); ++c) {
-    if (circle_owner[c] < prior.circle_offset.size())
-      g.offset.segment<3>(3 * c) = prior.circle_offset[circle_owner[c]];
-  }
-  if (owners) *owners = circle_owner;
-  for (size_t c = 0; c < circle_blocks.size(); ++c)
-    g.prior.block<3, 3>(3 * c, 3 * c) = circle_blocks[c];
-  // An RMS angle sigma: sigma^2 / 2 along each tangent direction.
-  const double per_axis = prior.light_sigma_rad * prior.light_sigma_rad / 2.0;
-  for (size_t k = 0; k < samples.size() && light_columns; ++k) {
-    g.prior.block<2, 2>(light_column[k], light_column[k]) = Eigen::Matrix2d::Identity() * per_axis;
-  }
-
+  SetPrior(columns, view.prior, &g);
+  if (owners) *owners = columns.circle_owner;
   // Forward differences (the residuals are smooth in the geometry over these
-  // steps), each over one observation's samples alone (their
-  // rows are that observation's rows of the fit: blocks start at its first
-  // sample). Steps: small against a pixel and a highlight, large against
-  // round-off.
+  // steps), each over one observation's samples alone (their rows are that
+  // observation's rows of the fit: blocks start at its first sample). Steps:
+  // small against a pixel and a highlight, large against round-off.
   constexpr double kCircleStepPx = 0.01;
   constexpr double kLightStepRad = 1e-4;
-  std::vector<double> x(variables, variables + parameterization.NumVariables());
+  std::vector<double> x(variables, variables + view.parameterization.NumVariables());
   std::vector<Eigen::Vector3d> light_copies;
   for (double* l : lights) light_copies.emplace_back(l[0], l[1], l[2]);
   auto residuals = [&](PixelSamples moved) {
@@ -132,48 +154,39 @@ GeometryJacobian ComputeGeometryJacobian(const FitView& view,
     std::vector<Eigen::Vector3d> lv = light_copies;
     std::vector<double*> pointers;
     for (Eigen::Vector3d& l : lv) pointers.push_back(l.data());
-    MaterialProblem problem(one, parameterization, view.held, settings, xv.data(), pointers);
-    return problem.Residuals(settings.threads);
+    MaterialProblem problem(
+        one, view.parameterization, view.held, view.settings, xv.data(), pointers);
+    return problem.Residuals(view.settings.threads);
   };
-  for (size_t k = 0; k < samples.size(); ++k) {
-    const PixelSamples& s = samples[k];
+  for (size_t k = 0; k < view.samples.size(); ++k) {
+    const PixelSamples& s = view.samples[k];
     const size_t o = size_t(s.observation);
-    const Circle& circle = observations[o].sphere;
+    const Circle& circle = view.observations[o].sphere;
     const Eigen::Vector3d l = view.light_directions[o].normalized();
     const int rows = int(3 * s.size());
     std::vector<int> cols;
     std::vector<std::vector<double>> derivative;
-    if (circle_column[k] < 0 && light_column[k] < 0) {
+    if (columns.circle_column[k] < 0 && columns.light_column[k] < 0) {
       g.per_observation.emplace_back(rows, 0);
       g.columns.emplace_back();
       continue;
     }
     const std::vector<double> at = residuals(s);
-    if (circle_column[k] >= 0) {
-      for (int a = 0; a < 3; ++a) {
-        Eigen::Vector3d step = Eigen::Vector3d::Zero();
-        step[a] = kCircleStepPx;
-        const std::vector<double> plus = residuals(MoveGeometry(s, circle, step, l, l));
-        std::vector<double> d(static_cast<size_t>(rows));
-        for (int r = 0; r < rows; ++r)
-          d[size_t(r)] = (plus[size_t(r)] - at[size_t(r)]) / kCircleStepPx;
-        derivative.push_back(std::move(d));
-        cols.push_back(circle_column[k] + a);
-      }
+    for (int a = 0; a < 3 && columns.circle_column[k] >= 0; ++a) {
+      Eigen::Vector3d step = Eigen::Vector3d::Zero();
+      step[a] = kCircleStepPx;
+      derivative.push_back(
+          ForwardDifference(residuals(MoveGeometry(s, circle, step, l, l)), at, kCircleStepPx));
+      cols.push_back(columns.circle_column[k] + a);
     }
-    if (light_column[k] >= 0) {
-      Eigen::Vector3d t[2];
-      TangentBasis(l, &t[0], &t[1]);
-      for (int a = 0; a < 2; ++a) {
-        const Eigen::Vector3d plus_l = (l + kLightStepRad * t[a]).normalized();
-        const Eigen::Vector3d none = Eigen::Vector3d::Zero();
-        const std::vector<double> plus = residuals(MoveGeometry(s, circle, none, l, plus_l));
-        std::vector<double> d(static_cast<size_t>(rows));
-        for (int r = 0; r < rows; ++r)
-          d[size_t(r)] = (plus[size_t(r)] - at[size_t(r)]) / kLightStepRad;
-        derivative.push_back(std::move(d));
-        cols.push_back(light_column[k] + a);
-      }
+    Eigen::Vector3d t[2];
+    if (columns.light_column[k] >= 0) TangentBasis(l, &t[0], &t[1]);
+    for (int a = 0; a < 2 && columns.light_column[k] >= 0; ++a) {
+      const Eigen::Vector3d plus_l = (l + kLightStepRad * t[a]).normalized();
+      const std::vector<double> plus =
+          residuals(MoveGeometry(s, circle, Eigen::Vector3d::Zero(), l, plus_l));
+      derivative.push_back(ForwardDifference(plus, at, kLightStepRad));
+      cols.push_back(columns.light_column[k] + a);
     }
     RowMajorMatrix m(rows, int(cols.size()));
     for (size_t c = 0; c < cols.size(); ++c)

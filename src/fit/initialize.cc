@@ -1,3 +1,5 @@
+// The fit's start: a grid scan over (m, eta) with the linear weights solved
+// non-negatively in closed form per cell (initialize.h).
 #include "ctfit/fit/initialize.h"
 
 #include <Eigen/Dense>
@@ -177,81 +179,100 @@ double SolveLinearPart(const std::vector<double>& diffuse,
   return SolveFromMoments(mo, fixed, colored_specular, params);
 }
 
-GridScanResult InitializeByGridScan(const std::vector<PixelSamples>& samples,
-                                    const FixedParameters& fixed,
-                                    FresnelAngle angle,
-                                    bool colored_specular) {
-  size_t total = 0;
-  for (const auto& s : samples) total += s.size();
-  if (total == 0) throw std::invalid_argument("no usable pixels to fit");
-  constexpr size_t kScanPixels = 40000;
-  const std::vector<PixelSamples> scanned = Subsample(samples, kScanPixels);
+namespace {
 
-  // S = F(c, eta) D(n.h, m) G / (n.v) factorizes into a part that depends on
-  // eta only, one that depends on m only, and one that depends on neither;
-  // tabulating the parts makes each (m, eta) cell a product per pixel. The
-  // factors are the same templates CookTorranceS evaluates, with its guards.
+// The per-pixel factors of the scan. S = F(c, eta) D(n.h, m) G / (n.v)
+// factorizes into a part that depends on eta only, one that depends on m
+// only, and one that depends on neither; tabulating the parts makes each
+// (m, eta) cell a product per pixel. The factors are the same templates
+// CookTorranceS evaluates, with its guards.
+struct ScanTables {
   std::vector<double> diffuse, value, n_dot_h, fresnel_cosine, geometry;
+  size_t size() const { return diffuse.size(); }
+};
+
+ScanTables Tabulate(const std::vector<PixelSamples>& scanned, FresnelAngle angle) {
+  ScanTables t;
   for (const auto& s : scanned) {
     for (size_t i = 0; i < s.size(); ++i) {
       if (s.censored[i]) continue;  // a lower bound, not a value: no place in a least-squares start
       const ShadingCosines<double> c{s.n_dot_l[i], s.nz[i], s.n_dot_h[i], s.v_dot_h};
       const bool lit = c.n_dot_l > 0 && c.n_dot_v > 0 && c.n_dot_h > 0;
-      diffuse.push_back(DiffuseCosine(c));
-      n_dot_h.push_back(c.n_dot_h);
-      fresnel_cosine.push_back(angle == FresnelAngle::kIncidence ? c.n_dot_l : c.v_dot_h);
-      geometry.push_back(lit ? BlinnG(c.n_dot_h, c.n_dot_l, c.n_dot_v, c.v_dot_h) / c.n_dot_v
-                             : 0.0);
-      for (int ch = 0; ch < 3; ++ch) value.push_back(s.value[3 * i + ch]);
+      t.diffuse.push_back(DiffuseCosine(c));
+      t.n_dot_h.push_back(c.n_dot_h);
+      t.fresnel_cosine.push_back(angle == FresnelAngle::kIncidence ? c.n_dot_l : c.v_dot_h);
+      t.geometry.push_back(lit ? BlinnG(c.n_dot_h, c.n_dot_l, c.n_dot_v, c.v_dot_h) / c.n_dot_v
+                               : 0.0);
+      for (int ch = 0; ch < 3; ++ch) t.value.push_back(s.value[3 * i + ch]);
     }
   }
-  const size_t n = diffuse.size();
-  if (n == 0) throw std::invalid_argument("every usable pixel is saturated");
+  return t;
+}
 
-  // Roughness log-spaced (ratio 1.12) over the range real materials take;
-  // eta from nearly index-matched to metal-like.
-  std::vector<double> m_grid;
-  for (int j = 0; j < 45; ++j) m_grid.push_back(0.01 * std::pow(150.0, j / 44.0));
-  const std::vector<double> ms = Grid(fixed[kParamM], m_grid);
-  const std::vector<double> etas =
-      Grid(fixed[kParamEta],
-           {1.05, 1.15, 1.3, 1.45, 1.6, 1.8, 2.0, 2.4, 3.0, 4.0, 5.5, 8.0, 12.0, 20.0, 40.0});
-
-  GridScanResult result;
-  result.pixels = n;
-  const Moments diffuse_moments = DiffuseMoments(diffuse, value);
-  std::vector<double> d_of_m(n);
-  auto fill_d = [&](double m) {
-    for (size_t i = 0; i < n; ++i) d_of_m[i] = BeckmannD(n_dot_h[i], m) * geometry[i];
-  };
-  // F per pixel for each eta of the grid, computed once.
-  std::vector<std::vector<double>> fresnel_table(etas.size(), std::vector<double>(n));
-  for (size_t j = 0; j < etas.size(); ++j) {
-    for (size_t i = 0; i < n; ++i)
-      fresnel_table[j][i] = FresnelDielectric(fresnel_cosine[i], etas[j]);
+// The squared error of the best linear part at each (m, eta) cell.
+class CellSolver {
+ public:
+  CellSolver(const ScanTables& t,
+             const std::vector<double>& etas,
+             const FixedParameters& fixed,
+             bool colored_specular)
+      : t_(t),
+        etas_(etas),
+        fixed_(fixed),
+        colored_(colored_specular),
+        diffuse_moments_(DiffuseMoments(t.diffuse, t.value)),
+        d_of_m_(t.size()),
+        fresnel_table_(etas.size(), std::vector<double>(t.size())) {
+    // F per pixel for each eta of the grid, computed once.
+    for (size_t j = 0; j < etas.size(); ++j) {
+      for (size_t i = 0; i < t.size(); ++i)
+        fresnel_table_[j][i] = FresnelDielectric(t.fresnel_cosine[i], etas[j]);
+    }
   }
-  // Squared error of the best linear part for eta index j and the current D table.
-  auto cell = [&](double m, size_t j, MaterialVector* params) {
-    (*params)[kParamM] = m;
-    (*params)[kParamEta] = etas[j];
-    ++result.cells;
-    const std::vector<double>& f = fresnel_table[j];
-    const Moments mo =
-        WithSpecular(diffuse_moments, diffuse, value, [&](size_t i) { return f[i] * d_of_m[i]; });
-    return SolveFromMoments(mo, fixed, colored_specular, params);
-  };
-  std::vector<std::vector<double>> sse(ms.size(), std::vector<double>(etas.size()));
+  // Tabulates D G / (n.v) at m for the cells that follow.
+  void SetRoughness(double m) {
+    m_ = m;
+    for (size_t i = 0; i < t_.size(); ++i)
+      d_of_m_[i] = BeckmannD(t_.n_dot_h[i], m) * t_.geometry[i];
+  }
+  // The cell (m, etas[j]): its squared error, its material in *params.
+  double Cell(size_t j, MaterialVector* params) {
+    (*params)[kParamM] = m_;
+    (*params)[kParamEta] = etas_[j];
+    ++cells_;
+    const std::vector<double>& f = fresnel_table_[j];
+    const Moments mo = WithSpecular(
+        diffuse_moments_, t_.diffuse, t_.value, [&](size_t i) { return f[i] * d_of_m_[i]; });
+    return SolveFromMoments(mo, fixed_, colored_, params);
+  }
+  int cells() const { return cells_; }
+
+ private:
+  const ScanTables& t_;
+  const std::vector<double>& etas_;
+  const FixedParameters& fixed_;
+  bool colored_;
+  Moments diffuse_moments_;
+  std::vector<double> d_of_m_;
+  std::vector<std::vector<double>> fresnel_table_;
+  double m_ = 0.0;
+  int cells_ = 0;
+};
+
+// The profile over eta: for each eta the best m on the grid, refined by a
+// parabola through its neighbours in log m (the m grid is too coarse for a
+// sharp highlight, and a wrong m makes the wrong eta look best).
+std::vector<std::pair<double, MaterialVector>> EtaProfile(CellSolver* solver,
+                                                          const std::vector<double>& ms,
+                                                          size_t num_etas) {
+  std::vector<std::vector<double>> sse(ms.size(), std::vector<double>(num_etas));
   MaterialVector scratch{};
   for (size_t a = 0; a < ms.size(); ++a) {
-    fill_d(ms[a]);
-    for (size_t j = 0; j < etas.size(); ++j) sse[a][j] = cell(ms[a], j, &scratch);
+    solver->SetRoughness(ms[a]);
+    for (size_t j = 0; j < num_etas; ++j) sse[a][j] = solver->Cell(j, &scratch);
   }
-
-  // The profile over eta: for each eta the best m on the grid, refined by a
-  // parabola through its neighbours in log m (the m grid is too coarse for a
-  // sharp highlight, and a wrong m makes the wrong eta look best).
-  std::vector<std::pair<double, MaterialVector>> profile(etas.size());
-  for (size_t j = 0; j < etas.size(); ++j) {
+  std::vector<std::pair<double, MaterialVector>> profile(num_etas);
+  for (size_t j = 0; j < num_etas; ++j) {
     profile[j].first = std::numeric_limits<double>::infinity();
     size_t best = 0;
     for (size_t a = 1; a < ms.size(); ++a)
@@ -266,12 +287,43 @@ GridScanResult InitializeByGridScan(const std::vector<PixelSamples>& samples,
       }
     }
     for (double m : m_candidates) {
-      fill_d(m);
+      solver->SetRoughness(m);
       MaterialVector params{};
-      const double e = cell(m, j, &params);
+      const double e = solver->Cell(j, &params);
       if (e < profile[j].first) profile[j] = {e, params};
     }
   }
+  return profile;
+}
+
+}  // namespace
+
+GridScanResult InitializeByGridScan(const std::vector<PixelSamples>& samples,
+                                    const FixedParameters& fixed,
+                                    FresnelAngle angle,
+                                    bool colored_specular) {
+  size_t total = 0;
+  for (const auto& s : samples) total += s.size();
+  if (total == 0) throw std::invalid_argument("no usable pixels to fit");
+  constexpr size_t kScanPixels = 40000;
+  const ScanTables tables = Tabulate(Subsample(samples, kScanPixels), angle);
+  if (tables.size() == 0) throw std::invalid_argument("every usable pixel is saturated");
+
+  // Roughness log-spaced (ratio 1.12) over the range real materials take;
+  // eta from nearly index-matched to metal-like.
+  std::vector<double> m_grid;
+  for (int j = 0; j < 45; ++j) m_grid.push_back(0.01 * std::pow(150.0, j / 44.0));
+  const std::vector<double> ms = Grid(fixed[kParamM], m_grid);
+  const std::vector<double> etas =
+      Grid(fixed[kParamEta],
+           {1.05, 1.15, 1.3, 1.45, 1.6, 1.8, 2.0, 2.4, 3.0, 4.0, 5.5, 8.0, 12.0, 20.0, 40.0});
+
+  GridScanResult result;
+  result.pixels = tables.size();
+  CellSolver solver(tables, etas, fixed, colored_specular);
+  const std::vector<std::pair<double, MaterialVector>> profile =
+      EtaProfile(&solver, ms, etas.size());
+  result.cells = solver.cells();
   // The profile over eta can have more than one basin (a broad highlight can
   // be matched by a moderate or by a metal-like eta): keep each local minimum
   // as a candidate start, best first.

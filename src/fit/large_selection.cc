@@ -1,3 +1,5 @@
+// Pixel selection for images beyond a million pixels: a subset for the start,
+// aggregated blocks for the solve (large_selection.h).
 #include "ctfit/fit/large_selection.h"
 
 #include <algorithm>

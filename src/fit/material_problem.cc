@@ -1,3 +1,5 @@
+// The Ceres problem of a fit: residual blocks over runs of pixels, bounds,
+// held slots and the solver's options (material_problem.h).
 #include "material_problem.h"
 
 #include <algorithm>
@@ -20,8 +22,8 @@ MaterialProblem::MaterialProblem(const std::vector<PixelSamples>& samples,
   for (const PixelSamples& s : samples) {
     for (size_t begin = 0; begin < s.size(); begin += settings.pixels_per_block) {
       const size_t end = std::min(s.size(), begin + settings.pixels_per_block);
-      // Given lights: the analytic-linear residual (same values, a third of
-      // the cost); fitted lights: autodiff over both blocks.
+      // Given lights: the analytic-linear residual (same values, cheaper);
+      // fitted lights: autodiff over both blocks.
       ceres::CostFunction* cost =
           fit_light ? PixelBlockResidual::Create(
                           &s, begin, end, settings.angle, parameterization, settings.loss, true)
@@ -64,7 +66,7 @@ ceres::Solver::Summary MaterialProblem::Solve(int max_iterations,
     // Each residual block touches one light: eliminate the lights first
     // (Schur complement), leaving the 9 x 9 material system. A dense
     // solver would form the whole (3 x pixels) x (9 + 3 x lights)
-    // Jacobian: 1.4 s per iteration on DiLiGenT's 24 images, 10x slower.
+    // Jacobian, which grows with every image.
     solver.linear_solver_type = ceres::DENSE_SCHUR;
     auto ordering = std::make_shared<ceres::ParameterBlockOrdering>();
     for (double* light : lights_) {

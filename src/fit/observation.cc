@@ -1,3 +1,4 @@
+// Checks of an observation, and its lights replaced by a fit's (observation.h).
 #include "ctfit/fit/observation.h"
 
 #include <stdexcept>
@@ -27,8 +28,7 @@ void Observation::Check() const {
 std::vector<Observation> ObservationsWithLights(const std::vector<Observation>& observations,
                                                 const std::vector<Eigen::Vector3d>& lights) {
   std::vector<Observation> out = observations;
-  for (size_t k = 0; k < out.size() && k < lights.size(); ++k)
-    out[k].light = lights[k].normalized();
+  for (size_t k = 0; k < out.size() && k < lights.size(); ++k) out[k].light = lights[k];
   return out;
 }
 

@@ -1,3 +1,5 @@
+// The optimiser's variables and their map to the model's slots, with the
+// map's Jacobian and bounds (parameterization.h).
 #include "ctfit/fit/parameterization.h"
 
 #include <ceres/jet.h>

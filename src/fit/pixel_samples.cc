@@ -1,3 +1,5 @@
+// The pixels a fit uses: selection inside the circle, saturation, footprints
+// and aggregation into blocks (pixel_samples.h).
 #include "ctfit/fit/pixel_samples.h"
 
 #include <algorithm>

@@ -1,3 +1,5 @@
+// How well a material predicts pictures it may not have been fitted to: its
+// residuals against held-out observations (prediction.h).
 #include "ctfit/fit/prediction.h"
 
 #include <cmath>

@@ -1,3 +1,5 @@
+// Whether a selection carries a signal: its spread, noise from second
+// differences and median level (signal_check.h).
 #include "signal_check.h"
 
 #include <algorithm>

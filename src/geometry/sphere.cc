@@ -1,3 +1,4 @@
+// The sphere's circle and the normals it implies at each pixel (sphere.h).
 #include "ctfit/geometry/sphere.h"
 
 #include <Eigen/Geometry>

@@ -1,3 +1,5 @@
+// The Cook-Torrance material: names, domains, its vector of model slots, and
+// its shading with doubles (material.h).
 #include "ctfit/material/material.h"
 
 #include <cmath>
@@ -11,24 +13,10 @@
 #include "ctfit/material/conventions.h"
 
 namespace ctfit {
-namespace {
-constexpr const char* kNames[kNumMaterialParameters] = {"m",
-                                                        "eta",
-                                                        "ks_r",
-                                                        "kd_r",
-                                                        "kd_g",
-                                                        "kd_b",
-                                                        "ambient_r",
-                                                        "ambient_g",
-                                                        "ambient_b",
-                                                        "ks_g",
-                                                        "ks_b"};
-}
-
 const char* MaterialParameterName(int index, bool colored_specular) {
   if (index < 0 || index >= kNumMaterialParameters) return "?";
   if (index == kParamKs && !colored_specular) return "ks";
-  return kNames[index];
+  return CookTorranceModel::Parameter(index).name;
 }
 
 std::vector<ParameterGroup> ParameterGroups(bool colored_specular) {
@@ -44,32 +32,14 @@ std::vector<ParameterGroup> ParameterGroups(bool colored_specular) {
 std::optional<int> MaterialParameterFromName(const std::string& name) {
   if (name == "ks") return int(kParamKs);
   for (int i = 0; i < kNumMaterialParameters; ++i) {
-    if (name == kNames[i]) return i;
+    if (name == CookTorranceModel::Parameter(i).name) return i;
   }
   return std::nullopt;
 }
 
-double MaterialLowerBound(int index) {
-  switch (index) {
-    case kParamM:
-      return kMinRoughness;
-    case kParamEta:
-      return kMinEta;
-    default:
-      return 0.0;
-  }
-}
+double MaterialLowerBound(int index) { return CookTorranceModel::Parameter(index).lower; }
 
-double MaterialUpperBound(int index) {
-  switch (index) {
-    case kParamM:
-      return kMaxRoughness;
-    case kParamEta:
-      return kMaxEta;
-    default:
-      return std::numeric_limits<double>::infinity();
-  }
-}
+double MaterialUpperBound(int index) { return CookTorranceModel::Parameter(index).upper; }
 
 MaterialVector Material::ToVector() const {
   return {m,
@@ -141,13 +111,17 @@ Eigen::Vector3d ShadeMaterial(const Material& material,
                               const Eigen::Vector3d& n,
                               const Eigen::Vector3d& l,
                               const Eigen::Vector3d& light_intensity) {
+  using Model = CookTorranceModel;
   const ShadingCosines<double> c = ComputeShadingCosines<double>(n, l, kViewDirection);
-  const double s = CookTorranceS(c, material.m, material.eta, material.fresnel_angle);
-  const double diffuse = DiffuseCosine(c);
+  const MaterialVector p = material.ToVector();
+  const std::array<double, Model::kNumBasis> basis =
+      Model::Basis(c, p.data(), material.fresnel_angle);
   Eigen::Vector3d out;
   for (int ch = 0; ch < 3; ++ch) {
-    out[ch] = CookTorranceChannel(
-        diffuse, s, material.ks[ch], material.kd[ch], material.ambient[ch], light_intensity[ch]);
+    // The light's intensity scales the specular term: ks Is S.
+    MaterialVector lit = p;
+    lit[KsParameter(ch)] = material.ks[ch] * light_intensity[ch];
+    out[ch] = ModelChannel<Model>(basis, lit.data(), ch, true);
   }
   return out;
 }

@@ -1,3 +1,5 @@
+// Rendering a sphere of a material under one light with the model's own
+// templates, supersampled per pixel (render_sphere.h).
 #include "ctfit/render/render_sphere.h"
 
 #include <cmath>

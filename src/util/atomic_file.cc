@@ -1,3 +1,5 @@
+// Outputs written to a temporary file and renamed, so that no reader sees a
+// half-written file (atomic_file.h).
 #include "ctfit/util/atomic_file.h"
 
 #include <unistd.h>

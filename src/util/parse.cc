@@ -1,3 +1,5 @@
+// Parsing of numbers and vectors from the command line, with one-line errors
+// (parse.h).
 #include "ctfit/util/parse.h"
 
 #include <cctype>

@@ -1,3 +1,4 @@
+// Light and intensity files: one vector per line (vectors_file.h).
 #include "ctfit/util/vectors_file.h"
 
 #include <cmath>

@@ -5,9 +5,9 @@
 // residual variance and maps it to the material parameters.
 //
 // Why not ceres::Covariance: in Ceres 2.1 its DENSE_SVD algorithm takes a
-// dense SVD of the whole (3 x pixels) x 9 Jacobian, which took 0.63 s of a
-// 1.1 s fit of a 512^2 image (SPARSE_QR: 1.4 s); J^T J is 9 x 9 and holds the
-// same information. J comes from the problem's own autodiff cost functions.
+// dense SVD of the whole (3 x pixels) x 9 Jacobian, costly next to the fit
+// itself (bench/), while J^T J is 9 x 9 and holds the same information. J comes from the problem's
+// own autodiff cost functions.
 //
 // Fitted light directions (--fit-light) are further parameter blocks on the
 // unit sphere. They enter J^T J in their 2-dimensional tangent space (the

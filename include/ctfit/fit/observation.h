@@ -38,7 +38,7 @@ struct Observation {
 };
 
 // The observations with each one's light replaced by lights[k] (the fitted
-// lights of a FitResult; normalised). Where lights is shorter, the rest keep
+// lights of a FitResult, unit vectors). Where lights is shorter, the rest keep
 // their own. The one place a fit's lights go back into its observations.
 std::vector<Observation> ObservationsWithLights(const std::vector<Observation>& observations,
                                                 const std::vector<Eigen::Vector3d>& lights);

@@ -48,21 +48,36 @@ class Parameterization {
   void ToMaterial(const T* x, T* p) const {
     // With scalar ks, x has kNumScalarKsVariables entries only.
     for (int i = 0; i < NumVariables(); ++i) p[i] = x[i];
-    if (eta_as_r_) p[kParamEta] = (T(1.0) + x[kParamEta]) / (T(1.0) - x[kParamEta]);
+    p[kParamEta] = EtaFromSlot(x[kParamEta]);
+    const T scale = SpecularScale(p[kParamEta]);
     if (ks_as_amplitude_) {
-      const T inverse_f = T(1.0) / FresnelDielectric(T(reference_cosine_), p[kParamEta]);
       for (int c = 0; c < (colored_specular_ ? 3 : 1); ++c)
-        p[KsParameter(c)] = x[KsParameter(c)] * inverse_f;
+        p[KsParameter(c)] = x[KsParameter(c)] * scale;
     }
     if (!colored_specular_) p[kParamKsG] = p[kParamKsB] = p[kParamKs];
+  }
+
+  // eta from its slot's variable: (1 + r)/(1 - r), or the slot itself where
+  // eta is held.
+  template <typename T>
+  T EtaFromSlot(const T& slot) const {
+    return eta_as_r_ ? (T(1.0) + slot) / (T(1.0) - slot) : slot;
+  }
+  // ks_c / A_c = 1/F(c_ref, eta) where the ks slots carry the amplitude, else 1.
+  template <typename T>
+  T SpecularScale(const T& eta) const {
+    return ks_as_amplitude_ ? T(1.0) / FresnelDielectric(T(reference_cosine_), eta) : T(1.0);
   }
 
   // The variable slot that carries channel c's specular weight.
   int KsSlot(int channel) const { return colored_specular_ ? KsParameter(channel) : kParamKs; }
   // The optimiser's variables: the first NumVariables() material slots (the
   // ks_g and ks_b slots only with per-channel ks).
+  // The two sizes of the variable block, for the cost functions' templates.
+  static constexpr int kScalarKsVariables = kNumScalarKsVariables;
+  static constexpr int kPerChannelKsVariables = kNumMaterialParameters;
   int NumVariables() const {
-    return colored_specular_ ? kNumMaterialParameters : kNumScalarKsVariables;
+    return colored_specular_ ? kPerChannelKsVariables : kScalarKsVariables;
   }
 
   MaterialVector ToMaterial(const MaterialVector& x) const;

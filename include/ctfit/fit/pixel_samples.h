@@ -37,10 +37,10 @@ struct PixelSelection {
   // What the pixels measure. With kArea, where the shading curves within a
   // pixel (a sharp highlight, the rim of a small sphere, the terminator's
   // kink) the value at its centre is not its mean, and fitting centre
-  // samples biases the result (ks 14% and eta 2% off for m 0.08 on a 102 px
-  // sphere). Such pixels are predicted as the mean of k x k sub-samples at
-  // (col + (i + 0.5)/k, row + (j + 0.5)/k). With kPoint every pixel is
-  // predicted by its centre sample.
+  // samples biases the result (ks and eta, for a sharp highlight on a small
+  // sphere; tests/fit/footprint_test.cc). Such pixels are predicted as the mean of k x k
+  // sub-samples at (col + (i + 0.5)/k, row + (j + 0.5)/k). With kPoint every pixel is predicted by
+  // its centre sample.
   PixelFootprint footprint = PixelFootprint::kArea;
   // An area pixel's prediction is meant to be within footprint_tolerance of
   // its value. A pixel is integrated when, at the starting material, the

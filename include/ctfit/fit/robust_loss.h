@@ -1,5 +1,5 @@
 #pragma once
-// Robust losses for speckle, dust and interreflections (--loss, issue 4).
+// Robust losses for speckle, dust and interreflections (--loss).
 //
 // Ceres applies a LossFunction to a whole residual block, and ctfit's blocks
 // hold a few hundred pixels (pixel_block_residual.h), so a Ceres loss would

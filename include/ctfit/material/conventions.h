@@ -4,11 +4,11 @@
 
 #include <string>
 
-#include "ctfit/brdf/cook_torrance.h"
+#include "ctfit/brdf/cook_torrance_model.h"
 
 namespace ctfit {
 
-inline constexpr const char* kModelName = "cook-torrance";
+inline constexpr const char* kModelName = CookTorranceModel::kName;
 inline constexpr const char* kDistributionName = "beckmann";
 inline constexpr const char* kGeometryTermName = "blinn";
 inline constexpr const char* kFresnelName = "dielectric-exact";

@@ -1,5 +1,6 @@
 #pragma once
-// A Cook-Torrance material: the parameters ctfit fits and renders.
+// A Cook-Torrance material: the parameters ctfit fits and renders, by name,
+// and their vector in the slots of CookTorranceModel (brdf/cook_torrance_model.h).
 
 #include <Eigen/Core>
 #include <array>
@@ -7,34 +8,9 @@
 #include <string>
 #include <vector>
 
-#include "ctfit/brdf/cook_torrance.h"
+#include "ctfit/brdf/cook_torrance_model.h"
 
 namespace ctfit {
-
-// Offsets into the material parameter block the fitter optimises.
-enum MaterialParameter : int {
-  kParamM = 0,  // RMS slope m, unitless
-  kParamEta,    // relative refractive index eta
-  kParamKs,     // specular weight ks, red (or the one scalar for all channels)
-  kParamKdR,    // diffuse weight kd, red; green and blue follow
-  kParamKdG,
-  kParamKdB,
-  kParamAmbientR,  // ambient term, red; green and blue follow
-  kParamAmbientG,
-  kParamAmbientB,
-  // ks, green and blue, for per-channel ks (--colored-specular). Last, so the
-  // first kNumScalarKsVariables slots are the whole problem with scalar ks
-  // (the default), whose ks_g and ks_b are copies of ks_r (parameterization.h).
-  kParamKsG,
-  kParamKsB,
-  kNumMaterialParameters,
-};
-inline constexpr int kNumScalarKsVariables = kParamKsG;
-
-// The slot of channel c's ks (0 red, 1 green, 2 blue).
-inline constexpr int KsParameter(int channel) {
-  return channel == 0 ? kParamKs : kParamKsG + channel - 1;
-}
 
 using MaterialVector = std::array<double, kNumMaterialParameters>;
 
@@ -59,11 +35,7 @@ struct ParameterGroup {
 };
 std::vector<ParameterGroup> ParameterGroups(bool colored_specular);
 
-// Bounds the fitter keeps parameters within (issue 2 / docs/material-json.md).
-inline constexpr double kMinRoughness = 0.005;
-inline constexpr double kMaxRoughness = 2.0;
-inline constexpr double kMinEta = 1.01;
-inline constexpr double kMaxEta = 100.0;
+// The model's domains (CookTorranceModel::Parameter).
 double MaterialLowerBound(int index);
 double MaterialUpperBound(int index);  // +inf where unbounded
 

@@ -1,0 +1,82 @@
+#pragma once
+// The per-pixel terms of a fit, written once for both residuals (the autodiff
+// reference in pixel_block_residual.h and its analytic-linear twin in
+// fast_pixel_block_residual.h): a model's basis averaged over the pixel's
+// footprint, and the residual's censoring, robust loss and weight.
+
+#include <array>
+#include <cmath>
+
+#include "ctfit/brdf/cook_torrance.h"
+#include "ctfit/fit/pixel_samples.h"
+#include "ctfit/fit/robust_loss.h"
+
+namespace ctfit {
+
+// The model's basis terms for sample i of s: the mean over its footprint's
+// sub-samples where it has one (pixel_samples.h), else at its own normal.
+// sub(j) and pixel(i) give the ShadingCosines<T> of sub-sample j and sample i
+// (from the given light's precomputed cosines, or a fitted light's). For an
+// aggregated block under a fitted light, pixel(i)'s normal is its members'
+// mean direction: the terms linear in the normal are scaled by the mean
+// normal's length, which makes them the members' mean (given lights store
+// that mean already).
+template <typename Model, typename T, typename Sub, typename Pixel>
+std::array<T, Model::kNumBasis> AveragedBasis(const PixelSamples& s,
+                                              size_t i,
+                                              const T* p,
+                                              const typename Model::Settings& settings,
+                                              const Sub& sub,
+                                              const Pixel& pixel,
+                                              bool rescale_mean_normal) {
+  std::array<T, Model::kNumBasis> basis;
+  if (s.HasFootprint(i)) {
+    basis.fill(T(0.0));
+    const uint32_t first = s.footprint_begin[i], last = s.footprint_begin[i + 1];
+    for (uint32_t j = first; j < last; ++j) {
+      const std::array<T, Model::kNumBasis> b = Model::Basis(sub(j), p, settings);
+      for (int k = 0; k < Model::kNumBasis; ++k) basis[k] += b[k];
+    }
+    const T inverse_count(1.0 / double(last - first));
+    for (T& b : basis) b *= inverse_count;
+    return basis;
+  }
+  basis = Model::Basis(pixel(i), p, settings);
+  if (rescale_mean_normal && !s.mean_normal_length.empty()) {
+    for (int k = 0; k < Model::kNumBasis; ++k) {
+      if (Model::LinearInNormal(k)) basis[k] *= T(double(s.mean_normal_length[i]));
+    }
+  }
+  return basis;
+}
+
+// The cosines of sample i (or sub-sample j) under the given light, from the
+// values PixelSamples precomputed.
+template <typename T>
+ShadingCosines<T> GivenLightCosines(const PixelSamples& s, size_t i, const T& v_dot_h) {
+  return {T(s.n_dot_l[i]), T(s.nz[i]), T(s.n_dot_h[i]), v_dot_h};
+}
+template <typename T>
+ShadingCosines<T> GivenLightSubCosines(const PixelSamples& s, size_t j, const T& v_dot_h) {
+  return {T(s.sub_n_dot_l[j]), T(s.sub_nz[j]), T(s.sub_n_dot_h[j]), v_dot_h};
+}
+
+// The residual of one channel, prediction - value, as the cost sees it. A
+// saturated (censored) pixel only says the truth is not darker than its
+// value: a prediction above it costs nothing (a one-sided residual). Then the
+// robust loss's transform and the sample's weight sqrt(w) (an aggregated
+// block counts its pixels). With T = ceres::Jet<double, 1> seeded with
+// derivative 1, the result's derivative is d(residual)/d(prediction).
+template <typename T>
+T FinishResidual(T residual, bool censored, const RobustLoss& loss, double scale) {
+  using std::fmin;
+  if (censored) residual = fmin(residual, T(0.0));
+  return (loss.kind == LossKind::kNone ? residual : loss.Apply(residual)) * scale;
+}
+
+// sqrt of sample i's weight (1 for unweighted samples).
+inline double ResidualScale(const PixelSamples& s, size_t i) {
+  return s.weight.empty() ? 1.0 : std::sqrt(double(s.weight[i]));
+}
+
+}  // namespace ctfit

@@ -1,0 +1,118 @@
+// The fit's start (fit_state.h): candidate materials from a grid scan (or the
+// given start), each polished on a subsample, the best kept; with fitted
+// lights, scanned again under the polished lights until they settle.
+#include <algorithm>
+#include <limits>
+
+#include "ctfit/fit/initialize.h"
+#include "ctfit/geometry/sphere.h"
+#include "fit_state.h"
+
+namespace ctfit::fit_internal {
+namespace {
+
+// The candidates: the given start, or the scan's best basins; held values
+// set and every slot within its bounds.
+void CandidateStarts(FitState* st, const std::optional<Material>& initial) {
+  st->starts.clear();
+  if (initial) {
+    st->starts.push_back(initial->ToVector());
+  } else {
+    const GridScanResult scan =
+        InitializeByGridScan(st->samples, st->fixed, st->options.fresnel_angle, st->colored);
+    st->result.grid_cells += scan.cells;
+    constexpr size_t kMaxStarts = 3;
+    for (size_t k = 0; k < std::min(kMaxStarts, scan.candidates.size()); ++k) {
+      st->starts.push_back(scan.candidates[k].second);
+    }
+  }
+  for (MaterialVector& start : st->starts) {
+    for (int i = 0; i < kNumMaterialParameters; ++i) {
+      if (st->fixed[i]) start[i] = *st->fixed[i];
+      start[i] = std::min(std::max(start[i], MaterialLowerBound(i)), MaterialUpperBound(i));
+    }
+    if (!st->colored) start[kParamKsG] = start[kParamKsB] = start[kParamKs];
+  }
+}
+
+// Polishes each candidate (and the lights with it, where fitted) on a
+// subsample and keeps the best; returns how far the lights moved, degrees.
+double PolishStarts(FitState* st) {
+  constexpr size_t kPolishPixels = 8000;
+  const std::vector<PixelSamples> polish_samples = Subsample(st->samples, kPolishPixels);
+  double best_cost = std::numeric_limits<double>::infinity();
+  const std::vector<Eigen::Vector3d> initial_lights = st->lights;
+  size_t polish_residuals = 0;
+  for (const PixelSamples& p : polish_samples) polish_residuals += 3 * p.size();
+  st->polish_pixels = polish_residuals / 3;
+  for (size_t k = 0; k < st->starts.size(); ++k) {
+    MaterialVector x = st->parameterization.FromMaterial(st->starts[k]);
+    std::vector<Eigen::Vector3d> candidate_lights = initial_lights;
+    MaterialProblem polish(polish_samples,
+                           st->parameterization,
+                           st->held_always,
+                           st->settings,
+                           x.data(),
+                           st->LightBlocks(&candidate_lights));
+    const ceres::Solver::Summary summary = polish.Solve(50, nullptr);
+    st->polished_cost[k] = summary.final_cost;
+    const MaterialVector polished = st->parameterization.ToMaterial(x);
+    if (summary.final_cost < best_cost) {
+      best_cost = summary.final_cost;
+      st->best_start = k;
+      for (size_t o = 0; o < st->lights.size(); ++o)
+        st->lights[o] = candidate_lights[o].normalized();
+      st->polish_variance =
+          2.0 * summary.final_cost /
+          std::max(1.0, double(polish_residuals) - double(kNumMaterialParameters));
+    }
+    st->starts[k] = polished;
+  }
+  double moved_deg = 0.0;
+  for (size_t o = 0; o < st->lights.size(); ++o) {
+    moved_deg = std::max(moved_deg, AngleBetweenDegrees(st->lights[o], initial_lights[o]));
+  }
+  return moved_deg;
+}
+
+}  // namespace
+
+void FindStart(FitState* st) {
+  // With fitted lights the grid scan sees the pixels under the starting
+  // lights, which may be degrees off (a broad lobe's highlight is not where
+  // n = h exactly); a scan under wrong lights can pick the wrong eta basin.
+  // So scan, polish material and lights together, and scan again under the
+  // polished lights until they stop moving.
+  const std::optional<Material> initial = st->round.start ? st->round.start : st->options.initial;
+  const int passes = st->options.fit_light && !initial ? 3 : 1;
+  FitResult::Timing& timing = st->result.timing;
+  for (int pass = 0; pass < passes; ++pass) {
+    if (pass > 0) {
+      ReselectSamples(st);
+      st->Lap(&timing.select);
+      st->parameterization = Parameterization(
+          st->samples.front().v_dot_h, !st->fixed[kParamEta], st->ks_free, st->colored);
+    }
+    CandidateStarts(st, initial);
+    st->Lap(&timing.scan);
+    // Several basins (or lights to settle, or the eta decision, which is
+    // taken at a polished start): polish each candidate on a subsample and
+    // keep the best; the solve at full resolution starts from it.
+    st->best_start = 0;
+    double moved_deg = 0.0;
+    st->polished_cost.assign(st->starts.size(), std::numeric_limits<double>::infinity());
+    if (st->starts.size() > 1 || st->options.fit_light || st->decide_eta) {
+      moved_deg = PolishStarts(st);
+    }
+    st->Lap(&timing.polish);
+    constexpr double kSettledDegrees = 0.05;
+    if (moved_deg < kSettledDegrees) break;
+  }
+  // Under the polished lights (a large selection: when it aggregates).
+  if (st->options.fit_light && !st->large) ReselectSamples(st);
+  st->Lap(&timing.select);
+  st->result.pixels = st->total;
+  st->result.start = st->starts[st->best_start];
+}
+
+}  // namespace ctfit::fit_internal

@@ -3,8 +3,8 @@
 //
 // A 24 MP photo needs arrays of hundreds of megabytes, and on virtual
 // machines a page fault per 4 KiB page made first touches the slowest part
-// of such a fit; 2 MiB pages take a fault each per 512 of them. Where the kernel's THP mode is "madvise" (Debian's
-// default) a region must ask for them: reserve, advise, then fill.
+// of such a fit; 2 MiB pages take a fault each per 512 of them. Where the kernel's THP mode is
+// "madvise" (Debian's default) a region must ask for them: reserve, advise, then fill.
 
 #include <sys/mman.h>
 

@@ -37,14 +37,26 @@ ctfit_library(report
 ctfit_library(export
   SOURCES export/conversion.cc export/writers.cc
   PUBLIC ctfit_material Ceres::ceres PRIVATE nlohmann_json::nlohmann_json)
+# The export conversions a fit result lists: added to the export library
+# here, so that its line stays as it is.
+target_sources(ctfit_export PRIVATE export/export_conversions.cc)
+# JSON: a material's document in material/, and the documents that embed it
+# beside what they serialise (fit results, render truth).
 ctfit_library(material_json
   SOURCES material/material_json.cc
-  PUBLIC ctfit_fit ctfit_render ctfit_export PRIVATE nlohmann_json::nlohmann_json)
+  PUBLIC ctfit_material PRIVATE nlohmann_json::nlohmann_json)
+ctfit_library(fit_json
+  SOURCES fit/fit_result_json.cc
+  PUBLIC ctfit_fit ctfit_export ctfit_material_json PRIVATE nlohmann_json::nlohmann_json)
+ctfit_library(render_json
+  SOURCES render/render_truth_json.cc
+  PUBLIC ctfit_render ctfit_material_json PRIVATE nlohmann_json::nlohmann_json)
 
 # Everything, for applications.
 add_library(ctfit INTERFACE)
 target_link_libraries(ctfit INTERFACE ctfit_brdf ctfit_util ctfit_geometry ctfit_image
-  ctfit_material ctfit_render ctfit_fit ctfit_detect ctfit_report ctfit_export ctfit_material_json)
+  ctfit_material ctfit_render ctfit_fit ctfit_detect ctfit_report ctfit_export ctfit_material_json
+  ctfit_fit_json ctfit_render_json)
 add_library(ctfit::ctfit ALIAS ctfit)
 
 add_executable(ctfit_cli cli/main.cc cli/cli_common.cc cli/render_command.cc cli/fit_command.cc
@@ -58,7 +70,8 @@ target_link_libraries(ctfit_cli PRIVATE ctfit ctfit_warnings CLI11::CLI11 glog::
 include(GNUInstallDirs)
 include(CMakePackageConfigHelpers)
 set(CTFIT_INSTALLED_TARGETS ctfit_brdf ctfit_util ctfit_geometry ctfit_image ctfit_material ctfit_render ctfit_fit
-  ctfit_detect ctfit_report ctfit_export ctfit_material_json ctfit ctfit_warnings)
+  ctfit_detect ctfit_report ctfit_export ctfit_material_json ctfit_fit_json ctfit_render_json
+  ctfit ctfit_warnings)
 foreach(t ${CTFIT_INSTALLED_TARGETS})
   string(REPLACE "ctfit_" "" short ${t})
   if(NOT t STREQUAL "ctfit")

@@ -10,11 +10,12 @@
 #include "cli_common.h"
 #include "ctfit/detect/light_estimate.h"
 #include "ctfit/detect/sphere_detector.h"
+#include "ctfit/export/export_conversions.h"
 #include "ctfit/fit/fit_material.h"
+#include "ctfit/fit/fit_result_json.h"
 #include "ctfit/fit/fit_summary.h"
 #include "ctfit/image/image_io.h"
 #include "ctfit/material/conventions.h"
-#include "ctfit/material/material_json.h"
 #include "ctfit/report/fit_report.h"
 #include "ctfit/util/atomic_file.h"
 #include "ctfit/util/parse.h"
@@ -308,7 +309,7 @@ int Run(const FitArgs& a) {
   if (a.fit_light) Log("fit", LightsSummary(observations, result));
   std::string text;
   try {
-    text = FitResultJson(result, observations, options);
+    text = FitResultJson(result, observations, options, ConvertForExports(result.material));
   } catch (const std::runtime_error& e) {
     throw FitFailure(capture.images.front() + ": " + e.what());
   }

@@ -9,6 +9,7 @@
 #include "ctfit/material/conventions.h"
 #include "ctfit/material/material_json.h"
 #include "ctfit/render/render_sphere.h"
+#include "ctfit/render/render_truth_json.h"
 #include "ctfit/util/atomic_file.h"
 #include "ctfit/util/parse.h"
 

@@ -8,7 +8,9 @@
 #include <nlohmann/json.hpp>
 
 #include "../support/test_scenes.h"
+#include "ctfit/export/export_conversions.h"
 #include "ctfit/fit/fit_material.h"
+#include "ctfit/fit/fit_result_json.h"
 #include "ctfit/fit/initialize.h"
 #include "ctfit/geometry/sphere.h"
 #include "ctfit/material/material_json.h"
@@ -153,7 +155,8 @@ TEST(ColoredSpecular, JsonSaysPerChannelAndReadsBack) {
   FitOptions options = Colored();
   options.fixed[kParamEta] = 4.0;
   const FitResult r = FitMaterial({obs}, options);
-  const auto j = nlohmann::json::parse(FitResultJson(r, {obs}, options));
+  const auto j =
+      nlohmann::json::parse(FitResultJson(r, {obs}, options, ConvertForExports(r.material)));
   EXPECT_EQ(j["model"]["specular_color"], "per-channel");
   ASSERT_TRUE(j["parameters"]["ks"].is_array());
   EXPECT_NEAR(j["parameters"]["ks"][2].get<double>(), 0.25, 1e-4);
@@ -161,7 +164,8 @@ TEST(ColoredSpecular, JsonSaysPerChannelAndReadsBack) {
   EXPECT_EQ(j["correlation"]["order"].size(), 11u);
   EXPECT_EQ(j["correlation"]["order"][3], "ks_g");
   EXPECT_EQ(j["fixed"][0], "eta");
-  const Material back = ParseMaterialJson(FitResultJson(r, {obs}, options), "memory");
+  const Material back =
+      ParseMaterialJson(FitResultJson(r, {obs}, options, ConvertForExports(r.material)), "memory");
   EXPECT_TRUE(back.colored_specular);
   EXPECT_EQ(back.ks, r.material.ks);
 
@@ -171,13 +175,16 @@ TEST(ColoredSpecular, JsonSaysPerChannelAndReadsBack) {
   const Material plastic = testing::MakeMaterial(0.25, 1.6, 0.4, {0.5, 0.3, 0.2});
   const Observation p = testing::RenderObservation(plastic, Scene({0.3, 0.4, 1.0}));
   const FitResult s = FitMaterial({p}, scalar);
-  const auto k = nlohmann::json::parse(FitResultJson(s, {p}, scalar));
+  const auto k =
+      nlohmann::json::parse(FitResultJson(s, {p}, scalar, ConvertForExports(s.material)));
   EXPECT_EQ(k["model"]["specular_color"], "scalar");
   EXPECT_TRUE(k["parameters"]["ks"].is_number());
   EXPECT_TRUE(k["uncertainty"]["ks"].is_number());
   EXPECT_EQ(k["correlation"]["order"].size(), 9u);
   EXPECT_EQ(k["correlation"]["order"][2], "ks");
-  EXPECT_FALSE(ParseMaterialJson(FitResultJson(s, {p}, scalar), "memory").colored_specular);
+  EXPECT_FALSE(
+      ParseMaterialJson(FitResultJson(s, {p}, scalar, ConvertForExports(s.material)), "memory")
+          .colored_specular);
 }
 
 }  // namespace

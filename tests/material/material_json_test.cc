@@ -5,6 +5,7 @@
 #include <nlohmann/json.hpp>
 
 #include "ctfit/material/conventions.h"
+#include "ctfit/render/render_truth_json.h"
 
 namespace ctfit {
 namespace {

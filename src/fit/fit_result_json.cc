@@ -1,0 +1,282 @@
+// The fit-result JSON: the material document with the fit's uncertainty,
+// verdicts, diagnostics and inputs, key by key as docs/material-json.md
+// documents them.
+#include "ctfit/fit/fit_result_json.h"
+
+#include <cmath>
+#include <fstream>
+#include <nlohmann/json.hpp>
+
+#include "ctfit/material/conventions.h"
+#include "ctfit/material/material_json_blocks.h"
+
+namespace ctfit {
+namespace {
+using json = nlohmann::ordered_json;
+
+// Converted values for people who paste numbers by hand (export/conversion.h,
+// docs/conventions.md "Exports"): the exact constant factors, and each target
+// model's fitted parameters with the mismatch that remains.
+json ExportsBlock(const Material& m, const ExportConversions& exports) {
+  json out;
+  out["exact"] = {{"albedo", JsonVector(M_PI * m.kd)},
+                  {"specular_scale", KsJson(4.0 * M_PI * m.ks, m.colored_specular)},
+                  {"F0", FresnelNormalIncidence(m.eta)},
+                  {"ior", m.eta},
+                  {"beckmann_alpha", m.m},
+                  {"note",
+                   "f = kd + ks F D G/((n.l)(n.v)) is rho/pi + k F D_n G/(4 (n.l)(n.v)) with "
+                   "albedo rho = pi kd, "
+                   "k = 4 pi ks, D_n = D/pi the normalized Beckmann distribution of alpha = m"}};
+  const std::tuple<const char*, TargetModel, const TargetParameters&> targets[] = {
+      {"gltf", TargetModel::kGltf, exports.gltf},
+      {"standard_surface", TargetModel::kStandardSurface, exports.standard_surface},
+      {"mitsuba_roughplastic", TargetModel::kRoughPlastic, exports.rough_plastic}};
+  for (const auto& [key, target, p] : targets) {
+    out[key] = {{"model", TargetModelName(target)},
+                {"alpha", p.alpha},
+                {"roughness", p.roughness},
+                {"ior", p.ior},
+                {"F0", p.f0},
+                {"specular", p.specular},
+                {"albedo", JsonVector(p.albedo)},
+                {"mismatch", p.mismatch}};
+  }
+  return out;
+}
+
+// Parameter names grouped as the JSON writes them (kd and ambient as RGB).
+json PerParameter(const MaterialVector& v, bool colored_specular) {
+  return {{"m", v[kParamM]},
+          {"eta", v[kParamEta]},
+          {"ks", KsJson({v[kParamKs], v[kParamKsG], v[kParamKsB]}, colored_specular)},
+          {"kd", {v[kParamKdR], v[kParamKdG], v[kParamKdB]}},
+          {"ambient", {v[kParamAmbientR], v[kParamAmbientG], v[kParamAmbientB]}}};
+}
+
+json Correlation(const FitResult& r, bool colored) {
+  // In reading order, m, eta, ks (r, g, b), kd, ambient; with scalar ks
+  // the tied ks_g, ks_b slots are left out (copies of ks's row).
+  std::vector<int> order = {kParamM, kParamEta, kParamKs};
+  if (colored) order.insert(order.end(), {kParamKsG, kParamKsB});
+  for (int i = kParamKdR; i <= kParamAmbientB; ++i) order.push_back(i);
+  json corr;
+  corr["order"] = json::array();
+  for (int i : order) corr["order"].push_back(MaterialParameterName(i, colored));
+  corr["matrix"] = json::array();
+  for (int i : order) {
+    json row = json::array();
+    for (int k : order) row.push_back(r.correlation(i, k));
+    corr["matrix"].push_back(row);
+  }
+  return corr;
+}
+
+json Determined(const FitResult& r, bool colored) {
+  const json specular =
+      colored ? JsonVector(r.specular_reflectance) : json(r.specular_reflectance[0]);
+  const json specular_sigma =
+      colored ? JsonVector(r.specular_reflectance_sigma) : json(r.specular_reflectance_sigma[0]);
+  return {{"specular_reflectance",
+           {{"value", specular},
+            {"sigma", r.covariance_ok ? specular_sigma : json(nullptr)},
+            {"fresnel_cosine", r.reference_cosine},
+            {"meaning",
+             "ks F(c, eta) at the highlight's peak of the first image (c = v.h, where n = h): the "
+             "specular reflectance the pixels determine even where eta is not"}}}};
+}
+
+// The verdicts keyed like `parameters`: a string per parameter, or per
+// channel [r, g, b] where the channels' verdicts differ.
+json StatusBlock(const FitResult& r, bool colored) {
+  auto group = [&](std::vector<int> slots) -> json {
+    bool same = true;
+    for (int i : slots) same = same && r.status[i] == r.status[slots[0]];
+    if (same) return ParameterStatusName(r.status[slots[0]]);
+    json a = json::array();
+    for (int i : slots) a.push_back(ParameterStatusName(r.status[i]));
+    return a;
+  };
+  json out = json::object();
+  for (const ParameterGroup& g : ParameterGroups(colored)) out[g.name] = group(g.slots);
+  return out;
+}
+
+json EtaDecision(const FitResult& r) {
+  if (!r.eta_decision.tested) return nullptr;
+  json out = {
+      {"determined", r.eta_decision.determined},
+      {"sigma_r",
+       std::isfinite(r.eta_decision.sigma_r) ? json(r.eta_decision.sigma_r) : json(nullptr)},
+      {"chi2_eta_1.2", r.eta_decision.chi2_low},
+      {"chi2_eta_3", r.eta_decision.chi2_high},
+      {"threshold", r.eta_decision.threshold},
+      {"rule",
+       "at the polished start, linearized with noise and geometry: eta is determined when "
+       "chi2 of eta 1.2 or of eta 3 exceeds the threshold (r = (eta-1)/(eta+1)); else eta "
+       "is held at the prior"}};
+  if (!r.eta_decision.determined) out["prior"] = r.eta_prior;
+  return out;
+}
+
+json UncertaintyParts(const FitResult& r, bool colored) {
+  return {{"noise", PerParameter(r.sigma_noise, colored)},
+          {"geometry", PerParameter(r.sigma_geometry, colored)},
+          {"circle_sigma_px", r.circle_sigma_px},
+          {"light_sigma_deg", r.light_sigma_deg_used},
+          {"rule",
+           "sigma^2 = noise^2 + geometry^2: pixel noise scaled by the residual variance, plus the "
+           "circle's and given lights' uncertainty carried through the fit's Jacobian"}};
+}
+
+json Aggregation(const FitResult& r) {
+  return {{"block", r.aggregation},
+          {"blocks", r.aggregated_blocks},
+          {"samples", r.samples},
+          {"rule",
+           "above max_full_resolution_pixels, k x k blocks of smooth shading are averaged into one "
+           "sample "
+           "weighted by k^2; the highlight and the terminator stay at full resolution"}};
+}
+
+json Highlight(const FitResult& r) {
+  return {{"core_pixels", r.highlight_pixels},
+          {"core_saturated", r.highlight_saturated},
+          {"width_px", r.highlight_width_px},
+          {"rule",
+           "core: tan(angle(n, h)) < m, where D is within 1/e of its peak; width about 2 m r h_z"}};
+}
+
+json Footprint(const FitResult& r, const PixelSelection& selection) {
+  return {{"mode", PixelFootprintName(selection.footprint)},
+          {"samples_per_side", selection.footprint_samples},
+          {"max_samples_per_side", selection.footprint_max_samples},
+          {"pixels_integrated", r.footprint_pixels},
+          {"rule",
+           "area: pixels whose centre value differs from their mean by more than the tolerance at "
+           "the start, and the terminator's, are predicted by k x k sub-samples, k from "
+           "samples_per_side up to max_samples_per_side as their curvature needs; point: centre "
+           "samples only"},
+          {"tolerance", r.footprint_tolerance},
+          {"tolerance_rule",
+           "the selection's (2e-5 of the value), raised to a hundredth of the pixel noise over the "
+           "median value, at most 1e-4, where noise hides the difference"}};
+}
+
+json FitBlock(const FitResult& r, const FitOptions& options, bool colored) {
+  return {{"status", StatusBlock(r, colored)},
+          {"converged", r.converged},
+          {"eta_decision", EtaDecision(r)},
+          {"eta_roots", r.eta_roots},
+          {"uncertainty_parts", UncertaintyParts(r, colored)},
+          {"rmse", r.rmse},
+          {"pixels", r.pixels},
+          {"saturated_pixels", r.saturated_pixels},
+          {"specular_fraction", r.specular_fraction},
+          {"aggregation", Aggregation(r)},
+          {"highlight", Highlight(r)},
+          {"iterations", r.iterations},
+          {"circle_rounds", r.circle_rounds},
+          {"termination", r.termination},
+          {"initial_cost", r.initial_cost},
+          {"final_cost", r.final_cost},
+          {"start", PerParameter(r.start, colored)},
+          {"initialization",
+           options.initial ? "given"
+                           : "grid scan of (m, eta), linear least squares for ks, kd, ambient"},
+          {"grid_cells", r.grid_cells},
+          {"rim_fraction", options.selection.rim_fraction},
+          {"footprint", Footprint(r, options.selection)},
+          {"loss", {{"kind", LossKindName(options.loss.kind)}, {"scale", options.loss.scale}}},
+          {"fit_light", options.fit_light},
+          {"seconds", r.seconds},
+          {"timing",
+           {{"select", r.timing.select},
+            {"scan", r.timing.scan},
+            {"polish", r.timing.polish},
+            {"footprints", r.timing.footprints},
+            {"solve", r.timing.solve},
+            {"covariance", r.timing.covariance}}}};
+}
+
+json CircleJson(const Circle& c) {
+  return {{"cx", c.cx_px}, {"cy", c.cy_px}, {"radius", c.radius_px}};
+}
+
+json Input(const FitResult& r, const FitOptions& options, const Observation& o, size_t k) {
+  const Eigen::Vector3d l = k < r.lights.size() ? r.lights[k] : o.light.normalized();
+  json input = {{"path", o.label},
+                {"sphere", CircleJson(o.sphere)},
+                {"light", JsonVector(l)},
+                {"light_source", options.fit_light ? "fitted" : o.light_source},
+                {"intensity", JsonVector(o.intensity)},
+                {"colorspace", o.image ? ColorspaceName(o.image->decoded_as) : "unknown"},
+                {"format", o.image ? PixelFormatName(o.image->source_format) : "unknown"}};
+  if (k < r.circles.size() && !o.sphere_covariance.isZero(0.0)) {
+    input["sphere_measured"] = input["sphere"];
+    input["sphere"] = CircleJson(r.circles[k]);
+    input["sphere_source"] =
+        "estimated with the material from the measured circle (detection or mask) and the pixels";
+    input["sphere_sigma"] =
+        k < r.circle_sigma.size() ? JsonVector(r.circle_sigma[k]) : json(nullptr);
+    input["sphere_measured_sigma"] =
+        JsonVector(o.sphere_covariance.diagonal().cwiseMax(0.0).cwiseSqrt());
+  }
+  if (options.fit_light) {
+    json fit = {{"start", JsonVector(o.light.normalized())},
+                {"start_from", o.light_source},
+                {"sigma_deg", k < r.light_sigma_deg.size() ? r.light_sigma_deg[k] : 0.0}};
+    if (o.given_light) {
+      fit["given"] = JsonVector(o.given_light->normalized());
+      fit["angle_to_given_deg"] = AngleBetweenDegrees(l, *o.given_light);
+    }
+    input["light_fit"] = fit;
+  }
+  return input;
+}
+
+}  // namespace
+
+std::string FitResultJson(const FitResult& r,
+                          const std::vector<Observation>& observations,
+                          const FitOptions& options,
+                          const ExportConversions& exports) {
+  const bool colored = r.material.colored_specular;
+  json j = MaterialDocument(r.material);
+  j["exports"] = ExportsBlock(r.material, exports);
+  json fixed = json::array();
+  for (int i : r.fixed) fixed.push_back(MaterialParameterName(i, colored));
+  j["fixed"] = fixed;
+  j["uncertainty"] = r.covariance_ok ? PerParameter(r.sigma, colored) : json(nullptr);
+  j["correlation"] = r.covariance_ok ? Correlation(r, colored) : json(nullptr);
+  j["determined"] = Determined(r, colored);
+  j["fit"] = FitBlock(r, options, colored);
+  j["warnings"] = r.warnings;
+  json inputs = json::array();
+  for (size_t k = 0; k < observations.size(); ++k)
+    inputs.push_back(Input(r, options, observations[k], k));
+  j["inputs"] = inputs;
+  return DumpFiniteJson(j);
+}
+
+std::optional<FitInputView> ReadFirstFitInput(const std::string& path) {
+  std::ifstream in(path);
+  const nlohmann::json j = nlohmann::json::parse(in, nullptr, false);
+  if (j.is_discarded() || !j.contains("inputs") || !j["inputs"].is_array() || j["inputs"].empty())
+    return std::nullopt;
+  const auto& first = j["inputs"][0];
+  try {
+    const auto& s = first.at("sphere");
+    const auto& l = first.at("light");
+    FitInputView view;
+    view.sphere = {
+        s.at("cx").get<double>(), s.at("cy").get<double>(), s.at("radius").get<double>()};
+    view.light = {l.at(0).get<double>(), l.at(1).get<double>(), l.at(2).get<double>()};
+    view.sphere.Check();
+    return view;
+  } catch (const std::exception&) {
+    return std::nullopt;
+  }
+}
+
+}  // namespace ctfit

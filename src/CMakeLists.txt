@@ -37,9 +37,10 @@ ctfit_library(report
 ctfit_library(export
   SOURCES export/conversion.cc export/writers.cc
   PUBLIC ctfit_material Ceres::ceres PRIVATE nlohmann_json::nlohmann_json)
-# The export conversions a fit result lists: added to the export library
-# here, so that its line stays as it is.
+# Export conversions and display composition: added to their folder's
+# library here, so that those lines stay as they are.
 target_sources(ctfit_export PRIVATE export/export_conversions.cc)
+target_sources(ctfit_render PRIVATE render/compose.cc)
 # JSON: a material's document in material/, and the documents that embed it
 # beside what they serialise (fit results, render truth).
 ctfit_library(material_json
@@ -60,7 +61,8 @@ target_link_libraries(ctfit INTERFACE ctfit_brdf ctfit_util ctfit_geometry ctfit
 add_library(ctfit::ctfit ALIAS ctfit)
 
 add_executable(ctfit_cli cli/main.cc cli/cli_common.cc cli/render_command.cc cli/fit_command.cc
-  cli/detect_command.cc cli/lights_command.cc cli/sphere_choice.cc cli/export_command.cc)
+  cli/detect_command.cc cli/lights_command.cc cli/sphere_choice.cc cli/export_command.cc
+  cli/preview_command.cc)
 set_target_properties(ctfit_cli PROPERTIES OUTPUT_NAME ctfit RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)
 target_link_libraries(ctfit_cli PRIVATE ctfit ctfit_warnings CLI11::CLI11 glog::glog nlohmann_json::nlohmann_json)
 

@@ -4,6 +4,4 @@
 namespace ctfit::cli {
 // `ctfit export`: a fitted material in another renderer's format.
 std::function<int()> SetupExportCommand(CLI::App& app);
-// `ctfit preview`: a render of a fitted material, optionally beside a photo.
-std::function<int()> SetupPreviewCommand(CLI::App& app);
 }  // namespace ctfit::cli

@@ -13,6 +13,7 @@
 #include "export_command.h"
 #include "fit_command.h"
 #include "lights_command.h"
+#include "preview_command.h"
 #include "render_command.h"
 
 int main(int argc, char** argv) {

@@ -1,0 +1,90 @@
+// `ctfit preview`: renders a fitted material on a sphere, alone or beside the
+// photograph it was fitted to, for a person to compare.
+#include "preview_command.h"
+
+#include "cli_common.h"
+#include "ctfit/fit/fit_result_json.h"
+#include "ctfit/image/image_io.h"
+#include "ctfit/image/tone_map.h"
+#include "ctfit/material/material_json.h"
+#include "ctfit/render/compose.h"
+#include "ctfit/render/render_sphere.h"
+#include "ctfit/util/atomic_file.h"
+#include "ctfit/util/parse.h"
+#include "sphere_choice.h"
+
+namespace ctfit::cli {
+namespace {
+
+struct PreviewArgs {
+  std::string material;
+  std::string output;
+  std::string light;
+  int size = 256;
+  std::string beside;
+};
+
+void WriteDisplay(const std::string& path, const DisplayImage& picture) {
+  WriteDisplayImage(path, picture.width, picture.height, picture.rgb);
+}
+
+// The render at the photograph's size, of its sphere under its light (from
+// the fit's JSON, else detected and --light), beside it; both shown with the
+// photograph's exposure.
+DisplayImage BesidePhoto(const PreviewArgs& a, const Material& material, RenderOptions options) {
+  const Image photo = ReadImage(a.beside);
+  options.width = photo.width;
+  options.height = photo.height;
+  if (const auto first = ReadFirstFitInput(a.material)) {
+    options.circle = first->sphere;
+    if (a.light.empty()) options.light = first->light;
+  } else {
+    options.circle =
+        ChooseSphere({}, {a.beside}, {std::make_shared<Image>(photo)}, "preview").circle;
+  }
+  const Image render = RenderSphere(material, options);
+  const double white = AutoExposureWhite(photo);
+  return SideBySide({ToDisplay(photo, white), ToDisplay(render, white)});
+}
+
+int Run(const PreviewArgs& a) {
+  std::vector<std::string> inputs = {a.material};
+  if (!a.beside.empty()) inputs.push_back(a.beside);
+  CheckOutputPath(a.output);
+  CheckOutputIsNotAnInput(a.output, inputs);
+  EncodingForPath(a.output, {});
+  const Material material = ReadMaterialJson(a.material);
+  RenderOptions options;
+  options.width = options.height = a.size;
+  options.circle = {a.size / 2.0, a.size / 2.0, 0.4 * a.size};
+  if (!a.light.empty()) options.light = ParseVector3(a.light, "--light");
+  if (a.beside.empty()) {
+    const Image render = RenderSphere(material, options);
+    WriteDisplay(a.output, ToDisplay(render, AutoExposureWhite(render)));
+    Log("preview", "wrote " + a.output);
+    return kExitOk;
+  }
+  WriteDisplay(a.output, BesidePhoto(a, material, options));
+  Log("preview",
+      "wrote " + a.output + " (left: " + a.beside + ", right: the fitted material, same exposure)");
+  return kExitOk;
+}
+
+}  // namespace
+
+std::function<int()> SetupPreviewCommand(CLI::App& app) {
+  auto args = std::make_shared<PreviewArgs>();
+  CLI::App* sub =
+      app.add_subcommand("preview", "Render a fitted material on a sphere (beside a photo)");
+  sub->add_option("material", args->material, "Material JSON")->required();
+  sub->add_option("-o,--output", args->output, "Picture to write (.png)")->required();
+  sub->add_option(
+      "--light", args->light, "Direction toward the light X,Y,Z (default 0.3,0.4,1, or the fit's)");
+  sub->add_option("--size", args->size, "Image size in pixels")
+      ->capture_default_str()
+      ->check(CLI::Range(16, 8192));
+  sub->add_option("--beside", args->beside, "Show the render beside this image, at its exposure");
+  return [args] { return RunGuarded("preview", [args] { return Run(*args); }); };
+}
+
+}  // namespace ctfit::cli

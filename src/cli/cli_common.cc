@@ -1,6 +1,10 @@
+// Exit codes from exceptions, log lines, and results to a file or stdout.
 #include "cli_common.h"
 
+#include <algorithm>
 #include <iostream>
+
+#include "ctfit/util/atomic_file.h"
 
 namespace ctfit::cli {
 
@@ -28,6 +32,29 @@ int RunGuarded(const std::string& command, const std::function<int()>& body) {
 
 void Log(const std::string& command, const std::string& message) {
   std::cerr << "ctfit " << command << ": " << message << std::endl;
+}
+
+void CheckOutputs(const std::vector<std::string>& outputs, const std::vector<std::string>& inputs) {
+  for (const std::string& out : outputs) {
+    if (!out.empty()) CheckOutputPath(out);
+  }
+  for (const std::string& out : outputs) {
+    if (!out.empty()) CheckOutputIsNotAnInput(out, inputs);
+  }
+}
+
+double Median(std::vector<double> values) {
+  if (values.empty()) return 0.0;
+  std::nth_element(values.begin(), values.begin() + values.size() / 2, values.end());
+  return values[values.size() / 2];
+}
+
+void WriteOutput(const std::string& path, const std::string& text) {
+  if (path.empty()) {
+    std::cout << text;
+  } else {
+    WriteTextFileAtomically(path, text);
+  }
 }
 
 }  // namespace ctfit::cli

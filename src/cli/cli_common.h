@@ -1,10 +1,14 @@
 #pragma once
-// What every subcommand shares: exit codes and the one-line error contract
-// ("ctfit <command>: error: <file or option>: <what is wrong>").
+// What every subcommand shares: exit codes, the one-line error contract
+// ("ctfit <command>: error: <file or option>: <what is wrong>"), and how a
+// subcommand is declared and writes its result.
 
+#include <CLI/CLI.hpp>
 #include <functional>
+#include <memory>
 #include <stdexcept>
 #include <string>
+#include <vector>
 
 namespace ctfit::cli {
 
@@ -30,5 +34,28 @@ int RunGuarded(const std::string& command, const std::function<int()>& body);
 
 // Prints "ctfit <command>: <message>" on stderr (progress, summaries, warnings).
 void Log(const std::string& command, const std::string& message);
+
+// Adds subcommand `name` whose options (declared by `add_options`) fill one
+// Args; returns what main calls once CLI11 has parsed: `run` on them, guarded.
+template <typename Args>
+std::function<int()> Subcommand(CLI::App& app,
+                                const std::string& name,
+                                const std::string& description,
+                                void (*add_options)(CLI::App*, Args*),
+                                int (*run)(const Args&)) {
+  auto args = std::make_shared<Args>();
+  add_options(app.add_subcommand(name, description), args.get());
+  return [name, args, run] { return RunGuarded(name, [&] { return run(*args); }); };
+}
+
+// Before any work: every non-empty output can be written, and none is an
+// input (ctfit never overwrites one).
+void CheckOutputs(const std::vector<std::string>& outputs, const std::vector<std::string>& inputs);
+
+// The middle value (the upper one of an even count); 0 for none.
+double Median(std::vector<double> values);
+
+// `text` to the file `path`, atomically, or to stdout where `path` is empty.
+void WriteOutput(const std::string& path, const std::string& text);
 
 }  // namespace ctfit::cli

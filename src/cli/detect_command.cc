@@ -1,14 +1,13 @@
 // `ctfit detect`: finds the spheres in an image and prints them as JSON.
 #include "detect_command.h"
 
-#include <iostream>
+#include <cstdio>
 #include <nlohmann/json.hpp>
 
 #include "cli_common.h"
 #include "ctfit/detect/overlay.h"
 #include "ctfit/detect/sphere_detector.h"
 #include "ctfit/image/image_io.h"
-#include "ctfit/util/atomic_file.h"
 
 namespace ctfit::cli {
 namespace {
@@ -28,13 +27,9 @@ int Run(const DetectArgs& a) {
   options.min_radius_px = a.min_radius;
   options.max_radius_px = a.max_radius;
   options.Check();
-  if (!a.overlay.empty()) CheckOutputPath(a.overlay);
-  if (!a.output.empty()) CheckOutputPath(a.output);
   std::vector<std::string> inputs = {a.image};
   if (!a.mask.empty()) inputs.push_back(a.mask);
-  for (const std::string& out : {a.overlay, a.output}) {
-    if (!out.empty()) CheckOutputIsNotAnInput(out, inputs);
-  }
+  CheckOutputs({a.overlay, a.output}, inputs);
   ReadOptions read;
   read.max_pixels = a.max_pixels;
   const Image image = ReadImage(a.image, read);
@@ -58,12 +53,7 @@ int Run(const DetectArgs& a) {
     throw FitFailure(a.image +
                      ": no sphere found; give the circle with --circle CX,CY,R or a --mask");
   }
-  const std::string text = list.dump(2) + "\n";
-  if (a.output.empty()) {
-    std::cout << text;
-  } else {
-    WriteTextFileAtomically(a.output, text);
-  }
+  WriteOutput(a.output, list.dump(2) + "\n");
   char line[200];
   std::snprintf(line,
                 sizeof(line),
@@ -79,12 +69,7 @@ int Run(const DetectArgs& a) {
   return kExitOk;
 }
 
-}  // namespace
-
-std::function<int()> SetupDetectCommand(CLI::App& app) {
-  auto args = std::make_shared<DetectArgs>();
-  CLI::App* sub =
-      app.add_subcommand("detect", "Find the spheres in an image (sub-pixel circles, best first)");
+void AddOptions(CLI::App* sub, DetectArgs* args) {
   sub->add_option("image", args->image, "Image to search")->required();
   sub->add_option("--overlay", args->overlay, "Write a picture with the circles drawn (.png/.jpg)");
   sub->add_option("-o,--output", args->output, "Write the JSON list here (default: stdout)");
@@ -100,7 +85,16 @@ std::function<int()> SetupDetectCommand(CLI::App& app) {
   sub->add_option(
          "--max-radius", args->max_radius, "Largest radius sought, px (0: 60% of the shorter side)")
       ->check(CLI::NonNegativeNumber);
-  return [args] { return RunGuarded("detect", [args] { return Run(*args); }); };
+}
+
+}  // namespace
+
+std::function<int()> SetupDetectCommand(CLI::App& app) {
+  return Subcommand<DetectArgs>(app,
+                                "detect",
+                                "Find the spheres in an image (sub-pixel circles, best first)",
+                                AddOptions,
+                                Run);
 }
 
 }  // namespace ctfit::cli

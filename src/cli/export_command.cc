@@ -3,12 +3,10 @@
 #include "export_command.h"
 
 #include <cstdio>
-#include <iostream>
 
 #include "cli_common.h"
 #include "ctfit/export/writers.h"
 #include "ctfit/material/material_json.h"
-#include "ctfit/util/atomic_file.h"
 
 namespace ctfit::cli {
 namespace {
@@ -20,34 +18,7 @@ struct ExportArgs {
   std::string name = "ctfit_material";
 };
 
-int RunExport(const ExportArgs& a) {
-  const ExportFormat format = ParseExportFormat(a.to);
-  if (!a.output.empty()) {
-    CheckOutputPath(a.output);
-    CheckOutputIsNotAnInput(a.output, {a.material});
-  }
-  const Material material = ReadMaterialJson(a.material);
-  const TargetParameters p = ConvertMaterial(material, TargetFor(format));
-  std::string text;
-  switch (format) {
-    case ExportFormat::kGltf:
-      text = GltfDocument(material, p, a.name);
-      break;
-    case ExportFormat::kMitsuba:
-      text = MitsubaXml(material, p, a.name);
-      break;
-    case ExportFormat::kMaterialX:
-      text = MaterialXDocument(material, p, a.name);
-      break;
-    case ExportFormat::kBlender:
-      text = BlenderScript(material, p, a.name);
-      break;
-  }
-  if (a.output.empty()) {
-    std::cout << text;
-  } else {
-    WriteTextFileAtomically(a.output, text);
-  }
+std::string Summary(const ExportArgs& a, ExportFormat format, const TargetParameters& p) {
   char line[400];
   std::snprintf(
       line,
@@ -65,15 +36,21 @@ int RunExport(const ExportArgs& a) {
       p.albedo.z(),
       p.mismatch,
       (p.albedo.array() > 1.0).any() ? " (albedo above 1 clamped)" : "");
-  Log("export", line);
+  return line;
+}
+
+int Run(const ExportArgs& a) {
+  const ExportFormat format = ParseExportFormat(a.to);
+  CheckOutputs({a.output}, {a.material});
+  const Material material = ReadMaterialJson(a.material);
+  WriteOutput(a.output, ExportText(format, material, a.name));
+  // ExportText keeps its conversion to itself; the summary converts again
+  // (deterministic, so the numbers are the file's).
+  Log("export", Summary(a, format, ConvertMaterial(material, TargetFor(format))));
   return kExitOk;
 }
 
-}  // namespace
-
-std::function<int()> SetupExportCommand(CLI::App& app) {
-  auto args = std::make_shared<ExportArgs>();
-  CLI::App* sub = app.add_subcommand("export", "Write a fitted material for another renderer");
+void AddOptions(CLI::App* sub, ExportArgs* args) {
   sub->add_option("material", args->material, "Material JSON (from ctfit fit)")->required();
   sub->add_option("--to", args->to, "gltf, mitsuba, materialx or blender")
       ->required()
@@ -81,7 +58,13 @@ std::function<int()> SetupExportCommand(CLI::App& app) {
   sub->add_option("-o,--output", args->output, "File to write (default: stdout)");
   sub->add_option("--name", args->name, "Material name in the exported file")
       ->capture_default_str();
-  return [args] { return RunGuarded("export", [args] { return RunExport(*args); }); };
+}
+
+}  // namespace
+
+std::function<int()> SetupExportCommand(CLI::App& app) {
+  return Subcommand<ExportArgs>(
+      app, "export", "Write a fitted material for another renderer", AddOptions, Run);
 }
 
 }  // namespace ctfit::cli

@@ -6,13 +6,11 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
-#include <iostream>
 #include <sstream>
 
 #include "cli_common.h"
 #include "ctfit/detect/highlight.h"
 #include "ctfit/image/image_io.h"
-#include "ctfit/util/atomic_file.h"
 #include "ctfit/util/vectors_file.h"
 #include "sphere_choice.h"
 
@@ -27,12 +25,9 @@ struct LightsArgs {
 };
 
 int Run(const LightsArgs& a) {
-  if (!a.output.empty()) CheckOutputPath(a.output);
-  if (!a.output.empty()) {
-    std::vector<std::string> inputs = a.images;
-    if (!a.sphere.mask.empty()) inputs.push_back(a.sphere.mask);
-    CheckOutputIsNotAnInput(a.output, inputs);
-  }
+  std::vector<std::string> inputs = a.images;
+  if (!a.sphere.mask.empty()) inputs.push_back(a.sphere.mask);
+  CheckOutputs({a.output}, inputs);
   std::vector<Eigen::Vector3d> reference;
   if (!a.compare.empty()) {
     reference = ReadVectorsFile(a.compare);
@@ -75,31 +70,20 @@ int Run(const LightsArgs& a) {
     Log("lights", message);
   }
   if (!angles.empty()) {
-    std::vector<double> sorted = angles;
-    std::sort(sorted.begin(), sorted.end());
     char line[160];
     std::snprintf(line,
                   sizeof(line),
                   "angle to %s: median %.2f deg, max %.2f deg",
                   a.compare.c_str(),
-                  sorted[sorted.size() / 2],
-                  sorted.back());
+                  Median(angles),
+                  *std::max_element(angles.begin(), angles.end()));
     Log("lights", line);
   }
-  if (a.output.empty()) {
-    std::cout << text.str();
-  } else {
-    WriteTextFileAtomically(a.output, text.str());
-  }
+  WriteOutput(a.output, text.str());
   return kExitOk;
 }
 
-}  // namespace
-
-std::function<int()> SetupLightsCommand(CLI::App& app) {
-  auto args = std::make_shared<LightsArgs>();
-  CLI::App* sub =
-      app.add_subcommand("lights", "Light directions from a chrome (mirror) ball's highlights");
+void AddOptions(CLI::App* sub, LightsArgs* args) {
   sub->add_option("images", args->images, "Pictures of the mirror ball, one per light")->required();
   sub->add_option(
       "-o,--output", args->output, "Write the directions here, one 'x y z' line per image");
@@ -109,7 +93,13 @@ std::function<int()> SetupLightsCommand(CLI::App& app) {
       ->check(CLI::PositiveNumber);
   sub->add_option(
       "--compare", args->compare, "Report the angle to these directions (a lights file)");
-  return [args] { return RunGuarded("lights", [args] { return Run(*args); }); };
+}
+
+}  // namespace
+
+std::function<int()> SetupLightsCommand(CLI::App& app) {
+  return Subcommand<LightsArgs>(
+      app, "lights", "Light directions from a chrome (mirror) ball's highlights", AddOptions, Run);
 }
 
 }  // namespace ctfit::cli

@@ -50,8 +50,7 @@ DisplayImage BesidePhoto(const PreviewArgs& a, const Material& material, RenderO
 int Run(const PreviewArgs& a) {
   std::vector<std::string> inputs = {a.material};
   if (!a.beside.empty()) inputs.push_back(a.beside);
-  CheckOutputPath(a.output);
-  CheckOutputIsNotAnInput(a.output, inputs);
+  CheckOutputs({a.output}, inputs);
   EncodingForPath(a.output, {});
   const Material material = ReadMaterialJson(a.material);
   RenderOptions options;
@@ -70,12 +69,7 @@ int Run(const PreviewArgs& a) {
   return kExitOk;
 }
 
-}  // namespace
-
-std::function<int()> SetupPreviewCommand(CLI::App& app) {
-  auto args = std::make_shared<PreviewArgs>();
-  CLI::App* sub =
-      app.add_subcommand("preview", "Render a fitted material on a sphere (beside a photo)");
+void AddOptions(CLI::App* sub, PreviewArgs* args) {
   sub->add_option("material", args->material, "Material JSON")->required();
   sub->add_option("-o,--output", args->output, "Picture to write (.png)")->required();
   sub->add_option(
@@ -84,7 +78,13 @@ std::function<int()> SetupPreviewCommand(CLI::App& app) {
       ->capture_default_str()
       ->check(CLI::Range(16, 8192));
   sub->add_option("--beside", args->beside, "Show the render beside this image, at its exposure");
-  return [args] { return RunGuarded("preview", [args] { return Run(*args); }); };
+}
+
+}  // namespace
+
+std::function<int()> SetupPreviewCommand(CLI::App& app) {
+  return Subcommand<PreviewArgs>(
+      app, "preview", "Render a fitted material on a sphere (beside a photo)", AddOptions, Run);
 }
 
 }  // namespace ctfit::cli

@@ -40,7 +40,8 @@ std::string TruthPath(const std::string& image_path) {
   return (p.parent_path() / (p.stem().string() + ".truth.json")).string();
 }
 
-int Run(const RenderArgs& a) {
+// --material, with the parameters given beside it taking precedence.
+Material MaterialFromArgs(const RenderArgs& a) {
   Material material;
   if (!a.material_path.empty()) {
     material = ReadMaterialJson(a.material_path);
@@ -61,7 +62,10 @@ int Run(const RenderArgs& a) {
   } catch (const std::invalid_argument& e) {
     throw UsageError(std::string("material: ") + e.what());
   }
+  return material;
+}
 
+RenderOptions SceneFromArgs(const RenderArgs& a) {
   RenderOptions options;
   std::tie(options.width, options.height) = ParseImageSize(a.size, "--size");
   if (a.circle.empty()) {
@@ -79,17 +83,19 @@ int Run(const RenderArgs& a) {
   options.seed = a.seed;
   options.supersamples = a.supersample;
   options.Check();
+  return options;
+}
 
+int Run(const RenderArgs& a) {
+  const Material material = MaterialFromArgs(a);
+  const RenderOptions options = SceneFromArgs(a);
   WriteOptions write;
   write.bit_depth = a.bit_depth;
   const OutputEncoding encoding = EncodingForPath(a.output, write);
   std::vector<std::string> inputs;
   if (!a.material_path.empty()) inputs.push_back(a.material_path);
-  CheckOutputIsNotAnInput(a.output, inputs);
   const std::string truth_path = TruthPath(a.output);
-  CheckOutputPath(a.output);
-  CheckOutputPath(truth_path);
-  CheckOutputIsNotAnInput(truth_path, inputs);
+  CheckOutputs({a.output, truth_path}, inputs);
 
   const Image image = RenderSphere(material, options);
   const std::string encoding_name =
@@ -107,12 +113,7 @@ int Run(const RenderArgs& a) {
   return kExitOk;
 }
 
-}  // namespace
-
-std::function<int()> SetupRenderCommand(CLI::App& app) {
-  auto args = std::make_shared<RenderArgs>();
-  CLI::App* sub =
-      app.add_subcommand("render", "Render a sphere of a material (and a truth JSON beside it)");
+void AddOptions(CLI::App* sub, RenderArgs* args) {
   sub->add_option("-o,--output",
                   args->output,
                   "Output image: .exr/.hdr/.tif float linear, .png/.jpg 8-bit sRGB")
@@ -150,7 +151,13 @@ std::function<int()> SetupRenderCommand(CLI::App& app) {
          "Samples per pixel side inside the sphere, like a camera pixel's area (1 = pixel centres)")
       ->capture_default_str()
       ->check(CLI::Range(1, 64));
-  return [args] { return RunGuarded("render", [args] { return Run(*args); }); };
+}
+
+}  // namespace
+
+std::function<int()> SetupRenderCommand(CLI::App& app) {
+  return Subcommand<RenderArgs>(
+      app, "render", "Render a sphere of a material (and a truth JSON beside it)", AddOptions, Run);
 }
 
 }  // namespace ctfit::cli

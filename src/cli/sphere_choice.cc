@@ -1,3 +1,5 @@
+// The circle a command works on: given, from a mask's boundary, or detected
+// (one circle for all images, or each image's own).
 #include "sphere_choice.h"
 
 #include <algorithm>
@@ -58,11 +60,7 @@ DetectedSphere ChooseSphere(const SphereChoice& choice,
     throw FitFailure(labels.front() +
                      ": no sphere found; give the circle with --circle CX,CY,R or a --mask");
   }
-  auto median = [](std::vector<double> v) {
-    std::nth_element(v.begin(), v.begin() + v.size() / 2, v.end());
-    return v[v.size() / 2];
-  };
-  const Circle circle{median(cx), median(cy), median(r)};
+  const Circle circle{Median(cx), Median(cy), Median(r)};
   DetectedSphere chosen;
   chosen.circle = circle;
   chosen.circle_covariance = covariance / double(r.size());

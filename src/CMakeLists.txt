@@ -52,12 +52,17 @@ ctfit_library(fit_json
 ctfit_library(render_json
   SOURCES render/render_truth_json.cc
   PUBLIC ctfit_render ctfit_material_json PRIVATE nlohmann_json::nlohmann_json)
+# Loading pictures of a sphere with their lights, masks and intensities, and
+# turning them into a fit's observations.
+ctfit_library(capture
+  SOURCES capture/resolve_capture.cc capture/load_capture.cc capture/capture_observations.cc
+  PUBLIC ctfit_util ctfit_image ctfit_geometry ctfit_fit ctfit_detect)
 
 # Everything, for applications.
 add_library(ctfit INTERFACE)
 target_link_libraries(ctfit INTERFACE ctfit_brdf ctfit_util ctfit_geometry ctfit_image
   ctfit_material ctfit_render ctfit_fit ctfit_detect ctfit_report ctfit_export ctfit_material_json
-  ctfit_fit_json ctfit_render_json)
+  ctfit_fit_json ctfit_render_json ctfit_capture)
 add_library(ctfit::ctfit ALIAS ctfit)
 
 add_executable(ctfit_cli cli/main.cc cli/cli_common.cc cli/render_command.cc cli/fit_command.cc
@@ -73,7 +78,7 @@ include(GNUInstallDirs)
 include(CMakePackageConfigHelpers)
 set(CTFIT_INSTALLED_TARGETS ctfit_brdf ctfit_util ctfit_geometry ctfit_image ctfit_material ctfit_render ctfit_fit
   ctfit_detect ctfit_report ctfit_export ctfit_material_json ctfit_fit_json ctfit_render_json
-  ctfit ctfit_warnings)
+  ctfit_capture ctfit ctfit_warnings)
 foreach(t ${CTFIT_INSTALLED_TARGETS})
   string(REPLACE "ctfit_" "" short ${t})
   if(NOT t STREQUAL "ctfit")

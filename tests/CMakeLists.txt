@@ -22,6 +22,7 @@ ctfit_test(fit_test fit/pixel_block_residual_test.cc fit/initialize_test.cc fit/
   fit/coverage_test.cc fit/aggregation_test.cc fit/colored_specular_test.cc fit/footprint_test.cc
   fit/verdict_coverage_test.cc fit/verdicts_test.cc)
 ctfit_test(material_test material/material_json_test.cc)
+ctfit_test(capture_test capture/capture_test.cc)
 ctfit_test(cli_test cli/cli_test.cc cli/bad_input_test.cc)
 add_dependencies(cli_test ctfit_cli)
 ctfit_test(detect_test detect/sphere_detector_test.cc detect/highlight_test.cc)

@@ -3,13 +3,11 @@
 
 #include <algorithm>
 #include <cstdio>
-#include <filesystem>
-#include <iostream>
 #include <memory>
 
 #include "cli_common.h"
-#include "ctfit/detect/light_estimate.h"
-#include "ctfit/detect/sphere_detector.h"
+#include "ctfit/capture/capture.h"
+#include "ctfit/capture/capture_observations.h"
 #include "ctfit/export/export_conversions.h"
 #include "ctfit/fit/fit_material.h"
 #include "ctfit/fit/fit_result_json.h"
@@ -17,9 +15,7 @@
 #include "ctfit/image/image_io.h"
 #include "ctfit/material/conventions.h"
 #include "ctfit/report/fit_report.h"
-#include "ctfit/util/atomic_file.h"
 #include "ctfit/util/parse.h"
-#include "ctfit/util/vectors_file.h"
 #include "sphere_choice.h"
 
 namespace ctfit::cli {
@@ -57,79 +53,6 @@ struct FitArgs {
   int64_t max_pixels = ReadOptions{}.max_pixels;
 };
 
-// The images, lights and intensities a fit takes, from the options or a
-// DiLiGenT-layout folder.
-struct Capture {
-  std::vector<std::string> images;
-  std::vector<Eigen::Vector3d> lights;
-  std::vector<Eigen::Vector3d> intensities;  // empty: all 1
-  std::string mask;
-};
-
-Capture GatherCapture(const FitArgs& a) {
-  Capture c;
-  c.images = a.images;
-  c.mask = a.mask;
-  std::string lights_file = a.lights_file, intensities_file = a.intensities_file;
-  if (!a.dataset.empty()) {
-    if (!c.images.empty())
-      throw UsageError("--dataset " + a.dataset + ": give images or a dataset, not both");
-    const std::filesystem::path dir(a.dataset);
-    for (const std::string& name : ReadLines((dir / "filenames.txt").string()))
-      c.images.push_back((dir / name).string());
-    if (lights_file.empty()) lights_file = (dir / "light_directions.txt").string();
-    if (intensities_file.empty() && std::filesystem::exists(dir / "light_intensities.txt")) {
-      intensities_file = (dir / "light_intensities.txt").string();
-    }
-    if (c.mask.empty() && a.circle.empty() && std::filesystem::exists(dir / "mask.png"))
-      c.mask = (dir / "mask.png").string();
-  }
-  if (c.images.empty()) throw UsageError("no images: give image files or --dataset DIR");
-  if (!lights_file.empty() && !a.lights.empty())
-    throw UsageError("--light and --lights: give one of them");
-  if (!lights_file.empty()) {
-    c.lights = ReadVectorsFile(lights_file);
-    if (c.lights.size() != c.images.size()) {
-      throw std::runtime_error(lights_file + ": " + std::to_string(c.lights.size()) +
-                               " light directions for " + std::to_string(c.images.size()) +
-                               " images");
-    }
-  } else if (!a.lights.empty() || !a.fit_light) {
-    if (a.lights.empty())
-      throw UsageError("--light X,Y,Z (or --lights FILE, or --fit-light) is required");
-    if (a.lights.size() != 1 && a.lights.size() != c.images.size()) {
-      throw UsageError("--light: give one direction for all images or one per image (" +
-                       std::to_string(c.images.size()) + " images, " +
-                       std::to_string(a.lights.size()) + " lights)");
-    }
-    for (const std::string& l : a.lights) c.lights.push_back(ParseVector3(l, "--light"));
-    if (c.lights.size() == 1) c.lights.resize(c.images.size(), c.lights[0]);
-  }
-  for (size_t k = 0; k < c.lights.size(); ++k) {
-    const std::string what =
-        lights_file.empty() ? "--light" : lights_file + ": light " + std::to_string(k + 1);
-    NormalizedDirection(c.lights[k], what.c_str());
-    if (c.lights[k].head<2>().norm() < 1e-12 && c.lights[k].z() < 0) {
-      throw UsageError(what +
-                       " points straight away from the camera; nothing it lights is visible");
-    }
-  }
-  if (!intensities_file.empty()) {
-    c.intensities = ReadVectorsFile(intensities_file);
-    if (c.intensities.size() != c.images.size()) {
-      throw std::runtime_error(intensities_file + ": " + std::to_string(c.intensities.size()) +
-                               " intensities for " + std::to_string(c.images.size()) + " images");
-    }
-    for (size_t k = 0; k < c.intensities.size(); ++k) {
-      if (!(c.intensities[k].array() > 0).all()) {
-        throw std::runtime_error(intensities_file + ": intensity " + std::to_string(k + 1) +
-                                 " is not positive");
-      }
-    }
-  }
-  return c;
-}
-
 // "--fix eta=1.5", "--fix kd=0.5,0.3,0.2", "--fix kd_r=0.5"; with
 // --colored-specular also "--fix ks=0.9,0.6,0.4" and "--fix ks_g=0.6" (and
 // "--fix ks=0.5" holds all three channels).
@@ -160,15 +83,6 @@ void ApplyFix(const std::string& text, bool colored_specular, FixedParameters* f
   (*fixed)[*index] = ParseNumber(value, "--fix " + name);
 }
 
-// Pixels with any channel at or above `level` (linear, as decoded) are
-// treated as clipped: for sensors that clip below the format's maximum.
-void MarkSaturatedAbove(double level, Image* image) {
-  for (size_t i = 0; i < image->saturated.size(); ++i) {
-    const float* p = &image->rgb[3 * i];
-    if (p[0] >= level || p[1] >= level || p[2] >= level) image->saturated[i] = 1;
-  }
-}
-
 // One line on the fitted lights: their uncertainty and, where directions
 // were given, how far the fit moved from them.
 std::string LightsSummary(const std::vector<Observation>& observations, const FitResult& r) {
@@ -177,32 +91,26 @@ std::string LightsSummary(const std::vector<Observation>& observations, const Fi
     if (observations[k].given_light)
       angles.push_back(AngleBetweenDegrees(r.lights[k], *observations[k].given_light));
   }
-  std::vector<double> sigmas = r.light_sigma_deg;
-  auto median = [](std::vector<double> v) {
-    if (v.empty()) return 0.0;
-    std::nth_element(v.begin(), v.begin() + v.size() / 2, v.end());
-    return v[v.size() / 2];
-  };
   char line[256];
   std::snprintf(line,
                 sizeof(line),
                 "%zu lights fitted, median sigma %.3g deg",
                 observations.size(),
-                median(sigmas));
+                Median(r.light_sigma_deg));
   std::string out = line;
   if (!angles.empty()) {
     std::snprintf(line,
                   sizeof(line),
                   "; to the given directions: median %.3g deg, max %.3g deg",
-                  median(angles),
+                  Median(angles),
                   *std::max_element(angles.begin(), angles.end()));
     out += line;
   }
   return out;
 }
 
-int Run(const FitArgs& a) {
-  // Options first: a usage error must not wait for image decoding.
+// Options first: a usage error must not wait for image decoding.
+FitOptions FitOptionsFromArgs(const FitArgs& a) {
   FitOptions options;
   options.fresnel_angle = ParseFresnelAngle(a.fresnel_angle);
   options.max_iterations = a.max_iterations;
@@ -221,103 +129,60 @@ int Run(const FitArgs& a) {
     throw UsageError("--free-eta and --fix eta: give one of them");
   options.Check();
   if (!a.quiet) options.progress = [](const std::string& line) { Log("fit", line); };
-  const Capture capture = GatherCapture(a);
-  if (!a.output.empty()) CheckOutputPath(a.output);
-  if (!a.report.empty()) CheckOutputPath(a.report);
-  if (!a.output.empty()) {
-    std::vector<std::string> inputs = capture.images;
-    if (!capture.mask.empty()) inputs.push_back(capture.mask);
-    CheckOutputIsNotAnInput(a.output, inputs);
-    if (!a.report.empty()) CheckOutputIsNotAnInput(a.report, inputs);
-  }
-  if (!a.report.empty())
-    EncodingForPath(a.report, {});  // a bad extension fails now, not after the fit
+  return options;
+}
 
-  ReadOptions read;
-  read.colorspace = ParseColorspace(a.colorspace);
-  read.max_pixels = a.max_pixels;
-  std::vector<std::shared_ptr<Image>> images;
-  for (const std::string& path : capture.images)
-    images.push_back(std::make_shared<Image>(ReadImage(path, read)));
-  for (size_t k = 1; k < images.size(); ++k) {
-    if (images[k]->width != images[0]->width || images[k]->height != images[0]->height) {
-      throw std::runtime_error(capture.images[k] + ": is " + std::to_string(images[k]->width) +
-                               "x" + std::to_string(images[k]->height) + ", the first image " +
-                               std::to_string(images[0]->width) + "x" +
-                               std::to_string(images[0]->height) + " (one camera, one sphere)");
-    }
-  }
-  if (a.saturation > 0) {
-    for (const auto& image : images) MarkSaturatedAbove(a.saturation, image.get());
-  }
-  // A mask gives the circle (unless --circle does) and keeps its zero area
-  // out of the fit (labels, supports, dust); read once for both.
-  std::shared_ptr<const Image> mask_image;
-  if (!capture.mask.empty()) mask_image = std::make_shared<Image>(ReadMaskImage(capture.mask));
-  const std::vector<DetectedSphere> circles = ChooseSpheres(
-      {a.circle, capture.mask, a.sphere, mask_image}, capture.images, images, "fit", a.detect_each);
-  std::shared_ptr<const std::vector<uint8_t>> use;
-  if (mask_image) {
-    const Image& m = *mask_image;
-    if (m.width != images[0]->width || m.height != images[0]->height) {
-      throw std::runtime_error(capture.mask + ": mask is " + std::to_string(m.width) + "x" +
-                               std::to_string(m.height) + ", the images " +
-                               std::to_string(images[0]->width) + "x" +
-                               std::to_string(images[0]->height));
-    }
-    auto bytes = std::make_shared<std::vector<uint8_t>>(size_t(m.width) * m.height);
-    for (size_t i = 0; i < bytes->size(); ++i) (*bytes)[i] = m.rgb[3 * i] > 0.5f ? 1 : 0;
-    use = bytes;
-  }
-  std::vector<Observation> observations;
-  for (size_t k = 0; k < images.size(); ++k) {
-    Observation o;
-    o.image = images[k];
-    o.sphere = circles[k].circle;
-    o.sphere_covariance =
-        a.circle_sigma_px >= 0
-            ? Eigen::Matrix3d(Eigen::Matrix3d::Identity() * (a.circle_sigma_px * a.circle_sigma_px))
-            : circles[k].circle_covariance;
-    o.mask = use;
-    if (a.fit_light) {
-      // Start from the picture itself; a given direction is only compared.
-      const LightEstimate start = EstimateLightDirection(*images[k], circles[k].circle);
-      o.light = start.direction;
-      o.light_source = start.source;
-      if (!capture.lights.empty()) o.given_light = capture.lights[k].normalized();
-    } else {
-      o.light = capture.lights[k];
-    }
-    if (!capture.intensities.empty()) o.intensity = capture.intensities[k];
-    o.label = capture.images[k];
-    observations.push_back(std::move(o));
-  }
+CaptureSpec CaptureSpecFromArgs(const FitArgs& a) {
+  CaptureSpec spec;
+  spec.images = a.images;
+  spec.dataset = a.dataset;
+  spec.dataset_mask = a.circle.empty();  // a given circle wins over the folder's mask
+  for (const std::string& l : a.lights) spec.lights.push_back(ParseVector3(l, "--light"));
+  spec.lights_label = "--light";
+  spec.lights_file = a.lights_file;
+  spec.lights_optional = a.fit_light;
+  spec.intensities_file = a.intensities_file;
+  spec.mask = a.mask;
+  spec.read.colorspace = ParseColorspace(a.colorspace);
+  spec.read.max_pixels = a.max_pixels;
+  spec.saturation = a.saturation;
+  return spec;
+}
 
+// The fit, or FitFailure naming the capture where the input does not allow
+// one (no signal, no pixels) or the solver found nothing usable.
+FitResult FitOrFail(const std::vector<Observation>& observations,
+                    const FitOptions& options,
+                    const std::string& label) {
   FitResult result;
   try {
     result = FitMaterial(observations, options);
   } catch (const NoSignalError& e) {
-    throw FitFailure(capture.images.front() + ": " + e.what());
+    throw FitFailure(label + ": " + e.what());
   } catch (const std::invalid_argument& e) {
-    // No pixels etc.: the input does not allow a fit.
-    throw FitFailure(capture.images.front() + ": " + e.what());
+    throw FitFailure(label + ": " + e.what());
   }
   if (!result.usable) {
-    throw FitFailure(capture.images.front() + ": the fit did not converge to a usable result (" +
+    throw FitFailure(label + ": the fit did not converge to a usable result (" +
                      result.termination + ")");
   }
+  return result;
+}
+
+// The JSON to -o or stdout, the report picture, and the summary lines.
+void Publish(const FitArgs& a,
+             const std::vector<Observation>& observations,
+             const FitOptions& options,
+             const FitResult& result) {
+  const std::string& label = observations.front().label;
   if (a.fit_light) Log("fit", LightsSummary(observations, result));
   std::string text;
   try {
     text = FitResultJson(result, observations, options, ConvertForExports(result.material));
   } catch (const std::runtime_error& e) {
-    throw FitFailure(capture.images.front() + ": " + e.what());
+    throw FitFailure(label + ": " + e.what());
   }
-  if (a.output.empty()) {
-    std::cout << text;
-  } else {
-    WriteTextFileAtomically(a.output, text);
-  }
+  WriteOutput(a.output, text);
   if (!a.report.empty()) {
     // The report shows the fit: with the lights it found.
     WriteFitReport(
@@ -326,22 +191,43 @@ int Run(const FitArgs& a) {
   }
   Log("fit", FitSummary(result));
   for (const std::string& w : result.warnings) Log("fit", "warning: " + w);
+}
+
+int Run(const FitArgs& a) {
+  const FitOptions options = FitOptionsFromArgs(a);
+  const CaptureSpec spec = CaptureSpecFromArgs(a);
+  const CaptureFiles files = ResolveCapture(spec);
+  std::vector<std::string> inputs = files.images;
+  if (!files.mask.empty()) inputs.push_back(files.mask);
+  CheckOutputs({a.output, a.report}, inputs);
+  if (!a.report.empty())
+    EncodingForPath(a.report, {});  // a bad extension fails now, not after the fit
+
+  const Capture capture = LoadCapture(spec, files);
+  // A mask gives the circle (unless --circle does) and keeps its zero area
+  // out of the fit (labels, supports, dust).
+  const std::vector<DetectedSphere> circles =
+      ChooseSpheres({a.circle, capture.mask_path, a.sphere, capture.mask_image},
+                    capture.labels,
+                    capture.images,
+                    "fit",
+                    a.detect_each);
+  const std::vector<Observation> observations =
+      CaptureObservations(capture, circles, {a.circle_sigma_px, a.fit_light});
+  const FitResult result = FitOrFail(observations, options, capture.labels.front());
+  Publish(a, observations, options, result);
   if (!result.converged) {
     // The JSON is written whole, marked "converged": false, for diagnosis;
     // the exit code says there is no fit.
-    throw FitFailure(capture.images.front() + ": the fit did not converge within " +
+    throw FitFailure(capture.labels.front() + ": the fit did not converge within " +
                      std::to_string(options.max_iterations) + " iterations (" + result.termination +
                      "); its JSON says \"converged\": false");
   }
   return kExitOk;
 }
 
-}  // namespace
-
-std::function<int()> SetupFitCommand(CLI::App& app) {
-  auto args = std::make_shared<FitArgs>();
-  CLI::App* sub =
-      app.add_subcommand("fit", "Fit the Cook-Torrance material of a sphere to its image(s)");
+// Which pictures, lights and circle: the capture.
+void AddCaptureOptions(CLI::App* sub, FitArgs* args) {
   sub->add_option("images", args->images, "Image(s) of the sphere, one camera");
   sub->add_option("--light",
                   args->lights,
@@ -365,43 +251,14 @@ std::function<int()> SetupFitCommand(CLI::App& app) {
   sub->add_option(
          "--sphere", args->sphere, "Fit the K-th detected sphere (1 = best; see ctfit detect)")
       ->check(CLI::PositiveNumber);
-  sub->add_option("-o,--output", args->output, "Material JSON to write (default: stdout)");
-  sub->add_option(
-         "--colorspace", args->colorspace, "auto (8-bit sRGB, 16-bit/float linear), srgb or linear")
-      ->capture_default_str()
-      ->check(CLI::IsMember({"auto", "srgb", "linear"}));
-  sub->add_option("--fresnel-angle", args->fresnel_angle, "incidence (c = n.l) or half (c = v.h)")
-      ->capture_default_str()
-      ->check(CLI::IsMember({"incidence", "half"}));
-  sub->add_option(
-      "--fix", args->fix, "Hold a parameter: NAME=VALUE (m, eta, ks, kd, ambient, kd_r, ...)");
-  sub->add_option("--max-iterations", args->max_iterations, "Optimiser iterations at most")
-      ->capture_default_str()
-      ->check(CLI::Range(0, 100000));
-  sub->add_option("--threads", args->threads, "Threads (0 = all cores)")
-      ->capture_default_str()
-      ->check(CLI::Range(0, 256));
-  sub->add_flag("-q,--quiet", args->quiet, "No progress lines");
-  sub->add_flag(
-      "--fit-light",
-      args->fit_light,
-      "Fit each image's light direction with the material, starting from the highlight and shading "
-      "(given directions are then only compared)");
-  sub->add_flag("--colored-specular",
-                args->colored_specular,
-                "Fit ks per color channel (metals: gold, copper); default one ks for all channels");
   sub->add_flag(
       "--detect-each",
       args->detect_each,
       "Detect the sphere in each image (the camera or sphere moved); default: one circle for all");
-  sub->add_option("--loss", args->loss, "Robust loss per pixel residual: none, huber or cauchy")
+  sub->add_option(
+         "--colorspace", args->colorspace, "auto (8-bit sRGB, 16-bit/float linear), srgb or linear")
       ->capture_default_str()
-      ->check(CLI::IsMember({"none", "huber", "cauchy"}));
-  sub->add_option("--loss-scale",
-                  args->loss_scale,
-                  "Residual size (linear, per unit light intensity) where the robust loss sets in")
-      ->capture_default_str()
-      ->check(CLI::PositiveNumber);
+      ->check(CLI::IsMember({"auto", "srgb", "linear"}));
   sub->add_option("--saturation",
                   args->saturation,
                   "Also treat pixels with any channel >= this linear value as clipped (default: "
@@ -412,10 +269,23 @@ std::function<int()> SetupFitCommand(CLI::App& app) {
                   "Refuse images with more pixels than this, before allocating them")
       ->capture_default_str()
       ->check(CLI::PositiveNumber);
+}
+
+// What is fitted, held or known, and how sure the inputs are.
+void AddModelOptions(CLI::App* sub, FitArgs* args) {
+  sub->add_option("--fresnel-angle", args->fresnel_angle, "incidence (c = n.l) or half (c = v.h)")
+      ->capture_default_str()
+      ->check(CLI::IsMember({"incidence", "half"}));
+  sub->add_flag("--colored-specular",
+                args->colored_specular,
+                "Fit ks per color channel (metals: gold, copper); default one ks for all channels");
+  sub->add_option(
+      "--fix", args->fix, "Hold a parameter: NAME=VALUE (m, eta, ks, kd, ambient, kd_r, ...)");
   sub->add_flag(
-      "--full-resolution",
-      args->full_resolution,
-      "Never average smooth pixels in blocks (done above 1M pixels to bound the fit's time)");
+      "--fit-light",
+      args->fit_light,
+      "Fit each image's light direction with the material, starting from the highlight and shading "
+      "(given directions are then only compared)");
   sub->add_option("--eta-prior",
                   args->eta_prior,
                   "Where the pixels do not determine eta, hold it here and report ks*F, the "
@@ -444,11 +314,52 @@ std::function<int()> SetupFitCommand(CLI::App& app) {
                   "point: pixels sample their centre (renders with one sample per pixel)")
       ->capture_default_str()
       ->check(CLI::IsMember({"area", "point"}));
+}
+
+// How the solver runs.
+void AddSolverOptions(CLI::App* sub, FitArgs* args) {
+  sub->add_option("--max-iterations", args->max_iterations, "Optimiser iterations at most")
+      ->capture_default_str()
+      ->check(CLI::Range(0, 100000));
+  sub->add_option("--threads", args->threads, "Threads (0 = all cores)")
+      ->capture_default_str()
+      ->check(CLI::Range(0, 256));
+  sub->add_option("--loss", args->loss, "Robust loss per pixel residual: none, huber or cauchy")
+      ->capture_default_str()
+      ->check(CLI::IsMember({"none", "huber", "cauchy"}));
+  sub->add_option("--loss-scale",
+                  args->loss_scale,
+                  "Residual size (linear, per unit light intensity) where the robust loss sets in")
+      ->capture_default_str()
+      ->check(CLI::PositiveNumber);
+  sub->add_flag(
+      "--full-resolution",
+      args->full_resolution,
+      "Never average smooth pixels in blocks (done above 1M pixels to bound the fit's time)");
+}
+
+// Where the result goes.
+void AddOutputOptions(CLI::App* sub, FitArgs* args) {
+  sub->add_option("-o,--output", args->output, "Material JSON to write (default: stdout)");
   sub->add_option(
       "--report",
       args->report,
       "Write a picture of the fit: input, fitted, residual, used pixels, highlight profile (.png)");
-  return [args] { return RunGuarded("fit", [args] { return Run(*args); }); };
+  sub->add_flag("-q,--quiet", args->quiet, "No progress lines");
+}
+
+void AddOptions(CLI::App* sub, FitArgs* args) {
+  AddCaptureOptions(sub, args);
+  AddModelOptions(sub, args);
+  AddSolverOptions(sub, args);
+  AddOutputOptions(sub, args);
+}
+
+}  // namespace
+
+std::function<int()> SetupFitCommand(CLI::App& app) {
+  return Subcommand<FitArgs>(
+      app, "fit", "Fit the Cook-Torrance material of a sphere to its image(s)", AddOptions, Run);
 }
 
 }  // namespace ctfit::cli

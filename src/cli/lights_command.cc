@@ -9,8 +9,8 @@
 #include <sstream>
 
 #include "cli_common.h"
+#include "ctfit/capture/capture.h"
 #include "ctfit/detect/highlight.h"
-#include "ctfit/image/image_io.h"
 #include "ctfit/util/vectors_file.h"
 #include "sphere_choice.h"
 
@@ -36,9 +36,10 @@ int Run(const LightsArgs& a) {
                                " directions for " + std::to_string(a.images.size()) + " images");
     }
   }
-  std::vector<std::shared_ptr<Image>> images;
-  for (const std::string& path : a.images)
-    images.push_back(std::make_shared<Image>(ReadImage(path)));
+  CaptureSpec spec;
+  spec.images = a.images;
+  spec.lights_optional = true;  // they are what this command finds
+  const std::vector<std::shared_ptr<Image>> images = LoadCapture(spec).images;
   const Circle circle = ChooseSphere(a.sphere, a.images, images, "lights").circle;
   std::ostringstream text;
   text.precision(6);

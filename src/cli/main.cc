@@ -20,10 +20,9 @@ int main(int argc, char** argv) {
   // One run allocates and frees a few large buffers in turn (a decoded
   // photo, its float copy, detection maps, Ceres' Jacobian per solve).
   // glibc serves each from fresh mmap pages that the kernel faults in and
-  // zeroes one by one, and unmaps them on free: on these VMs that was a
-  // third of a 24 MP fit (3.1 s against 2.3 s measured). From the heap,
-  // never trimmed, a freed buffer's pages are reused instead. The process
-  // ends soon after, so holding its peak is no cost.
+  // zeroes one by one, and unmaps them on free. From the heap, never
+  // trimmed, a freed buffer's pages are reused instead. The process ends
+  // soon after, so holding its peak is no cost.
   mallopt(M_MMAP_MAX, 0);
   mallopt(M_TRIM_THRESHOLD, INT_MAX);
   // Ceres logs through glog; ctfit reports problems itself (warnings in the

@@ -6,6 +6,7 @@
 #include <cmath>
 #include <fstream>
 #include <nlohmann/json.hpp>
+#include <tuple>
 
 #include "ctfit/material/conventions.h"
 #include "ctfit/material/material_json_blocks.h"

@@ -1,8 +1,11 @@
+// The light direction from the diffuse shading and the highlight of a sphere
+// (light_estimate.h says how the two cues combine).
 #include "ctfit/detect/light_estimate.h"
 
 #include <Eigen/Dense>
 #include <algorithm>
 #include <cmath>
+#include <optional>
 #include <vector>
 
 #include "ctfit/detect/highlight.h"
@@ -41,18 +44,16 @@ bool FitLambert(const std::vector<ShadedPixel>& pixels,
   return true;
 }
 
-}  // namespace
-
-LightEstimate EstimateLightDirection(const Image& image, const Circle& circle) {
-  LightEstimate out;
-  out.source = "none";
+// The disc's pixels within 0.95 of the radius (where the normals are
+// trusted), unsaturated and finite. Large spheres: every k-th pixel is plenty
+// for four unknowns.
+std::vector<ShadedPixel> ShadedPixels(const Image& image, const Circle& circle) {
   std::vector<ShadedPixel> pixels;
   const double reach = 0.95 * circle.radius_px;
   const int x0 = std::max(0, int(std::floor(circle.cx_px - reach)));
   const int x1 = std::min(image.width - 1, int(std::ceil(circle.cx_px + reach)));
   const int y0 = std::max(0, int(std::floor(circle.cy_px - reach)));
   const int y1 = std::min(image.height - 1, int(std::ceil(circle.cy_px + reach)));
-  // Large spheres: every k-th pixel is plenty for four unknowns.
   const int step = std::max(1, int(circle.radius_px / 150.0));
   for (int row = y0; row <= y1; row += step) {
     for (int col = x0; col <= x1; col += step) {
@@ -64,96 +65,161 @@ LightEstimate EstimateLightDirection(const Image& image, const Circle& circle) {
       if (std::isfinite(y)) pixels.push_back({*n, y});
     }
   }
-  if (pixels.size() < 16) return out;
+  return pixels;
+}
 
+// The diffuse shading y ~ a + b.n and the light l = b / |b| it gives.
+struct ShadingFit {
+  Eigen::Vector3d l = Eigen::Vector3d(0, 0, 1);
+  double a = 0.0;
+  Eigen::Vector3d b = Eigen::Vector3d::Zero();
+  double spread = 0.0;  // robust sigma of the Lambert residuals
+  bool have_fit = false;
+
+  // How far a pixel lies above the Lambert prediction.
+  double Excess(const ShadedPixel& p) const { return p.y - a - b.dot(p.n); }
+};
+
+// The 99th percentile of the luminance: at and above it a pixel is taken for
+// the highlight (not Lambert) from the start.
+double BrightLevel(const std::vector<ShadedPixel>& pixels) {
   std::vector<double> sorted(pixels.size());
   for (size_t i = 0; i < pixels.size(); ++i) sorted[i] = pixels[i].y;
   const size_t q99 = size_t(0.99 * double(sorted.size() - 1));
   std::nth_element(sorted.begin(), sorted.begin() + q99, sorted.end());
-  const double bright = sorted[q99];
-  double y_min = sorted.front();
-  for (double v : sorted) y_min = std::min(y_min, v);
+  return sorted[q99];
+}
 
-  // First guess: the luminance-weighted mean normal.
+// First guess: the mean normal weighted by luminance above the darkest pixel.
+Eigen::Vector3d LuminanceWeightedNormal(const std::vector<ShadedPixel>& pixels) {
+  double y_min = pixels.front().y;
+  for (const ShadedPixel& p : pixels) y_min = std::min(y_min, p.y);
   Eigen::Vector3d l = Eigen::Vector3d::Zero();
   for (const ShadedPixel& p : pixels) l += (p.y - y_min) * p.n;
-  l = l.norm() > 0 ? l.normalized() : Eigen::Vector3d(0, 0, 1);
-  double a = 0.0;
-  Eigen::Vector3d b = Eigen::Vector3d::Zero();
-  bool have_fit = false;
+  return l.norm() > 0 ? l.normalized() : Eigen::Vector3d(0, 0, 1);
+}
+
+// The spread (MAD, as a Gaussian sigma) of the Lambert residuals where
+// n.next > 0.15; nothing if no pixel is lit there.
+std::optional<double> ResidualSpread(const std::vector<ShadedPixel>& pixels,
+                                     const ShadingFit& fit,
+                                     const Eigen::Vector3d& next) {
+  std::vector<double> residuals;
+  for (const ShadedPixel& p : pixels) {
+    if (p.n.dot(next) > 0.15) residuals.push_back(std::abs(fit.Excess(p)));
+  }
+  if (residuals.empty()) return std::nullopt;
+  std::nth_element(residuals.begin(), residuals.begin() + residuals.size() / 2, residuals.end());
+  return 1.4826 * residuals[residuals.size() / 2];
+}
+
+// A specular lobe sits above the Lambert fit: marks the pixels whose excess
+// is far outside the residuals' spread, or that are among the brightest.
+// Returns how many marks changed.
+size_t MarkOutliers(const std::vector<ShadedPixel>& pixels,
+                    const ShadingFit& fit,
+                    double bright,
+                    std::vector<uint8_t>* outlier) {
+  size_t changed = 0;
+  for (size_t i = 0; i < pixels.size(); ++i) {
+    const bool is_outlier =
+        fit.Excess(pixels[i]) > 4.0 * fit.spread + 1e-6 || pixels[i].y >= bright;
+    changed += is_outlier != bool((*outlier)[i]);
+    (*outlier)[i] = is_outlier;
+  }
+  return changed;
+}
+
+// Lambert fits on the pixels with n.l > 0.15 under the current estimate
+// (below it the clamp max(n.l, 0) flattens the shading), the highlight's
+// pixels left out, repeated until l and the outliers settle.
+ShadingFit FitShading(const std::vector<ShadedPixel>& pixels) {
+  const double bright = BrightLevel(pixels);
+  ShadingFit fit;
+  fit.l = LuminanceWeightedNormal(pixels);
   std::vector<uint8_t> use(pixels.size());
   std::vector<uint8_t> outlier(pixels.size(), 0);  // brighter than Lambert: the highlight
   for (size_t i = 0; i < pixels.size(); ++i) outlier[i] = pixels[i].y >= bright;
-  double spread = 0.0;  // robust sigma of the Lambert residuals
   for (int round = 0; round < 8; ++round) {
-    for (size_t i = 0; i < pixels.size(); ++i) use[i] = pixels[i].n.dot(l) > 0.15 && !outlier[i];
-    if (!FitLambert(pixels, use, &a, &b) || !(b.norm() > 0)) break;
-    have_fit = true;
-    const Eigen::Vector3d next = b.normalized();
-    // A specular lobe sits above the Lambert fit: drop pixels whose excess
-    // is far outside the residuals' spread (MAD) and fit again.
-    std::vector<double> residuals;
-    for (size_t i = 0; i < pixels.size(); ++i) {
-      if (pixels[i].n.dot(next) > 0.15)
-        residuals.push_back(std::abs(pixels[i].y - a - b.dot(pixels[i].n)));
-    }
-    if (residuals.empty()) break;
-    std::nth_element(residuals.begin(), residuals.begin() + residuals.size() / 2, residuals.end());
-    spread = 1.4826 * residuals[residuals.size() / 2];
-    size_t changed = 0;
-    for (size_t i = 0; i < pixels.size(); ++i) {
-      const bool is_outlier =
-          pixels[i].y - a - b.dot(pixels[i].n) > 4.0 * spread + 1e-6 || pixels[i].y >= bright;
-      changed += is_outlier != bool(outlier[i]);
-      outlier[i] = is_outlier;
-    }
-    const bool settled = next.dot(l) > std::cos(0.01 * M_PI / 180.0) && changed == 0;
-    l = next;
+    for (size_t i = 0; i < pixels.size(); ++i)
+      use[i] = pixels[i].n.dot(fit.l) > 0.15 && !outlier[i];
+    if (!FitLambert(pixels, use, &fit.a, &fit.b) || !(fit.b.norm() > 0)) break;
+    fit.have_fit = true;
+    const Eigen::Vector3d next = fit.b.normalized();
+    const std::optional<double> spread = ResidualSpread(pixels, fit, next);
+    if (!spread) break;
+    fit.spread = *spread;
+    const size_t changed = MarkOutliers(pixels, fit, bright, &outlier);
+    const bool settled = next.dot(fit.l) > std::cos(0.01 * M_PI / 180.0) && changed == 0;
+    fit.l = next;
     if (settled) break;
   }
-  out.from_shading = l;
-  out.direction = l;
-  out.source = "shading";
-  if (!have_fit) return out;
+  return fit;
+}
 
-  // The highlight: the excess over Lambert, weighted, gives the normal where
-  // the specular peaks, n = h. Trusted when it stands out of the noise and
-  // the diffuse shading both.
+// The highlight: the excess over Lambert, weighted, gives the normal where
+// the specular peaks, n = h. Trusted when it stands out of the noise and
+// the diffuse shading both; nothing otherwise.
+std::optional<Eigen::Vector3d> HighlightNormal(const std::vector<ShadedPixel>& pixels,
+                                               const ShadingFit& fit) {
   double peak_excess = 0.0, weight = 0.0;
   Eigen::Vector3d h = Eigen::Vector3d::Zero();
   // Only where Lambert holds: below n.l = 0.15 the clamp makes the linear
   // prediction too dark, which would look like excess.
-  auto lambert_holds = [&](size_t i) { return pixels[i].n.dot(l) > 0.15; };
-  for (size_t i = 0; i < pixels.size(); ++i) {
-    if (lambert_holds(i)) peak_excess = std::max(peak_excess, pixels[i].y - a - b.dot(pixels[i].n));
+  auto lambert_holds = [&](const ShadedPixel& p) { return p.n.dot(fit.l) > 0.15; };
+  for (const ShadedPixel& p : pixels) {
+    if (lambert_holds(p)) peak_excess = std::max(peak_excess, fit.Excess(p));
   }
-  for (size_t i = 0; i < pixels.size(); ++i) {
-    if (!lambert_holds(i)) continue;
-    const double excess = pixels[i].y - a - b.dot(pixels[i].n);
+  for (const ShadedPixel& p : pixels) {
+    if (!lambert_holds(p)) continue;
+    const double excess = fit.Excess(p);
     if (excess > 0.5 * peak_excess) {
       // Weight by the excess above the half-peak level, so the lobe's core
       // decides and its skirt does not.
-      h += (excess - 0.5 * peak_excess) * pixels[i].n;
+      h += (excess - 0.5 * peak_excess) * p.n;
       weight += excess - 0.5 * peak_excess;
     }
   }
-  const double diffuse_peak = std::max(a + b.norm(), 1e-6);
+  const double diffuse_peak = std::max(fit.a + fit.b.norm(), 1e-6);
   const bool stands_out =
-      weight > 0 && peak_excess > 0.05 * diffuse_peak && peak_excess > 8.0 * spread;
-  if (stands_out && h.norm() > 0) {
-    const Eigen::Vector3d n = h.normalized();
-    out.direction = (2.0 * n.dot(kViewDirection) * n - kViewDirection).normalized();
+      weight > 0 && peak_excess > 0.05 * diffuse_peak && peak_excess > 8.0 * fit.spread;
+  if (!stands_out || !(h.norm() > 0)) return std::nullopt;
+  return h.normalized();
+}
+
+// A clipped highlight is not among the shaded pixels: the light from its
+// centroid, if it is small and clearly brighter than the diffuse fit there.
+std::optional<Eigen::Vector3d> ClippedHighlightLight(const Image& image,
+                                                     const Circle& circle,
+                                                     const ShadingFit& fit) {
+  const std::optional<Highlight> clipped = FindHighlight(image, circle);
+  if (!clipped || clipped->pixels >= 0.1 * M_PI * circle.radius_px * circle.radius_px)
+    return std::nullopt;
+  const auto n = SphereNormalAt(circle, clipped->centroid_px.x(), clipped->centroid_px.y());
+  if (!n || !(clipped->peak > 1.25 * std::max(fit.a + fit.b.dot(*n), 1e-6))) return std::nullopt;
+  return MirrorLightDirection(circle, clipped->centroid_px);
+}
+
+}  // namespace
+
+LightEstimate EstimateLightDirection(const Image& image, const Circle& circle) {
+  LightEstimate out;
+  out.source = "none";
+  const std::vector<ShadedPixel> pixels = ShadedPixels(image, circle);
+  if (pixels.size() < 16) return out;
+  const ShadingFit fit = FitShading(pixels);
+  out.from_shading = fit.l;
+  out.direction = fit.l;
+  out.source = "shading";
+  if (!fit.have_fit) return out;
+  if (const std::optional<Eigen::Vector3d> n = HighlightNormal(pixels, fit)) {
+    out.direction = (2.0 * n->dot(kViewDirection) * *n - kViewDirection).normalized();
     out.source = "highlight";
     return out;
   }
-  // A clipped highlight is not in `pixels`: its centroid.
-  const std::optional<Highlight> clipped = FindHighlight(image, circle);
-  if (clipped && clipped->pixels < 0.1 * M_PI * circle.radius_px * circle.radius_px) {
-    const auto n = SphereNormalAt(circle, clipped->centroid_px.x(), clipped->centroid_px.y());
-    if (n && clipped->peak > 1.25 * std::max(a + b.dot(*n), 1e-6)) {
-      out.direction = MirrorLightDirection(circle, clipped->centroid_px);
-      out.source = "highlight";
-    }
+  if (const std::optional<Eigen::Vector3d> l = ClippedHighlightLight(image, circle, fit)) {
+    out.direction = *l;
+    out.source = "highlight";
   }
   return out;
 }

@@ -1,6 +1,6 @@
 #pragma once
 // A light direction from a picture of a (not mirror) sphere: the start for
-// fitting the light with the material (--fit-light, issue 4).
+// fitting the light with the material (--fit-light).
 //
 // Two cues:
 //   - the diffuse shading: over the lit pixels, luminance ~ a + b.n with

@@ -3,6 +3,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <optional>
+#include <vector>
 
 #include "ctfit/detect/circle_fit.h"
 
@@ -23,117 +25,195 @@ double Bilinear(const cv::Mat1f& m, double x, double y) {
          ay * ((1 - ax) * at(x0, y0 + 1) + ax * at(x0 + 1, y0 + 1));
 }
 
-}  // namespace
+constexpr double kStep = 0.25;  // px along the ray
 
-// Sub-pixel silhouette points along rays from the circle's centre, searched
-// within +-band_px of its radius, on the smoothed luminance. Each ray's edge is
-// the peak of the radial derivative, refined by a parabola, and then, given an
-// EdgeModel, by fitting the profile of `model_image` around it (which rays
-// carry an edge is still decided on `smooth`). The derivative's noise level is
-// measured beyond each ray's edge (on the background) unless given: a narrow
-// band has too few such samples.
-EdgeScan RadialEdges(const cv::Mat1f& smooth,
-                     const Circle& c,
-                     double band_px,
-                     double noise,
-                     const EdgeModel* model,
-                     const cv::Mat1f* model_image,
-                     int peaks_per_ray) {
-  EdgeScan scan;
-  constexpr double kStep = 0.25;            // px along the ray
-  const double margin = model ? 4.0 : 0.0;  // room for the model's window
-  const int samples = int(std::ceil(2 * (band_px + margin) / kStep)) + 1;
-  scan.rays = std::clamp(int(std::round(2 * M_PI * c.radius_px / 1.5)), 90, 2400);
-  struct Peak {
-    double t, strength;
-    int ray;
-    bool primary;
-  };
-  std::vector<Peak> peaks;
-  std::vector<double> profile(samples + 2), d(samples + 2), model_profile(samples + 2),
-      away_derivatives;
-  const double t0 = c.radius_px - band_px - margin - kStep;
-  const int first = 1 + int(margin / kStep), last = samples - int(margin / kStep);
-  for (int k = 0; k < scan.rays; ++k) {
-    const double a = 2 * M_PI * (k + 0.5) / scan.rays;
-    const double ux = std::cos(a), uy = std::sin(a);
-    for (int s = 0; s < samples + 2; ++s) {
-      const double t = t0 + s * kStep;
-      const double x = c.cx_px + t * ux, y = c.cy_px + t * uy;
-      const bool inside = x >= 0.5 && y >= 0.5 && x <= smooth.cols - 0.5 && y <= smooth.rows - 0.5;
-      profile[s] = inside ? Bilinear(smooth, x, y) : NAN;  // outside the image: no evidence
-      if (model) model_profile[s] = inside ? Bilinear(*model_image, x, y) : NAN;
+// Where a ray's samples lie: t = t0 + s kStep px from the centre for s in
+// [0, samples + 2). Edges are sought at s in [first, last], which leaves the
+// edge model's window inside the samples.
+struct RayLayout {
+  double t0 = 0.0;
+  int samples = 0;
+  int first = 0, last = 0;
+};
+
+RayLayout LayoutFor(const Circle& c, const RadialSearch& search) {
+  const double margin = search.model ? 4.0 : 0.0;  // room for the model's window
+  RayLayout r;
+  r.samples = int(std::ceil(2 * (search.band_px + margin) / kStep)) + 1;
+  r.t0 = c.radius_px - search.band_px - margin - kStep;
+  r.first = 1 + int(margin / kStep);
+  r.last = r.samples - int(margin / kStep);
+  return r;
+}
+
+// Ray k of `rays`, radians: the rays are spread evenly, half a step off 0.
+double RayAngle(int k, int rays) { return 2 * M_PI * (k + 0.5) / rays; }
+
+// A candidate edge on a ray: `t` px from the centre, |d| there, and whether
+// it is the ray's strongest.
+struct Peak {
+  double t, strength;
+  int ray;
+  bool primary;
+};
+
+// The central-difference radial derivative d[s] for s in [1, samples] (0
+// where the profile leaves the image), and the s in [first, last] of the
+// largest |d| (-1 if d is 0 throughout).
+int RadialDerivative(const std::vector<double>& profile,
+                     const RayLayout& r,
+                     std::vector<double>* d) {
+  int best = -1;
+  double best_d = 0;
+  for (int s = 1; s <= r.samples; ++s) {
+    (*d)[s] = (profile[s + 1] - profile[s - 1]) / (2 * kStep);
+    if (!std::isfinite((*d)[s])) {
+      (*d)[s] = 0;
+      continue;
     }
-    int best = -1;
-    double best_d = 0;
-    for (int s = 1; s <= samples; ++s) {
-      d[s] = (profile[s + 1] - profile[s - 1]) / (2 * kStep);
-      if (!std::isfinite(d[s])) {
-        d[s] = 0;
-        continue;
-      }
-      if (s >= first && s <= last && std::abs(d[s]) > best_d) {
-        best_d = std::abs(d[s]);
-        best = s;
-      }
+    if (s >= r.first && s <= r.last && std::abs((*d)[s]) > best_d) {
+      best_d = std::abs((*d)[s]);
+      best = s;
     }
-    if (best <= 1 || best >= samples) continue;
-    // The strongest local maxima of |d| on the ray: more than one where a
-    // consensus search is to pick the circle (a mirror ball's reflections
-    // can outshine its rim on many rays).
-    std::vector<int> maxima = {best};
-    if (peaks_per_ray > 1) {
-      std::vector<std::pair<double, int>> local;
-      for (int s = std::max(first, 2); s <= std::min(last, samples - 1); ++s) {
-        const double v = std::abs(d[s]);
-        if (s != best && v > std::abs(d[s - 1]) && v >= std::abs(d[s + 1])) local.push_back({v, s});
-      }
-      std::sort(local.begin(), local.end(), std::greater<>());
-      for (size_t j = 0; j < local.size() && int(maxima.size()) < peaks_per_ray; ++j)
-        maxima.push_back(local[j].second);
-    }
-    if (noise <= 0 && k % 2 == 0) {
+  }
+  return best;
+}
+
+// The strongest local maxima of |d| on the ray, `best` first, at most
+// `count`: more than one where a consensus search is to pick the circle (a
+// mirror ball's reflections can outshine its rim on many rays).
+std::vector<int> StrongestMaxima(const std::vector<double>& d,
+                                 int best,
+                                 const RayLayout& r,
+                                 int count) {
+  std::vector<int> maxima = {best};
+  if (count <= 1) return maxima;
+  std::vector<std::pair<double, int>> local;
+  for (int s = std::max(r.first, 2); s <= std::min(r.last, r.samples - 1); ++s) {
+    const double v = std::abs(d[s]);
+    if (s != best && v > std::abs(d[s - 1]) && v >= std::abs(d[s + 1])) local.push_back({v, s});
+  }
+  std::sort(local.begin(), local.end(), std::greater<>());
+  for (size_t j = 0; j < local.size() && int(maxima.size()) < count; ++j)
+    maxima.push_back(local[j].second);
+  return maxima;
+}
+
+// The sub-pixel position (px from the centre) of the maximum of |d| at
+// sample m: the vertex of the parabola through it and its neighbours, then,
+// given a model, the model's fit to `model_profile` there. Nothing where the
+// model finds no edge.
+std::optional<double> EdgePosition(const std::vector<double>& d,
+                                   int m,
+                                   const RayLayout& r,
+                                   const RadialSearch& search,
+                                   const std::vector<double>& model_profile) {
+  const double ym = std::abs(d[m - 1]), y0p = std::abs(d[m]), yp = std::abs(d[m + 1]);
+  const double curvature = ym - 2 * y0p + yp;
+  const double offset = curvature < 0 ? 0.5 * (ym - yp) / curvature : 0.0;
+  double t = r.t0 + (m + std::clamp(offset, -0.5, 0.5)) * kStep;
+  if (search.model) {
+    t = search.model->LocateEdge(model_profile, r.t0, kStep, t, 1.0, 4.0);
+    if (!std::isfinite(t)) return std::nullopt;
+  }
+  return t;
+}
+
+// Casts the rays one by one, collecting their candidate edges and, where the
+// noise level is to be measured, the derivative beyond each ray's edge.
+class RayScanner {
+ public:
+  RayScanner(const cv::Mat1f& smooth, const Circle& c, const RadialSearch& search, int rays)
+      : smooth_(smooth),
+        c_(c),
+        search_(search),
+        rays_(rays),
+        r_(LayoutFor(c, search)),
+        profile_(r_.samples + 2),
+        d_(r_.samples + 2),
+        model_profile_(r_.samples + 2) {}
+
+  void Scan(int k) {
+    Sample(RayAngle(k, rays_));
+    const int best = RadialDerivative(profile_, r_, &d_);
+    if (best <= 1 || best >= r_.samples) return;
+    const std::vector<int> maxima = StrongestMaxima(d_, best, r_, search_.peaks_per_ray);
+    if (search_.noise <= 0 && k % 2 == 0) {
       const int away = int(std::ceil((3 * kSmoothingSigma + 1.5) / kStep));
       // Outside the edge only: inside, the shading's own slope (steep near
       // a lit rim) is signal, not noise.
-      for (int s = best + away; s <= last; ++s) away_derivatives.push_back(std::abs(d[s]));
+      for (int s = best + away; s <= r_.last; ++s) away_derivatives_.push_back(std::abs(d_[s]));
     }
     for (const int m : maxima) {
-      const double ym = std::abs(d[m - 1]), y0p = std::abs(d[m]), yp = std::abs(d[m + 1]);
-      const double curvature = ym - 2 * y0p + yp;
-      const double offset = curvature < 0 ? 0.5 * (ym - yp) / curvature : 0.0;
-      double t = t0 + (m + std::clamp(offset, -0.5, 0.5)) * kStep;
-      if (model) {
-        t = model->LocateEdge(model_profile, t0, kStep, t, 1.0, 4.0);
-        if (!std::isfinite(t)) continue;
-      }
-      peaks.push_back({t, std::abs(d[m]), k, m == best});
+      const std::optional<double> t = EdgePosition(d_, m, r_, search_, model_profile_);
+      if (t) peaks_.push_back({*t, std::abs(d_[m]), k, m == best});
     }
   }
-  if (noise <= 0 && !away_derivatives.empty()) {
-    std::nth_element(away_derivatives.begin(),
-                     away_derivatives.begin() + away_derivatives.size() / 2,
-                     away_derivatives.end());
-    noise = away_derivatives[away_derivatives.size() / 2];
+
+  const std::vector<Peak>& peaks() const { return peaks_; }
+  std::vector<double>& away_derivatives() { return away_derivatives_; }
+
+ private:
+  // The profile (and the model image's) along the ray; NaN outside the
+  // image: no evidence there.
+  void Sample(double angle) {
+    const double ux = std::cos(angle), uy = std::sin(angle);
+    for (int s = 0; s < r_.samples + 2; ++s) {
+      const double t = r_.t0 + s * kStep;
+      const double x = c_.cx_px + t * ux, y = c_.cy_px + t * uy;
+      const bool inside =
+          x >= 0.5 && y >= 0.5 && x <= smooth_.cols - 0.5 && y <= smooth_.rows - 0.5;
+      profile_[s] = inside ? Bilinear(smooth_, x, y) : NAN;
+      if (search_.model) model_profile_[s] = inside ? Bilinear(*search_.model_image, x, y) : NAN;
+    }
   }
-  scan.noise = noise;
-  // Keep rays whose edge stands out: above the derivative's noise and not
-  // negligible next to this sphere's strong edges.
+
+  const cv::Mat1f& smooth_;
+  const Circle& c_;
+  const RadialSearch& search_;
+  const int rays_;
+  const RayLayout r_;
+  std::vector<double> profile_, d_, model_profile_;
+  std::vector<Peak> peaks_;
+  std::vector<double> away_derivatives_;
+};
+
+double MedianInPlace(std::vector<double>* v) {
+  std::nth_element(v->begin(), v->begin() + v->size() / 2, v->end());
+  return (*v)[v->size() / 2];
+}
+
+// Keeps the edges that stand out: above the derivative's noise and not
+// negligible next to this sphere's strong edges.
+void KeepStrongEdges(const std::vector<Peak>& peaks, const Circle& c, EdgeScan* scan) {
   std::vector<double> strengths;
   for (const Peak& p : peaks)
     if (p.primary && p.strength > 0) strengths.push_back(p.strength);
-  if (strengths.empty()) return scan;
+  if (strengths.empty()) return;
   const size_t q = size_t(0.9 * double(strengths.size() - 1));
   std::nth_element(strengths.begin(), strengths.begin() + q, strengths.end());
   // 3 x the median |d| is about 4.4 sigma for Gaussian noise; a ray that
   // passes on noise alone lands at random and the robust fit drops it.
-  const double threshold = std::max(3.0 * noise, 0.08 * strengths[q]);
+  const double threshold = std::max(3.0 * scan->noise, 0.08 * strengths[q]);
   for (const Peak& p : peaks) {
     if (p.strength <= threshold) continue;
-    scan.rays_with_edge += p.primary;
-    const double a = 2 * M_PI * (p.ray + 0.5) / scan.rays;
-    scan.points.emplace_back(c.cx_px + p.t * std::cos(a), c.cy_px + p.t * std::sin(a));
+    scan->rays_with_edge += p.primary;
+    const double a = RayAngle(p.ray, scan->rays);
+    scan->points.emplace_back(c.cx_px + p.t * std::cos(a), c.cy_px + p.t * std::sin(a));
   }
+}
+
+}  // namespace
+
+EdgeScan RadialEdges(const cv::Mat1f& smooth, const Circle& c, const RadialSearch& search) {
+  EdgeScan scan;
+  scan.rays = std::clamp(int(std::round(2 * M_PI * c.radius_px / 1.5)), 90, 2400);
+  RayScanner scanner(smooth, c, search, scan.rays);
+  for (int k = 0; k < scan.rays; ++k) scanner.Scan(k);
+  scan.noise = search.noise;
+  if (scan.noise <= 0 && !scanner.away_derivatives().empty())
+    scan.noise = MedianInPlace(&scanner.away_derivatives());
+  KeepStrongEdges(scanner.peaks(), c, &scan);
   return scan;
 }
 
@@ -158,7 +238,7 @@ std::optional<DetectedSphere> Refine(const cv::Mat1f& search,
   for (size_t i = 0; i < bands.size(); ++i) {
     const bool last = i + 1 == bands.size();
     const EdgeScan scan = RadialEdges(
-        search, c, bands[i], noise, last ? model : nullptr, &smooth, i == 0 ? first_peaks : 1);
+        search, c, {bands[i], noise, last ? model : nullptr, &smooth, i == 0 ? first_peaks : 1});
     noise = scan.noise;
     rays = scan.rays;
     // Too few edges on the first, widest search: no circle here worth the

@@ -28,13 +28,25 @@ struct EdgeScan {
   double noise = 0.0;      // median |radial derivative| away from the edges
 };
 
-EdgeScan RadialEdges(const cv::Mat1f& smooth,
-                     const Circle& c,
-                     double band_px,
-                     double noise,
-                     const EdgeModel* model,
-                     const cv::Mat1f* model_image,
-                     int peaks_per_ray = 1);
+// What one radial search looks for.
+struct RadialSearch {
+  double band_px = 0.0;  // edges are sought within +-band_px of the circle's radius
+  // The radial derivative's noise level; <= 0: measured beyond each ray's edge
+  // (on the background). A narrow band has too few such samples, so later
+  // searches pass on the first one's.
+  double noise = 0.0;
+  // Given, each edge is placed by fitting this model to `model_image`'s
+  // profile around the derivative's peak (which rays carry an edge is still
+  // decided on the searched image).
+  const EdgeModel* model = nullptr;
+  const cv::Mat1f* model_image = nullptr;
+  int peaks_per_ray = 1;  // > 1: also the next strongest local maxima, for a consensus fit
+};
+
+// Sub-pixel silhouette points along rays from the circle's centre, on the
+// smoothed luminance `smooth`. Each ray's edge is the peak of the radial
+// derivative, refined by a parabola and then, given a model, by the model.
+EdgeScan RadialEdges(const cv::Mat1f& smooth, const Circle& c, const RadialSearch& search);
 std::optional<DetectedSphere> Refine(const cv::Mat1f& search,
                                      const cv::Mat1f& smooth,
                                      const Circle& guess,

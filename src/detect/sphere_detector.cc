@@ -140,6 +140,99 @@ std::vector<DetectedSphere> RefineCandidates(const Image& image,
   return accepted;
 }
 
+// The radii sought, px in the image: the options', or defaults from the
+// shorter side.
+struct RadiusRange {
+  double min_r, max_r;
+};
+
+RadiusRange RadiusRangeFor(const Image& image, const DetectOptions& options) {
+  const double shorter = std::min(image.width, image.height);
+  const double min_r =
+      options.min_radius_px > 0 ? options.min_radius_px : std::max(8.0, 0.02 * shorter);
+  const double max_r = options.max_radius_px > 0 ? options.max_radius_px : 0.6 * shorter;
+  return {min_r, max_r};
+}
+
+// Hough on a coarse copy of `display` (longer side about kCoarseSide px),
+// where background texture averages out: the proposals for large spheres, in
+// `display`'s pixels.
+std::vector<Circle> CoarseHoughProposals(const cv::Mat1b& display, double min_r, double max_r) {
+  constexpr int kCoarseSide = 160;
+  std::vector<Circle> out;
+  if (std::max(display.cols, display.rows) <= 1.5 * kCoarseSide) return out;
+  const double f = double(std::max(display.cols, display.rows)) / kCoarseSide;
+  cv::Mat1b tiny;
+  cv::resize(display,
+             tiny,
+             cv::Size(int(std::round(display.cols / f)), int(std::round(display.rows / f))),
+             0,
+             0,
+             cv::INTER_AREA);
+  cv::GaussianBlur(tiny, tiny, cv::Size(0, 0), 1.0);
+  const double lo = std::max(8.0, min_r / f);
+  if (lo >= max_r / f) return out;
+  for (const Circle& c : HoughProposals(tiny, lo, max_r / f)) {
+    out.push_back({c.cx_px * f, c.cy_px * f, c.radius_px * f});
+  }
+  return out;
+}
+
+// Proposals on the tone-mapped copy from three sources, each in its own
+// order of merit and with its own quota: segmentation (largest regions
+// first), Hough on a coarse copy (large spheres), Hough on the copy.
+std::vector<Circle> Proposals(const cv::Mat1b& display, double min_r, double max_r) {
+  cv::Mat1b blurred;
+  cv::GaussianBlur(display, blurred, cv::Size(0, 0), 1.0);
+  std::vector<Circle> blobs = BlobCandidates(blurred, min_r, max_r);
+  std::sort(blobs.begin(), blobs.end(), [](const Circle& a, const Circle& b) {
+    return a.radius_px > b.radius_px;
+  });
+  const std::vector<Circle> coarse_hough = CoarseHoughProposals(display, min_r, max_r);
+  const std::vector<Circle> fine_hough = HoughProposals(blurred, min_r, max_r);
+  std::vector<Circle> proposals;
+  const std::vector<Circle>* sources[] = {&blobs, &coarse_hough, &fine_hough};
+  const size_t quota[] = {6, 6, 16};
+  for (int k = 0; k < 3; ++k) {
+    for (size_t i = 0; i < std::min(quota[k], sources[k]->size()); ++i)
+      proposals.push_back((*sources[k])[i]);
+  }
+  return proposals;
+}
+
+// The proposals in order, without near-repeats (centre and radius within 8%
+// of the radius), at most 24.
+std::vector<Circle> DistinctCandidates(const std::vector<Circle>& proposals) {
+  std::vector<Circle> candidates;
+  constexpr size_t max_candidates = 24;
+  for (const Circle& c : proposals) {
+    bool fresh = true;
+    for (const Circle& k : candidates) {
+      fresh = fresh && !(std::hypot(c.cx_px - k.cx_px, c.cy_px - k.cy_px) < 0.08 * k.radius_px &&
+                         std::abs(c.radius_px - k.radius_px) < 0.08 * k.radius_px);
+    }
+    if (fresh) candidates.push_back(c);
+    if (candidates.size() >= max_candidates) break;
+  }
+  return candidates;
+}
+
+// The best circle is what the user photographed; a further one must look
+// like a sphere beyond doubt, since textured backgrounds hold circle-like
+// blobs with fair support. `ranked` is best first.
+std::vector<DetectedSphere> BestAndConvincing(const std::vector<DetectedSphere>& ranked,
+                                              const DetectOptions& options) {
+  std::vector<DetectedSphere> out;
+  for (const DetectedSphere& s : ranked) {
+    const double support = double(s.edge_points) / s.rays;
+    if (out.empty() ||
+        (support >= options.min_support_extra && s.residual_px <= options.max_residual_extra_px)) {
+      out.push_back(s);
+    }
+  }
+  return out;
+}
+
 }  // namespace
 
 void DetectOptions::Check() const {
@@ -173,89 +266,33 @@ std::vector<DetectedSphere> DetectSpheres(const Image& image, const DetectOption
   const double scale = factor;
   const cv::Mat1f small_lum =
       BlockLuminance(image, cv::Rect(0, 0, image.width, image.height), factor);
-  const cv::Mat1b display =
-      ToneMapForHough(small_lum, std::max(1e-6, Percentile(small_lum, 0.995)));
-  const double shorter = std::min(image.width, image.height);
-  const double min_r =
-      options.min_radius_px > 0 ? options.min_radius_px : std::max(8.0, 0.02 * shorter);
-  const double max_r = options.max_radius_px > 0 ? options.max_radius_px : 0.6 * shorter;
-
-  cv::Mat1b blurred;
-  cv::GaussianBlur(display, blurred, cv::Size(0, 0), 1.0);
-  const double min_r_small = std::max(3.0, min_r / scale);
-  const double max_r_small = std::max(min_r_small + 1, max_r / scale);
-
-  // Proposals from three sources, each in its own order of merit:
-  // segmentation (largest regions first), Hough on a coarse copy where
-  // background texture averages out (large spheres), Hough on the copy.
-  std::vector<Circle> blobs = BlobCandidates(blurred, min_r_small, max_r_small);
-  std::sort(blobs.begin(), blobs.end(), [](const Circle& a, const Circle& b) {
-    return a.radius_px > b.radius_px;
-  });
-  std::vector<Circle> coarse_hough;
-  constexpr int kCoarseSide = 160;
-  if (std::max(blurred.cols, blurred.rows) > 1.5 * kCoarseSide) {
-    const double f = double(std::max(blurred.cols, blurred.rows)) / kCoarseSide;
-    cv::Mat1b tiny;
-    cv::resize(display,
-               tiny,
-               cv::Size(int(std::round(blurred.cols / f)), int(std::round(blurred.rows / f))),
-               0,
-               0,
-               cv::INTER_AREA);
-    cv::GaussianBlur(tiny, tiny, cv::Size(0, 0), 1.0);
-    const double lo = std::max(8.0, min_r_small / f);
-    if (lo < max_r_small / f) {
-      for (const Circle& c : HoughProposals(tiny, lo, max_r_small / f)) {
-        coarse_hough.push_back({c.cx_px * f, c.cy_px * f, c.radius_px * f});
-      }
-    }
-  }
-  const std::vector<Circle> fine_hough = HoughProposals(blurred, min_r_small, max_r_small);
-  std::vector<Circle> proposals;
-  const std::vector<Circle>* sources[] = {&blobs, &coarse_hough, &fine_hough};
-  const size_t quota[] = {6, 6, 16};
-  for (int k = 0; k < 3; ++k) {
-    for (size_t i = 0; i < std::min(quota[k], sources[k]->size()); ++i)
-      proposals.push_back((*sources[k])[i]);
-  }
-  std::vector<Circle> candidates;
-  constexpr size_t max_candidates = 24;
-  for (const Circle& c : proposals) {
-    bool fresh = true;
-    for (const Circle& k : candidates) {
-      fresh = fresh && !(std::hypot(c.cx_px - k.cx_px, c.cy_px - k.cy_px) < 0.08 * k.radius_px &&
-                         std::abs(c.radius_px - k.radius_px) < 0.08 * k.radius_px);
-    }
-    if (fresh) candidates.push_back(c);
-    if (candidates.size() >= max_candidates) break;
-  }
-
   const double white = std::max(1e-6, Percentile(small_lum, 0.995));
+  const RadiusRange radii = RadiusRangeFor(image, options);
+  const double min_r_small = std::max(3.0, radii.min_r / scale);
+  const double max_r_small = std::max(min_r_small + 1, radii.max_r / scale);
+  const std::vector<Circle> candidates =
+      DistinctCandidates(Proposals(ToneMapForHough(small_lum, white), min_r_small, max_r_small));
+
   const cv::Mat1f small_search = Smooth(LogLuminance(small_lum, white));
-  std::vector<DetectedSphere> accepted =
-      RefineCandidates(image, candidates, small_search, white, scale, min_r, max_r, options, 1);
+  auto refine = [&](int first_peaks) {
+    return RefineCandidates(image,
+                            candidates,
+                            small_search,
+                            white,
+                            scale,
+                            radii.min_r,
+                            radii.max_r,
+                            options,
+                            first_peaks);
+  };
+  std::vector<DetectedSphere> accepted = refine(1);
   // Nothing survived: a mirror ball's reflections can outshine the little
   // rim it shows on most rays. Try again, offering the consensus fits the
   // three strongest edges per ray (only here: where the strongest edge is
   // the rim, the extra ones can only add wrong consensus).
-  if (accepted.empty()) {
-    accepted =
-        RefineCandidates(image, candidates, small_search, white, scale, min_r, max_r, options, 3);
-  }
+  if (accepted.empty()) accepted = refine(3);
   std::sort(accepted.begin(), accepted.end(), MoreEvidence);
-  // The best circle is what the user photographed; a further one must look
-  // like a sphere beyond doubt, since textured backgrounds hold circle-like
-  // blobs with fair support (measured on the noise backdrop).
-  std::vector<DetectedSphere> out;
-  for (const DetectedSphere& s : accepted) {
-    const double support = double(s.edge_points) / s.rays;
-    if (out.empty() ||
-        (support >= options.min_support_extra && s.residual_px <= options.max_residual_extra_px)) {
-      out.push_back(s);
-    }
-  }
-  return out;
+  return BestAndConvincing(accepted, options);
 }
 
 DetectedSphere SphereFromMask(const Image& mask) {

@@ -7,10 +7,13 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <limits>
+#include <memory>
 #include <stdexcept>
 #include <type_traits>
 
@@ -101,10 +104,10 @@ class SilencedStderr {
 };
 
 // A PNG's chunks declare their own lengths, and libpng allocates (and
-// zeroes) what a chunk claims before finding the file too short: a 500-byte
-// file whose tEXt chunk claimed 2 GB took 7 s to refuse (found by fuzzing,
-// tests/fuzz/regressions). So the chunk lengths are checked against the file
-// first.
+// zeroes) what a chunk claims before finding the file too short, so a small
+// file that claims a huge chunk costs time and memory before it is refused
+// (tests/fuzz/regressions holds such files). The chunk lengths are checked
+// against the file first.
 void CheckPngChunks(const std::string& path) {
   std::ifstream in(path, std::ios::binary);
   unsigned char signature[8];
@@ -132,7 +135,9 @@ void CheckPngChunks(const std::string& path) {
   }
 }
 
-Image ReadImageQuietly(const std::string& path, const ReadOptions& options) {
+// Refuses a missing path or a folder before OpenImageIO sees it, with a
+// plainer message than its own.
+void CheckIsFile(const std::string& path) {
   std::error_code ec;
   if (!std::filesystem::exists(path, ec)) {
     throw std::runtime_error(path + ": no such file");
@@ -140,6 +145,9 @@ Image ReadImageQuietly(const std::string& path, const ReadOptions& options) {
   if (std::filesystem::is_directory(path, ec)) {
     throw std::runtime_error(path + ": is a directory, not an image");
   }
+}
+
+std::unique_ptr<OIIO::ImageInput> OpenInput(const std::string& path) {
   OIIO::ImageSpec config;
   // Keep RGB as stored in files with alpha (OIIO would otherwise premultiply).
   config.attribute("oiio:UnassociatedAlpha", 1);
@@ -149,7 +157,12 @@ Image ReadImageQuietly(const std::string& path, const ReadOptions& options) {
     if (why.empty()) why = "not an image OpenImageIO can read";
     throw std::runtime_error(path + ": " + why);
   }
-  const OIIO::ImageSpec spec = in->spec();
+  return in;
+}
+
+// A header can claim any size: refuse an empty image, or one over the limit
+// before its pixels are allocated.
+void CheckDimensions(const std::string& path, const OIIO::ImageSpec& spec, int64_t max_pixels) {
   const int64_t w = spec.width;
   const int64_t h = spec.height;
   const int nch = spec.nchannels;
@@ -157,76 +170,98 @@ Image ReadImageQuietly(const std::string& path, const ReadOptions& options) {
     throw std::runtime_error(path + ": image has no pixels (" + std::to_string(w) + "x" +
                              std::to_string(h) + ", " + std::to_string(nch) + " channels)");
   }
-  if (w * h > options.max_pixels) {
+  if (w * h > max_pixels) {
     throw std::runtime_error(path + ": image is " + std::to_string(w) + "x" + std::to_string(h) +
-                             ", more than the limit of " + std::to_string(options.max_pixels) +
+                             ", more than the limit of " + std::to_string(max_pixels) +
                              " pixels; refusing to allocate it");
   }
-  Image image(static_cast<int>(w), static_cast<int>(h));
+}
+
+[[noreturn]] void ThrowDecodeError(OIIO::ImageInput& in, const std::string& path) {
+  std::string why = in.geterror();
+  if (why.empty()) why = "cannot decode pixels";
+  throw std::runtime_error(path + ": " + why);
+}
+
+// The source channel of R, G and B: grey (+ alpha) images replicate their
+// first channel.
+std::array<int, 3> RgbChannels(int nch) { return {0, nch >= 3 ? 1 : 0, nch >= 3 ? 2 : 0}; }
+
+// Integer files: decode through a table of every code value, since a pow()
+// per channel value would dominate the load of a large picture. `Code` is
+// uint8_t or uint16_t; other integer types are read as 16-bit, ample for a
+// measurement.
+template <typename Code>
+void DecodeCodes(OIIO::ImageInput& in,
+                 OIIO::TypeDesc type,
+                 Colorspace cs,
+                 const ReadOptions& options,
+                 Image* image) {
+  const int nch = in.spec().nchannels;
+  const std::array<int, 3> channel_of = RgbChannels(nch);
+  const size_t count = size_t(image->width) * image->height;
+  const int codes = int(std::numeric_limits<Code>::max()) + 1;
+  std::vector<float> table(codes);
+  for (int k = 0; k < codes; ++k) {
+    const double v = double(k) / (codes - 1);
+    table[k] = float(cs == Colorspace::kSrgb ? SrgbToLinear(v) : v);
+  }
+  const int saturated_code = int(std::ceil(options.integer_saturation * (codes - 1)));
+  std::vector<Code> raw;
+  AssignOnHugePages(&raw, count * nch, Code(0));
+  if (!in.read_image(0, 0, 0, nch, type, raw.data())) ThrowDecodeError(in, image->path);
+  for (size_t i = 0; i < count; ++i) {
+    bool saturated = false;
+    for (int c = 0; c < 3; ++c) {
+      const int code = raw[i * nch + channel_of[c]];
+      saturated = saturated || code >= saturated_code;
+      image->rgb[i * 3 + c] = table[code];
+    }
+    image->saturated[i] = saturated ? 1 : 0;
+  }
+}
+
+// Float and half files, read as float; sRGB decoding clamps to [0, 1] first.
+void DecodeFloats(OIIO::ImageInput& in, Colorspace cs, const ReadOptions& options, Image* image) {
+  const int nch = in.spec().nchannels;
+  const std::array<int, 3> channel_of = RgbChannels(nch);
+  const size_t count = size_t(image->width) * image->height;
+  std::vector<float> raw(count * nch);
+  if (!in.read_image(0, 0, 0, nch, OIIO::TypeDesc::FLOAT, raw.data()))
+    ThrowDecodeError(in, image->path);
+  const bool check_saturation = options.float_saturation > 0.0;
+  for (size_t i = 0; i < count; ++i) {
+    bool saturated = false;
+    for (int c = 0; c < 3; ++c) {
+      const float v = raw[i * nch + channel_of[c]];
+      saturated = saturated || (check_saturation && v >= options.float_saturation);
+      image->rgb[i * 3 + c] =
+          cs == Colorspace::kSrgb ? float(SrgbToLinear(std::clamp(v, 0.0f, 1.0f))) : v;
+    }
+    image->saturated[i] = saturated ? 1 : 0;
+  }
+}
+
+Image ReadImageQuietly(const std::string& path, const ReadOptions& options) {
+  CheckIsFile(path);
+  const std::unique_ptr<OIIO::ImageInput> in = OpenInput(path);
+  const OIIO::ImageSpec spec = in->spec();
+  CheckDimensions(path, spec, options.max_pixels);
+  Image image(spec.width, spec.height);
   image.path = path;
   image.source_format = FormatOf(spec.format);
-  image.source_channels = nch;
+  image.source_channels = spec.nchannels;
   Colorspace cs = options.colorspace;
   if (cs == Colorspace::kAuto) {
     cs = spec.format.basetype == OIIO::TypeDesc::UINT8 ? Colorspace::kSrgb : Colorspace::kLinear;
   }
   image.decoded_as = cs;
-  // Grey (+ alpha) images replicate their first channel.
-  const int channel_of[3] = {0, nch >= 3 ? 1 : 0, nch >= 3 ? 2 : 0};
-  const size_t count = size_t(w) * h;
-  auto fail = [&] {
-    std::string why = in->geterror();
-    if (why.empty()) why = "cannot decode pixels";
-    throw std::runtime_error(path + ": " + why);
-  };
-  if (IsIntegerFormat(spec.format)) {
-    // 8- and 16-bit files: decode through a table of every code value (a
-    // pow() per channel took 2 s of a 24 MP JPEG's 2.7 s load, measured).
-    const bool eight = spec.format.basetype == OIIO::TypeDesc::UINT8;
-    const int codes = eight ? 256 : 65536;
-    std::vector<float> table(codes);
-    for (int k = 0; k < codes; ++k) {
-      const double v = double(k) / (codes - 1);
-      table[k] = float(cs == Colorspace::kSrgb ? SrgbToLinear(v) : v);
-    }
-    const int saturated_code = int(std::ceil(options.integer_saturation * (codes - 1)));
-    auto convert = [&](const auto* raw) {
-      for (size_t i = 0; i < count; ++i) {
-        bool saturated = false;
-        for (int c = 0; c < 3; ++c) {
-          const int code = raw[i * nch + channel_of[c]];
-          saturated = saturated || code >= saturated_code;
-          image.rgb[i * 3 + c] = table[code];
-        }
-        image.saturated[i] = saturated ? 1 : 0;
-      }
-    };
-    if (eight) {
-      std::vector<uint8_t> raw;
-      AssignOnHugePages(&raw, count * nch, uint8_t(0));
-      if (!in->read_image(0, 0, 0, nch, OIIO::TypeDesc::UINT8, raw.data())) fail();
-      convert(raw.data());
-    } else {
-      // Other integer types are read as 16-bit: ample for a measurement.
-      std::vector<uint16_t> raw;
-      AssignOnHugePages(&raw, count * nch, uint16_t(0));
-      if (!in->read_image(0, 0, 0, nch, OIIO::TypeDesc::UINT16, raw.data())) fail();
-      convert(raw.data());
-    }
+  if (!IsIntegerFormat(spec.format)) {
+    DecodeFloats(*in, cs, options, &image);
+  } else if (spec.format.basetype == OIIO::TypeDesc::UINT8) {
+    DecodeCodes<uint8_t>(*in, OIIO::TypeDesc::UINT8, cs, options, &image);
   } else {
-    std::vector<float> raw(count * nch);
-    if (!in->read_image(0, 0, 0, nch, OIIO::TypeDesc::FLOAT, raw.data())) fail();
-    const bool check_saturation = options.float_saturation > 0.0;
-    for (size_t i = 0; i < count; ++i) {
-      bool saturated = false;
-      for (int c = 0; c < 3; ++c) {
-        const float v = raw[i * nch + channel_of[c]];
-        saturated = saturated || (check_saturation && v >= options.float_saturation);
-        image.rgb[i * 3 + c] =
-            cs == Colorspace::kSrgb ? float(SrgbToLinear(std::clamp(v, 0.0f, 1.0f))) : v;
-      }
-      image.saturated[i] = saturated ? 1 : 0;
-    }
+    DecodeCodes<uint16_t>(*in, OIIO::TypeDesc::UINT16, cs, options, &image);
   }
   in->close();
   return image;

@@ -1,3 +1,5 @@
+// The text of each export file (writers.h): glTF, Mitsuba, MaterialX and a
+// Blender script, each with ctfit's values and the mismatch as metadata.
 #include "ctfit/export/writers.h"
 
 #include <algorithm>
@@ -67,75 +69,26 @@ void Append(std::vector<uint8_t>* buffer, const T& value) {
   buffer->insert(buffer->end(), bytes, bytes + sizeof(T));
 }
 
-}  // namespace
+// A UV sphere of radius 1: kRings x kSegments quads, the pole rows as
+// triangles.
+struct SphereMesh {
+  std::vector<float> positions;   // x, y, z per vertex; on a unit sphere also the normals
+  std::vector<uint16_t> indices;  // triangles, counter-clockwise seen from outside
+};
 
-ExportFormat ParseExportFormat(const std::string& name) {
-  if (name == "gltf") return ExportFormat::kGltf;
-  if (name == "mitsuba") return ExportFormat::kMitsuba;
-  if (name == "materialx") return ExportFormat::kMaterialX;
-  if (name == "blender") return ExportFormat::kBlender;
-  throw std::invalid_argument("unknown export format '" + name +
-                              "' (gltf, mitsuba, materialx, blender)");
-}
-
-const char* ExportFormatName(ExportFormat f) {
-  switch (f) {
-    case ExportFormat::kGltf:
-      return "gltf";
-    case ExportFormat::kMitsuba:
-      return "mitsuba";
-    case ExportFormat::kMaterialX:
-      return "materialx";
-    case ExportFormat::kBlender:
-      return "blender";
-  }
-  return "?";
-}
-
-const char* ExportExtension(ExportFormat f) {
-  switch (f) {
-    case ExportFormat::kGltf:
-      return ".gltf";
-    case ExportFormat::kMitsuba:
-      return ".xml";
-    case ExportFormat::kMaterialX:
-      return ".mtlx";
-    case ExportFormat::kBlender:
-      return ".py";
-  }
-  return "";
-}
-
-TargetModel TargetFor(ExportFormat f) {
-  switch (f) {
-    case ExportFormat::kGltf:
-      return TargetModel::kGltf;
-    case ExportFormat::kMitsuba:
-      return TargetModel::kRoughPlastic;
-    case ExportFormat::kMaterialX:
-    case ExportFormat::kBlender:
-      return TargetModel::kStandardSurface;
-  }
-  return TargetModel::kGltf;
-}
-
-std::string GltfDocument(const Material& material,
-                         const TargetParameters& p,
-                         const std::string& name) {
-  // A UV sphere of radius 1: positions and normals (float32), triangle
-  // indices (uint16), one buffer.
+SphereMesh UvSphere() {
   constexpr int kRings = 24, kSegments = 48;
-  std::vector<float> positions;
-  std::vector<uint16_t> indices;
+  SphereMesh mesh;
   for (int r = 0; r <= kRings; ++r) {
     const double theta = M_PI * r / kRings;
     for (int s = 0; s <= kSegments; ++s) {
       const double phi = 2 * M_PI * s / kSegments;
-      positions.push_back(float(std::sin(theta) * std::cos(phi)));
-      positions.push_back(float(std::cos(theta)));
-      positions.push_back(float(std::sin(theta) * std::sin(phi)));
+      mesh.positions.push_back(float(std::sin(theta) * std::cos(phi)));
+      mesh.positions.push_back(float(std::cos(theta)));
+      mesh.positions.push_back(float(std::sin(theta) * std::sin(phi)));
     }
   }
+  std::vector<uint16_t>& indices = mesh.indices;
   for (int r = 0; r < kRings; ++r) {
     for (int s = 0; s < kSegments; ++s) {
       const uint16_t a = uint16_t(r * (kSegments + 1) + s), b = uint16_t(a + kSegments + 1);
@@ -144,15 +97,32 @@ std::string GltfDocument(const Material& material,
       if (r != kRings - 1) indices.insert(indices.end(), {uint16_t(a + 1), uint16_t(b + 1), b});
     }
   }
-  std::vector<uint8_t> buffer;
-  for (float v : positions) Append(&buffer, v);
-  const size_t normals_offset = buffer.size();
-  for (float v : positions) Append(&buffer, v);  // unit sphere: normal = position
-  const size_t indices_offset = buffer.size();
-  for (uint16_t i : indices) Append(&buffer, i);
-  while (buffer.size() % 4) buffer.push_back(0);
-  const size_t vertices = positions.size() / 3;
+  return mesh;
+}
 
+// The mesh as one glTF buffer: positions and normals (float32), then the
+// indices (uint16), padded to a multiple of 4 bytes.
+struct MeshBuffer {
+  std::vector<uint8_t> bytes;
+  size_t normals_offset = 0;
+  size_t indices_offset = 0;
+};
+
+MeshBuffer PackMesh(const SphereMesh& mesh) {
+  MeshBuffer buffer;
+  for (float v : mesh.positions) Append(&buffer.bytes, v);
+  buffer.normals_offset = buffer.bytes.size();
+  for (float v : mesh.positions) Append(&buffer.bytes, v);  // unit sphere: normal = position
+  buffer.indices_offset = buffer.bytes.size();
+  for (uint16_t i : mesh.indices) Append(&buffer.bytes, i);
+  while (buffer.bytes.size() % 4) buffer.bytes.push_back(0);
+  return buffer;
+}
+
+// The glTF material: pbrMetallicRoughness with KHR_materials_ior and
+// KHR_materials_specular (conversion.h says how the layer's scale k maps
+// onto specularFactor and specularColorFactor), ctfit's values as extras.
+json GltfMaterial(const Material& material, const TargetParameters& p, const std::string& name) {
   const Eigen::Vector3d base = ClampedAlbedo(p);
   const double specular_factor = std::min(p.specular, 1.0),
                specular_color = std::max(p.specular, 1.0);
@@ -170,6 +140,98 @@ std::string GltfDocument(const Material& material,
                           {"mismatch", p.mismatch},
                           {"alpha", p.alpha},
                           {"f0", p.f0}};
+  return m;
+}
+
+// Accessors 0, 1, 2 (positions, normals, indices) on buffer views 0, 1, 2.
+json MeshAccessors(const SphereMesh& mesh) {
+  const size_t vertices = mesh.positions.size() / 3;
+  return json::array(
+      {{{"bufferView", 0},
+        {"componentType", 5126},
+        {"count", vertices},
+        {"type", "VEC3"},
+        {"min", {-1.0, -1.0, -1.0}},
+        {"max", {1.0, 1.0, 1.0}}},
+       {{"bufferView", 1}, {"componentType", 5126}, {"count", vertices}, {"type", "VEC3"}},
+       {{"bufferView", 2},
+        {"componentType", 5123},
+        {"count", mesh.indices.size()},
+        {"type", "SCALAR"}}});
+}
+
+json MeshBufferViews(const MeshBuffer& buffer, size_t index_count) {
+  return json::array(
+      {{{"buffer", 0}, {"byteOffset", 0}, {"byteLength", buffer.normals_offset}, {"target", 34962}},
+       {{"buffer", 0},
+        {"byteOffset", buffer.normals_offset},
+        {"byteLength", buffer.indices_offset - buffer.normals_offset},
+        {"target", 34962}},
+       {{"buffer", 0},
+        {"byteOffset", buffer.indices_offset},
+        {"byteLength", index_count * 2},
+        {"target", 34963}}});
+}
+
+// The formats `ctfit export` writes: name, file extension, the target model
+// they are converted to, and the writer.
+struct FormatInfo {
+  ExportFormat format;
+  const char* name;
+  const char* extension;
+  TargetModel target;
+  std::string (*write)(const Material&, const TargetParameters&, const std::string&);
+};
+
+const FormatInfo kFormats[] = {
+    {ExportFormat::kGltf, "gltf", ".gltf", TargetModel::kGltf, GltfDocument},
+    {ExportFormat::kMitsuba, "mitsuba", ".xml", TargetModel::kRoughPlastic, MitsubaXml},
+    {ExportFormat::kMaterialX,
+     "materialx",
+     ".mtlx",
+     TargetModel::kStandardSurface,
+     MaterialXDocument},
+    {ExportFormat::kBlender, "blender", ".py", TargetModel::kStandardSurface, BlenderScript},
+};
+
+// Nothing for a value outside the enum.
+const FormatInfo* Find(ExportFormat f) {
+  for (const FormatInfo& info : kFormats)
+    if (info.format == f) return &info;
+  return nullptr;
+}
+
+}  // namespace
+
+ExportFormat ParseExportFormat(const std::string& name) {
+  std::string names;
+  for (const FormatInfo& info : kFormats) {
+    if (name == info.name) return info.format;
+    names += (names.empty() ? "" : ", ") + std::string(info.name);
+  }
+  throw std::invalid_argument("unknown export format '" + name + "' (" + names + ")");
+}
+
+const char* ExportFormatName(ExportFormat f) {
+  const FormatInfo* info = Find(f);
+  return info ? info->name : "?";
+}
+
+const char* ExportExtension(ExportFormat f) {
+  const FormatInfo* info = Find(f);
+  return info ? info->extension : "";
+}
+
+TargetModel TargetFor(ExportFormat f) {
+  const FormatInfo* info = Find(f);
+  return info ? info->target : TargetModel::kGltf;
+}
+
+std::string GltfDocument(const Material& material,
+                         const TargetParameters& p,
+                         const std::string& name) {
+  const SphereMesh mesh = UvSphere();
+  const MeshBuffer buffer = PackMesh(mesh);
   json doc;
   doc["asset"] = {{"version", "2.0"}, {"generator", std::string("ctfit ") + kCtfitVersion}};
   doc["extensionsUsed"] = {"KHR_materials_ior", "KHR_materials_specular"};
@@ -181,32 +243,12 @@ std::string GltfDocument(const Material& material,
                                  json::array({{{"attributes", {{"POSITION", 0}, {"NORMAL", 1}}},
                                                {"indices", 2},
                                                {"material", 0}}})}}});
-  doc["materials"] = json::array({m});
-  doc["accessors"] = json::array(
-      {{{"bufferView", 0},
-        {"componentType", 5126},
-        {"count", vertices},
-        {"type", "VEC3"},
-        {"min", {-1.0, -1.0, -1.0}},
-        {"max", {1.0, 1.0, 1.0}}},
-       {{"bufferView", 1}, {"componentType", 5126}, {"count", vertices}, {"type", "VEC3"}},
-       {{"bufferView", 2},
-        {"componentType", 5123},
-        {"count", indices.size()},
-        {"type", "SCALAR"}}});
-  doc["bufferViews"] = json::array(
-      {{{"buffer", 0}, {"byteOffset", 0}, {"byteLength", normals_offset}, {"target", 34962}},
-       {{"buffer", 0},
-        {"byteOffset", normals_offset},
-        {"byteLength", indices_offset - normals_offset},
-        {"target", 34962}},
-       {{"buffer", 0},
-        {"byteOffset", indices_offset},
-        {"byteLength", indices.size() * 2},
-        {"target", 34963}}});
+  doc["materials"] = json::array({GltfMaterial(material, p, name)});
+  doc["accessors"] = MeshAccessors(mesh);
+  doc["bufferViews"] = MeshBufferViews(buffer, mesh.indices.size());
   doc["buffers"] =
-      json::array({{{"byteLength", buffer.size()},
-                    {"uri", "data:application/octet-stream;base64," + Base64(buffer)}}});
+      json::array({{{"byteLength", buffer.bytes.size()},
+                    {"uri", "data:application/octet-stream;base64," + Base64(buffer.bytes)}}});
   return doc.dump(2) + "\n";
 }
 
@@ -303,17 +345,8 @@ std::string BlenderScript(const Material& material,
 
 std::string ExportText(ExportFormat f, const Material& material, const std::string& name) {
   const TargetParameters p = ConvertMaterial(material, TargetFor(f));
-  switch (f) {
-    case ExportFormat::kGltf:
-      return GltfDocument(material, p, name);
-    case ExportFormat::kMitsuba:
-      return MitsubaXml(material, p, name);
-    case ExportFormat::kMaterialX:
-      return MaterialXDocument(material, p, name);
-    case ExportFormat::kBlender:
-      return BlenderScript(material, p, name);
-  }
-  return "";
+  const FormatInfo* info = Find(f);
+  return info ? info->write(material, p, name) : "";
 }
 
 }  // namespace ctfit

@@ -12,7 +12,7 @@ function(ctfit_test name)
 endfunction()
 
 ctfit_test(brdf_test brdf/fresnel_test.cc brdf/beckmann_test.cc brdf/geometry_term_test.cc
-  brdf/cook_torrance_test.cc)
+  brdf/cook_torrance_test.cc brdf/ggx_test.cc brdf/smith_test.cc brdf/schlick_test.cc)
 ctfit_test(geometry_test geometry/sphere_test.cc)
 ctfit_test(util_test util/parse_test.cc util/atomic_file_test.cc)
 ctfit_test(image_test image/image_io_test.cc)

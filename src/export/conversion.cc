@@ -1,3 +1,6 @@
+// Converting a material to the export targets' models (conversion.h): each
+// target's BRDF from the brdf/ terms, and the least-squares fit of its
+// parameters to ctfit's BRDF over fixed direction pairs.
 #include "ctfit/export/conversion.h"
 
 #include <ceres/ceres.h>
@@ -10,43 +13,13 @@
 #include "ctfit/brdf/beckmann.h"
 #include "ctfit/brdf/cook_torrance.h"
 #include "ctfit/brdf/fresnel.h"
+#include "ctfit/brdf/ggx.h"
+#include "ctfit/brdf/schlick.h"
+#include "ctfit/brdf/smith.h"
 #include "ctfit/geometry/sphere.h"
 
 namespace ctfit {
 namespace {
-
-// GGX (Trowbridge-Reitz), normalized: D = a^2 / (pi ((n.h)^2 (a^2 - 1) + 1)^2).
-double GgxD(double n_dot_h, double alpha) {
-  if (n_dot_h <= 0) return 0.0;
-  const double a2 = alpha * alpha;
-  const double t = n_dot_h * n_dot_h * (a2 - 1.0) + 1.0;
-  return a2 / (M_PI * t * t);
-}
-
-// The glTF specification's (Appendix B) separable Smith visibility for GGX,
-// V = G / (4 (n.l)(n.v)).
-double GgxVisibility(double n_dot_l, double n_dot_v, double alpha) {
-  const double a2 = alpha * alpha;
-  const double gl = n_dot_l + std::sqrt(a2 + (1.0 - a2) * n_dot_l * n_dot_l);
-  const double gv = n_dot_v + std::sqrt(a2 + (1.0 - a2) * n_dot_v * n_dot_v);
-  return 1.0 / (gl * gv);
-}
-
-// Smith G1 for Beckmann with Walter et al.'s (2007) rational approximation,
-// as Mitsuba evaluates it.
-double BeckmannSmithG1(double cos_theta, double alpha) {
-  if (cos_theta <= 0) return 0.0;
-  const double tan_theta = std::sqrt(std::max(0.0, 1.0 - cos_theta * cos_theta)) / cos_theta;
-  if (tan_theta == 0) return 1.0;
-  const double a = 1.0 / (alpha * tan_theta);
-  if (a >= 1.6) return 1.0;
-  return (3.535 * a + 2.181 * a * a) / (1.0 + 2.276 * a + 2.577 * a * a);
-}
-
-double Schlick(double f0, double cos_theta) {
-  const double x = 1.0 - std::clamp(cos_theta, 0.0, 1.0);
-  return f0 + (1.0 - f0) * x * x * x * x * x;
-}
 
 // Direction pairs (l, v) on the hemisphere about n = +z: l uniform; v
 // uniform for half of them and within about 2 alpha of l's mirror direction
@@ -100,7 +73,7 @@ struct ReflectanceResidual {
     TargetParameters p;
     p.model = model;
     p.ior = material->eta;
-    p.f0 = std::pow((material->eta - 1) / (material->eta + 1), 2);
+    p.f0 = FresnelNormalIncidence(material->eta);
     p.alpha = model == TargetModel::kRoughPlastic ? material->m : x[0];
     p.specular = x[1];
     p.albedo = x[2] * M_PI * material->kd;
@@ -148,14 +121,14 @@ Eigen::Vector3d TargetReflectance(const TargetParameters& p,
       // scales the layer, specularColorFactor c scales F0 (clamped to 1):
       // f = (1 - s max(F)) base/pi + s F D V.
       const double s = std::min(p.specular, 1.0), color = std::max(p.specular, 1.0);
-      const double f = Schlick(std::min(p.f0 * color, 1.0), vh);
-      specular = s * f * GgxD(nh, p.alpha) * GgxVisibility(nl, nv, p.alpha);
+      const double f = SchlickFresnel(std::min(p.f0 * color, 1.0), vh);
+      specular = s * f * GgxD(nh, p.alpha) * SmithGgxVisibility(nl, nv, p.alpha);
       diffuse_weight = 1.0 - s * f;
       break;
     }
     case TargetModel::kStandardSurface: {
       const double f = FresnelDielectric(vh, p.ior);
-      specular = p.specular * f * GgxD(nh, p.alpha) * GgxVisibility(nl, nv, p.alpha);
+      specular = p.specular * f * GgxD(nh, p.alpha) * SmithGgxVisibility(nl, nv, p.alpha);
       diffuse_weight = 1.0 - std::min(1.0, p.specular * f);
       break;
     }
@@ -233,7 +206,7 @@ double MeasureMismatch(const Material& material,
     // Weighted by n.v as well as n.l: f (n.l)(n.v) is the flux a pair of
     // solid angles exchanges. Without it the RMS is ruled by grazing views,
     // where Cook-Torrance's 1/(n.v) with Blinn's G grows without bound while
-    // Smith's G goes to 0 (30 against 1 at n.l = n.v = 0.01, measured).
+    // Smith's G goes to 0.
     const Eigen::Vector3d c = CtfitReflectance(material, l, v) * v.z();
     diff2 += (TargetReflectance(p, l, v) * v.z() - c).squaredNorm();
     ref2 += c.squaredNorm();

@@ -21,7 +21,8 @@
 
 namespace ctfit {
 
-// The families of target models (their formulas: conversion.cc and
+// The families of target models (their formulas: TargetReflectance in
+// conversion.cc, from brdf/ggx.h, smith.h, schlick.h and fresnel.h; and
 // docs/conventions.md).
 enum class TargetModel {
   kGltf,  // glTF 2.0 pbrMetallicRoughness + KHR_materials_ior/_specular: GGX, Smith, Schlick

@@ -15,16 +15,16 @@
 
 namespace ctfit {
 
+// exp(-690) ~ 1e-300; beyond it D is 0 to double precision (times any
+// 1/(m^2 cos^4) ctfit reaches, at m >= 0.005).
+inline constexpr double kBeckmannMaxExponent = 690.0;
+
 // D as a function of cos(delta) = n.h and the RMS slope m.
 //   n_dot_h : cosine of the angle between n and h, in [-1, 1]; values <= 0
 //             (h below the surface) give 0.
 //   m       : RMS microfacet slope, > 0 (the fitter bounds it to [0.005, 2]).
 // tan^2 is computed from cos^2 rather than through acos/tan so that autodiff
 // has no singular derivative at delta = 0 (STYLE.md).
-// exp(-690) ~ 1e-300; beyond it D is 0 to double precision (times any
-// 1/(m^2 cos^4) ctfit reaches, at m >= 0.005).
-inline constexpr double kBeckmannMaxExponent = 690.0;
-
 template <typename T>
 T BeckmannD(const T& n_dot_h, const T& m) {
   using std::exp;
@@ -35,9 +35,9 @@ T BeckmannD(const T& n_dot_h, const T& m) {
   const T tan2 = (T(1.0) - cos2) / cos2;
   const T m2 = m * m;
   const T exponent = tan2 / m2;
-  // Far from the peak exp(-exponent) is below 1e-300 (0 in double, and
-  // libm's underflow path is slow: 5% of a fit with m = 0.017): return the
-  // 0 it would have produced, with a zero derivative.
+  // Far from the peak exp(-exponent) is below 1e-300 (0 in double, reached
+  // through libm's slow underflow path): return the 0 it would have
+  // produced, with a zero derivative.
   if (exponent > T(kBeckmannMaxExponent)) return T(0.0);
   return exp(-exponent) / (m2 * cos2 * cos2);
 }

@@ -20,10 +20,11 @@ namespace ctfit {
 // while a negative c is outside the domain; clamping keeps Jets finite too.
 inline constexpr double kFresnelMinCosine = 1e-6;
 
-// Fresnel reflectance F(c, eta), unitless in [0, 1].
-//   c   : cosine of the angle of incidence, clamped to [kFresnelMinCosine, 1].
-//   eta : relative index of refraction n_inside / n_outside, > 1 for the
-//         model's dielectrics (the fitter bounds it to [1.01, 100]).
+// Fresnel reflectance F(cos_theta, eta), unitless in [0, 1].
+//   cos_theta : cosine of the angle of incidence, clamped to
+//               [kFresnelMinCosine, 1]; the clamped value is c above.
+//   eta       : relative index of refraction n_inside / n_outside, > 1 for
+//               the model's dielectrics (the fitter bounds it to [1.01, 100]).
 // Degenerate input: if g^2 <= 0 (only possible for eta < 1, total internal
 // reflection) the reflectance is 1.
 template <typename T>

@@ -1,3 +1,5 @@
+// Circle fits to edge points (circle_fit.h): algebraic, RANSAC consensus and
+// the robust geometric fit with its covariance.
 #include "ctfit/detect/circle_fit.h"
 
 #include <ceres/ceres.h>

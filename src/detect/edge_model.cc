@@ -1,3 +1,4 @@
+// The blurred silhouette-profile model and its edge search (edge_model.h).
 #include "ctfit/detect/edge_model.h"
 
 #include <Eigen/Dense>
@@ -27,7 +28,7 @@ EdgeModel::EdgeModel(double sigma_px) : sigma_(sigma_px), table_x0_(-12.0), tabl
     sqrt_table_[i] = sum;
   }
   // Tabulate all basis functions: LocateEdge evaluates them for every sample
-  // at every trial edge, and erfc/exp there were a tenth of a detection.
+  // at every trial edge, where erfc/exp would be a large share of detection.
   basis_table_.resize(size_t(n) * kNumBasis);
   for (int i = 0; i < n; ++i)
     ExactBasis(table_x0_ + i * table_step_, &basis_table_[size_t(i) * kNumBasis]);

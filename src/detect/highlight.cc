@@ -1,3 +1,4 @@
+// A mirror sphere's highlight and the light direction it gives (highlight.h).
 #include "ctfit/detect/highlight.h"
 
 #include <algorithm>

@@ -1,4 +1,5 @@
-// Luminance images for the sphere detector (luminance_maps.h).
+// Luminance images for the sphere detector (luminance_maps.h): block
+// averages, tone-mapped and log copies, noise level, the smoothed ring.
 #include "luminance_maps.h"
 
 #include <algorithm>
@@ -10,8 +11,9 @@
 
 namespace ctfit::detect_internal {
 
+// The q-quantile of m's values, from a strided sample (plenty for an exposure
+// level).
 double Percentile(const cv::Mat1f& m, double q) {
-  // A strided sample is plenty for an exposure level.
   std::vector<float> v;
   const size_t step = std::max<size_t>(1, m.total() / 200000);
   for (size_t i = 0; i < m.total(); i += step) v.push_back(m(int(i / m.cols), int(i % m.cols)));
@@ -20,17 +22,14 @@ double Percentile(const cv::Mat1f& m, double q) {
   return v[k];
 }
 
-// 8-bit display copy for Hough: exposure to the 99.5th percentile, gamma 2.2,
-// longer side at most max_side. Returns the scale (full-res px per copy px).
-// Rec. 709 luminance of the linear image. Refinement works on linear values:
-// a pixel the silhouette crosses is then the coverage-weighted mean of sphere
-// and background, so the edge sits at the middle of the ramp; in a gamma
-// encoding it would not.
-//
-// The luminance averaged over f x f blocks (partial blocks at the right and
-// bottom edges average what they cover), computed straight from the image:
-// at 24 MP a full-resolution luminance image cost more than detection needs.
-// Copy pixel i covers [i f, (i + 1) f) of the image.
+// Rec. 709 luminance of the linear image, averaged over f x f blocks (partial
+// blocks at the right and bottom edges average what they cover). Refinement
+// works on linear values: a pixel the silhouette crosses is then the
+// coverage-weighted mean of sphere and background, so the edge sits at the
+// middle of the ramp; in a gamma encoding it would not. Computed straight
+// from the image, since a full-resolution luminance copy of a large
+// photograph costs more than detection needs. Copy pixel i covers
+// [i f, (i + 1) f) of the image.
 cv::Mat1f BlockLuminance(const Image& image, cv::Rect roi, int f) {
   const int w = (roi.width + f - 1) / f, h = (roi.height + f - 1) / f;
   cv::Mat1f sum = cv::Mat1f::zeros(h, w), count = cv::Mat1f::zeros(h, w);
@@ -60,6 +59,7 @@ cv::Mat1b ToneMapForHough(const cv::Mat1f& small, double white) {
   return out;
 }
 
+// Gaussian smoothing by kSmoothingSigma, edges replicated.
 cv::Mat1f Smooth(const cv::Mat1f& m) {
   cv::Mat1f out;
   cv::GaussianBlur(m, out, cv::Size(0, 0), kSmoothingSigma, kSmoothingSigma, cv::BORDER_REPLICATE);
@@ -82,7 +82,8 @@ double NoiseSigma(const cv::Mat1f& m) {
 // enough that the terminator of a sphere with no ambient light (where the
 // shading rises linearly from 0, an infinite step in log L) does not outweigh
 // the silhouette, and small enough that a dim rim on a black backdrop still
-// does: 3% does both (0.2% found the terminator on a plain 128 px render).
+// does: 3% does both (a few tenths of a percent let the terminator win on a
+// plain render).
 constexpr double kLogOffset = 0.03;
 
 // log(L + eps) of a linear luminance. eps keeps the noise of dark regions
@@ -97,9 +98,8 @@ cv::Mat1f LogLuminance(const cv::Mat1f& lum, double white) {
 
 // The smoothed linear and log luminance in a ring around a circle, in the
 // circle's bounding box (origin x0, y0), computed only in the 64 px tiles the
-// ring crosses: at 24 MP the whole-image smoothing took 1.3 s, the ring's
-// tiles a few hundredths.
-
+// ring crosses: on a large photograph smoothing the whole image would cost
+// far more than the refinement that reads the ring.
 RingImages SmoothRing(
     const Image& image, const Circle& c, double inner, double outer, double white) {
   const cv::Rect whole(0, 0, image.width, image.height);
@@ -111,7 +111,7 @@ RingImages SmoothRing(
   if (x1 <= ring.x0 || y1 <= ring.y0) return ring;
   // Left uninitialized outside the ring's tiles: the rays never sample there
   // (the caller's reach covers every sample and its bilinear neighbours), and
-  // zeroing the whole box cost a 72 MB memset at 24 MP.
+  // zeroing the whole box would write every pixel of a large photograph's box.
   ring.smooth.create(y1 - ring.y0, x1 - ring.x0);
   ring.search.create(y1 - ring.y0, x1 - ring.x0);
   constexpr int kTile = 64;

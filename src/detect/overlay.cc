@@ -1,3 +1,4 @@
+// The detection overlay picture (overlay.h).
 #include "ctfit/detect/overlay.h"
 
 #include <opencv2/imgproc.hpp>

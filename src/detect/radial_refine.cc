@@ -223,7 +223,7 @@ EdgeScan RadialEdges(const cv::Mat1f& smooth, const Circle& c, const RadialSearc
 // `search` is the smoothed log luminance: there the step from a dim rim to a
 // dark backdrop outweighs the shading's falloff from a bright face to the dim
 // rim, which in linear values is the stronger edge and drags the circle
-// inward on the unlit side (seen on DiLiGenT's ball). first_peaks > 1 offers
+// inward on the unlit side. first_peaks > 1 offers
 // the first search's consensus fit that many edges per ray.
 std::optional<DetectedSphere> Refine(const cv::Mat1f& search,
                                      const cv::Mat1f& smooth,

@@ -1,3 +1,5 @@
+// Finding spheres (sphere_detector.h): candidates from segmentation and Hough
+// on a small copy, refinement at full resolution, ranking.
 #include "ctfit/detect/sphere_detector.h"
 
 #include <algorithm>

@@ -1,3 +1,4 @@
+// Display copies of linear images (tone_map.h).
 #include "ctfit/image/tone_map.h"
 
 #include <algorithm>
@@ -24,7 +25,8 @@ double AutoExposureWhite(const Image& image) {
 
 std::vector<uint8_t> ToneMapToSrgb8(const Image& image, double white) {
   std::vector<uint8_t> out(image.rgb.size());
-  // A 4096-entry table of the sRGB encoding keeps 24 MP photos fast.
+  // A 4096-entry table of the sRGB encoding: one lookup per value instead of
+  // a pow(), which matters for large photographs.
   constexpr int kTable = 4096;
   static const std::vector<uint8_t> table = [] {
     std::vector<uint8_t> t(kTable + 1);

@@ -5,7 +5,7 @@
 // Why: near the rim the shading of a lit sphere varies like sqrt(distance to
 // the rim) (n_z = sqrt(1 - rho^2) ~ sqrt(2 t / r)), so under frontal light on
 // a dark background there is almost no step at the silhouette, only a kink,
-// and the derivative's peak sits 0.5-0.8 px inside it (measured on renders).
+// and the derivative's peak sits half a pixel or more inside it.
 // The model, with x = t - e the distance past the edge e along the ray:
 //   p(x) = K * [ a0 + a1 H(x) + a2 x H(x) + a3 sqrt(-x) H(-x) + a4 (-x) H(-x) ]
 // (H the unit step, K a Gaussian blur of width sigma: the pixel footprint,

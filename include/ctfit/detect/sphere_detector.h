@@ -1,17 +1,18 @@
 #pragma once
 // Finding spheres in an image, to sub-pixel accuracy.
 //
-// Candidates: cv::HoughCircles on an 8-bit tone-mapped copy, downscaled so its
-// longer side is at most DetectOptions::hough_max_side (Hough alone is good to
-// about a pixel of that copy). Refinement at full resolution: along rays from
-// the candidate centre, the sub-pixel peak of the radial derivative of the
-// (lightly smoothed) linear luminance marks the silhouette; rays without
-// contrast (the unlit side against a dark background) give no point. A robust
-// geometric circle fit (circle_fit.h) of the points, repeated from the refined
-// centre, gives the circle. Candidates are scored by edge support (the share
-// of rays whose edge lies on the circle) and fit residual; poorly supported
-// ones are rejected, and a circle that duplicates or lies inside a better one
-// is dropped (spheres do not nest). OpenCV stays behind this interface.
+// Candidates: segmentation (Otsu) and cv::HoughCircles on an 8-bit tone-mapped
+// copy, downscaled so its longer side is at most DetectOptions::hough_max_side
+// (Hough alone is good to about a pixel of that copy). Refinement: along rays
+// from the candidate centre, the sub-pixel peak of the radial derivative of
+// the (lightly smoothed) log luminance marks the silhouette, and at full
+// resolution a fit of the edge model (edge_model.h) to the linear luminance
+// places it; rays without contrast (the unlit side against a dark background)
+// give no point. A robust geometric circle fit (circle_fit.h) of the points,
+// repeated from the refined centre, gives the circle. Candidates are scored by edge support (the
+// share of rays whose edge lies on the circle) and fit residual; poorly supported ones are
+// rejected, and a circle that duplicates or lies inside a better one is dropped (spheres do not
+// nest). OpenCV stays behind this interface.
 
 #include <Eigen/Core>
 #include <optional>
@@ -28,9 +29,8 @@ struct DetectOptions {
   double max_radius_px = 0.0;  // 0: 60% of the shorter image side
   int max_spheres = 16;
   // Longer side of the copy Hough and the first refinement run on: Hough's
-  // cost grows with pixels times the radius range (2.4 s at 800 px for radii
-  // up to 400 px, measured), and the refinement at full resolution only
-  // needs a start within a few copy pixels.
+  // cost grows with pixels times the radius range, and the refinement at full
+  // resolution only needs a start within a few copy pixels.
   int hough_max_side = 480;
   double min_support = 0.3;  // share of rays with an edge on the circle
   double max_residual_px = 1.0;
@@ -55,8 +55,8 @@ struct DetectedSphere {
 // The detector's systematic error, px, per coordinate: the edge scatter does
 // not show a bias common to every ray (shading falling off toward the rim,
 // an unlit side against a dark backdrop). Float renders are found to about
-// 0.01 px, but 8-bit sRGB renders with noise 0.01 of a 50 px sphere lit at
-// 45 degrees were 0.07-0.17 px off, mostly in the radius. Fits estimate the
+// 0.01 px, but noisy 8-bit renders of small spheres can be off by more than
+// 0.1 px, mostly in the radius. Fits estimate the
 // circle with the material (fit_material.h), so a generous floor costs
 // little where the pixels see the circle well.
 inline constexpr double kDetectionFloorPx = 0.1;

@@ -25,10 +25,12 @@ namespace ctfit {
 // conversion.cc, from brdf/ggx.h, smith.h, schlick.h and fresnel.h; and
 // docs/conventions.md).
 enum class TargetModel {
-  kGltf,  // glTF 2.0 pbrMetallicRoughness + KHR_materials_ior/_specular: GGX, Smith, Schlick
-  kStandardSurface,  // MaterialX standard_surface, Blender Principled: GGX, Smith, exact dielectric
-                     // F
-  kRoughPlastic,     // Mitsuba 3 roughplastic: Beckmann (alpha = m), Smith, exact dielectric F
+  // glTF 2.0 pbrMetallicRoughness + KHR_materials_ior/_specular: GGX, Smith, Schlick.
+  kGltf,
+  // MaterialX standard_surface, Blender Principled: GGX, Smith, exact dielectric F.
+  kStandardSurface,
+  // Mitsuba 3 roughplastic: Beckmann (alpha = m), Smith, exact dielectric F.
+  kRoughPlastic,
 };
 
 const char* TargetModelName(TargetModel t);
@@ -36,10 +38,10 @@ const char* TargetModelName(TargetModel t);
 struct TargetParameters {
   TargetModel model = TargetModel::kGltf;
   double alpha = 0.1;  // microfacet alpha (GGX: roughness^2; Beckmann: RMS slope)
-  double roughness =
-      0.3;           // the renderer's roughness slider: sqrt(alpha) for GGX, alpha for Beckmann
-  double ior = 1.5;  // = eta
-  double f0 = 0.04;  // ((ior - 1)/(ior + 1))^2
+  // The renderer's roughness slider: sqrt(alpha) for GGX, alpha for Beckmann.
+  double roughness = 0.3;
+  double ior = 1.5;       // = eta
+  double f0 = 0.04;       // ((ior - 1)/(ior + 1))^2 (FresnelNormalIncidence)
   double specular = 1.0;  // the specular layer's scale k (1 = physical; glTF: specularFactor
                           // up to 1, beyond it specularColorFactor)
   Eigen::Vector3d albedo{0.5, 0.5, 0.5};  // diffuse albedo (base color), linear

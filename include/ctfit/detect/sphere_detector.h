@@ -4,15 +4,16 @@
 // Candidates: segmentation (Otsu) and cv::HoughCircles on an 8-bit tone-mapped
 // copy, downscaled so its longer side is at most DetectOptions::hough_max_side
 // (Hough alone is good to about a pixel of that copy). Refinement: along rays
-// from the candidate centre, the sub-pixel peak of the radial derivative of
-// the (lightly smoothed) log luminance marks the silhouette, and at full
-// resolution a fit of the edge model (edge_model.h) to the linear luminance
-// places it; rays without contrast (the unlit side against a dark background)
-// give no point. A robust geometric circle fit (circle_fit.h) of the points,
-// repeated from the refined centre, gives the circle. Candidates are scored by edge support (the
-// share of rays whose edge lies on the circle) and fit residual; poorly supported ones are
-// rejected, and a circle that duplicates or lies inside a better one is dropped (spheres do not
-// nest). OpenCV stays behind this interface.
+// from the candidate centre, the sub-pixel peak of the radial derivative of the
+// (lightly smoothed) log luminance marks the silhouette, and at full resolution
+// a fit of the edge model (edge_model.h) to the linear luminance places it;
+// rays without contrast (the unlit side against a dark background) give no
+// point. A robust geometric circle fit (circle_fit.h) of the points, repeated
+// from the refined centre, gives the circle. Candidates are scored by edge
+// support (the share of rays whose edge lies on the circle) and fit residual;
+// poorly supported ones are rejected, and a circle that duplicates or lies
+// inside a better one is dropped (spheres do not nest). OpenCV stays behind
+// this interface.
 
 #include <Eigen/Core>
 #include <optional>
@@ -53,12 +54,12 @@ struct DetectedSphere {
 };
 
 // The detector's systematic error, px, per coordinate: the edge scatter does
-// not show a bias common to every ray (shading falling off toward the rim,
-// an unlit side against a dark backdrop). Float renders are found to about
-// 0.01 px, but noisy 8-bit renders of small spheres can be off by more than
-// 0.1 px, mostly in the radius. Fits estimate the
-// circle with the material (fit_material.h), so a generous floor costs
-// little where the pixels see the circle well.
+// not show a bias common to every ray (shading falling off toward the rim, an
+// unlit side against a dark backdrop). Float renders are found to about 0.01
+// px, but noisy 8-bit renders of small spheres can be off by more than 0.1 px,
+// mostly in the radius. Fits estimate the circle with the material
+// (fit_material.h), so a generous floor costs little where the pixels see the
+// circle well.
 inline constexpr double kDetectionFloorPx = 0.1;
 
 // Every sphere found, best (most edge points on the circle, discounted by

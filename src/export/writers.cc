@@ -36,6 +36,9 @@ Eigen::Vector3d ClampedAlbedo(const TargetParameters& p) {
   return p.albedo.cwiseMin(1.0).cwiseMax(0.0);
 }
 
+// Every target's roughness input runs from 0 to 1.
+double ClampedRoughness(const TargetParameters& p) { return std::clamp(p.roughness, 0.0, 1.0); }
+
 std::string Provenance(const Material& m, const TargetParameters& p) {
   std::ostringstream s;
   s << "ctfit " << kCtfitVersion << ": Cook-Torrance m=" << Num(m.m) << " eta=" << Num(m.eta)
@@ -130,7 +133,7 @@ json GltfMaterial(const Material& material, const TargetParameters& p, const std
   m["name"] = name;
   m["pbrMetallicRoughness"] = {{"baseColorFactor", {base.x(), base.y(), base.z(), 1.0}},
                                {"metallicFactor", 0.0},
-                               {"roughnessFactor", std::clamp(p.roughness, 0.0, 1.0)}};
+                               {"roughnessFactor", ClampedRoughness(p)}};
   m["extensions"]["KHR_materials_ior"] = {{"ior", p.ior}};
   const Eigen::Vector3d color = specular_color * p.specular_tint;
   m["extensions"]["KHR_materials_specular"] = {
@@ -293,8 +296,8 @@ std::string MaterialXDocument(const Material& material,
     << "    <input name=\"specular\" type=\"float\" value=\"" << Num(p.specular) << "\"/>\n"
     << "    <input name=\"specular_color\" type=\"color3\" value=\"" << Rgb(p.specular_tint, ",")
     << "\"/>\n"
-    << "    <input name=\"specular_roughness\" type=\"float\" value=\""
-    << Num(std::clamp(p.roughness, 0.0, 1.0)) << "\"/>\n"
+    << "    <input name=\"specular_roughness\" type=\"float\" value=\"" << Num(ClampedRoughness(p))
+    << "\"/>\n"
     << "    <input name=\"specular_IOR\" type=\"float\" value=\"" << Num(p.ior) << "\"/>\n"
     << "  </standard_surface>\n"
     << "  <surfacematerial name=\"" << name << "\" type=\"material\">\n"
@@ -315,7 +318,7 @@ std::string BlenderScript(const Material& material,
     << "import bpy\n\n"
     << "NAME = " << nlohmann::json(name).dump() << "\n"
     << "BASE_COLOR = (" << Rgb(base) << ", 1.0)\n"
-    << "ROUGHNESS = " << Num(std::clamp(p.roughness, 0.0, 1.0))
+    << "ROUGHNESS = " << Num(ClampedRoughness(p))
     << "  # GGX alpha = roughness^2 = " << Num(p.alpha) << "\n"
     << "IOR = " << Num(p.ior) << "\n"
     << "SPECULAR_SCALE = " << Num(p.specular) << "  # the specular layer's weight, 1 = physical\n"

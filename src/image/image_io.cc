@@ -16,6 +16,7 @@
 #include <memory>
 #include <stdexcept>
 #include <type_traits>
+#include <utility>
 
 #include "ctfit/image/color.h"
 #include "ctfit/util/atomic_file.h"
@@ -37,25 +38,28 @@ bool IsIntegerFormat(const OIIO::TypeDesc& t) {
          t.basetype != OIIO::TypeDesc::DOUBLE;
 }
 
+// The colorspaces' names, for ColorspaceName and ParseColorspace both.
+const std::pair<Colorspace, const char*> kColorspaceNames[] = {
+    {Colorspace::kAuto, "auto"},
+    {Colorspace::kSrgb, "srgb"},
+    {Colorspace::kLinear, "linear"},
+};
+
 }  // namespace
 
 const char* ColorspaceName(Colorspace c) {
-  switch (c) {
-    case Colorspace::kAuto:
-      return "auto";
-    case Colorspace::kSrgb:
-      return "srgb";
-    case Colorspace::kLinear:
-      return "linear";
-  }
+  for (const auto& [colorspace, name] : kColorspaceNames)
+    if (colorspace == c) return name;
   return "?";
 }
 
 Colorspace ParseColorspace(const std::string& name) {
-  if (name == "auto") return Colorspace::kAuto;
-  if (name == "srgb") return Colorspace::kSrgb;
-  if (name == "linear") return Colorspace::kLinear;
-  throw std::invalid_argument("colorspace '" + name + "' is not one of auto, srgb, linear");
+  std::string names;
+  for (const auto& [colorspace, spelled] : kColorspaceNames) {
+    if (name == spelled) return colorspace;
+    names += (names.empty() ? "" : ", ") + std::string(spelled);
+  }
+  throw std::invalid_argument("colorspace '" + name + "' is not one of " + names);
 }
 
 const char* PixelFormatName(PixelFormat f) {

@@ -10,8 +10,9 @@
 namespace ctfit {
 namespace {
 
-// Smith G1 for Beckmann without approximation (Walter et al. 2007, eq. 25's
-// Lambda): 2 / (1 + erf(a) + exp(-a^2) / (a sqrt(pi))), a = 1 / (alpha tan).
+// Smith G1 for Beckmann without approximation, the form Walter et al. 2007
+// approximate in eq. (27): 2 / (1 + erf(a) + exp(-a^2) / (a sqrt(pi))),
+// a = 1 / (alpha tan).
 double ExactBeckmannSmithG1(double cos_theta, double alpha) {
   const double tan_theta = std::sqrt(1 - cos_theta * cos_theta) / cos_theta;
   const double a = 1 / (alpha * tan_theta);

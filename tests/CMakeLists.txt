@@ -12,7 +12,8 @@ function(ctfit_test name)
 endfunction()
 
 ctfit_test(brdf_test brdf/fresnel_test.cc brdf/beckmann_test.cc brdf/geometry_term_test.cc
-  brdf/cook_torrance_test.cc brdf/model_test.cc)
+  brdf/cook_torrance_test.cc brdf/model_test.cc brdf/ggx_test.cc brdf/smith_test.cc
+  brdf/schlick_test.cc)
 ctfit_test(geometry_test geometry/sphere_test.cc)
 ctfit_test(util_test util/parse_test.cc util/atomic_file_test.cc)
 ctfit_test(image_test image/image_io_test.cc)
@@ -59,3 +60,8 @@ if(NOT CTFIT_SANITIZE AND NOT CTFIT_FUZZ)
     COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/install/consumer_test.sh ${PROJECT_BINARY_DIR} ${PROJECT_SOURCE_DIR})
 endif()
 
+# The hygiene rules a compiler does not check (docs/architecture.md): format,
+# function length, no issue numbers in comments.
+add_test(NAME Hygiene.FormatFunctionLengthComments
+  COMMAND python3 ${PROJECT_SOURCE_DIR}/scripts/check-hygiene
+  WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})

@@ -43,7 +43,7 @@ double JacobianPassSeconds(const ctfit::Observation& obs) {
   std::vector<std::unique_ptr<ceres::CostFunction>> costs;
   for (size_t b = 0; b < s.size(); b += 256) {
     costs.emplace_back(new FastPixelBlockResidual(
-        &s, b, std::min(s.size(), b + 256), FresnelAngle::kIncidence, param));
+        {&s, b, std::min(s.size(), b + 256), FresnelAngle::kIncidence, param}));
   }
   const Clock::time_point t0 = Clock::now();
   for (auto& c : costs) c->Evaluate(blocks, residuals.data(), jacobians);

@@ -17,6 +17,7 @@
 #include "ctfit/brdf/schlick.h"
 #include "ctfit/brdf/smith.h"
 #include "ctfit/geometry/sphere.h"
+#include "ctfit/util/enum_names.h"
 
 namespace ctfit {
 namespace {
@@ -86,15 +87,13 @@ constexpr int kMismatchPairs = 100000;
 }  // namespace
 
 const char* TargetModelName(TargetModel t) {
-  switch (t) {
-    case TargetModel::kGltf:
-      return "gltf-pbr-metallic-roughness (GGX, Smith, Schlick)";
-    case TargetModel::kStandardSurface:
-      return "standard-surface (GGX, Smith, exact dielectric Fresnel)";
-    case TargetModel::kRoughPlastic:
-      return "mitsuba-roughplastic (Beckmann, Smith, exact dielectric Fresnel)";
-  }
-  return "?";
+  static constexpr EnumName<TargetModel> kNames[] = {
+      {TargetModel::kGltf, "gltf-pbr-metallic-roughness (GGX, Smith, Schlick)"},
+      {TargetModel::kStandardSurface, "standard-surface (GGX, Smith, exact dielectric Fresnel)"},
+      {TargetModel::kRoughPlastic,
+       "mitsuba-roughplastic (Beckmann, Smith, exact dielectric Fresnel)"},
+  };
+  return NameOf(t, kNames);
 }
 
 Eigen::Vector3d CtfitReflectance(const Material& material,

@@ -7,26 +7,21 @@
 #include <stdexcept>
 
 #include "ctfit/geometry/sphere.h"
+#include "ctfit/util/enum_names.h"
 #include "fit_state.h"
 
 namespace ctfit {
 
 const char* ParameterStatusName(ParameterStatus status) {
-  switch (status) {
-    case ParameterStatus::kFitted:
-      return "fitted";
-    case ParameterStatus::kFixed:
-      return "fixed";
-    case ParameterStatus::kPrior:
-      return "prior";
-    case ParameterStatus::kConditional:
-      return "conditional";
-    case ParameterStatus::kBound:
-      return "bound";
-    case ParameterStatus::kAmbiguous:
-      return "ambiguous";
-  }
-  return "fitted";
+  static constexpr EnumName<ParameterStatus> kNames[] = {
+      {ParameterStatus::kFitted, "fitted"},
+      {ParameterStatus::kFixed, "fixed"},
+      {ParameterStatus::kPrior, "prior"},
+      {ParameterStatus::kConditional, "conditional"},
+      {ParameterStatus::kBound, "bound"},
+      {ParameterStatus::kAmbiguous, "ambiguous"},
+  };
+  return NameOf(status, kNames, "fitted");
 }
 
 void FitOptions::Check() const {

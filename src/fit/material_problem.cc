@@ -22,13 +22,12 @@ MaterialProblem::MaterialProblem(const std::vector<PixelSamples>& samples,
   for (const PixelSamples& s : samples) {
     for (size_t begin = 0; begin < s.size(); begin += settings.pixels_per_block) {
       const size_t end = std::min(s.size(), begin + settings.pixels_per_block);
+      const PixelBlockSpan<CookTorranceModel> span(
+          &s, begin, end, settings.angle, parameterization, settings.loss);
       // Given lights: the analytic-linear residual (same values, cheaper);
       // fitted lights: autodiff over both blocks.
       ceres::CostFunction* cost =
-          fit_light ? PixelBlockResidual::Create(
-                          &s, begin, end, settings.angle, parameterization, settings.loss, true)
-                    : new FastPixelBlockResidual(
-                          &s, begin, end, settings.angle, parameterization, settings.loss);
+          fit_light ? PixelBlockResidual::Create(span, true) : new FastPixelBlockResidual(span);
       if (fit_light) {
         problem_.AddResidualBlock(cost, nullptr, variables, lights.at(size_t(s.observation)));
       } else {

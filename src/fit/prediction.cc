@@ -22,7 +22,7 @@ PredictionError EvaluatePrediction(const std::vector<Observation>& observations,
     PixelSamples s = SelectPixels(observations[k], int(k), selection);
     AddPixelFootprints(observations[k], material, selection, &s);
     if (s.size() == 0) continue;
-    const PixelBlockResidual residual(&s, 0, s.size(), material.fresnel_angle, identity);
+    const PixelBlockResidual residual({&s, 0, s.size(), material.fresnel_angle, identity});
     std::vector<double> r(3 * s.size());
     residual(p.data(), r.data());
     for (size_t i = 0; i < r.size(); ++i) {

@@ -3,36 +3,27 @@
 #include "ctfit/render/render_sphere.h"
 
 #include <cmath>
+#include <optional>
 #include <random>
 #include <stdexcept>
 #include <string>
 
+#include "ctfit/util/enum_names.h"
+
 namespace ctfit {
 
-const char* BackdropName(Backdrop b) {
-  switch (b) {
-    case Backdrop::kFlat:
-      return "flat";
-    case Backdrop::kGradient:
-      return "gradient";
-    case Backdrop::kNoise:
-      return "noise";
-    case Backdrop::kBright:
-      return "bright";
-    case Backdrop::kFloor:
-      return "floor";
-  }
-  return "?";
-}
+namespace {
+constexpr EnumName<Backdrop> kBackdrops[] = {{Backdrop::kFlat, "flat"},
+                                             {Backdrop::kGradient, "gradient"},
+                                             {Backdrop::kNoise, "noise"},
+                                             {Backdrop::kBright, "bright"},
+                                             {Backdrop::kFloor, "floor"}};
+}  // namespace
+
+const char* BackdropName(Backdrop b) { return NameOf(b, kBackdrops); }
 
 Backdrop ParseBackdrop(const std::string& name) {
-  for (Backdrop b : {Backdrop::kFlat,
-                     Backdrop::kGradient,
-                     Backdrop::kNoise,
-                     Backdrop::kBright,
-                     Backdrop::kFloor}) {
-    if (name == BackdropName(b)) return b;
-  }
+  if (const std::optional<Backdrop> b = ValueOf(name, kBackdrops)) return *b;
   throw std::invalid_argument("backdrop '" + name +
                               "' is not flat, gradient, noise, bright or floor");
 }

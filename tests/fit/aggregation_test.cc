@@ -184,7 +184,7 @@ TEST(Aggregation, AggregatedSamplesUnderAFittedLightAreAsGoodAsUnderAGivenOne) {
   ASSERT_GT(a.aggregated_blocks, 100u);
   const Parameterization param(1.0, false, false);
   std::unique_ptr<ceres::CostFunction> cost(PixelBlockResidual::Create(
-      &a.samples, 0, a.samples.size(), FresnelAngle::kIncidence, param, {}, true));
+      {&a.samples, 0, a.samples.size(), FresnelAngle::kIncidence, param, {}}, true));
   MaterialVector x = truth.ToVector();
   Eigen::Vector3d light = o.light.normalized();
   const double* blocks[] = {x.data(), light.data()};
@@ -195,8 +195,8 @@ TEST(Aggregation, AggregatedSamplesUnderAFittedLightAreAsGoodAsUnderAGivenOne) {
     if (a.samples.weight[i] <= 1) continue;
     for (int c = 0; c < 3; ++c) worst_block = std::max(worst_block, std::abs(r[3 * i + c]));
   }
-  std::unique_ptr<ceres::CostFunction> given(
-      PixelBlockResidual::Create(&a.samples, 0, a.samples.size(), FresnelAngle::kIncidence, param));
+  std::unique_ptr<ceres::CostFunction> given(PixelBlockResidual::Create(
+      {&a.samples, 0, a.samples.size(), FresnelAngle::kIncidence, param}));
   std::vector<double> g(3 * a.samples.size());
   ASSERT_TRUE(given->Evaluate(blocks, g.data(), nullptr));
   double worst_given = 0, worst_pixel = 0;

@@ -32,7 +32,7 @@ TEST(Covariance, MatchesCeresDenseSvdCovariance) {
     for (size_t b = 0; b < s.size(); b += 100) {
       problem.AddResidualBlock(
           PixelBlockResidual::Create(
-              &s, b, std::min(s.size(), b + 100), FresnelAngle::kIncidence, param),
+              {&s, b, std::min(s.size(), b + 100), FresnelAngle::kIncidence, param}),
           nullptr,
           x.data());
     }
@@ -75,7 +75,7 @@ TEST(Covariance, ReportsRankDeficiencyInsteadOfInventingSigmas) {
   MaterialVector x = param.FromMaterial(truth.ToVector());
   ceres::Problem problem;
   problem.AddResidualBlock(
-      PixelBlockResidual::Create(&s, 0, s.size(), FresnelAngle::kHalf, param), nullptr, x.data());
+      PixelBlockResidual::Create({&s, 0, s.size(), FresnelAngle::kHalf, param}), nullptr, x.data());
   // Scalar ks: the tied slots are not in the block; the deficiency is eta's.
   const std::vector<int> tied = {kParamKsG, kParamKsB};
   EXPECT_FALSE(ComputeVariableCovariance(problem, x.data(), tied, 1).ok);
@@ -85,7 +85,7 @@ TEST(Covariance, ReportsRankDeficiencyInsteadOfInventingSigmas) {
   const PixelSamples t = SelectPixels(testing::RenderObservation(lit, o), 0, {});
   MaterialVector y = param.FromMaterial(lit.ToVector());
   determined.AddResidualBlock(
-      PixelBlockResidual::Create(&t, 0, t.size(), FresnelAngle::kIncidence, param),
+      PixelBlockResidual::Create({&t, 0, t.size(), FresnelAngle::kIncidence, param}),
       nullptr,
       y.data());
   EXPECT_TRUE(ComputeVariableCovariance(determined, y.data(), tied, 1).ok);

@@ -106,7 +106,7 @@ TEST(LightFit, CovarianceWithLightsMatchesCeres) {
     for (size_t b = 0; b < s.size(); b += 100) {
       problem.AddResidualBlock(
           PixelBlockResidual::Create(
-              &s, b, std::min(s.size(), b + 100), FresnelAngle::kIncidence, param, {}, true),
+              {&s, b, std::min(s.size(), b + 100), FresnelAngle::kIncidence, param, {}}, true),
           nullptr,
           x.data(),
           lights[s.observation].data());

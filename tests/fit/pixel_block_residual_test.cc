@@ -35,7 +35,7 @@ void CheckJacobian(FresnelAngle angle, const MaterialVector& at) {
                    (colored ? ", ks per channel" : ", scalar ks"));
       const Parameterization parameterization(0.93, reparameterize, reparameterize, colored);
       std::unique_ptr<ceres::CostFunction> cost(
-          PixelBlockResidual::Create(&samples, 100, 300, angle, parameterization));
+          PixelBlockResidual::Create({&samples, 100, 300, angle, parameterization}));
       ceres::NumericDiffOptions numeric;
       numeric.ridders_relative_initial_step_size = 1e-4;
       ceres::GradientChecker checker(
@@ -86,8 +86,12 @@ TEST(PixelBlockResidual, AutodiffJacobianMatchesNumericForHalfFresnel) {
 TEST(PixelBlockResidual, IsZeroAtTheTruth) {
   const Material truth = testing::MakeMaterial(0.25, 1.6, 0.5, {0.4, 0.3, 0.2});
   const PixelSamples samples = SamplesFor(truth, {-0.5, 0.2, 1.0});
-  std::unique_ptr<ceres::CostFunction> cost(PixelBlockResidual::Create(
-      &samples, 0, samples.size(), FresnelAngle::kIncidence, Parameterization(1.0, false, false)));
+  std::unique_ptr<ceres::CostFunction> cost(
+      PixelBlockResidual::Create({&samples,
+                                  0,
+                                  samples.size(),
+                                  FresnelAngle::kIncidence,
+                                  Parameterization(1.0, false, false)}));
   MaterialVector p = truth.ToVector();
   const double* blocks[] = {p.data()};
   std::vector<double> r(3 * samples.size());
@@ -109,13 +113,9 @@ TEST(PixelBlockResidual, AutodiffJacobianMatchesNumericWithTheLightAndARobustLos
   for (const LossKind kind : {LossKind::kNone, LossKind::kHuber, LossKind::kCauchy}) {
     SCOPED_TRACE(LossKindName(kind));
     const Parameterization parameterization(0.93, true, true);
-    std::unique_ptr<ceres::CostFunction> cost(PixelBlockResidual::Create(&samples,
-                                                                         100,
-                                                                         300,
-                                                                         FresnelAngle::kIncidence,
-                                                                         parameterization,
-                                                                         RobustLoss{kind, 0.01},
-                                                                         true));
+    std::unique_ptr<ceres::CostFunction> cost(PixelBlockResidual::Create(
+        {&samples, 100, 300, FresnelAngle::kIncidence, parameterization, RobustLoss{kind, 0.01}},
+        true));
     ceres::NumericDiffOptions numeric;
     numeric.ridders_relative_initial_step_size = 1e-4;
     ceres::GradientChecker checker(
@@ -155,9 +155,9 @@ TEST(PixelBlockResidual, LightBlockAgreesWithPrecomputedCosines) {
   const PixelSamples samples = SamplesFor(truth, light);
   const Parameterization parameterization(samples.v_dot_h, true, true);
   std::unique_ptr<ceres::CostFunction> given(PixelBlockResidual::Create(
-      &samples, 0, samples.size(), FresnelAngle::kIncidence, parameterization));
+      {&samples, 0, samples.size(), FresnelAngle::kIncidence, parameterization}));
   std::unique_ptr<ceres::CostFunction> fitted(PixelBlockResidual::Create(
-      &samples, 0, samples.size(), FresnelAngle::kIncidence, parameterization, {}, true));
+      {&samples, 0, samples.size(), FresnelAngle::kIncidence, parameterization, {}}, true));
   MaterialVector p =
       parameterization.FromMaterial({0.2, 1.5, 0.4, 0.5, 0.2, 0.3, 0.02, 0.0, 0.01, 0.4, 0.4});
   Eigen::Vector3d l = light.normalized();
@@ -202,8 +202,8 @@ TEST(FastPixelBlockResidual, EqualsTheAutodiffResidualAndJacobian) {
           const Parameterization param(0.93, reparameterize, reparameterize, colored);
           const RobustLoss loss{kind, 0.02};
           std::unique_ptr<ceres::CostFunction> reference(
-              PixelBlockResidual::Create(&s, 0, s.size(), angle, param, loss));
-          const FastPixelBlockResidual fast(&s, 0, s.size(), angle, param, loss);
+              PixelBlockResidual::Create({&s, 0, s.size(), angle, param, loss}));
+          const FastPixelBlockResidual fast({&s, 0, s.size(), angle, param, loss});
           ASSERT_EQ(fast.num_residuals(), reference->num_residuals());
           MaterialVector x = param.FromMaterial({0.15,
                                                  1.8,

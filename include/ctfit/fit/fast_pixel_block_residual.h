@@ -30,20 +30,9 @@ namespace ctfit {
 template <typename Model>
 class FastPixelBlockResidualT final : public ceres::CostFunction {
  public:
-  FastPixelBlockResidualT(const PixelSamples* samples,
-                          size_t begin,
-                          size_t end,
-                          typename Model::Settings angle,
-                          const Parameterization& parameterization,
-                          const RobustLoss& loss = {})
-      : samples_(samples),
-        begin_(begin),
-        end_(end),
-        angle_(angle),
-        parameterization_(parameterization),
-        loss_(loss) {
-    set_num_residuals(int(3 * (end - begin)));
-    mutable_parameter_block_sizes()->push_back(parameterization.NumVariables());
+  explicit FastPixelBlockResidualT(const PixelBlockSpan<Model>& span) : span_(span) {
+    set_num_residuals(span.num_residuals());
+    mutable_parameter_block_sizes()->push_back(span.parameterization.NumVariables());
   }
 
   bool Evaluate(double const* const* parameters,
@@ -51,33 +40,36 @@ class FastPixelBlockResidualT final : public ceres::CostFunction {
                 double** jacobians) const override {
     using Jet = ceres::Jet<double, 2>;
     const double* x = parameters[0];
-    const PixelSamples& s = *samples_;
+    const PixelSamples& s = *span_.samples;
     // The two nonlinear variables as dual numbers: m, and the eta slot
     // (r = (eta-1)/(eta+1), or eta itself where held).
     Jet p[kNumMaterialParameters];
     p[kParamM] = Jet(x[kParamM], 0);
-    p[kParamEta] = parameterization_.EtaFromSlot(Jet(x[kParamEta], 1));
-    const Jet specular_scale = parameterization_.SpecularScale(p[kParamEta]);
+    p[kParamEta] = span_.parameterization.EtaFromSlot(Jet(x[kParamEta], 1));
+    const Jet specular_scale = span_.parameterization.SpecularScale(p[kParamEta]);
     const Jet v_dot_h(s.v_dot_h);
     const auto sub = [&](uint32_t j) { return GivenLightSubCosines(s, j, v_dot_h); };
     const auto pixel = [&](size_t i) { return GivenLightCosines(s, i, v_dot_h); };
     double* jac = jacobians ? jacobians[0] : nullptr;
-    const int columns = parameterization_.NumVariables();
-    const bool per_channel = parameterization_.colored_specular();
+    const int columns = span_.parameterization.NumVariables();
+    const bool per_channel = span_.parameterization.colored_specular();
     double* r = residuals;
-    for (size_t i = begin_; i < end_; ++i) {
+    for (size_t i = span_.begin; i < span_.end; ++i) {
       // The basis as the variables weight it: the specular term times
       // ks / A where the ks slots carry the amplitude A (parameterization.h).
       std::array<Jet, Model::kNumBasis> basis =
-          AveragedBasis<Model>(s, i, p, angle_, sub, pixel, false);
+          AveragedBasis<Model>(s, i, p, span_.settings, sub, pixel, false);
       basis[Model::kSpecularTerm] *= specular_scale;
       std::array<double, Model::kNumBasis> value;
       for (int k = 0; k < Model::kNumBasis; ++k) value[k] = basis[k].a;
       const double scale = ResidualScale(s, i);
       for (int c = 0; c < 3; ++c) {
         const double prediction = ModelChannel<Model>(value, x, c, per_channel);
-        const ceres::Jet<double, 1> residual = FinishResidual(
-            ceres::Jet<double, 1>(prediction - s.value[3 * i + c], 0), s.censored[i], loss_, scale);
+        const ceres::Jet<double, 1> residual =
+            FinishResidual(ceres::Jet<double, 1>(prediction - s.value[3 * i + c], 0),
+                           s.censored[i],
+                           span_.loss,
+                           scale);
         *r++ = residual.a;
         if (jac) {
           WriteRow(basis, value, x, c, per_channel, residual.v[0], jac);
@@ -100,7 +92,7 @@ class FastPixelBlockResidualT final : public ceres::CostFunction {
                 bool per_channel,
                 double slope,
                 double* row) const {
-    for (int k = 0; k < parameterization_.NumVariables(); ++k) row[k] = 0.0;
+    for (int k = 0; k < span_.parameterization.NumVariables(); ++k) row[k] = 0.0;
     double d_m = 0.0, d_eta = 0.0;
     for (int k = 0; k < Model::kNumBasis; ++k) {
       const int slot = Model::BasisSlot(k, c, per_channel);
@@ -114,12 +106,7 @@ class FastPixelBlockResidualT final : public ceres::CostFunction {
     row[Model::OffsetSlot(c)] = slope;
   }
 
-  const PixelSamples* samples_;
-  size_t begin_;
-  size_t end_;
-  typename Model::Settings angle_;
-  Parameterization parameterization_;
-  RobustLoss loss_;
+  PixelBlockSpan<Model> span_;
 };
 
 using FastPixelBlockResidual = FastPixelBlockResidualT<CookTorranceModel>;

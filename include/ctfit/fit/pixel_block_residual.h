@@ -33,18 +33,7 @@ namespace ctfit {
 template <typename Model>
 class PixelBlockResidualT {
  public:
-  PixelBlockResidualT(const PixelSamples* samples,
-                      size_t begin,
-                      size_t end,
-                      typename Model::Settings angle,
-                      const Parameterization& parameterization,
-                      const RobustLoss& loss = {})
-      : samples_(samples),
-        begin_(begin),
-        end_(end),
-        angle_(angle),
-        parameterization_(parameterization),
-        loss_(loss) {}
+  explicit PixelBlockResidualT(const PixelBlockSpan<Model>& span) : span_(span) {}
 
   // The light given: cosines precomputed.
   template <typename T>
@@ -59,23 +48,17 @@ class PixelBlockResidualT {
     return Evaluate(variables, light, residuals);
   }
 
-  int num_residuals() const { return int(3 * (end_ - begin_)); }
+  int num_residuals() const { return span_.num_residuals(); }
 
   // The only place that spells the block sizes. With fit_light the cost
   // function takes a second parameter block, the light direction.
-  static ceres::CostFunction* Create(const PixelSamples* samples,
-                                     size_t begin,
-                                     size_t end,
-                                     typename Model::Settings angle,
-                                     const Parameterization& parameterization,
-                                     const RobustLoss& loss = {},
-                                     bool fit_light = false) {
-    auto* functor = new PixelBlockResidualT(samples, begin, end, angle, parameterization, loss);
+  static ceres::CostFunction* Create(const PixelBlockSpan<Model>& span, bool fit_light = false) {
+    auto* functor = new PixelBlockResidualT(span);
     // The material block: kNumScalarKsVariables slots with scalar ks, all
     // kNumMaterialParameters with ks per channel (parameterization.h).
     constexpr int kScalar = Parameterization::kScalarKsVariables;
     constexpr int kColored = Parameterization::kPerChannelKsVariables;
-    const bool colored = parameterization.colored_specular();
+    const bool colored = span.parameterization.colored_specular();
     const int rows = functor->num_residuals();
     using ceres::AutoDiffCostFunction;
     using ceres::DYNAMIC;
@@ -95,38 +78,32 @@ class PixelBlockResidualT {
   // length or points straight away from the camera (no half vector).
   template <typename T>
   bool Evaluate(const T* const variables, const T* const light, T* residuals) const {
-    const PixelSamples& s = *samples_;
+    const PixelSamples& s = *span_.samples;
     T l[3] = {T(0.0), T(0.0), T(1.0)}, h[3] = {T(0.0), T(0.0), T(1.0)};
     T v_dot_h(s.v_dot_h);
     if (light && !LightAndHalfVector(light, l, h)) return false;
     if (light) v_dot_h = h[2];
     T material[kNumMaterialParameters];
-    parameterization_.ToMaterial(variables, material);
+    span_.parameterization.ToMaterial(variables, material);
     // The cosines: precomputed for the given light, from the normals for a
     // fitted one.
     const auto sub = [&](uint32_t j) {
-      return light ? ShadingCosines<T>{s.sub_nx[j] * l[0] + s.sub_ny[j] * l[1] + s.sub_nz[j] * l[2],
-                                       T(s.sub_nz[j]),
-                                       s.sub_nx[j] * h[0] + s.sub_ny[j] * h[1] + s.sub_nz[j] * h[2],
-                                       v_dot_h}
+      return light ? FittedLightCosines(s.sub_nx[j], s.sub_ny[j], s.sub_nz[j], l, h, v_dot_h)
                    : GivenLightSubCosines(s, j, v_dot_h);
     };
     const auto pixel = [&](size_t i) {
-      return light ? ShadingCosines<T>{s.nx[i] * l[0] + s.ny[i] * l[1] + s.nz[i] * l[2],
-                                       T(s.nz[i]),
-                                       s.nx[i] * h[0] + s.ny[i] * h[1] + s.nz[i] * h[2],
-                                       v_dot_h}
+      return light ? FittedLightCosines(s.nx[i], s.ny[i], s.nz[i], l, h, v_dot_h)
                    : GivenLightCosines(s, i, v_dot_h);
     };
     T* r = residuals;
-    for (size_t i = begin_; i < end_; ++i) {
+    for (size_t i = span_.begin; i < span_.end; ++i) {
       const std::array<T, Model::kNumBasis> basis =
-          AveragedBasis<Model>(s, i, material, angle_, sub, pixel, light != nullptr);
+          AveragedBasis<Model>(s, i, material, span_.settings, sub, pixel, light != nullptr);
       const double scale = ResidualScale(s, i);
       for (int c = 0; c < 3; ++c) {
         // ks per channel: ks_r, ks_g, ks_b (copies of ks_r for scalar ks).
         const T prediction = ModelChannel<Model>(basis, material, c, true);
-        *r++ = FinishResidual(prediction - T(s.value[3 * i + c]), s.censored[i], loss_, scale);
+        *r++ = FinishResidual(prediction - T(s.value[3 * i + c]), s.censored[i], span_.loss, scale);
       }
     }
     return true;
@@ -151,12 +128,7 @@ class PixelBlockResidualT {
     return true;
   }
 
-  const PixelSamples* samples_;
-  size_t begin_;
-  size_t end_;
-  typename Model::Settings angle_;
-  Parameterization parameterization_;
-  RobustLoss loss_;
+  PixelBlockSpan<Model> span_;
 };
 
 using PixelBlockResidual = PixelBlockResidualT<CookTorranceModel>;

@@ -8,10 +8,38 @@
 #include <cmath>
 
 #include "ctfit/brdf/cook_torrance.h"
+#include "ctfit/fit/parameterization.h"
 #include "ctfit/fit/pixel_samples.h"
 #include "ctfit/fit/robust_loss.h"
 
 namespace ctfit {
+
+// What a residual block evaluates: samples [begin, end) of one observation's
+// PixelSamples, against Model under its settings, in the optimiser's variables
+// (parameterization), through a robust loss. Both residuals take one.
+template <typename Model>
+struct PixelBlockSpan {
+  PixelBlockSpan(const PixelSamples* samples_in,
+                 size_t begin_in,
+                 size_t end_in,
+                 typename Model::Settings settings_in,
+                 const Parameterization& parameterization_in,
+                 const RobustLoss& loss_in = {})
+      : samples(samples_in),
+        begin(begin_in),
+        end(end_in),
+        settings(settings_in),
+        parameterization(parameterization_in),
+        loss(loss_in) {}
+  int num_residuals() const { return int(3 * (end - begin)); }
+
+  const PixelSamples* samples;
+  size_t begin;
+  size_t end;
+  typename Model::Settings settings;
+  Parameterization parameterization;
+  RobustLoss loss;
+};
 
 // The model's basis terms for sample i of s: the mean over its footprint's
 // sub-samples where it has one (pixel_samples.h), else at its own normal.
@@ -59,6 +87,13 @@ ShadingCosines<T> GivenLightCosines(const PixelSamples& s, size_t i, const T& v_
 template <typename T>
 ShadingCosines<T> GivenLightSubCosines(const PixelSamples& s, size_t j, const T& v_dot_h) {
   return {T(s.sub_n_dot_l[j]), T(s.sub_nz[j]), T(s.sub_n_dot_h[j]), v_dot_h};
+}
+
+// The cosines at normal (nx, ny, nz) under a fitted light l with half vector h.
+template <typename T>
+ShadingCosines<T> FittedLightCosines(
+    double nx, double ny, double nz, const T* l, const T* h, const T& v_dot_h) {
+  return {nx * l[0] + ny * l[1] + nz * l[2], T(nz), nx * h[0] + ny * h[1] + nz * h[2], v_dot_h};
 }
 
 // The residual of one channel, prediction - value, as the cost sees it. A

@@ -17,8 +17,11 @@
 // intensity divided by the light's intensity).
 
 #include <cmath>
+#include <optional>
 #include <stdexcept>
 #include <string>
+
+#include "ctfit/util/enum_names.h"
 
 namespace ctfit {
 
@@ -60,24 +63,15 @@ struct RobustLoss {
   }
 };
 
+inline constexpr EnumName<LossKind> kLossKinds[] = {
+    {LossKind::kNone, "none"}, {LossKind::kHuber, "huber"}, {LossKind::kCauchy, "cauchy"}};
+
 // "none", "huber", "cauchy"; throws std::invalid_argument otherwise.
 inline LossKind ParseLossKind(const std::string& name) {
-  if (name == "none") return LossKind::kNone;
-  if (name == "huber") return LossKind::kHuber;
-  if (name == "cauchy") return LossKind::kCauchy;
+  if (const std::optional<LossKind> kind = ValueOf(name, kLossKinds)) return *kind;
   throw std::invalid_argument("unknown loss '" + name + "' (none, huber, cauchy)");
 }
 
-inline const char* LossKindName(LossKind kind) {
-  switch (kind) {
-    case LossKind::kNone:
-      return "none";
-    case LossKind::kHuber:
-      return "huber";
-    case LossKind::kCauchy:
-      return "cauchy";
-  }
-  return "?";
-}
+inline const char* LossKindName(LossKind kind) { return NameOf(kind, kLossKinds); }
 
 }  // namespace ctfit

@@ -29,12 +29,7 @@ int main(int argc, char** argv) {
     int w, h;
   };
   const Size sizes[] = {{640, 480}, {1920, 1080}, {4000, 3000}, {6000, 4000}};
-  Material m;
-  m.m = 0.2;
-  m.eta = 1.5;
-  m.SetScalarKs(0.3);
-  m.kd = {0.5, 0.35, 0.25};
-  m.ambient = {0.01, 0.01, 0.01};
+  const Material m = Material::Plastic(0.2, 1.5, 0.3, {0.5, 0.35, 0.25}, {0.01, 0.01, 0.01});
   std::printf("%-10s %6s %8s %9s %9s %10s %10s\n",
               "image",
               "MP",

@@ -16,6 +16,7 @@
 #include <string>
 #include <vector>
 
+#include "../tests/support/test_scenes.h"
 #include "ctfit/fit/fast_pixel_block_residual.h"
 #include "ctfit/fit/fit_material.h"
 #include "ctfit/fit/parameterization.h"
@@ -67,12 +68,7 @@ int main(int argc, char** argv) {
       threads = std::atoi(argv[i + 1]);
     }
   }
-  Material truth;
-  truth.m = 0.2;
-  truth.eta = 1.6;
-  truth.SetScalarKs(0.4);
-  truth.kd = {0.5, 0.3, 0.2};
-  truth.ambient = {0.02, 0.02, 0.02};
+  const Material truth = Material::Plastic(0.2, 1.6, 0.4, {0.5, 0.3, 0.2}, {0.02, 0.02, 0.02});
   std::printf("%-8s %10s %6s %9s %14s %12s %10s\n",
               "image",
               "pixels",
@@ -87,11 +83,7 @@ int main(int argc, char** argv) {
     o.circle = {size / 2.0, size / 2.0, 0.4 * size};
     o.light = {-0.4, 0.5, 1.0};
     o.noise_sigma = 0.004;
-    Observation obs;
-    obs.image = std::make_shared<Image>(RenderSphere(truth, o));
-    obs.sphere = o.circle;
-    obs.light = o.light;
-    obs.label = "render";
+    const Observation obs = testing::RenderObservation(truth, o);
     FitOptions options;
     options.num_threads = threads;
     const Clock::time_point t0 = Clock::now();

@@ -5,6 +5,8 @@
 #include <cstdio>
 #include <vector>
 
+#include "ctfit/util/enum_names.h"
+
 namespace ctfit {
 namespace {
 
@@ -31,18 +33,12 @@ std::string Describe(const FitResult& r, const std::string& name, const std::vec
   // Verdicts: one for the group when its channels agree, else per channel.
   bool same = true;
   for (int i : slots) same = same && r.status[i] == r.status[slots[0]];
-  auto verdict = [&](ParameterStatus s) -> std::string {
-    switch (s) {
-      case ParameterStatus::kFixed:
-        return "fixed";
-      case ParameterStatus::kPrior:
-        return "prior: not determined by these images";
-      case ParameterStatus::kBound:
-        return "held at 0";
-      default:
-        return "";
-    }
-  };
+  // What the line says of a parameter that has no sigma of its own.
+  static constexpr EnumName<ParameterStatus> kSaid[] = {
+      {ParameterStatus::kFixed, "fixed"},
+      {ParameterStatus::kPrior, "prior: not determined by these images"},
+      {ParameterStatus::kBound, "held at 0"}};
+  auto verdict = [&](ParameterStatus s) -> std::string { return NameOf(s, kSaid, ""); };
   const bool any_sigma = r.covariance_ok && [&] {
     for (int i : slots) {
       const ParameterStatus s = r.status[i];

@@ -9,6 +9,7 @@
 #include "block_aggregation.h"
 #include "ctfit/brdf/cook_torrance.h"
 #include "ctfit/material/material.h"
+#include "ctfit/util/enum_names.h"
 #include "ctfit/util/huge_pages.h"
 #include "selection_disc.h"
 
@@ -164,13 +165,13 @@ class FootprintRule {
 
 }  // namespace
 
-const char* PixelFootprintName(PixelFootprint footprint) {
-  return footprint == PixelFootprint::kArea ? "area" : "point";
-}
+constexpr EnumName<PixelFootprint> kFootprints[] = {{PixelFootprint::kArea, "area"},
+                                                    {PixelFootprint::kPoint, "point"}};
+
+const char* PixelFootprintName(PixelFootprint footprint) { return NameOf(footprint, kFootprints); }
 
 PixelFootprint ParsePixelFootprint(const std::string& name) {
-  if (name == "area") return PixelFootprint::kArea;
-  if (name == "point") return PixelFootprint::kPoint;
+  if (const std::optional<PixelFootprint> f = ValueOf(name, kFootprints)) return *f;
   throw std::invalid_argument("pixel footprint '" + name + "' is not 'area' or 'point'");
 }
 

@@ -13,12 +13,19 @@ namespace {
 
 using IsFixed = std::function<bool(int)>;
 
+// What each part of the warnings reads: the fit's inputs, which parameters
+// were held, the fitted material's vector, and the result it adds to.
+struct WarningContext {
+  const std::vector<Observation>& observations;
+  const FitOptions& options;
+  const IsFixed& is_fixed;
+  const MaterialVector& p;
+  FitResult* result;
+};
+
 // Eta not determined by one light at the half angle, or with several roots.
-void WarnEta(const std::vector<Observation>& observations,
-             const FitOptions& options,
-             const IsFixed& is_fixed,
-             const MaterialVector& p,
-             FitResult* result) {
+void WarnEta(const WarningContext& context) {
+  const auto& [observations, options, is_fixed, p, result] = context;
   if (options.fresnel_angle == FresnelAngle::kHalf && observations.size() == 1 &&
       !is_fixed(kParamEta)) {
     result->warnings.push_back(
@@ -37,11 +44,8 @@ void WarnEta(const std::vector<Observation>& observations,
 }
 
 // Parameters that ended on a bound of the model's domain.
-void WarnAtLimit(const std::vector<Observation>& observations,
-                 const FitOptions& options,
-                 const IsFixed& is_fixed,
-                 const MaterialVector& p,
-                 FitResult* result) {
+void WarnAtLimit(const WarningContext& context) {
+  const auto& [observations, options, is_fixed, p, result] = context;
   const bool colored = options.colored_specular;
   std::vector<int> at_limit;
   for (int i = 0; i < kNumMaterialParameters; ++i) {
@@ -62,11 +66,8 @@ void WarnAtLimit(const std::vector<Observation>& observations,
 
 // Resolution and exposure of the highlight, which alone measures m, eta
 // and ks (only when there is a specular term to speak of).
-void WarnHighlight(const std::vector<Observation>& observations,
-                   const FitOptions& options,
-                   const IsFixed& is_fixed,
-                   const MaterialVector& p,
-                   FitResult* result) {
+void WarnHighlight(const WarningContext& context) {
+  const auto& [observations, options, is_fixed, p, result] = context;
   if (result->material.ks.maxCoeff() > 0 && !is_fixed(kParamM)) {
     constexpr double kMinHighlightWidthPx = 4.0;
     if (result->highlight_width_px < kMinHighlightWidthPx) {
@@ -94,11 +95,8 @@ void WarnHighlight(const std::vector<Observation>& observations,
 }
 
 // A solve that stopped early, or a covariance without full rank.
-void WarnSolve(const std::vector<Observation>& observations,
-               const FitOptions& options,
-               const IsFixed& is_fixed,
-               const MaterialVector& p,
-               FitResult* result) {
+void WarnSolve(const WarningContext& context) {
+  const auto& [observations, options, is_fixed, p, result] = context;
   if (!result->converged) {
     result->warnings.push_back(
         "the optimiser stopped (" + result->termination +
@@ -113,11 +111,8 @@ void WarnSolve(const std::vector<Observation>& observations,
 }
 
 // Correlations that leave a parameter poorly determined.
-void WarnCorrelations(const std::vector<Observation>& observations,
-                      const FitOptions& options,
-                      const IsFixed& is_fixed,
-                      const MaterialVector& p,
-                      FitResult* result) {
+void WarnCorrelations(const WarningContext& context) {
+  const auto& [observations, options, is_fixed, p, result] = context;
   const bool colored = options.colored_specular;
   auto name = [&](int i) { return std::string(MaterialParameterName(i, colored)); };
   if (result->covariance_ok) {
@@ -188,8 +183,9 @@ void AddWarnings(const std::vector<Observation>& observations,
                  FitResult* result) {
   const MaterialVector p = result->material.ToVector();
   const IsFixed is_fixed = [&](int i) { return fixed[i].has_value(); };
+  const WarningContext context{observations, options, is_fixed, p, result};
   for (auto* part : {WarnEta, WarnAtLimit, WarnHighlight, WarnSolve, WarnCorrelations})
-    part(observations, options, is_fixed, p, result);
+    part(context);
 }
 
 }  // namespace ctfit::fit_internal

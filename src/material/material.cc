@@ -11,6 +11,7 @@
 #include "ctfit/geometry/sphere.h"
 #include "ctfit/image/color.h"
 #include "ctfit/material/conventions.h"
+#include "ctfit/util/enum_names.h"
 
 namespace ctfit {
 const char* MaterialParameterName(int index, bool colored_specular) {
@@ -66,6 +67,17 @@ Material Material::FromVector(const MaterialVector& p, FresnelAngle angle, bool 
   mat.ambient = {p[kParamAmbientR], p[kParamAmbientG], p[kParamAmbientB]};
   mat.fresnel_angle = angle;
   return mat;
+}
+
+Material Material::Plastic(
+    double m, double eta, double ks, const Eigen::Vector3d& kd, const Eigen::Vector3d& ambient) {
+  Material out;
+  out.m = m;
+  out.eta = eta;
+  out.SetScalarKs(ks);
+  out.kd = kd;
+  out.ambient = ambient;
+  return out;
 }
 
 double Material::ks_luminance() const {
@@ -126,13 +138,15 @@ Eigen::Vector3d ShadeMaterial(const Material& material,
   return out;
 }
 
-const char* FresnelAngleName(FresnelAngle angle) {
-  return angle == FresnelAngle::kIncidence ? "incidence" : "half";
-}
+namespace {
+constexpr EnumName<FresnelAngle> kFresnelAngles[] = {{FresnelAngle::kIncidence, "incidence"},
+                                                     {FresnelAngle::kHalf, "half"}};
+}  // namespace
+
+const char* FresnelAngleName(FresnelAngle angle) { return NameOf(angle, kFresnelAngles); }
 
 FresnelAngle ParseFresnelAngle(const std::string& name) {
-  if (name == "incidence") return FresnelAngle::kIncidence;
-  if (name == "half") return FresnelAngle::kHalf;
+  if (const std::optional<FresnelAngle> a = ValueOf(name, kFresnelAngles)) return *a;
   throw std::invalid_argument("fresnel angle '" + name + "' is not 'incidence' or 'half'");
 }
 

@@ -26,12 +26,7 @@ inline Material MakeMaterial(double m,
                              Eigen::Vector3d kd,
                              Eigen::Vector3d ambient = {0.01, 0.015, 0.02},
                              FresnelAngle angle = FresnelAngle::kIncidence) {
-  Material mat;
-  mat.m = m;
-  mat.eta = eta;
-  mat.SetScalarKs(ks);
-  mat.kd = kd;
-  mat.ambient = ambient;
+  Material mat = Material::Plastic(m, eta, ks, kd, ambient);
   mat.fresnel_angle = angle;
   return mat;
 }

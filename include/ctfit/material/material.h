@@ -65,6 +65,12 @@ struct Material {
     ks.setConstant(value);
     colored_specular = false;
   }
+  // A material with one scalar ks, for examples, tests and benchmarks.
+  static Material Plastic(double m,
+                          double eta,
+                          double ks,
+                          const Eigen::Vector3d& kd,
+                          const Eigen::Vector3d& ambient = Eigen::Vector3d::Zero());
   // Throws std::invalid_argument naming the parameter unless every value is
   // finite and within the bounds above.
   void Check() const;

@@ -2,6 +2,7 @@
 // half-written file (atomic_file.h).
 #include "ctfit/util/atomic_file.h"
 
+#include <sys/stat.h>
 #include <unistd.h>
 
 #include <cerrno>
@@ -11,9 +12,35 @@
 #include <filesystem>
 #include <fstream>
 #include <stdexcept>
+#include <string>
 
 namespace ctfit {
 namespace fs = std::filesystem;
+
+namespace {
+// The process's umask. Linux reports it in /proc/self/status; elsewhere it
+// can only be read by setting it, which is brief and restores it at once.
+mode_t CurrentUmask() {
+  std::ifstream status("/proc/self/status");
+  for (std::string line; std::getline(status, line);) {
+    if (line.rfind("Umask:", 0) == 0) return mode_t(std::strtoul(line.c_str() + 6, nullptr, 8));
+  }
+  const mode_t mask = umask(0);
+  umask(mask);
+  return mask;
+}
+
+// The mode a published file gets: an overwritten file keeps its own, a new
+// one the ordinary 0666 less the umask. mkstemps creates 0600 and rename
+// keeps that, which would make every output private.
+mode_t PublishedMode(const std::string& target_path) {
+  struct stat existing;
+  if (stat(target_path.c_str(), &existing) == 0 && S_ISREG(existing.st_mode)) {
+    return existing.st_mode & 07777;
+  }
+  return 0666 & ~CurrentUmask();
+}
+}  // namespace
 
 TemporaryFile::TemporaryFile(const std::string& target_path) : target_path_(target_path) {
   const fs::path target(target_path);
@@ -54,6 +81,9 @@ TemporaryFile::~TemporaryFile() {
 }
 
 void TemporaryFile::Commit() {
+  if (chmod(temp_path_.c_str(), PublishedMode(target_path_)) != 0) {
+    throw std::runtime_error(target_path_ + ": cannot set its mode (" + std::strerror(errno) + ")");
+  }
   if (std::rename(temp_path_.c_str(), target_path_.c_str()) != 0) {
     throw std::runtime_error(target_path_ + ": cannot write (" + std::strerror(errno) + ")");
   }

@@ -1,6 +1,7 @@
 #include "ctfit/util/atomic_file.h"
 
 #include <gtest/gtest.h>
+#include <sys/stat.h>
 
 #include <filesystem>
 #include <fstream>
@@ -59,6 +60,18 @@ TEST(AtomicFile, RefusesToOverwriteAnInput) {
   EXPECT_THROW(CheckOutputIsNotAnInput((d / "." / "in.png").string(), {(d / "in.png").string()}),
                std::invalid_argument);
   EXPECT_NO_THROW(CheckOutputIsNotAnInput((d / "out.json").string(), {(d / "in.png").string()}));
+}
+
+TEST(AtomicFile, NewFileTakesTheUmaskModeAndAnOverwrittenOneKeepsItsOwn) {
+  const fs::path d = FreshDir("mode");
+  const mode_t old_mask = umask(027);
+  WriteTextFileAtomically((d / "new.json").string(), "a");
+  umask(old_mask);
+  EXPECT_EQ(fs::status(d / "new.json").permissions(), fs::perms(0640));
+  fs::permissions(d / "new.json", fs::perms(0604));
+  WriteTextFileAtomically((d / "new.json").string(), "b");
+  EXPECT_EQ(fs::status(d / "new.json").permissions(), fs::perms(0604));
+  EXPECT_EQ(Slurp(d / "new.json"), "b");
 }
 
 }  // namespace

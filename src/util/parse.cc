@@ -6,6 +6,7 @@
 #include <cerrno>
 #include <cmath>
 #include <cstdlib>
+#include <sstream>
 #include <stdexcept>
 
 namespace ctfit {
@@ -36,6 +37,16 @@ double ParseNumber(const std::string& raw, const std::string& what) {
 }
 
 std::vector<double> ParseNumbers(const std::string& text, size_t count, const std::string& what) {
+  // "0.5 0.2 1" (spaces, as in a lights file) says what it means; the
+  // command line separates a vector's numbers with commas.
+  std::istringstream words(text);
+  std::vector<std::string> parts;
+  for (std::string w; words >> w;) parts.push_back(w);
+  if (count > 1 && parts.size() > 1 && text.find(',') == std::string::npos) {
+    std::string joined;
+    for (const std::string& p : parts) joined += (joined.empty() ? "" : ",") + p;
+    throw std::invalid_argument(what + ": '" + text + "': use commas: " + joined);
+  }
   std::vector<double> out;
   size_t start = 0;
   while (true) {
@@ -52,7 +63,7 @@ std::vector<double> ParseNumbers(const std::string& text, size_t count, const st
 }
 
 Eigen::Vector3d ParseRgb(const std::string& text, const std::string& what) {
-  if (text.find(',') == std::string::npos) {
+  if (text.find(',') == std::string::npos && Trim(text).find_first_of(" \t") == std::string::npos) {
     return Eigen::Vector3d::Constant(ParseNumber(text, what));
   }
   return ParseVector3(text, what);

@@ -23,6 +23,18 @@ TEST(Parse, RejectsMalformedNumbersNamingTheOption) {
   }
 }
 
+TEST(Parse, SpacesInAVectorAskForCommas) {
+  for (const char* spaced : {"0.5 0.2 1", " 0.5  0.2\t1 "}) {
+    try {
+      ParseVector3(spaced, "--light");
+      ADD_FAILURE() << "accepted '" << spaced << "'";
+    } catch (const std::invalid_argument& e) {
+      EXPECT_NE(std::string(e.what()).find("use commas: 0.5,0.2,1"), std::string::npos) << e.what();
+    }
+  }
+  EXPECT_THROW(ParseRgb("0.5 0.3 0.2", "--kd"), std::invalid_argument);
+}
+
 TEST(Parse, RgbTakesOneValueForAllChannels) {
   EXPECT_EQ(ParseRgb("0.25", "--kd"), Eigen::Vector3d::Constant(0.25));
   EXPECT_EQ(ParseRgb("0.1,0.2,0.3", "--kd"), Eigen::Vector3d(0.1, 0.2, 0.3));

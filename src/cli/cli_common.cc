@@ -30,8 +30,31 @@ int RunGuarded(const std::string& command, const std::function<int()>& body) {
   }
 }
 
+void OneValuePerOccurrence(CLI::App* command) {
+  for (CLI::Option* option : command->get_options()) {
+    if (option->nonpositional() &&
+        option->get_items_expected_max() >= CLI::detail::expected_max_vector_size) {
+      option->allow_extra_args(false);
+    }
+  }
+}
+
+namespace {
+bool quiet = false;  // one command runs per process
+}  // namespace
+
 void Log(const std::string& command, const std::string& message) {
-  std::cerr << "ctfit " << command << ": " << message << std::endl;
+  if (!quiet) std::cerr << "ctfit " << command << ": " << message << std::endl;
+}
+
+void Warn(const std::string& command, const std::string& message) {
+  std::cerr << "ctfit " << command << ": warning: " << message << std::endl;
+}
+
+bool Quiet() { return quiet; }
+
+void AddQuietFlag(CLI::App* command) {
+  command->add_flag("-q,--quiet", quiet, "No progress or summary lines (warnings still show)");
 }
 
 void CheckOutputs(const std::vector<std::string>& outputs, const std::vector<std::string>& inputs) {

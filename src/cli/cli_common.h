@@ -32,8 +32,22 @@ struct FitFailure : std::runtime_error {
 // UsageError and std::invalid_argument -> 2, FitFailure -> 4, other -> 3.
 int RunGuarded(const std::string& command, const std::function<int()>& body);
 
-// Prints "ctfit <command>: <message>" on stderr (progress, summaries, warnings).
+// Prints "ctfit <command>: <message>" on stderr (progress, summaries), unless
+// the command was given -q.
 void Log(const std::string& command, const std::string& message);
+// Prints "ctfit <command>: warning: <message>" on stderr, even with -q.
+void Warn(const std::string& command, const std::string& message);
+// Whether -q (--quiet) was given.
+bool Quiet();
+
+// Adds -q,--quiet, which every command takes: no progress or summary lines.
+void AddQuietFlag(CLI::App* command);
+
+// Makes each repeatable option (a vector) take one value per occurrence,
+// "--light A --light B image.png", so that options go before or after the
+// positionals as in git; CLI11 would otherwise let "--light A" swallow the
+// image.
+void OneValuePerOccurrence(CLI::App* command);
 
 // Adds subcommand `name` whose options (declared by `add_options`) fill one
 // Args; returns what main calls once CLI11 has parsed: `run` on them, guarded.
@@ -44,7 +58,10 @@ std::function<int()> Subcommand(CLI::App& app,
                                 void (*add_options)(CLI::App*, Args*),
                                 int (*run)(const Args&)) {
   auto args = std::make_shared<Args>();
-  add_options(app.add_subcommand(name, description), args.get());
+  CLI::App* sub = app.add_subcommand(name, description);
+  add_options(sub, args.get());
+  AddQuietFlag(sub);
+  OneValuePerOccurrence(sub);
   return [name, args, run] { return RunGuarded(name, [&] { return run(*args); }); };
 }
 

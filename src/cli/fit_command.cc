@@ -36,7 +36,6 @@ struct FitArgs {
   std::vector<std::string> fix;
   int max_iterations = 200;
   int threads = 0;
-  bool quiet = false;
   std::string report;
   bool fit_light = false;
   bool colored_specular = false;
@@ -128,7 +127,7 @@ FitOptions FitOptionsFromArgs(const FitArgs& a) {
   if (a.free_eta && options.fixed[kParamEta])
     throw UsageError("--free-eta and --fix eta: give one of them");
   options.Check();
-  if (!a.quiet) options.progress = [](const std::string& line) { Log("fit", line); };
+  if (!Quiet()) options.progress = [](const std::string& line) { Log("fit", line); };
   return options;
 }
 
@@ -190,7 +189,7 @@ void Publish(const FitArgs& a,
     Log("fit", "report: " + a.report);
   }
   Log("fit", FitSummary(result));
-  for (const std::string& w : result.warnings) Log("fit", "warning: " + w);
+  for (const std::string& w : result.warnings) Warn("fit", w);
 }
 
 int Run(const FitArgs& a) {
@@ -345,7 +344,6 @@ void AddOutputOptions(CLI::App* sub, FitArgs* args) {
       "--report",
       args->report,
       "Write a picture of the fit: input, fitted, residual, used pixels, highlight profile (.png)");
-  sub->add_flag("-q,--quiet", args->quiet, "No progress lines");
 }
 
 void AddOptions(CLI::App* sub, FitArgs* args) {

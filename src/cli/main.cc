@@ -5,9 +5,9 @@
 
 #include <CLI/CLI.hpp>
 #include <climits>
-#include <iostream>
 
 #include "cli_common.h"
+#include "command_line.h"
 #include "ctfit/version.h"
 #include "detect_command.h"
 #include "export_command.h"
@@ -30,8 +30,8 @@ int main(int argc, char** argv) {
   FLAGS_minloglevel = google::GLOG_FATAL;
   FLAGS_logtostderr = true;
   google::InitGoogleLogging(argv[0]);
-  CLI::App app{"ctfit: fit the Cook-Torrance reflectance model to pictures of a sphere"};
-  app.set_version_flag("--version", ctfit::kCtfitVersion);
+  CLI::App app{"ctfit: fit the Cook-Torrance reflectance model to pictures of a sphere", "ctfit"};
+  app.set_version_flag("-V,--version", ctfit::kCtfitVersion);
   app.require_subcommand(1);
   const std::vector<std::pair<std::string, std::function<int()>>> commands = {
       {"render", ctfit::cli::SetupRenderCommand(app)},
@@ -41,6 +41,8 @@ int main(int argc, char** argv) {
       {"export", ctfit::cli::SetupExportCommand(app)},
       {"preview", ctfit::cli::SetupPreviewCommand(app)},
   };
+  ctfit::cli::AddExamples(app);
+  if (const auto code = ctfit::cli::HandleCommandWord(app, argc, argv)) return *code;
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {
@@ -50,12 +52,7 @@ int main(int argc, char** argv) {
   } catch (const CLI::CallForVersion& e) {
     return app.exit(e);
   } catch (const CLI::ParseError& e) {
-    std::string name = "";
-    for (CLI::App* sub : app.get_subcommands()) name = sub->get_name();
-    std::cerr << "ctfit" << (name.empty() ? "" : " " + name) << ": error: " << e.what()
-              << std::endl;
-    std::cerr << "Run with --help for more information." << std::endl;
-    return ctfit::cli::kExitUsage;
+    return ctfit::cli::ReportParseError(app, e);
   }
   for (const auto& [name, run] : commands) {
     if (app.got_subcommand(name)) return run();

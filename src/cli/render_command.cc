@@ -86,6 +86,38 @@ RenderOptions SceneFromArgs(const RenderArgs& a) {
   return options;
 }
 
+// Pixels with a channel above 1, which an integer file clips.
+size_t ClippedPixels(const Image& image) {
+  size_t clipped = 0;
+  for (size_t i = 0; i + 2 < image.rgb.size(); i += 3) {
+    if (image.rgb[i] > 1.0f || image.rgb[i + 1] > 1.0f || image.rgb[i + 2] > 1.0f) ++clipped;
+  }
+  return clipped;
+}
+
+// What the picture will not show: a light from behind the sphere (fit
+// refuses one from straight behind), values an 8- or 16-bit file clips.
+void WarnAboutTheRender(const RenderOptions& options,
+                        const OutputEncoding& encoding,
+                        const Image& image) {
+  const Eigen::Vector3d& l = options.light;
+  if (l.head<2>().norm() < 1e-12 && l.z() < 0) {
+    Warn("render",
+         "--light points straight away from the camera: the lit half is hidden and the "
+         "sphere is black (fit refuses this light)");
+  } else if (l.z() < 0) {
+    Warn("render", "--light is behind the sphere (z < 0): only a crescent at the rim is lit");
+  }
+  const bool integer =
+      encoding.format == PixelFormat::kUint8 || encoding.format == PixelFormat::kUint16;
+  const size_t clipped = integer ? ClippedPixels(image) : 0;
+  if (clipped > 0) {
+    Warn("render",
+         std::to_string(clipped) + " pixels have a channel above 1, clipped in the " +
+             PixelFormatName(encoding.format) + " file (write .exr to keep them)");
+  }
+}
+
 int Run(const RenderArgs& a) {
   const Material material = MaterialFromArgs(a);
   const RenderOptions options = SceneFromArgs(a);
@@ -110,6 +142,7 @@ int Run(const RenderArgs& a) {
   Log("render",
       "wrote " + a.output + " (" + std::to_string(options.width) + "x" +
           std::to_string(options.height) + ", " + encoding_name + ") and " + truth_path);
+  WarnAboutTheRender(options, encoding, image);
   return kExitOk;
 }
 

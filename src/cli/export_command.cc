@@ -3,10 +3,12 @@
 #include "export_command.h"
 
 #include <cstdio>
+#include <filesystem>
 
 #include "cli_common.h"
 #include "ctfit/export/writers.h"
 #include "ctfit/material/material_json.h"
+#include "ctfit/util/parse.h"
 
 namespace ctfit::cli {
 namespace {
@@ -39,8 +41,22 @@ std::string Summary(const ExportArgs& a, ExportFormat format, const TargetParame
   return line;
 }
 
+// --to, or where it is not given, the format whose extension -o has.
+ExportFormat FormatFromArgs(const ExportArgs& a) {
+  if (!a.to.empty()) return ParseExportFormat(ToLower(a.to));
+  const std::string extension = ToLower(std::filesystem::path(a.output).extension().string());
+  std::string known;
+  for (const char* name : {"gltf", "mitsuba", "materialx", "blender"}) {
+    const ExportFormat format = ParseExportFormat(name);
+    if (extension == ExportExtension(format)) return format;
+    known += std::string(known.empty() ? "" : ", ") + ExportExtension(format);
+  }
+  if (a.output.empty()) throw UsageError("--to: required when writing to stdout (no -o)");
+  throw UsageError("--to: not given, and -o " + a.output + " has none of the extensions " + known);
+}
+
 int Run(const ExportArgs& a) {
-  const ExportFormat format = ParseExportFormat(a.to);
+  const ExportFormat format = FormatFromArgs(a);
   CheckOutputs({a.output}, {a.material});
   const Material material = ReadMaterialJson(a.material);
   WriteOutput(a.output, ExportText(format, material, a.name));
@@ -52,9 +68,11 @@ int Run(const ExportArgs& a) {
 
 void AddOptions(CLI::App* sub, ExportArgs* args) {
   sub->add_option("material", args->material, "Material JSON (from ctfit fit)")->required();
-  sub->add_option("--to", args->to, "gltf, mitsuba, materialx or blender")
-      ->required()
-      ->check(CLI::IsMember({"gltf", "mitsuba", "materialx", "blender"}));
+  sub->add_option("--to",
+                  args->to,
+                  "gltf, mitsuba, materialx or blender (default: from -o's extension, .gltf, "
+                  ".xml, .mtlx or .py)")
+      ->transform(CLI::IsMember({"gltf", "mitsuba", "materialx", "blender"}, CLI::ignore_case));
   sub->add_option("-o,--output", args->output, "File to write (default: stdout)");
   sub->add_option("--name", args->name, "Material name in the exported file")
       ->capture_default_str();

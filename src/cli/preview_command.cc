@@ -2,6 +2,9 @@
 // photograph it was fitted to, for a person to compare.
 #include "preview_command.h"
 
+#include <algorithm>
+#include <tuple>
+
 #include "cli_common.h"
 #include "ctfit/fit/fit_result_json.h"
 #include "ctfit/image/image_io.h"
@@ -20,7 +23,7 @@ struct PreviewArgs {
   std::string material;
   std::string output;
   std::string light;
-  int size = 256;
+  std::string size = "256";
   std::string beside;
 };
 
@@ -54,8 +57,9 @@ int Run(const PreviewArgs& a) {
   EncodingForPath(a.output, {});
   const Material material = ReadMaterialJson(a.material);
   RenderOptions options;
-  options.width = options.height = a.size;
-  options.circle = {a.size / 2.0, a.size / 2.0, 0.4 * a.size};
+  std::tie(options.width, options.height) = ParseImageSize(a.size, "--size");
+  options.circle = {
+      options.width / 2.0, options.height / 2.0, 0.4 * std::min(options.width, options.height)};
   if (!a.light.empty()) options.light = ParseVector3(a.light, "--light");
   if (a.beside.empty()) {
     const Image render = RenderSphere(material, options);
@@ -74,9 +78,8 @@ void AddOptions(CLI::App* sub, PreviewArgs* args) {
   sub->add_option("-o,--output", args->output, "Picture to write (.png)")->required();
   sub->add_option(
       "--light", args->light, "Direction toward the light X,Y,Z (default 0.3,0.4,1, or the fit's)");
-  sub->add_option("--size", args->size, "Image size in pixels")
-      ->capture_default_str()
-      ->check(CLI::Range(16, 8192));
+  sub->add_option("--size", args->size, "Image size W or WxH in pixels (without --beside)")
+      ->capture_default_str();
   sub->add_option("--beside", args->beside, "Show the render beside this image, at its exposure");
 }
 

@@ -89,6 +89,27 @@ std::vector<Eigen::Vector3d> ReadIntensities(const std::string& path, size_t ima
   return intensities;
 }
 
+// Where the lights file names the image of each line (as `ctfit lights`
+// writes it) and the images given are others or in another order, a warning:
+// a shell glob puts 10 before 2, which pairs lights with the wrong images.
+std::vector<std::string> PairingWarnings(const std::string& lights_file,
+                                         const std::vector<std::string>& images) {
+  const std::vector<std::string> names = ReadVectorsFileWithComments(lights_file).comments;
+  size_t mismatches = 0, first = 0;
+  for (size_t k = 0; k < names.size() && k < images.size(); ++k) {
+    const std::string image_name = std::filesystem::path(images[k]).filename().string();
+    if (names[k].empty() || names[k] == image_name) continue;
+    if (mismatches++ == 0) first = k;
+  }
+  if (mismatches == 0) return {};
+  return {lights_file + ": light " + std::to_string(first + 1) + " is for " + names[first] +
+          " but image " + std::to_string(first + 1) + " is " +
+          std::filesystem::path(images[first]).filename().string() + " (" +
+          std::to_string(mismatches) +
+          " such lines): give the images in the file's order, or the lights may be paired with "
+          "the wrong images"};
+}
+
 }  // namespace
 
 CaptureFiles ResolveCapture(const CaptureSpec& spec) {
@@ -101,6 +122,7 @@ CaptureFiles ResolveCapture(const CaptureSpec& spec) {
     throw std::invalid_argument("no images: give image files or a dataset folder");
   files.lights = GatherLights(spec, lights_file, files.images.size());
   CheckLights(files.lights, lights_file, spec.lights_label);
+  if (!lights_file.empty()) files.warnings = PairingWarnings(lights_file, files.images);
   if (!intensities_file.empty())
     files.intensities = ReadIntensities(intensities_file, files.images.size());
   return files;

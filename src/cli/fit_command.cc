@@ -196,6 +196,7 @@ int Run(const FitArgs& a) {
   const FitOptions options = FitOptionsFromArgs(a);
   const CaptureSpec spec = CaptureSpecFromArgs(a);
   const CaptureFiles files = ResolveCapture(spec);
+  for (const std::string& w : files.warnings) Warn("fit", w);
   std::vector<std::string> inputs = files.images;
   if (!files.mask.empty()) inputs.push_back(files.mask);
   CheckOutputs({a.output, a.report}, inputs);

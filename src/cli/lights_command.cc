@@ -6,11 +6,13 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
-#include <sstream>
+#include <filesystem>
 
 #include "cli_common.h"
 #include "ctfit/capture/capture.h"
 #include "ctfit/detect/highlight.h"
+#include "ctfit/image/image.h"
+#include "ctfit/util/parse.h"
 #include "ctfit/util/vectors_file.h"
 #include "sphere_choice.h"
 
@@ -22,50 +24,86 @@ struct LightsArgs {
   std::string output;
   SphereChoice sphere;
   std::string compare;
+  std::string colorspace = "auto";
 };
 
+// A file named as a mask ("chrome.mask.tga", "mask.png") is not a picture
+// of the ball under a light; a glob such as chrome/chrome.*.tga catches one.
+bool NamedAsMask(const std::string& path) {
+  return ToLower(std::filesystem::path(path).filename().string()).find("mask") != std::string::npos;
+}
+
+// The pictures among `images`, a note for each file skipped as a mask.
+std::vector<std::string> PicturesOnly(const std::vector<std::string>& images) {
+  std::vector<std::string> pictures;
+  for (const std::string& path : images) {
+    if (!NamedAsMask(path)) {
+      pictures.push_back(path);
+    } else {
+      Log("lights", "skipping " + path + ": a mask by its name (give it with --mask to use it)");
+    }
+  }
+  if (pictures.empty()) throw UsageError("images: every file given is named as a mask");
+  return pictures;
+}
+
+// One line for an image's light: the numbers, then its filename, so that fit
+// can tell when images are given in another order.
+std::string LightLine(const Eigen::Vector3d& l, const std::string& image) {
+  char line[120];
+  std::snprintf(line, sizeof(line), "%.6f %.6f %.6f", l.x(), l.y(), l.z());
+  return std::string(line) + "  # " + std::filesystem::path(image).filename().string() + "\n";
+}
+
+std::string HighlightMessage(const std::string& image,
+                             const Highlight& highlight,
+                             const Eigen::Vector3d& l) {
+  char line[200];
+  std::snprintf(line,
+                sizeof(line),
+                "%s: highlight at (%.2f, %.2f), %d px -> light %.4f %.4f %.4f",
+                image.c_str(),
+                highlight.centroid_px.x(),
+                highlight.centroid_px.y(),
+                highlight.pixels,
+                l.x(),
+                l.y(),
+                l.z());
+  return line;
+}
+
 int Run(const LightsArgs& a) {
+  const std::vector<std::string> pictures = PicturesOnly(a.images);
   std::vector<std::string> inputs = a.images;
   if (!a.sphere.mask.empty()) inputs.push_back(a.sphere.mask);
   CheckOutputs({a.output}, inputs);
   std::vector<Eigen::Vector3d> reference;
   if (!a.compare.empty()) {
     reference = ReadVectorsFile(a.compare);
-    if (reference.size() != a.images.size()) {
+    if (reference.size() != pictures.size()) {
       throw std::runtime_error(a.compare + ": " + std::to_string(reference.size()) +
-                               " directions for " + std::to_string(a.images.size()) + " images");
+                               " directions for " + std::to_string(pictures.size()) + " images");
     }
   }
   CaptureSpec spec;
-  spec.images = a.images;
+  spec.images = pictures;
   spec.lights_optional = true;  // they are what this command finds
+  spec.read.colorspace = ParseColorspace(a.colorspace);
   const std::vector<std::shared_ptr<Image>> images = LoadCapture(spec).images;
-  const Circle circle = ChooseSphere(a.sphere, a.images, images, "lights").circle;
-  std::ostringstream text;
-  text.precision(6);
+  const Circle circle = ChooseSphere(a.sphere, pictures, images, "lights").circle;
+  std::string text;
   std::vector<double> angles;
   for (size_t k = 0; k < images.size(); ++k) {
     const auto highlight = FindHighlight(*images[k], circle);
     if (!highlight)
-      throw FitFailure(a.images[k] + ": no highlight on the ball (is it a mirror ball, lit?)");
+      throw FitFailure(pictures[k] + ": no highlight on the ball (is it a mirror ball, lit?)");
     const Eigen::Vector3d l = MirrorLightDirection(circle, highlight->centroid_px);
-    text << std::fixed << l.x() << " " << l.y() << " " << l.z() << "\n";
-    char line[200];
-    std::snprintf(line,
-                  sizeof(line),
-                  "%s: highlight at (%.2f, %.2f), %d px -> light %.4f %.4f %.4f",
-                  a.images[k].c_str(),
-                  highlight->centroid_px.x(),
-                  highlight->centroid_px.y(),
-                  highlight->pixels,
-                  l.x(),
-                  l.y(),
-                  l.z());
-    std::string message = line;
+    text += LightLine(l, pictures[k]);
+    std::string message = HighlightMessage(pictures[k], *highlight, l);
     if (!reference.empty()) {
-      const double angle = AngleBetweenDegrees(l, reference[k]);
-      angles.push_back(angle);
-      std::snprintf(line, sizeof(line), " (%.2f deg from %s)", angle, a.compare.c_str());
+      angles.push_back(AngleBetweenDegrees(l, reference[k]));
+      char line[160];
+      std::snprintf(line, sizeof(line), " (%.2f deg from %s)", angles.back(), a.compare.c_str());
       message += line;
     }
     Log("lights", message);
@@ -80,7 +118,7 @@ int Run(const LightsArgs& a) {
                   *std::max_element(angles.begin(), angles.end()));
     Log("lights", line);
   }
-  WriteOutput(a.output, text.str());
+  WriteOutput(a.output, text);
   return kExitOk;
 }
 
@@ -94,6 +132,10 @@ void AddOptions(CLI::App* sub, LightsArgs* args) {
       ->check(CLI::PositiveNumber);
   sub->add_option(
       "--compare", args->compare, "Report the angle to these directions (a lights file)");
+  sub->add_option(
+         "--colorspace", args->colorspace, "auto (8-bit sRGB, 16-bit/float linear), srgb or linear")
+      ->capture_default_str()
+      ->check(CLI::IsMember({"auto", "srgb", "linear"}));
 }
 
 }  // namespace

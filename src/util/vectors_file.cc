@@ -30,18 +30,27 @@ std::vector<std::string> Tokens(std::string line) {
   return out;
 }
 
+std::string Trim(const std::string& s) {
+  const size_t a = s.find_first_not_of(" \t\r");
+  if (a == std::string::npos) return "";
+  return s.substr(a, s.find_last_not_of(" \t\r") - a + 1);
+}
+
 }  // namespace
 
-std::vector<Eigen::Vector3d> ParseVectorsText(const std::string& text, const std::string& label) {
+VectorsFile ParseVectorsFileText(const std::string& text, const std::string& label) {
   std::istringstream in(text);
   std::string line;
   std::vector<std::pair<int, std::vector<std::string>>> rows;
+  std::vector<std::string> comments;
   int number = 0;
   while (std::getline(in, line)) {
     ++number;
-    const auto tokens = Tokens(line);
-    if (tokens.empty() || tokens[0][0] == '#') continue;
+    const size_t hash = line.find('#');
+    const auto tokens = Tokens(line.substr(0, hash));
+    if (tokens.empty()) continue;
     rows.emplace_back(number, tokens);
+    comments.push_back(hash == std::string::npos ? "" : Trim(line.substr(hash + 1)));
   }
   if (rows.empty())
     throw std::runtime_error(label + ": no vectors (expected lines of three numbers)");
@@ -56,7 +65,9 @@ std::vector<Eigen::Vector3d> ParseVectorsText(const std::string& text, const std
     }
     first = 1;
   }
-  std::vector<Eigen::Vector3d> out;
+  VectorsFile file;
+  file.comments.assign(comments.begin() + long(first), comments.end());
+  std::vector<Eigen::Vector3d>& out = file.vectors;
   for (size_t i = first; i < rows.size(); ++i) {
     const std::string where = label + ":" + std::to_string(rows[i].first);
     if (rows[i].second.size() != 3) {
@@ -72,11 +83,19 @@ std::vector<Eigen::Vector3d> ParseVectorsText(const std::string& text, const std
     out.push_back(v);
   }
   if (out.empty()) throw std::runtime_error(label + ": no vectors after the header");
-  return out;
+  return file;
+}
+
+std::vector<Eigen::Vector3d> ParseVectorsText(const std::string& text, const std::string& label) {
+  return ParseVectorsFileText(text, label).vectors;
 }
 
 std::vector<Eigen::Vector3d> ReadVectorsFile(const std::string& path) {
   return ParseVectorsText(Slurp(path), path);
+}
+
+VectorsFile ReadVectorsFileWithComments(const std::string& path) {
+  return ParseVectorsFileText(Slurp(path), path);
 }
 
 std::vector<std::string> ReadLines(const std::string& path) {

@@ -43,6 +43,8 @@ struct CaptureFiles {
   std::vector<Eigen::Vector3d> lights;       // one per image, nonzero; empty: none given
   std::vector<Eigen::Vector3d> intensities;  // one per image, positive; empty: all 1
   std::string mask;                          // empty: none
+  // What may be wrong but does not stop the fit (lights named for other images).
+  std::vector<std::string> warnings;
 };
 
 // A capture read into memory.

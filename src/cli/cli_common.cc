@@ -47,6 +47,10 @@ void Log(const std::string& command, const std::string& message) {
   if (!quiet) std::cerr << "ctfit " << command << ": " << message << std::endl;
 }
 
+void LogResult(const std::string& command, const std::string& message) {
+  std::cerr << "ctfit " << command << ": " << message << std::endl;
+}
+
 void Warn(const std::string& command, const std::string& message) {
   std::cerr << "ctfit " << command << ": warning: " << message << std::endl;
 }
@@ -54,7 +58,9 @@ void Warn(const std::string& command, const std::string& message) {
 bool Quiet() { return quiet; }
 
 void AddQuietFlag(CLI::App* command) {
-  command->add_flag("-q,--quiet", quiet, "No progress or summary lines (warnings still show)");
+  command->add_flag("-q,--quiet",
+                    quiet,
+                    "No progress or 'wrote' lines (a fit's summary and warnings still show)");
 }
 
 void CheckOutputs(const std::vector<std::string>& outputs, const std::vector<std::string>& inputs) {

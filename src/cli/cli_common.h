@@ -35,12 +35,15 @@ int RunGuarded(const std::string& command, const std::function<int()>& body);
 // Prints "ctfit <command>: <message>" on stderr (progress, summaries), unless
 // the command was given -q.
 void Log(const std::string& command, const std::string& message);
+// Prints "ctfit <command>: <message>" on stderr even with -q: a result's
+// summary (the fit's one line), which -q does not hide.
+void LogResult(const std::string& command, const std::string& message);
 // Prints "ctfit <command>: warning: <message>" on stderr, even with -q.
 void Warn(const std::string& command, const std::string& message);
 // Whether -q (--quiet) was given.
 bool Quiet();
 
-// Adds -q,--quiet, which every command takes: no progress or summary lines.
+// Adds -q,--quiet, which every command takes: no progress or "wrote" lines.
 void AddQuietFlag(CLI::App* command);
 
 // Makes each repeatable option (a vector) take one value per occurrence,

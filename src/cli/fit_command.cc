@@ -174,7 +174,7 @@ void Publish(const FitArgs& a,
              const FitOptions& options,
              const FitResult& result) {
   const std::string& label = observations.front().label;
-  if (a.fit_light) Log("fit", LightsSummary(observations, result));
+  if (a.fit_light) LogResult("fit", LightsSummary(observations, result));
   std::string text;
   try {
     text = FitResultJson(result, observations, options, ConvertForExports(result.material));
@@ -188,7 +188,7 @@ void Publish(const FitArgs& a,
         a.report, ObservationsWithLights(observations, result.lights), result, options.selection);
     Log("fit", "report: " + a.report);
   }
-  Log("fit", FitSummary(result));
+  LogResult("fit", FitSummary(result));
   for (const std::string& w : result.warnings) Warn("fit", w);
 }
 

@@ -102,7 +102,7 @@ TEST_F(BadInput, EachFailsCleanlyWithItsExitCodeAndNoOutput) {
       {"render --m 0.3 --eta 1.5 --ks 0.3 --kd 0.5 -o {d}/out.bmpx", 2, "out.bmpx"},
       {"render --m -1 --eta 1.5 --ks 0.3 --kd 0.5 -o {d}/out.png", 2, "m = -1"},
       {"detect {d}/text.png -o {d}/out.json", 3, "text.png"},
-      {"bogus", 2, "subcommand"},
+      {"bogus", 2, "not a ctfit command"},
   };
   for (const Case& c : cases) {
     const std::string args = InDir(c.args, d_);

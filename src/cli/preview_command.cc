@@ -3,6 +3,9 @@
 #include "preview_command.h"
 
 #include <algorithm>
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
 #include <tuple>
 
 #include "cli_common.h"
@@ -31,6 +34,34 @@ void WriteDisplay(const std::string& path, const DisplayImage& picture) {
   WriteDisplayImage(path, picture.width, picture.height, picture.rgb);
 }
 
+// The light's intensity for the photograph at `photo_path` in the fit's JSON
+// (the input of that filename, else the first); 1 where there is none. The
+// fit divided each picture by it, so a render of the material is the photo
+// divided by it too.
+Eigen::Vector3d PhotoIntensity(const std::string& material_path, const std::string& photo_path) {
+  std::ifstream in(material_path);
+  const nlohmann::json j = nlohmann::json::parse(in, nullptr, false);
+  if (j.is_discarded() || !j.contains("inputs") || !j["inputs"].is_array() || j["inputs"].empty())
+    return Eigen::Vector3d::Ones();
+  const std::string name = std::filesystem::path(photo_path).filename().string();
+  const nlohmann::json* chosen = &j["inputs"][0];
+  for (const nlohmann::json& input : j["inputs"]) {
+    if (input.is_object() && input.value("path", "") != "" &&
+        std::filesystem::path(input.value("path", "")).filename() == name) {
+      chosen = &input;
+      break;
+    }
+  }
+  try {
+    const auto& i = chosen->at("intensity");
+    const Eigen::Vector3d intensity(
+        i.at(0).get<double>(), i.at(1).get<double>(), i.at(2).get<double>());
+    if ((intensity.array() > 0).all() && intensity.allFinite()) return intensity;
+  } catch (const std::exception&) {
+  }
+  return Eigen::Vector3d::Ones();
+}
+
 // The render at the photograph's size, of its sphere under its light (from
 // the fit's JSON, else detected and --light), beside it; both shown with the
 // photograph's exposure.
@@ -45,7 +76,10 @@ DisplayImage BesidePhoto(const PreviewArgs& a, const Material& material, RenderO
     options.circle =
         ChooseSphere({}, {a.beside}, {std::make_shared<Image>(photo)}, "preview").circle;
   }
-  const Image render = RenderSphere(material, options);
+  // Like for like: the render under the photograph's light intensity.
+  Image render = RenderSphere(material, options);
+  const Eigen::Vector3d intensity = PhotoIntensity(a.material, a.beside);
+  for (size_t i = 0; i < render.rgb.size(); ++i) render.rgb[i] *= float(intensity[int(i % 3)]);
   const double white = AutoExposureWhite(photo);
   return SideBySide({ToDisplay(photo, white), ToDisplay(render, white)});
 }

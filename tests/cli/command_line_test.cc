@@ -167,6 +167,32 @@ TEST(CommandLine, OneVocabularyAcrossCommands) {
   EXPECT_FALSE(fs::exists(d / "m.obj"));
 }
 
+// A fit divides each picture by its light's intensity; preview --beside
+// shows the render under that intensity again, so the halves match.
+TEST(CommandLine, PreviewBesideAPhotoComparesLikeForLike) {
+  const fs::path d = Dir();
+  Render(d / "lit.exr", "0.3,0.4,1");
+  // One intensity for all channels: a grey ks scales with it exactly.
+  std::ofstream(d / "intensity.txt") << "2 2 2\n";
+  const RunResult fit =
+      Ctfit("fit -q " + (d / "lit.exr").string() +
+            " --light 0.3,0.4,1 --circle 48,48,38.4 --fix eta=1.5 --intensities " +
+            (d / "intensity.txt").string() + " -o " + (d / "lit.json").string());
+  ASSERT_EQ(fit.code, 0) << fit.output;
+  const RunResult preview = Ctfit("preview -q " + (d / "lit.json").string() + " --beside " +
+                                  (d / "lit.exr").string() + " -o " + (d / "side.png").string());
+  ASSERT_EQ(preview.code, 0) << preview.output;
+  const ctfit::Image side = ctfit::ReadImage((d / "side.png").string());
+  ASSERT_EQ(side.width, 2 * 96 + 4);
+  for (const int x : {40, 48, 60}) {
+    for (int c = 0; c < 3; ++c) {
+      const float photo = side.rgb[size_t(3 * (48 * side.width + x) + c)];
+      const float render = side.rgb[size_t(3 * (48 * side.width + x + 100) + c)];
+      EXPECT_NEAR(render, photo, 0.02 * photo + 2e-3) << "x " << x << " channel " << c;
+    }
+  }
+}
+
 // Mirror balls under two lights, named as a glob finds them, and a mask.
 TEST(CommandLine, LightsSkipsMasksAndNamesEachImageSoFitCatchesAWrongOrder) {
   const fs::path d = Dir() / "chrome";

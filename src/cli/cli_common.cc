@@ -1,6 +1,8 @@
 // Exit codes from exceptions, log lines, and results to a file or stdout.
 #include "cli_common.h"
 
+#include <unistd.h>
+
 #include <algorithm>
 #include <iostream>
 
@@ -8,12 +10,24 @@
 
 namespace ctfit::cli {
 
+namespace {
+bool quiet = false;          // one command runs per process
+bool progress_open = false;  // a progress line on the terminal awaits its end
+
+// Ends an updating progress line before another line is printed.
+void EndProgressLine() {
+  if (progress_open) std::cerr << "\n";
+  progress_open = false;
+}
+}  // namespace
+
 int RunGuarded(const std::string& command, const std::function<int()>& body) {
   auto fail = [&](const char* what, int code) {
     // One line, whatever the libraries put in their messages.
     std::string line = what;
     while (!line.empty() && (line.back() == '\n' || line.back() == ' ')) line.pop_back();
     for (size_t at; (at = line.find('\n')) != std::string::npos;) line.replace(at, 1, "; ");
+    EndProgressLine();
     std::cerr << "ctfit " << command << ": error: " << line << std::endl;
     return code;
   };
@@ -39,19 +53,32 @@ void OneValuePerOccurrence(CLI::App* command) {
   }
 }
 
-namespace {
-bool quiet = false;  // one command runs per process
-}  // namespace
-
 void Log(const std::string& command, const std::string& message) {
-  if (!quiet) std::cerr << "ctfit " << command << ": " << message << std::endl;
+  if (quiet) return;
+  EndProgressLine();
+  std::cerr << "ctfit " << command << ": " << message << std::endl;
+}
+
+void Progress(const std::string& command, const std::string& message) {
+  if (quiet) return;
+  static const bool terminal = isatty(STDERR_FILENO) != 0;
+  if (!terminal) {
+    std::cerr << "ctfit " << command << ": " << message << std::endl;
+    return;
+  }
+  // Carriage return and erase to the end of the line: one line, updated.
+  std::cerr << "\r\033[K"
+            << "ctfit " << command << ": " << message << std::flush;
+  progress_open = true;
 }
 
 void LogResult(const std::string& command, const std::string& message) {
+  EndProgressLine();
   std::cerr << "ctfit " << command << ": " << message << std::endl;
 }
 
 void Warn(const std::string& command, const std::string& message) {
+  EndProgressLine();
   std::cerr << "ctfit " << command << ": warning: " << message << std::endl;
 }
 

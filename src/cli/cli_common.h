@@ -35,6 +35,10 @@ int RunGuarded(const std::string& command, const std::function<int()>& body);
 // Prints "ctfit <command>: <message>" on stderr (progress, summaries), unless
 // the command was given -q.
 void Log(const std::string& command, const std::string& message);
+// A progress line: on a terminal it replaces the previous one in place, on
+// a pipe or file it is a line of its own; none with -q.
+void Progress(const std::string& command, const std::string& message);
+
 // Prints "ctfit <command>: <message>" on stderr even with -q: a result's
 // summary (the fit's one line), which -q does not hide.
 void LogResult(const std::string& command, const std::string& message);

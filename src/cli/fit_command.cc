@@ -127,7 +127,10 @@ FitOptions FitOptionsFromArgs(const FitArgs& a) {
   if (a.free_eta && options.fixed[kParamEta])
     throw UsageError("--free-eta and --fix eta: give one of them");
   options.Check();
-  if (!Quiet()) options.progress = [](const std::string& line) { Log("fit", line); };
+  if (!Quiet()) {
+    const std::string most = "; at most " + std::to_string(options.max_iterations) + " iterations";
+    options.progress = [most](const std::string& line) { Progress("fit", line + most); };
+  }
   return options;
 }
 

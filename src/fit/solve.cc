@@ -14,19 +14,24 @@
 namespace ctfit::fit_internal {
 namespace {
 
-// Progress lines for fits that run longer than a second.
+// Progress lines for fits that run longer than a second. The active set
+// solves again from iteration 0 when it releases a bound, so each line names
+// its pass.
 class ProgressCallback : public ceres::IterationCallback {
  public:
   ProgressCallback(std::function<void(const std::string&)> sink, Clock::time_point t0)
       : sink_(std::move(sink)), t0_(t0) {}
   ceres::CallbackReturnType operator()(const ceres::IterationSummary& it) override {
+    if (it.iteration == 0 && called_) ++pass_;
+    called_ = true;
     const double elapsed = SecondsSince(t0_);
     if (elapsed > 1.0 && elapsed - last_ > 0.5) {
       last_ = elapsed;
       char line[160];
       std::snprintf(line,
                     sizeof(line),
-                    "iteration %d  cost %.6g  elapsed %.1f s",
+                    "solve, pass %d: iteration %d  cost %.6g  elapsed %.1f s",
+                    pass_,
                     it.iteration,
                     it.cost,
                     elapsed);
@@ -39,6 +44,8 @@ class ProgressCallback : public ceres::IterationCallback {
   std::function<void(const std::string&)> sink_;
   Clock::time_point t0_;
   double last_ = 0.0;
+  int pass_ = 1;
+  bool called_ = false;
 };
 
 // "Held at 0" is said only where the pixels would take the parameter below 0

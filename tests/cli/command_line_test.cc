@@ -27,12 +27,12 @@ bool Has(const RunResult& r, const std::string& text) {
   return r.output.find(text) != std::string::npos;
 }
 
-// A small render of a plastic sphere at `path` (96 px, centred circle of
-// radius 38.4) under `light`.
-void Render(const fs::path& path, const std::string& light, const std::string& extra = "") {
-  const RunResult r = Ctfit("render -q -o " + path.string() +
-                            " --m 0.3 --eta 1.5 --ks 0.4 --kd 0.5,0.3,0.2 --size 96 --light " +
-                            light + " " + extra);
+// A small render of a plastic sphere at `path` (by default 96 px, centred
+// circle of radius 38.4) under `light`.
+void Render(const fs::path& path, const std::string& light, const std::string& size = "96") {
+  const RunResult r =
+      Ctfit("render -q -o " + path.string() +
+            " --m 0.3 --eta 1.5 --ks 0.4 --kd 0.5,0.3,0.2 --size " + size + " --light " + light);
   ASSERT_EQ(r.code, 0) << r.output;
 }
 
@@ -191,6 +191,26 @@ TEST(CommandLine, PreviewBesideAPhotoComparesLikeForLike) {
       EXPECT_NEAR(render, photo, 0.02 * photo + 2e-3) << "x " << x << " channel " << c;
     }
   }
+}
+
+// On a terminal (script(1) gives the fit one) progress is one line updated
+// in place, with the iteration limit; the summary then starts a line of its
+// own. Progress begins after a second, so a machine that fits faster than
+// that has nothing to show.
+TEST(CommandLine, ProgressOnATerminalIsOneUpdatingLine) {
+  if (ctfit::testing::RunShell("command -v script").code != 0)
+    GTEST_SKIP() << "script(1) is not installed: no terminal to run the fit on";
+  const fs::path d = Dir();
+  Render(d / "slow.exr", "0.3,0.4,1", "200");
+  const RunResult r = ctfit::testing::RunShell(
+      "script -qec '" + std::string(CTFIT_BINARY) + " fit " + (d / "slow.exr").string() +
+      " --light 0.3,0.4,1 --threads 1 --full-resolution -o /dev/null' /dev/null");
+  ASSERT_EQ(r.code, 0) << r.output;
+  if (!Has(r, "solve, pass 1: iteration"))
+    GTEST_SKIP() << "the fit took under a second: no progress line to check";
+  EXPECT_TRUE(Has(r, "\r\033[Kctfit fit: solve, pass 1: iteration")) << r.output;
+  EXPECT_TRUE(Has(r, "; at most 200 iterations")) << r.output;
+  EXPECT_TRUE(Has(r, "\nctfit fit: m 0.")) << r.output;
 }
 
 // Mirror balls under two lights, named as a glob finds them, and a mask.

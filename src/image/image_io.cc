@@ -181,6 +181,38 @@ void CheckDimensions(const std::string& path, const OIIO::ImageSpec& spec, int64
   }
 }
 
+// ctfit's working space is linear Rec.709 (sRGB's primaries, D65 white). A
+// file whose header states other primaries (an EXR's chromaticities, as
+// ACEScg's AP1) would be fitted in the wrong space without a word, so it is
+// refused; converting needs an OpenColorIO configuration this build does not
+// carry.
+void CheckPrimaries(const std::string& path, const OIIO::ImageSpec& spec) {
+  constexpr float kRec709[8] = {0.64f, 0.33f, 0.30f, 0.60f, 0.15f, 0.06f, 0.3127f, 0.3290f};
+  constexpr float kTolerance = 2e-3f;  // headers round the CIE xy to 3-4 digits
+  const OIIO::ParamValue* p = spec.find_attribute("chromaticities");
+  if (p == nullptr || p->type() != OIIO::TypeDesc(OIIO::TypeDesc::FLOAT, 8)) return;
+  const float* xy = static_cast<const float*>(p->data());
+  bool rec709 = true;
+  for (int k = 0; k < 8; ++k) rec709 = rec709 && std::abs(xy[k] - kRec709[k]) <= kTolerance;
+  if (rec709) return;
+  char line[400];
+  std::snprintf(line,
+                sizeof(line),
+                ": its primaries are not Rec.709/sRGB's (chromaticities R %.4g,%.4g G %.4g,%.4g "
+                "B %.4g,%.4g white %.4g,%.4g; ACEScg's AP1 has R 0.713,0.293); convert it to "
+                "linear Rec.709 first (with an OpenColorIO config: oiiotool IN --colorconvert "
+                "ACEScg lin_rec709 -o OUT)",
+                xy[0],
+                xy[1],
+                xy[2],
+                xy[3],
+                xy[4],
+                xy[5],
+                xy[6],
+                xy[7]);
+  throw std::runtime_error(path + line);
+}
+
 [[noreturn]] void ThrowDecodeError(OIIO::ImageInput& in, const std::string& path) {
   std::string why = in.geterror();
   if (why.empty()) why = "cannot decode pixels";
@@ -251,6 +283,7 @@ Image ReadImageQuietly(const std::string& path, const ReadOptions& options) {
   const std::unique_ptr<OIIO::ImageInput> in = OpenInput(path);
   const OIIO::ImageSpec spec = in->spec();
   CheckDimensions(path, spec, options.max_pixels);
+  CheckPrimaries(path, spec);
   Image image(spec.width, spec.height);
   image.path = path;
   image.source_format = FormatOf(spec.format);

@@ -187,9 +187,12 @@ void Publish(const FitArgs& a,
   WriteOutput(a.output, text);
   if (!a.report.empty()) {
     // The report shows the fit: with the lights it found.
-    WriteFitReport(
-        a.report, ObservationsWithLights(observations, result.lights), result, options.selection);
-    Log("fit", "report: " + a.report);
+    for (const std::string& page :
+         WriteFitReportPages(a.report,
+                             ObservationsWithLights(observations, result.lights),
+                             result,
+                             options.selection))
+      Log("fit", "report: " + page);
   }
   LogResult("fit", FitSummary(result));
   for (const std::string& w : result.warnings) Warn("fit", w);

@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <filesystem>
 #include <opencv2/imgproc.hpp>
 #include <optional>
 #include <string>
@@ -42,7 +43,7 @@ std::string Ascii(std::string text) {
 
 // The header: the fit's summary with every parameter's verdict (as the CLI
 // prints it), wrapped to the report's width, then its warnings.
-std::vector<std::string> HeaderLines(const FitResult& result, bool first_images_only) {
+std::vector<std::string> HeaderLines(const FitResult& result, const std::string& note) {
   constexpr size_t kChars = 130;
   std::vector<std::string> parts = ParameterSummaries(result);
   char tail[160];
@@ -53,7 +54,7 @@ std::vector<std::string> HeaderLines(const FitResult& result, bool first_images_
                 result.pixels,
                 result.iterations,
                 result.converged ? "converged" : result.termination.c_str(),
-                first_images_only ? ", first images only" : "");
+                note.c_str());
   parts.push_back(tail);
   std::vector<std::string> lines = {"ctfit fit:"};
   for (const std::string& part : parts) {
@@ -201,7 +202,11 @@ void DrawColorScale(cv::Mat& canvas, int top, double scale) {
   std::snprintf(line, sizeof(line), "-%.2g", scale);
   Label(canvas, line, {PanelLeft(2), bar_y + 16}, 0.38);
   std::snprintf(line, sizeof(line), "+%.2g", scale);
-  Label(canvas, line, {PanelLeft(2) + kPanel - 40, bar_y + 16}, 0.38);
+  // Right-aligned to the bar's end: a fixed offset ran into the next panel's
+  // legend for wide numbers ("+0.0033green used").
+  int baseline = 0;
+  const cv::Size size = cv::getTextSize(line, cv::FONT_HERSHEY_SIMPLEX, 0.38, 1, &baseline);
+  Label(canvas, line, {PanelLeft(2) + kPanel - size.width, bar_y + 16}, 0.38);
   Label(canvas, "green used, red saturated", {PanelLeft(3), bar_y + 14}, 0.38);
 }
 
@@ -259,16 +264,16 @@ void DrawRow(cv::Mat& canvas,
   Label(canvas, name, {kGap + 3, top + kPanel - 6}, 0.4);
 }
 
-}  // namespace
-
-void WriteFitReport(const std::string& path,
-                    const std::vector<Observation>& observations,
-                    const FitResult& result,
-                    const PixelSelection& selection,
-                    int max_rows) {
-  const int rows = std::min<int>(max_rows, int(observations.size()));
+// One picture: the header (with `note` after the summary), then a row per
+// observation.
+void WritePage(const std::string& path,
+               const std::vector<Observation>& observations,
+               const FitResult& result,
+               const PixelSelection& selection,
+               const std::string& note) {
+  const int rows = int(observations.size());
   const int width = kPanels * kPanel + (kPanels + 1) * kGap;
-  const std::vector<std::string> header = HeaderLines(result, rows < int(observations.size()));
+  const std::vector<std::string> header = HeaderLines(result, note);
   const int header_height = 8 + kHeaderLine * int(header.size());
   const int height = header_height + rows * (kPanel + kRowExtra) + kGap;
   cv::Mat canvas(height, width, CV_8UC3, kBackground);
@@ -282,6 +287,56 @@ void WriteFitReport(const std::string& path,
   cv::cvtColor(canvas, rgb, cv::COLOR_BGR2RGB);
   std::vector<uint8_t> bytes(rgb.data, rgb.data + rgb.total() * 3);
   WriteDisplayImage(path, width, height, bytes);
+}
+
+}  // namespace
+
+void WriteFitReport(const std::string& path,
+                    const std::vector<Observation>& observations,
+                    const FitResult& result,
+                    const PixelSelection& selection,
+                    int max_rows) {
+  const int rows = std::min<int>(max_rows, int(observations.size()));
+  WritePage(path,
+            {observations.begin(), observations.begin() + rows},
+            result,
+            selection,
+            rows < int(observations.size()) ? ", first images only" : "");
+}
+
+std::vector<std::string> WriteFitReportPages(const std::string& path,
+                                             const std::vector<Observation>& observations,
+                                             const FitResult& result,
+                                             const PixelSelection& selection,
+                                             int rows_per_page) {
+  const int count = int(observations.size());
+  const int pages = std::max(1, (count + rows_per_page - 1) / rows_per_page);
+  std::vector<std::string> written;
+  for (int page = 0; page < pages; ++page) {
+    const int first = page * rows_per_page;
+    const int last = std::min(count, first + rows_per_page);
+    const std::string shown =
+        last - first == 1 ? "image " + std::to_string(last)
+                          : "images " + std::to_string(first + 1) + "-" + std::to_string(last);
+    const std::string note = pages == 1 ? ""
+                                        : ", page " + std::to_string(page + 1) + " of " +
+                                              std::to_string(pages) + ": " + shown;
+    written.push_back(ReportPagePath(path, page + 1));
+    WritePage(written.back(),
+              {observations.begin() + first, observations.begin() + last},
+              result,
+              selection,
+              note);
+  }
+  return written;
+}
+
+std::string ReportPagePath(const std::string& path, int page) {
+  if (page == 1) return path;
+  const std::filesystem::path p(path);
+  return (p.parent_path() /
+          (p.stem().string() + "." + std::to_string(page) + p.extension().string()))
+      .string();
 }
 
 }  // namespace ctfit

@@ -241,6 +241,26 @@ TEST(CommandLine, AnExrInAnotherColourSpaceIsRefused) {
   EXPECT_EQ(accepted.code, 0) << accepted.output;
 }
 
+// A report shows every image: eight to a page, the rest on report.2.png.
+TEST(CommandLine, ReportShowsEveryImageOnPages) {
+  const fs::path d = Dir() / "pages";
+  fs::create_directories(d);
+  Render(d / "s1.exr", "0.3,0.4,1");
+  std::string images = (d / "s1.exr").string();
+  for (int k = 2; k <= 9; ++k) {
+    fs::copy_file(d / "s1.exr", d / ("s" + std::to_string(k) + ".exr"));
+    images += " " + (d / ("s" + std::to_string(k) + ".exr")).string();
+  }
+  const RunResult r = Ctfit("fit " + images + " --light 0.3,0.4,1 --circle 48,48,38.4 -o " +
+                            (d / "fit.json").string() + " --report " + (d / "report.png").string());
+  ASSERT_EQ(r.code, 0) << r.output;
+  EXPECT_TRUE(Has(r, "report: " + (d / "report.2.png").string())) << r.output;
+  const ctfit::Image first = ctfit::ReadImage((d / "report.png").string());
+  const ctfit::Image second = ctfit::ReadImage((d / "report.2.png").string());
+  EXPECT_GT(first.height, 4 * second.height);  // eight rows against one
+  EXPECT_FALSE(fs::exists(d / "report.3.png"));
+}
+
 // Mirror balls under two lights, named as a glob finds them, and a mask.
 TEST(CommandLine, LightsSkipsMasksAndNamesEachImageSoFitCatchesAWrongOrder) {
   const fs::path d = Dir() / "chrome";

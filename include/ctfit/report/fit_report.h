@@ -20,4 +20,16 @@ void WriteFitReport(const std::string& path,
                     const PixelSelection& selection,
                     int max_rows = 8);
 
+// Every image, `rows_per_page` to a picture: `path` (report.png) holds the
+// first, report.2.png the next, and so on; each page's header says which
+// images it shows. Returns the paths written.
+std::vector<std::string> WriteFitReportPages(const std::string& path,
+                                             const std::vector<Observation>& observations,
+                                             const FitResult& result,
+                                             const PixelSelection& selection,
+                                             int rows_per_page = 8);
+
+// The path of page `page` (1-based) of a report at `path`.
+std::string ReportPagePath(const std::string& path, int page);
+
 }  // namespace ctfit

@@ -76,6 +76,41 @@ int UnknownCommand(const CLI::App& app, const std::string& word) {
   return kExitUsage;
 }
 
+// A bash completion script from the CLI's own definition: the commands,
+// then each command's options, and file names for the rest.
+std::string BashCompletion(const CLI::App& app) {
+  std::string commands;
+  for (const std::string& name : CommandNames(app)) commands += name + " ";
+  std::string script =
+      "# bash completion for ctfit: source <(ctfit completion bash)\n"
+      "_ctfit() {\n"
+      "  local cur=\"${COMP_WORDS[COMP_CWORD]}\" command=\"${COMP_WORDS[1]}\" words=\"\"\n"
+      "  if [ \"$COMP_CWORD\" -eq 1 ]; then\n"
+      "    COMPREPLY=($(compgen -W \"" +
+      commands +
+      "help completion -h --help -V --version\" -- \"$cur\"))\n"
+      "    return\n"
+      "  fi\n"
+      "  case \"$command\" in\n"
+      "    help) words=\"" +
+      commands + "\" ;;\n    completion) words=\"bash\" ;;\n";
+  for (const std::string& name : CommandNames(app)) {
+    std::string options;
+    for (const std::string& o : OptionNames(*app.get_subcommand(name))) options += o + " ";
+    script += "    " + name + ") words=\"" + options + "\" ;;\n";
+  }
+  script +=
+      "  esac\n"
+      "  if [[ \"$cur\" == -* || \"$command\" == help || \"$command\" == completion ]]; then\n"
+      "    COMPREPLY=($(compgen -W \"$words\" -- \"$cur\"))\n"
+      "  else\n"
+      "    COMPREPLY=($(compgen -f -- \"$cur\"))\n"
+      "  fi\n"
+      "}\n"
+      "complete -o filenames -F _ctfit ctfit\n";
+  return script;
+}
+
 }  // namespace
 
 void AddExamples(CLI::App& app) {
@@ -133,6 +168,14 @@ std::optional<int> HandleCommandWord(CLI::App& app, int argc, char** argv) {
     }
     std::cout << command->help() << std::endl;
     return kExitOk;
+  }
+  if (word == "completion") {
+    if (argc == 3 && std::string(argv[2]) == "bash") {
+      std::cout << BashCompletion(app);
+      return kExitOk;
+    }
+    std::cerr << "ctfit completion: error: give the shell: ctfit completion bash" << std::endl;
+    return kExitUsage;
   }
   const std::vector<std::string> names = CommandNames(app);
   if (std::find(names.begin(), names.end(), word) == names.end()) return UnknownCommand(app, word);

@@ -17,8 +17,9 @@ void AddExamples(CLI::App& app);
 std::string NearestName(const std::string& word, const std::vector<std::string>& names);
 
 // Handles what comes before CLI11 parses: a bare `ctfit` (the commands, exit
-// 2), `ctfit help [CMD]` (its help, exit 0) and an unknown command word (did
-// you mean, exit 2). Empty where the command line is for CLI11 to parse.
+// 2), `ctfit help [CMD]` (its help, exit 0), `ctfit completion bash` (a bash
+// completion script from the commands' definitions) and an unknown command
+// word (did you mean, exit 2). Empty where the command line is for CLI11 to parse.
 std::optional<int> HandleCommandWord(CLI::App& app, int argc, char** argv);
 
 // Prints one line for a CLI11 parse error ("ctfit fit: error: unknown option

@@ -108,6 +108,24 @@ TEST(CommandLine, HelpForACommandShowsItsOptionsAndAnExample) {
   EXPECT_EQ(Ctfit("help fitt").code, 2);
 }
 
+// The script completes what the binary defines: commands, then options.
+TEST(CommandLine, BashCompletionComesFromTheCommandsDefinitions) {
+  const fs::path script = Dir() / "ctfit.bash";
+  const RunResult made =
+      ctfit::testing::RunShell(std::string(CTFIT_BINARY) + " completion bash > " + script.string());
+  ASSERT_EQ(made.code, 0) << made.output;
+  auto complete = [&](const std::string& words, int index) {
+    return ctfit::testing::RunShell("bash -c 'source " + script.string() + "; COMP_WORDS=(" +
+                                    words + "); COMP_CWORD=" + std::to_string(index) +
+                                    "; _ctfit; echo \"${COMPREPLY[*]}\"'")
+        .output;
+  };
+  EXPECT_EQ(complete("ctfit fi", 1), "fit\n");
+  EXPECT_EQ(complete("ctfit fit --lig", 2), "--light --lights --light-sigma\n");
+  EXPECT_EQ(complete("ctfit export --t", 2), "--to\n");
+  EXPECT_EQ(complete("ctfit help pre", 2), "preview\n");
+}
+
 TEST(CommandLine, OutputsTakeTheUmaskModeAndAnOverwrittenFileKeepsItsOwn) {
   const fs::path d = Dir();
   const std::string args = " --m 0.3 --eta 1.5 --ks 0.3 --kd 0.4 --size 32 -o ";

@@ -36,7 +36,6 @@ struct FitArgs {
   std::vector<std::string> fix;
   int max_iterations = 200;
   int threads = 0;
-  bool quiet = false;
   std::string report;
   bool fit_light = false;
   bool colored_specular = false;
@@ -128,7 +127,10 @@ FitOptions FitOptionsFromArgs(const FitArgs& a) {
   if (a.free_eta && options.fixed[kParamEta])
     throw UsageError("--free-eta and --fix eta: give one of them");
   options.Check();
-  if (!a.quiet) options.progress = [](const std::string& line) { Log("fit", line); };
+  if (!Quiet()) {
+    const std::string most = "; at most " + std::to_string(options.max_iterations) + " iterations";
+    options.progress = [most](const std::string& line) { Progress("fit", line + most); };
+  }
   return options;
 }
 
@@ -175,7 +177,7 @@ void Publish(const FitArgs& a,
              const FitOptions& options,
              const FitResult& result) {
   const std::string& label = observations.front().label;
-  if (a.fit_light) Log("fit", LightsSummary(observations, result));
+  if (a.fit_light) LogResult("fit", LightsSummary(observations, result));
   std::string text;
   try {
     text = FitResultJson(result, observations, options, ConvertForExports(result.material));
@@ -185,18 +187,22 @@ void Publish(const FitArgs& a,
   WriteOutput(a.output, text);
   if (!a.report.empty()) {
     // The report shows the fit: with the lights it found.
-    WriteFitReport(
-        a.report, ObservationsWithLights(observations, result.lights), result, options.selection);
-    Log("fit", "report: " + a.report);
+    for (const std::string& page :
+         WriteFitReportPages(a.report,
+                             ObservationsWithLights(observations, result.lights),
+                             result,
+                             options.selection))
+      Log("fit", "report: " + page);
   }
-  Log("fit", FitSummary(result));
-  for (const std::string& w : result.warnings) Log("fit", "warning: " + w);
+  LogResult("fit", FitSummary(result));
+  for (const std::string& w : result.warnings) Warn("fit", w);
 }
 
 int Run(const FitArgs& a) {
   const FitOptions options = FitOptionsFromArgs(a);
   const CaptureSpec spec = CaptureSpecFromArgs(a);
   const CaptureFiles files = ResolveCapture(spec);
+  for (const std::string& w : files.warnings) Warn("fit", w);
   std::vector<std::string> inputs = files.images;
   if (!files.mask.empty()) inputs.push_back(files.mask);
   CheckOutputs({a.output, a.report}, inputs);
@@ -345,7 +351,6 @@ void AddOutputOptions(CLI::App* sub, FitArgs* args) {
       "--report",
       args->report,
       "Write a picture of the fit: input, fitted, residual, used pixels, highlight profile (.png)");
-  sub->add_flag("-q,--quiet", args->quiet, "No progress lines");
 }
 
 void AddOptions(CLI::App* sub, FitArgs* args) {

@@ -2,6 +2,12 @@
 // photograph it was fitted to, for a person to compare.
 #include "preview_command.h"
 
+#include <algorithm>
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <tuple>
+
 #include "cli_common.h"
 #include "ctfit/fit/fit_result_json.h"
 #include "ctfit/image/image_io.h"
@@ -20,12 +26,40 @@ struct PreviewArgs {
   std::string material;
   std::string output;
   std::string light;
-  int size = 256;
+  std::string size = "256";
   std::string beside;
 };
 
 void WriteDisplay(const std::string& path, const DisplayImage& picture) {
   WriteDisplayImage(path, picture.width, picture.height, picture.rgb);
+}
+
+// The light's intensity for the photograph at `photo_path` in the fit's JSON
+// (the input of that filename, else the first); 1 where there is none. The
+// fit divided each picture by it, so a render of the material is the photo
+// divided by it too.
+Eigen::Vector3d PhotoIntensity(const std::string& material_path, const std::string& photo_path) {
+  std::ifstream in(material_path);
+  const nlohmann::json j = nlohmann::json::parse(in, nullptr, false);
+  if (j.is_discarded() || !j.contains("inputs") || !j["inputs"].is_array() || j["inputs"].empty())
+    return Eigen::Vector3d::Ones();
+  const std::string name = std::filesystem::path(photo_path).filename().string();
+  const nlohmann::json* chosen = &j["inputs"][0];
+  for (const nlohmann::json& input : j["inputs"]) {
+    if (input.is_object() && input.value("path", "") != "" &&
+        std::filesystem::path(input.value("path", "")).filename() == name) {
+      chosen = &input;
+      break;
+    }
+  }
+  try {
+    const auto& i = chosen->at("intensity");
+    const Eigen::Vector3d intensity(
+        i.at(0).get<double>(), i.at(1).get<double>(), i.at(2).get<double>());
+    if ((intensity.array() > 0).all() && intensity.allFinite()) return intensity;
+  } catch (const std::exception&) {
+  }
+  return Eigen::Vector3d::Ones();
 }
 
 // The render at the photograph's size, of its sphere under its light (from
@@ -42,7 +76,10 @@ DisplayImage BesidePhoto(const PreviewArgs& a, const Material& material, RenderO
     options.circle =
         ChooseSphere({}, {a.beside}, {std::make_shared<Image>(photo)}, "preview").circle;
   }
-  const Image render = RenderSphere(material, options);
+  // Like for like: the render under the photograph's light intensity.
+  Image render = RenderSphere(material, options);
+  const Eigen::Vector3d intensity = PhotoIntensity(a.material, a.beside);
+  for (size_t i = 0; i < render.rgb.size(); ++i) render.rgb[i] *= float(intensity[int(i % 3)]);
   const double white = AutoExposureWhite(photo);
   return SideBySide({ToDisplay(photo, white), ToDisplay(render, white)});
 }
@@ -54,8 +91,9 @@ int Run(const PreviewArgs& a) {
   EncodingForPath(a.output, {});
   const Material material = ReadMaterialJson(a.material);
   RenderOptions options;
-  options.width = options.height = a.size;
-  options.circle = {a.size / 2.0, a.size / 2.0, 0.4 * a.size};
+  std::tie(options.width, options.height) = ParseImageSize(a.size, "--size");
+  options.circle = {
+      options.width / 2.0, options.height / 2.0, 0.4 * std::min(options.width, options.height)};
   if (!a.light.empty()) options.light = ParseVector3(a.light, "--light");
   if (a.beside.empty()) {
     const Image render = RenderSphere(material, options);
@@ -74,9 +112,8 @@ void AddOptions(CLI::App* sub, PreviewArgs* args) {
   sub->add_option("-o,--output", args->output, "Picture to write (.png)")->required();
   sub->add_option(
       "--light", args->light, "Direction toward the light X,Y,Z (default 0.3,0.4,1, or the fit's)");
-  sub->add_option("--size", args->size, "Image size in pixels")
-      ->capture_default_str()
-      ->check(CLI::Range(16, 8192));
+  sub->add_option("--size", args->size, "Image size W or WxH in pixels (without --beside)")
+      ->capture_default_str();
   sub->add_option("--beside", args->beside, "Show the render beside this image, at its exposure");
 }
 

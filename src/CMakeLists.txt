@@ -29,7 +29,7 @@ ctfit_library(fit
 ctfit_library(detect
   SOURCES detect/circle_fit.cc detect/edge_model.cc detect/luminance_maps.cc detect/radial_refine.cc
     detect/sphere_detector.cc detect/overlay.cc
-    detect/highlight.cc detect/light_estimate.cc
+    detect/highlight.cc detect/light_estimate.cc detect/sphere_evidence.cc
   PUBLIC ctfit_geometry ctfit_image Ceres::ceres PRIVATE opencv_core opencv_imgproc)
 ctfit_library(report
   SOURCES report/fit_report.cc

@@ -19,6 +19,7 @@ struct DetectArgs {
   std::string mask;
   double min_radius = 0;
   double max_radius = 0;
+  double min_confidence = kDefaultMinConfidence;
   int64_t max_pixels = ReadOptions{}.max_pixels;
 };
 
@@ -26,6 +27,7 @@ int Run(const DetectArgs& a) {
   DetectOptions options;
   options.min_radius_px = a.min_radius;
   options.max_radius_px = a.max_radius;
+  options.min_confidence = a.min_confidence;
   options.Check();
   std::vector<std::string> inputs = {a.image};
   if (!a.mask.empty()) inputs.push_back(a.mask);
@@ -36,6 +38,8 @@ int Run(const DetectArgs& a) {
   std::vector<DetectedSphere> spheres;
   if (!a.mask.empty()) {
     spheres.push_back(SphereFromMask(ReadMaskImage(a.mask)));
+    // Reported, not enforced: the user drew the mask.
+    spheres[0].confidence = SphereShadingEvidence(image, spheres[0].circle).confidence;
   } else {
     spheres = DetectSpheres(image, options);
   }
@@ -44,6 +48,7 @@ int Run(const DetectArgs& a) {
     list.push_back({{"cx", s.circle.cx_px},
                     {"cy", s.circle.cy_px},
                     {"radius", s.circle.radius_px},
+                    {"confidence", s.confidence},
                     {"score", s.score},
                     {"edge_points", s.edge_points},
                     {"residual_px", s.residual_px}});
@@ -54,15 +59,17 @@ int Run(const DetectArgs& a) {
                      ": no sphere found; give the circle with --circle CX,CY,R or a --mask");
   }
   WriteOutput(a.output, list.dump(2) + "\n");
-  char line[200];
+  char line[240];
   std::snprintf(line,
                 sizeof(line),
-                "%zu sphere%s; best (%.2f, %.2f) r %.2f px, %d edge points, residual %.3f px",
+                "%zu sphere%s; best (%.2f, %.2f) r %.2f px, confidence %.2f, %d edge points, "
+                "residual %.3f px",
                 spheres.size(),
                 spheres.size() == 1 ? "" : "s",
                 spheres[0].circle.cx_px,
                 spheres[0].circle.cy_px,
                 spheres[0].circle.radius_px,
+                spheres[0].confidence,
                 spheres[0].edge_points,
                 spheres[0].residual_px);
   Log("detect", line);
@@ -85,16 +92,23 @@ void AddOptions(CLI::App* sub, DetectArgs* args) {
   sub->add_option(
          "--max-radius", args->max_radius, "Largest radius sought, px (0: 60% of the shorter side)")
       ->check(CLI::NonNegativeNumber);
+  sub->add_option("--min-confidence",
+                  args->min_confidence,
+                  "Report only circles whose shading looks this much like a sphere's, 0-1 "
+                  "(see docs/conventions.md)")
+      ->capture_default_str()
+      ->check(CLI::Range(0.0, 1.0));
 }
 
 }  // namespace
 
 std::function<int()> SetupDetectCommand(CLI::App& app) {
-  return Subcommand<DetectArgs>(app,
-                                "detect",
-                                "Find the spheres in an image (sub-pixel circles, best first)",
-                                AddOptions,
-                                Run);
+  return Subcommand<DetectArgs>(
+      app,
+      "detect",
+      "Find the spheres in an image (sub-pixel circles, most confident first)",
+      AddOptions,
+      Run);
 }
 
 }  // namespace ctfit::cli

@@ -12,6 +12,39 @@
 
 namespace ctfit::cli {
 
+namespace {
+
+// The hint when detection found nothing at the threshold: the best circle
+// below it, if there is one, and what to do.
+[[noreturn]] void ThrowNoSphere(const std::string& label,
+                                const Image& image,
+                                double min_confidence) {
+  DetectOptions any;
+  any.min_confidence = 0.0;
+  const auto weak = min_confidence > 0 ? DetectSpheres(image, any) : std::vector<DetectedSphere>{};
+  std::string why = label + ": no sphere found";
+  if (!weak.empty()) {
+    char text[160];
+    std::snprintf(text,
+                  sizeof(text),
+                  " (the best circle, %s, has confidence %.2f < --min-confidence %.2f: its "
+                  "shading looks flat)",
+                  CircleText(weak.front().circle).c_str(),
+                  weak.front().confidence,
+                  min_confidence);
+    why += text;
+  }
+  throw FitFailure(why + "; give the circle with --circle CX,CY,R or a --mask");
+}
+
+std::string ConfidenceText(double confidence) {
+  char text[48];
+  std::snprintf(text, sizeof(text), ", confidence %.2f", confidence);
+  return text;
+}
+
+}  // namespace
+
 std::string CircleText(const Circle& c) {
   char text[96];
   std::snprintf(text, sizeof(text), "(%.2f, %.2f) r %.2f px", c.cx_px, c.cy_px, c.radius_px);
@@ -34,20 +67,27 @@ DetectedSphere ChooseSphere(const SphereChoice& choice,
     return given;
   }
   if (!choice.mask.empty()) {
-    const DetectedSphere s =
+    DetectedSphere s =
         SphereFromMask(choice.mask_image ? *choice.mask_image : ReadMaskImage(choice.mask));
-    Log(command, "sphere from mask " + choice.mask + ": " + CircleText(s.circle));
+    // Reported, not enforced: the user drew the mask.
+    if (!images.empty()) s.confidence = SphereShadingEvidence(*images[0], s.circle).confidence;
+    Log(command,
+        "sphere from mask " + choice.mask + ": " + CircleText(s.circle) +
+            ConfidenceText(s.confidence));
     return s;
   }
-  std::vector<double> cx, cy, r;
+  DetectOptions options;
+  options.min_confidence = choice.min_confidence;
+  std::vector<double> cx, cy, r, confidence;
   Eigen::Matrix3d covariance = Eigen::Matrix3d::Zero();
   size_t most = 0;
   for (size_t k = 0; k < images.size(); ++k) {
-    const auto found = DetectSpheres(*images[k]);
+    const auto found = DetectSpheres(*images[k], options);
     most = std::max(most, found.size());
     if (found.empty() || (choice.sphere > 0 && int(found.size()) < choice.sphere)) continue;
     const Circle& s = found[choice.sphere > 0 ? choice.sphere - 1 : 0].circle;
     covariance += found[choice.sphere > 0 ? choice.sphere - 1 : 0].circle_covariance;
+    confidence.push_back(found[choice.sphere > 0 ? choice.sphere - 1 : 0].confidence);
     cx.push_back(s.cx_px);
     cy.push_back(s.cy_px);
     r.push_back(s.radius_px);
@@ -57,15 +97,16 @@ DetectedSphere ChooseSphere(const SphereChoice& choice,
       throw UsageError("--sphere " + std::to_string(choice.sphere) + ": only " +
                        std::to_string(most) + " spheres found");
     }
-    throw FitFailure(labels.front() +
-                     ": no sphere found; give the circle with --circle CX,CY,R or a --mask");
+    ThrowNoSphere(labels.front(), *images.front(), choice.min_confidence);
   }
   const Circle circle{Median(cx), Median(cy), Median(r)};
   DetectedSphere chosen;
   chosen.circle = circle;
   chosen.circle_covariance = covariance / double(r.size());
+  chosen.confidence = Median(confidence);
   std::string line = "sphere detected in " + std::to_string(r.size()) + " of " +
-                     std::to_string(images.size()) + " images: " + CircleText(circle);
+                     std::to_string(images.size()) + " images: " + CircleText(circle) +
+                     ConfidenceText(chosen.confidence);
   if (most > 1 && choice.sphere == 0) {
     line += "; " + std::to_string(most) +
             " spheres in view, using the best (choose with --sphere K, see ctfit detect)";
@@ -83,23 +124,24 @@ std::vector<DetectedSphere> ChooseSpheres(const SphereChoice& choice,
     return std::vector<DetectedSphere>(images.size(),
                                        ChooseSphere(choice, labels, images, command));
   }
+  DetectOptions options;
+  options.min_confidence = choice.min_confidence;
   std::vector<DetectedSphere> circles;
   for (size_t k = 0; k < images.size(); ++k) {
-    const auto found = DetectSpheres(*images[k]);
+    const auto found = DetectSpheres(*images[k], options);
     const size_t want = choice.sphere > 0 ? size_t(choice.sphere) : 1;
     if (found.size() < want) {
       if (!found.empty()) {
         throw UsageError(labels[k] + ": --sphere " + std::to_string(choice.sphere) + ": only " +
                          std::to_string(found.size()) + " spheres found");
       }
-      throw FitFailure(labels[k] +
-                       ": no sphere found; give the circle with --circle CX,CY,R or a --mask");
+      ThrowNoSphere(labels[k], *images[k], choice.min_confidence);
     }
     circles.push_back(found[want - 1]);
   }
   Log(command,
       "sphere detected in each of " + std::to_string(images.size()) + " images; first " +
-          CircleText(circles.front().circle));
+          CircleText(circles.front().circle) + ConfidenceText(circles.front().confidence));
   return circles;
 }
 

@@ -17,14 +17,18 @@ struct SphereChoice {
   int sphere = 0;      // 1-based choice among detected spheres, 0 = best
   // The mask, where the caller has read it already (it is read here if not).
   std::shared_ptr<const Image> mask_image;
+  // A detected sphere whose confidence (sphere_evidence.h) is lower is
+  // refused; a given circle or mask is used whatever its confidence.
+  double min_confidence = kDefaultMinConfidence;
 };
 
 // The given circle; else the mask's; else the sphere detected in every image
 // (one camera, one sphere: the median circle of the images where it was
-// found), logged with how many images showed it. Throws UsageError or
-// FitFailure (no sphere found) with a hint. The result's circle_covariance
-// is the detection's or the mask's (the mean over the images that showed
-// it), zero for a given circle.
+// found), logged with how many images showed it and its confidence (the
+// median over those images; for a mask, the first image's). Throws
+// UsageError or FitFailure (no sphere found, or none confident enough) with a
+// hint. The result's circle_covariance is the detection's or the mask's (the
+// mean over the images that showed it), zero for a given circle.
 DetectedSphere ChooseSphere(const SphereChoice& choice,
                             const std::vector<std::string>& labels,
                             const std::vector<std::shared_ptr<Image>>& images,

@@ -235,6 +235,23 @@ std::vector<DetectedSphere> BestAndConvincing(const std::vector<DetectedSphere>&
   return out;
 }
 
+// The circles that pass the shading test, most confident first (ties, as
+// between saturated certainties, by edge evidence).
+std::vector<DetectedSphere> Confident(const Image& image,
+                                      std::vector<DetectedSphere> circles,
+                                      double min_confidence) {
+  std::vector<DetectedSphere> out;
+  for (DetectedSphere& s : circles) {
+    s.confidence = SphereShadingEvidence(image, s.circle).confidence;
+    if (s.confidence >= min_confidence) out.push_back(s);
+  }
+  std::stable_sort(out.begin(), out.end(), MoreEvidence);
+  std::stable_sort(out.begin(), out.end(), [](const DetectedSphere& a, const DetectedSphere& b) {
+    return a.confidence > b.confidence;
+  });
+  return out;
+}
+
 }  // namespace
 
 void DetectOptions::Check() const {
@@ -244,6 +261,10 @@ void DetectOptions::Check() const {
                                 std::to_string(max_radius_px) + "] px is empty or negative");
   }
   if (max_spheres < 1 || hough_max_side < 64) throw std::invalid_argument("bad detection options");
+  if (!(min_confidence >= 0 && min_confidence <= 1)) {
+    throw std::invalid_argument("min_confidence " + std::to_string(min_confidence) +
+                                " is outside [0, 1]");
+  }
 }
 
 std::optional<DetectedSphere> RefineSphere(const Image& image, const Circle& guess) {
@@ -252,11 +273,13 @@ std::optional<DetectedSphere> RefineSphere(const Image& image, const Circle& gue
   std::vector<double> bands = CoarseBands(guess.radius_px);
   bands.push_back(2.0);
   const cv::Mat1f lum = BlockLuminance(image, cv::Rect(0, 0, image.width, image.height), 1);
-  return Refine(Smooth(LogLuminance(lum, std::max(1e-6, Percentile(lum, 0.995)))),
-                Smooth(lum),
-                guess,
-                bands,
-                &model);
+  auto refined = Refine(Smooth(LogLuminance(lum, std::max(1e-6, Percentile(lum, 0.995)))),
+                        Smooth(lum),
+                        guess,
+                        bands,
+                        &model);
+  if (refined) refined->confidence = SphereShadingEvidence(image, refined->circle).confidence;
+  return refined;
 }
 
 std::vector<DetectedSphere> DetectSpheres(const Image& image, const DetectOptions& options) {
@@ -287,13 +310,12 @@ std::vector<DetectedSphere> DetectSpheres(const Image& image, const DetectOption
                             options,
                             first_peaks);
   };
-  std::vector<DetectedSphere> accepted = refine(1);
+  std::vector<DetectedSphere> accepted = Confident(image, refine(1), options.min_confidence);
   // Nothing survived: a mirror ball's reflections can outshine the little
   // rim it shows on most rays. Try again, offering the consensus fits the
   // three strongest edges per ray (only here: where the strongest edge is
   // the rim, the extra ones can only add wrong consensus).
-  if (accepted.empty()) accepted = refine(3);
-  std::sort(accepted.begin(), accepted.end(), MoreEvidence);
+  if (accepted.empty()) accepted = Confident(image, refine(3), options.min_confidence);
   return BestAndConvincing(accepted, options);
 }
 

@@ -12,7 +12,10 @@
 // from the refined centre, gives the circle. Candidates are scored by edge
 // support (the share of rays whose edge lies on the circle) and fit residual;
 // poorly supported ones are rejected, and a circle that duplicates or lies
-// inside a better one is dropped (spheres do not nest). OpenCV stays behind
+// inside a better one is dropped (spheres do not nest). What survives must
+// pass the shading test (sphere_evidence.h): its confidence is the evidence
+// that the disc is shaded like a sphere rather than flat, and candidates
+// below DetectOptions::min_confidence are not reported. OpenCV stays behind
 // this interface.
 
 #include <Eigen/Core>
@@ -20,10 +23,17 @@
 #include <string>
 #include <vector>
 
+#include "ctfit/detect/sphere_evidence.h"
 #include "ctfit/geometry/sphere.h"
 #include "ctfit/image/image.h"
 
 namespace ctfit {
+
+// Between the flat and dished discs of ordinary photographs (faces, cells,
+// craters, coins: at most 0.29) and the spheres of the test captures
+// (DiLiGenT, UW grey and chrome: at least 0.72; back-lit renders about 0.37);
+// docs/conventions.md has the measurements.
+inline constexpr double kDefaultMinConfidence = 0.33;
 
 struct DetectOptions {
   double min_radius_px = 0.0;  // 0: 2% of the shorter image side, at least 8 px
@@ -38,13 +48,20 @@ struct DetectOptions {
   // The same for every sphere after the best one.
   double min_support_extra = 0.5;
   double max_residual_extra_px = 0.75;
+  // Candidates whose shading test (sphere_evidence.h) gives less are not
+  // spheres; kDefaultMinConfidence is chosen from data (docs/conventions.md).
+  double min_confidence = kDefaultMinConfidence;
 
   void Check() const;  // throws std::invalid_argument
 };
 
 struct DetectedSphere {
   Circle circle;
-  double score = 0.0;        // support / (1 + residual_px), in (0, 1]
+  double score = 0.0;  // support / (1 + residual_px), in (0, 1]
+  // The shading test's confidence that this is a sphere, in [0, 1]
+  // (sphere_evidence.h); 0 where it was not computed (SphereFromMask sees no
+  // photograph: callers with one call SphereShadingEvidence).
+  double confidence = 0.0;
   int edge_points = 0;       // edge points on the circle (inliers of the fit)
   int rays = 0;              // rays cast
   double residual_px = 0.0;  // RMS distance of the edge points to the circle
@@ -62,11 +79,12 @@ struct DetectedSphere {
 // circle well.
 inline constexpr double kDetectionFloorPx = 0.1;
 
-// Every sphere found, best (most edge points on the circle, discounted by
-// their scatter) first; empty if none.
+// Every sphere found whose confidence reaches options.min_confidence, most
+// confident first; empty if none.
 std::vector<DetectedSphere> DetectSpheres(const Image& image, const DetectOptions& options = {});
 
-// Refines a rough circle (within ~15% of the radius) against `image`.
+// Refines a rough circle (within ~15% of the radius) against `image`; the
+// result carries its confidence, whatever its value.
 std::optional<DetectedSphere> RefineSphere(const Image& image, const Circle& guess);
 
 // The circle whose disc a mask image marks (values > 0.5 of the format's

@@ -39,6 +39,59 @@ double MeanNormalAngleDegrees(const Circle& a, const Circle& reference, int widt
   return sum / count;
 }
 
+// The benchmark's normals (normal_gt.exr: R, G, B = n_x, n_y, n_z, zero off
+// the sphere) and its mask, or a reason they cannot be used.
+struct GroundTruth {
+  Image normals, mask;
+  std::string missing;
+};
+
+GroundTruth ReadDiligentGroundTruth() {
+  GroundTruth truth;
+  const std::string normals = kData + "/diligent_ball/normal_gt.exr";
+  const std::string mask = kData + "/diligent_ball/mask.png";
+  if (!std::filesystem::exists(normals) || !std::filesystem::exists(mask)) {
+    truth.missing = normals + " or " + mask + " is absent";
+    return truth;
+  }
+  ReadOptions linear;
+  linear.colorspace = Colorspace::kLinear;
+  truth.normals = ReadImage(normals, linear);
+  truth.mask = ReadImage(mask, linear);
+  return truth;
+}
+
+// Mean angle (degrees) between the normals `circle` implies and the
+// benchmark's, over the mask's pixels; outside the circle its normal is the
+// rim's, in the pixel's direction.
+double MeanAngleToGroundTruthDegrees(const Circle& circle, const GroundTruth& truth) {
+  double sum = 0;
+  int count = 0;
+  for (int row = 0; row < truth.mask.height; ++row) {
+    for (int col = 0; col < truth.mask.width; ++col) {
+      const float* gt = truth.normals.At(col, row);
+      if (truth.mask.At(col, row)[0] <= 0.5f) continue;
+      const Eigen::Vector3d reference(gt[0], gt[1], gt[2]);
+      if (reference.norm() < 0.5) continue;  // the mask's rim beyond the normals
+      const double x = col + 0.5 - circle.cx_px, y = -(row + 0.5 - circle.cy_px);
+      const auto n = SphereNormalAt(circle, col + 0.5, row + 0.5);
+      const Eigen::Vector3d implied = n ? *n : Eigen::Vector3d(x, y, 0.0);
+      sum += AngleBetweenDegrees(implied, reference);
+      ++count;
+    }
+  }
+  EXPECT_GT(count, 10000);
+  return sum / count;
+}
+
+TEST(RealPhotos, DiligentGroundTruthNormalsAreTheReadmesCircles) {
+  const GroundTruth truth = ReadDiligentGroundTruth();
+  if (!truth.missing.empty()) GTEST_SKIP() << truth.missing;
+  const double angle = MeanAngleToGroundTruthDegrees(kDiligentCircle, truth);
+  std::printf("DiLiGenT ball: the README's circle is %.3f deg from normal_gt.exr\n", angle);
+  EXPECT_LT(angle, 0.1);
+}
+
 TEST(RealPhotos, DiligentBallIsFoundInMostImagesAndItsCircleMatches) {
   const std::string dir = kData + "/diligent_ball";
   if (!std::filesystem::exists(dir + "/filenames.txt")) GTEST_SKIP() << dir << " is absent";
@@ -77,6 +130,12 @@ TEST(RealPhotos, DiligentBallIsFoundInMostImagesAndItsCircleMatches) {
       "circle\n",
       angle);
   EXPECT_LT(angle, 1.0);
+  const GroundTruth truth = ReadDiligentGroundTruth();
+  if (!truth.missing.empty()) GTEST_SKIP() << truth.missing;
+  const double to_truth = MeanAngleToGroundTruthDegrees(median, truth);
+  std::printf("DiLiGenT ball: normals from the detected circle are %.3f deg from normal_gt.exr\n",
+              to_truth);
+  EXPECT_LE(to_truth, 1.0);
 }
 
 TEST(RealPhotos, DiligentMaskGivesTheGroundTruthCircle) {
@@ -90,35 +149,12 @@ TEST(RealPhotos, DiligentMaskGivesTheGroundTruthCircle) {
       0.1);
   EXPECT_LE(std::abs(s.circle.radius_px - kDiligentCircle.radius_px), 0.1);
   EXPECT_LT(MeanNormalAngleDegrees(s.circle, kDiligentCircle, 612, 512), 0.1);
-}
-
-TEST(RealPhotos, DiligentGroundTruthNormalsAreUsableOrSaidNotToBe) {
-  const std::string path = kData + "/diligent_ball/normal_gt.exr";
-  if (!std::filesystem::exists(path)) GTEST_SKIP() << path << " is absent";
-  const Image normals = ReadImage(path);
-  const bool constant = std::all_of(
-      normals.rgb.begin(), normals.rgb.end(), [&](float v) { return v == normals.rgb[0]; });
-  if (constant) {
-    GTEST_SKIP() << path << " holds one constant value (" << normals.rgb[0]
-                 << ") in every pixel, so normals are compared with the README's circle instead";
-  }
-  // Where the file holds normals, the README's circle must reproduce them.
-  double sum = 0;
-  int count = 0;
-  for (int row = 0; row < normals.height; ++row) {
-    for (int col = 0; col < normals.width; ++col) {
-      const float* n = normals.At(col, row);
-      if (n[2] <= 0.2f) continue;
-      const auto c = SphereNormalAt(kDiligentCircle, col + 0.5, row + 0.5);
-      if (!c) continue;
-      sum +=
-          std::acos(std::clamp(c->dot(Eigen::Vector3d(n[0], n[1], n[2]).normalized()), -1.0, 1.0)) *
-          180 / M_PI;
-      ++count;
-    }
-  }
-  ASSERT_GT(count, 1000);
-  EXPECT_LT(sum / count, 1.0);
+  const GroundTruth truth = ReadDiligentGroundTruth();
+  if (!truth.missing.empty()) GTEST_SKIP() << truth.missing;
+  const double to_truth = MeanAngleToGroundTruthDegrees(s.circle, truth);
+  std::printf("DiLiGenT ball: normals from the mask's circle are %.3f deg from normal_gt.exr\n",
+              to_truth);
+  EXPECT_LE(to_truth, 1.0);
 }
 
 TEST(RealPhotos, UwGreyBallIsFoundInEveryImageConsistentWithItsMask) {

@@ -1,6 +1,7 @@
 #pragma once
 // A picture of what the detector found: the tone-mapped image with each
-// circle, its centre and its rank drawn on it.
+// circle, its centre, and its rank and confidence ("1: 0.83") drawn on it in
+// outlined strokes.
 
 #include <string>
 #include <vector>

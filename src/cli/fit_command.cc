@@ -30,6 +30,7 @@ struct FitArgs {
   std::string circle;
   std::string mask;
   int sphere = 0;  // 1-based choice among detected spheres; 0 = the best
+  double min_confidence = kDefaultMinConfidence;  // a detected sphere's, to be used
   std::string output;
   std::string colorspace = "auto";
   std::string fresnel_angle = "incidence";
@@ -213,7 +214,7 @@ int Run(const FitArgs& a) {
   // A mask gives the circle (unless --circle does) and keeps its zero area
   // out of the fit (labels, supports, dust).
   const std::vector<DetectedSphere> circles =
-      ChooseSpheres({a.circle, capture.mask_path, a.sphere, capture.mask_image},
+      ChooseSpheres({a.circle, capture.mask_path, a.sphere, capture.mask_image, a.min_confidence},
                     capture.labels,
                     capture.images,
                     "fit",
@@ -257,6 +258,12 @@ void AddCaptureOptions(CLI::App* sub, FitArgs* args) {
   sub->add_option(
          "--sphere", args->sphere, "Fit the K-th detected sphere (1 = best; see ctfit detect)")
       ->check(CLI::PositiveNumber);
+  sub->add_option("--min-confidence",
+                  args->min_confidence,
+                  "Refuse a detected sphere whose confidence (ctfit detect) is lower; a --circle "
+                  "or --mask is used whatever its confidence")
+      ->check(CLI::Range(0.0, 1.0))
+      ->capture_default_str();
   sub->add_flag(
       "--detect-each",
       args->detect_each,

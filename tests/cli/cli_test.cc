@@ -165,6 +165,25 @@ TEST(Cli, DetectWithoutASphereExitsFourWithAHint) {
   EXPECT_FALSE(fs::exists(d / "e.json"));
 }
 
+TEST(Cli, FitRefusesADetectedSphereBelowTheConfidenceItIsGiven) {
+  const fs::path d = Dir();
+  const std::string image = (d / "conf.png").string();
+  ASSERT_EQ(Ctfit("render -o " + image +
+                  " --m 0.3 --eta 1.5 --ks 0.3 --kd 0.5 --size 120 --light 0.3,0.4,1")
+                .code,
+            0);
+  // No detected sphere reaches confidence 1: exit 4 naming the confidence.
+  const RunResult r = Ctfit("fit " + image + " --light 0.3,0.4,1 --min-confidence 1 -o " +
+                            (d / "conf.json").string());
+  EXPECT_EQ(r.code, 4) << r.output;
+  EXPECT_NE(r.output.find("confidence"), std::string::npos) << r.output;
+  EXPECT_FALSE(fs::exists(d / "conf.json"));
+  // A given circle is used whatever its confidence.
+  const RunResult c = Ctfit("fit " + image + " --light 0.3,0.4,1 --min-confidence 1 --circle " +
+                            "60,60,48 -q -o " + (d / "conf.json").string());
+  EXPECT_EQ(c.code, 0) << c.output;
+}
+
 TEST(Cli, FitFindsTheSphereItselfAndReadsALightsFile) {
   const fs::path d = Dir();
   const std::string material = " --m 0.2 --eta 1.6 --ks 0.5 --kd 0.5,0.3,0.2 --ambient 0.01";

@@ -70,7 +70,13 @@ TEST(SphereDetector, IsSubPixelAccurateOverRadiiBackdropsLightsAndNoise) {
       const Scene s{r, backdrops[k % 5], lights[(k / 5 + j) % 3], noises[(k + j) % 3]};
       Circle truth;
       const Image img = RenderScene(s, rng, &truth);
-      const auto found = DetectSpheres(img);
+      // The circle's accuracy, whatever the confidence: a noise-free lit
+      // crescent (light from behind) scores below the default threshold,
+      // which the confidence tests hold (sphere_evidence_test.cc,
+      // ordinary_photos_test.cc).
+      DetectOptions any;
+      any.min_confidence = 0.0;
+      const auto found = DetectSpheres(img, any);
       if (found.empty())
         WriteImage(testing::TempPath("undetected" + std::to_string(k) + ".exr"), img);
       EXPECT_FALSE(found.empty()) << "r " << r << " backdrop " << BackdropName(s.backdrop)

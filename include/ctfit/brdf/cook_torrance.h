@@ -90,11 +90,12 @@ T CookTorranceS(const ShadingCosines<T>& c, const T& m, const T& eta, FresnelAng
   return f * d * g / c.n_dot_v;
 }
 
-// The lambertian factor max(n.l, 0).
+// The lambertian factor max(n.l, 0) (0 for a NaN n.l, as fmax gives). A
+// branch, not fmax: for ceres::Jet, fmax also tests both sides for NaN, and
+// this runs once per pixel and sub-sample in every residual evaluation.
 template <typename T>
 T DiffuseCosine(const ShadingCosines<T>& c) {
-  using std::fmax;
-  return fmax(c.n_dot_l, T(0.0));
+  return c.n_dot_l > T(0.0) ? c.n_dot_l : T(0.0);
 }
 
 // One channel's pixel value I = ambient + kd (n.l) + ks Is S, linear units.

@@ -88,6 +88,8 @@ struct CookTorranceModel {
     return term == kDiffuseTerm ? kParamKdR + channel
                                 : (per_channel ? KsParameter(channel) : kParamKs);
   }
+  // Only S depends on the nonlinear slots (m, eta).
+  static constexpr bool DependsOnNonlinear(int term) { return term == kSpecularTerm; }
   // max(n.l, 0) is linear in n where n.l > 0; S is not.
   static constexpr bool LinearInNormal(int term) { return term == kDiffuseTerm; }
 };

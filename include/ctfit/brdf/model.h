@@ -14,6 +14,7 @@
 //                             p), templated on the scalar (double, ceres::Jet)
 //   OffsetSlot(c)             channel c's additive slot (ambient)
 //   BasisSlot(k, c, per_ch)   the slot that weights basis term k in channel c
+//   DependsOnNonlinear(k)     whether b_k depends on the nonlinear slots
 //   LinearInNormal(k)         whether b_k is linear in the normal (so a block
 //                             of pixels' mean is b_k of the mean normal)
 // and its value in channel c, in the units of the light's intensity, is

@@ -96,10 +96,11 @@ class FastPixelBlockResidualT final : public ceres::CostFunction {
     double d_m = 0.0, d_eta = 0.0;
     for (int k = 0; k < Model::kNumBasis; ++k) {
       const int slot = Model::BasisSlot(k, c, per_channel);
+      row[slot] = slope * value[k];
+      if (!Model::DependsOnNonlinear(k)) continue;
       const double weight = slope * x[slot];
       d_m += weight * basis[k].v[0];
       d_eta += weight * basis[k].v[1];
-      row[slot] = slope * value[k];
     }
     row[kParamM] = d_m;
     row[kParamEta] = d_eta;

@@ -57,8 +57,17 @@ std::array<T, Model::kNumBasis> AveragedBasis(const PixelSamples& s,
                                               const Sub& sub,
                                               const Pixel& pixel,
                                               bool rescale_mean_normal) {
+  if (!s.HasFootprint(i)) {
+    std::array<T, Model::kNumBasis> basis = Model::Basis(pixel(i), p, settings);
+    if (rescale_mean_normal && !s.mean_normal_length.empty()) {
+      for (int k = 0; k < Model::kNumBasis; ++k) {
+        if (Model::LinearInNormal(k)) basis[k] *= T(double(s.mean_normal_length[i]));
+      }
+    }
+    return basis;
+  }
   std::array<T, Model::kNumBasis> basis;
-  if (s.HasFootprint(i)) {
+  {
     basis.fill(T(0.0));
     const uint32_t first = s.footprint_begin[i], last = s.footprint_begin[i + 1];
     for (uint32_t j = first; j < last; ++j) {
@@ -67,13 +76,6 @@ std::array<T, Model::kNumBasis> AveragedBasis(const PixelSamples& s,
     }
     const T inverse_count(1.0 / double(last - first));
     for (T& b : basis) b *= inverse_count;
-    return basis;
-  }
-  basis = Model::Basis(pixel(i), p, settings);
-  if (rescale_mean_normal && !s.mean_normal_length.empty()) {
-    for (int k = 0; k < Model::kNumBasis; ++k) {
-      if (Model::LinearInNormal(k)) basis[k] *= T(double(s.mean_normal_length[i]));
-    }
   }
   return basis;
 }

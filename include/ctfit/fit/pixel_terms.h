@@ -12,6 +12,17 @@
 #include "ctfit/fit/pixel_samples.h"
 #include "ctfit/fit/robust_loss.h"
 
+// AveragedBasis runs once per pixel in the innermost loop of every residual
+// evaluation. Where the compiler declines to inline it, the parameters it
+// reads escape, and a store to the residuals may alias them: what depends on
+// m and eta alone can then no longer be hoisted out of the pixel loop, and the
+// fast residual's pass gets measurably slower (bench/fit_bench).
+#if defined(__GNUC__) || defined(__clang__)
+#define CTFIT_ALWAYS_INLINE __attribute__((always_inline)) inline
+#else
+#define CTFIT_ALWAYS_INLINE inline
+#endif
+
 namespace ctfit {
 
 // What a residual block evaluates: samples [begin, end) of one observation's
@@ -50,13 +61,14 @@ struct PixelBlockSpan {
 // normal's length, which makes them the members' mean (given lights store
 // that mean already).
 template <typename Model, typename T, typename Sub, typename Pixel>
-std::array<T, Model::kNumBasis> AveragedBasis(const PixelSamples& s,
-                                              size_t i,
-                                              const T* p,
-                                              const typename Model::Settings& settings,
-                                              const Sub& sub,
-                                              const Pixel& pixel,
-                                              bool rescale_mean_normal) {
+CTFIT_ALWAYS_INLINE std::array<T, Model::kNumBasis> AveragedBasis(
+    const PixelSamples& s,
+    size_t i,
+    const T* p,
+    const typename Model::Settings& settings,
+    const Sub& sub,
+    const Pixel& pixel,
+    bool rescale_mean_normal) {
   if (!s.HasFootprint(i)) {
     std::array<T, Model::kNumBasis> basis = Model::Basis(pixel(i), p, settings);
     if (rescale_mean_normal && !s.mean_normal_length.empty()) {

@@ -84,6 +84,17 @@ void Warn(const std::string& command, const std::string& message) {
 
 bool Quiet() { return quiet; }
 
+void AddMinConfidenceOption(CLI::App* command, double* value, const std::string& below) {
+  command
+      ->add_option("--min-confidence",
+                   *value,
+                   "How much a detected circle's shading must look like a sphere's, 0-1 (see "
+                   "docs/conventions.md); " +
+                       below)
+      ->capture_default_str()
+      ->check(CLI::Range(0.0, 1.0));
+}
+
 void AddQuietFlag(CLI::App* command) {
   command->add_flag("-q,--quiet",
                     quiet,

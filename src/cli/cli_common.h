@@ -49,6 +49,8 @@ bool Quiet();
 
 // Adds -q,--quiet, which every command takes: no progress or "wrote" lines.
 void AddQuietFlag(CLI::App* command);
+// --min-confidence in [0, 1] into *value, with what the command does below it.
+void AddMinConfidenceOption(CLI::App* command, double* value, const std::string& below);
 
 // Makes each repeatable option (a vector) take one value per occurrence,
 // "--light A --light B image.png", so that options go before or after the

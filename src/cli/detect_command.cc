@@ -92,12 +92,7 @@ void AddOptions(CLI::App* sub, DetectArgs* args) {
   sub->add_option(
          "--max-radius", args->max_radius, "Largest radius sought, px (0: 60% of the shorter side)")
       ->check(CLI::NonNegativeNumber);
-  sub->add_option("--min-confidence",
-                  args->min_confidence,
-                  "Report only circles whose shading looks this much like a sphere's, 0-1 "
-                  "(see docs/conventions.md)")
-      ->capture_default_str()
-      ->check(CLI::Range(0.0, 1.0));
+  AddMinConfidenceOption(sub, &args->min_confidence, "circles below it are not reported");
 }
 
 }  // namespace

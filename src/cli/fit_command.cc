@@ -258,12 +258,10 @@ void AddCaptureOptions(CLI::App* sub, FitArgs* args) {
   sub->add_option(
          "--sphere", args->sphere, "Fit the K-th detected sphere (1 = best; see ctfit detect)")
       ->check(CLI::PositiveNumber);
-  sub->add_option("--min-confidence",
-                  args->min_confidence,
-                  "Refuse a detected sphere whose confidence (ctfit detect) is lower; a --circle "
-                  "or --mask is used whatever its confidence")
-      ->check(CLI::Range(0.0, 1.0))
-      ->capture_default_str();
+  AddMinConfidenceOption(sub,
+                         &args->min_confidence,
+                         "a detected sphere below it is refused; a --circle or --mask is used "
+                         "whatever its confidence");
   sub->add_flag(
       "--detect-each",
       args->detect_each,

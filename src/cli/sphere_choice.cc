@@ -25,13 +25,14 @@ namespace {
   std::string why = label + ": no sphere found";
   if (!weak.empty()) {
     char text[160];
-    std::snprintf(text,
-                  sizeof(text),
-                  " (the best circle, %s, has confidence %.2f < --min-confidence %.2f: its "
-                  "shading looks flat)",
-                  CircleText(weak.front().circle).c_str(),
-                  weak.front().confidence,
-                  min_confidence);
+    std::snprintf(
+        text,
+        sizeof(text),
+        " (the best circle, %s, has confidence %.2f < --min-confidence %.2f%s)",
+        CircleText(weak.front().circle).c_str(),
+        weak.front().confidence,
+        min_confidence,
+        weak.front().confidence < kDefaultMinConfidence ? ": its shading looks flat" : "");
     why += text;
   }
   throw FitFailure(why + "; give the circle with --circle CX,CY,R or a --mask");

@@ -176,6 +176,17 @@ json MeshBufferViews(const MeshBuffer& buffer, size_t index_count) {
         {"target", 34963}}});
 }
 
+// What each writer reads: the material, its converted parameters, its name.
+struct ExportSubject {
+  const Material& material;
+  const TargetParameters& p;
+  const std::string& name;
+};
+std::string GltfDocument(const ExportSubject& subject);
+std::string MitsubaXml(const ExportSubject& subject);
+std::string MaterialXDocument(const ExportSubject& subject);
+std::string BlenderScript(const ExportSubject& subject);
+
 // The formats `ctfit export` writes: name, file extension, the target model
 // they are converted to, and the writer.
 struct FormatInfo {
@@ -183,7 +194,7 @@ struct FormatInfo {
   const char* name;
   const char* extension;
   TargetModel target;
-  std::string (*write)(const Material&, const TargetParameters&, const std::string&);
+  std::string (*write)(const ExportSubject&);
 };
 
 const FormatInfo kFormats[] = {
@@ -230,9 +241,10 @@ TargetModel TargetFor(ExportFormat f) {
   return info ? info->target : TargetModel::kGltf;
 }
 
-std::string GltfDocument(const Material& material,
-                         const TargetParameters& p,
-                         const std::string& name) {
+namespace {
+
+std::string GltfDocument(const ExportSubject& subject) {
+  const auto& [material, p, name] = subject;
   const SphereMesh mesh = UvSphere();
   const MeshBuffer buffer = PackMesh(mesh);
   json doc;
@@ -255,9 +267,8 @@ std::string GltfDocument(const Material& material,
   return doc.dump(2) + "\n";
 }
 
-std::string MitsubaXml(const Material& material,
-                       const TargetParameters& p,
-                       const std::string& name) {
+std::string MitsubaXml(const ExportSubject& subject) {
+  const auto& [material, p, name] = subject;
   std::ostringstream s;
   s << "<?xml version=\"1.0\" encoding=\"utf-8\"?>\n"
     << "<!-- " << Provenance(material, p) << " -->\n"
@@ -281,9 +292,8 @@ std::string MitsubaXml(const Material& material,
   return s.str();
 }
 
-std::string MaterialXDocument(const Material& material,
-                              const TargetParameters& p,
-                              const std::string& name) {
+std::string MaterialXDocument(const ExportSubject& subject) {
+  const auto& [material, p, name] = subject;
   std::ostringstream s;
   s << "<?xml version=\"1.0\"?>\n"
     << "<!-- " << Provenance(material, p) << " -->\n"
@@ -307,9 +317,8 @@ std::string MaterialXDocument(const Material& material,
   return s.str();
 }
 
-std::string BlenderScript(const Material& material,
-                          const TargetParameters& p,
-                          const std::string& name) {
+std::string BlenderScript(const ExportSubject& subject) {
+  const auto& [material, p, name] = subject;
   const Eigen::Vector3d base = ClampedAlbedo(p);
   std::ostringstream s;
   s << "# Creates the ctfit material '" << name
@@ -346,10 +355,12 @@ std::string BlenderScript(const Material& material,
   return s.str();
 }
 
+}  // namespace
+
 std::string ExportText(ExportFormat f, const Material& material, const std::string& name) {
   const TargetParameters p = ConvertMaterial(material, TargetFor(f));
   const FormatInfo* info = Find(f);
-  return info ? info->write(material, p, name) : "";
+  return info ? info->write({material, p, name}) : "";
 }
 
 }  // namespace ctfit

@@ -120,32 +120,36 @@ json EtaDecision(const FitResult& r) {
   return out;
 }
 
+// What the blocks below record, in words (their "rule" keys).
+constexpr const char* kUncertaintyRule =
+    "sigma^2 = noise^2 + geometry^2: pixel noise scaled by the residual variance, plus the "
+    "circle's and given lights' uncertainty carried through the fit's Jacobian";
+constexpr const char* kAggregationRule =
+    "above max_full_resolution_pixels, k x k blocks of smooth shading are averaged into one "
+    "sample weighted by k^2; the highlight and the terminator stay at full resolution";
+constexpr const char* kHighlightRule =
+    "core: tan(angle(n, h)) < m, where D is within 1/e of its peak; width about 2 m r h_z";
+
 json UncertaintyParts(const FitResult& r, bool colored) {
   return {{"noise", PerParameter(r.sigma_noise, colored)},
           {"geometry", PerParameter(r.sigma_geometry, colored)},
           {"circle_sigma_px", r.circle_sigma_px},
           {"light_sigma_deg", r.light_sigma_deg_used},
-          {"rule",
-           "sigma^2 = noise^2 + geometry^2: pixel noise scaled by the residual variance, plus the "
-           "circle's and given lights' uncertainty carried through the fit's Jacobian"}};
+          {"rule", kUncertaintyRule}};
 }
 
 json Aggregation(const FitResult& r) {
   return {{"block", r.aggregation},
           {"blocks", r.aggregated_blocks},
           {"samples", r.samples},
-          {"rule",
-           "above max_full_resolution_pixels, k x k blocks of smooth shading are averaged into one "
-           "sample "
-           "weighted by k^2; the highlight and the terminator stay at full resolution"}};
+          {"rule", kAggregationRule}};
 }
 
 json Highlight(const FitResult& r) {
   return {{"core_pixels", r.highlight_pixels},
           {"core_saturated", r.highlight_saturated},
           {"width_px", r.highlight_width_px},
-          {"rule",
-           "core: tan(angle(n, h)) < m, where D is within 1/e of its peak; width about 2 m r h_z"}};
+          {"rule", kHighlightRule}};
 }
 
 json Footprint(const FitResult& r, const PixelSelection& selection) {

@@ -267,11 +267,16 @@ std::string GltfDocument(const ExportSubject& subject) {
   return doc.dump(2) + "\n";
 }
 
+// The XML declaration and a comment with the material's provenance.
+std::string XmlProlog(const ExportSubject& subject, const char* declaration) {
+  return std::string("<?xml ") + declaration + "?>\n<!-- " +
+         Provenance(subject.material, subject.p) + " -->\n";
+}
+
 std::string MitsubaXml(const ExportSubject& subject) {
   const auto& [material, p, name] = subject;
   std::ostringstream s;
-  s << "<?xml version=\"1.0\" encoding=\"utf-8\"?>\n"
-    << "<!-- " << Provenance(material, p) << " -->\n"
+  s << XmlProlog(subject, "version=\"1.0\" encoding=\"utf-8\"")
     << "<!-- alpha = m exactly (Mitsuba's Beckmann alpha is the RMS slope); specular_reflectance "
        "is 4 pi ks ("
     << Rgb(4 * M_PI * material.ks)
@@ -295,9 +300,7 @@ std::string MitsubaXml(const ExportSubject& subject) {
 std::string MaterialXDocument(const ExportSubject& subject) {
   const auto& [material, p, name] = subject;
   std::ostringstream s;
-  s << "<?xml version=\"1.0\"?>\n"
-    << "<!-- " << Provenance(material, p) << " -->\n"
-    << "<materialx version=\"1.38\">\n"
+  s << XmlProlog(subject, "version=\"1.0\"") << "<materialx version=\"1.38\">\n"
     << "  <standard_surface name=\"SR_" << name << "\" type=\"surfaceshader\">\n"
     << "    <input name=\"base\" type=\"float\" value=\"1\"/>\n"
     << "    <input name=\"base_color\" type=\"color3\" value=\"" << Rgb(ClampedAlbedo(p), ",")

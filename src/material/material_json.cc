@@ -16,6 +16,9 @@ namespace ctfit {
 namespace {
 using json = nlohmann::ordered_json;
 
+// model.conventions.distribution_normalization.
+constexpr const char* kDistributionNormalization = "none (no 1/pi): D(0) = 1/m^2";
+
 json ModelBlock(const Material& material) {
   return {{"name", kModelName},
           {"distribution", kDistributionName},
@@ -30,7 +33,10 @@ json ModelBlock(const Material& material) {
            {{"pixel", kPixelConvention},
             {"camera", kCameraConvention},
             {"color", kColorConvention},
-            {"distribution_normalization", "none (no 1/pi): D(0) = 1/m^2"},
+            {"distribution_normalization", kDistributionNormalization},
+            // Aliases in the spelling earlier versions wrote, for their readers.
+            {"colour", kColorConvention},
+            {"distribution_normalisation", kDistributionNormalization},
             {"specular_denominator", "n.v only (no pi, no 4)"},
             {"diffuse", "kd*max(n.l,0), no 1/pi"},
             {"light_intensity", "pixel values divided by each light's RGB intensity, so Is = 1"}}}};

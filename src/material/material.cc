@@ -128,13 +128,11 @@ Eigen::Vector3d ShadeMaterial(const Material& material,
   const MaterialVector p = material.ToVector();
   const std::array<double, Model::kNumBasis> basis =
       Model::Basis(c, p.data(), material.fresnel_angle);
+  // The light's intensity scales the specular term: ks Is S.
+  MaterialVector lit = p;
+  for (int ch = 0; ch < 3; ++ch) lit[KsParameter(ch)] = material.ks[ch] * light_intensity[ch];
   Eigen::Vector3d out;
-  for (int ch = 0; ch < 3; ++ch) {
-    // The light's intensity scales the specular term: ks Is S.
-    MaterialVector lit = p;
-    lit[KsParameter(ch)] = material.ks[ch] * light_intensity[ch];
-    out[ch] = ModelChannel<Model>(basis, lit.data(), ch, true);
-  }
+  for (int ch = 0; ch < 3; ++ch) out[ch] = ModelChannel<Model>(basis, lit.data(), ch, true);
   return out;
 }
 

@@ -7,6 +7,7 @@
 
 #include "cli_common.h"
 #include "ctfit/export/writers.h"
+#include "ctfit/fit/fit_result_json.h"
 #include "ctfit/material/material_json.h"
 #include "ctfit/util/parse.h"
 
@@ -18,15 +19,29 @@ struct ExportArgs {
   std::string to;
   std::string output;
   std::string name = "ctfit_material";
+  double albedo_scale = 0.0;
 };
 
+// The scale (conversion.h) in words: what the user must do to see the fit.
+std::string ScaleText(const TargetParameters& p) {
+  if (p.scale == 1.0) return "scale 1";
+  char text[200];
+  std::snprintf(text,
+                sizeof(text),
+                "all reflectances divided by %.4g%s (a light %.4g times as bright matches the fit)",
+                p.scale,
+                p.scale_by_hand ? " (--albedo-scale)" : ", which brings the largest to 1",
+                p.scale);
+  return text;
+}
+
 std::string Summary(const ExportArgs& a, ExportFormat format, const TargetParameters& p) {
-  char line[400];
+  char line[600];
   std::snprintf(
       line,
       sizeof(line),
       "%s%s: alpha %.4g (roughness %.4g), ior %.4g, specular %.4g, albedo (%.3g, %.3g, %.3g); "
-      "relative mismatch %.3g against the ctfit BRDF%s",
+      "relative mismatch %.3g of the sphere's pictures under %d light%s%s; %s",
       ExportFormatName(format),
       a.output.empty() ? "" : (" -> " + a.output).c_str(),
       p.alpha,
@@ -37,7 +52,10 @@ std::string Summary(const ExportArgs& a, ExportFormat format, const TargetParame
       p.albedo.y(),
       p.albedo.z(),
       p.mismatch,
-      (p.albedo.array() > 1.0).any() ? " (albedo above 1 clamped)" : "");
+      p.mismatch_lights,
+      p.mismatch_lights == 1 ? "" : "s",
+      p.exact_factors_kept ? " (the exact factors: they matched better than the fit)" : "",
+      ScaleText(p).c_str());
   return line;
 }
 
@@ -59,10 +77,19 @@ int Run(const ExportArgs& a) {
   const ExportFormat format = FormatFromArgs(a);
   CheckOutputs({a.output}, {a.material});
   const Material material = ReadMaterialJson(a.material);
-  WriteOutput(a.output, ExportText(format, material, a.name));
-  // ExportText keeps its conversion to itself; the summary converts again
+  ConversionOptions options;
+  options.lights = ReadMaterialLights(a.material);
+  options.scale = a.albedo_scale;
+  TargetParameters p;
+  try {
+    p = ConvertMaterial(material, TargetFor(format), options);
+  } catch (const std::invalid_argument& e) {
+    throw UsageError(e.what());
+  }
+  WriteOutput(a.output, ExportText(format, material, a.name, options));
+  // ExportText keeps its conversion to itself; the summary's is the same
   // (deterministic, so the numbers are the file's).
-  Log("export", Summary(a, format, ConvertMaterial(material, TargetFor(format))));
+  Log("export", Summary(a, format, p));
   return kExitOk;
 }
 
@@ -76,6 +103,11 @@ void AddOptions(CLI::App* sub, ExportArgs* args) {
   sub->add_option("-o,--output", args->output, "File to write (default: stdout)");
   sub->add_option("--name", args->name, "Material name in the exported file")
       ->capture_default_str();
+  sub->add_option("--albedo-scale",
+                  args->albedo_scale,
+                  "Divide every reflectance by S (one for all channels) instead of the automatic "
+                  "scale, which brings the largest input to 1; S must leave them all at most 1")
+      ->check(CLI::PositiveNumber);
 }
 
 }  // namespace

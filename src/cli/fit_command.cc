@@ -181,7 +181,12 @@ void Publish(const FitArgs& a,
   if (a.fit_light) LogResult("fit", LightsSummary(observations, result));
   std::string text;
   try {
-    text = FitResultJson(result, observations, options, ConvertForExports(result.material));
+    // Exports are judged on pictures under the fit's own lights.
+    ConversionOptions conversion;
+    for (const Observation& o : ObservationsWithLights(observations, result.lights))
+      conversion.lights.push_back(o.light);
+    text = FitResultJson(
+        result, observations, options, ConvertForExports(result.material, conversion));
   } catch (const std::runtime_error& e) {
     throw FitFailure(label + ": " + e.what());
   }

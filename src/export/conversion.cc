@@ -1,13 +1,14 @@
 // Converting a material to the export targets' models (conversion.h): each
 // target's BRDF from the brdf/ terms, and the least-squares fit of its
-// parameters to ctfit's BRDF over fixed direction pairs.
+// parameters to pictures of the sphere that ctfit's model renders.
 #include "ctfit/export/conversion.h"
 
 #include <ceres/ceres.h>
 
 #include <algorithm>
 #include <cmath>
-#include <random>
+#include <cstdio>
+#include <stdexcept>
 #include <vector>
 
 #include "ctfit/brdf/beckmann.h"
@@ -22,106 +23,60 @@
 namespace ctfit {
 namespace {
 
-// Direction pairs (l, v) on the hemisphere about n = +z: l uniform; v
-// uniform for half of them and within about 2 alpha of l's mirror direction
-// for the other half, where a sharp lobe lives. The fit and the stated
-// mismatch use this one distribution (with different seeds).
-std::vector<std::pair<Eigen::Vector3d, Eigen::Vector3d>> SamplePairs(double alpha,
-                                                                     int count,
-                                                                     unsigned seed) {
-  std::mt19937 rng(seed);
-  std::uniform_real_distribution<double> u(0.0, 1.0);
-  auto direction = [&] {
-    const double mu = 1.0 - u(rng), phi = 2 * M_PI * u(rng), s = std::sqrt(1 - mu * mu);
-    return Eigen::Vector3d(s * std::cos(phi), s * std::sin(phi), mu);
-  };
-  std::vector<std::pair<Eigen::Vector3d, Eigen::Vector3d>> out;
-  out.reserve(size_t(std::max(count, 0)));
-  while (int(out.size()) < count) {
-    const Eigen::Vector3d l = direction();
-    Eigen::Vector3d v = direction();
-    if (out.size() % 2 == 0) {
-      const Eigen::Vector3d mirror(-l.x(), -l.y(), l.z());
-      v = (mirror + 2.0 * std::max(alpha, 0.01) * Eigen::Vector3d(u(rng) - 0.5, u(rng) - 0.5, 0))
-              .normalized();
-      if (v.z() <= 0) continue;
+// One pixel of a picture of the sphere: its cosines under one light.
+using Pixel = ShadingCosines<double>;
+
+// Pixel centres of an orthographic sphere of `radius` pixels (camera frame,
+// v = +z), under each light, where the light reaches (elsewhere both models
+// are 0).
+std::vector<Pixel> SpherePixels(const std::vector<Eigen::Vector3d>& lights, double radius) {
+  std::vector<Pixel> out;
+  const int r = int(std::ceil(radius));
+  const Eigen::Vector3d v(0, 0, 1);
+  for (const Eigen::Vector3d& light : lights) {
+    const Eigen::Vector3d l = light.normalized();
+    for (int row = -r; row < r; ++row) {
+      for (int col = -r; col < r; ++col) {
+        const double x = (col + 0.5) / radius, y = (row + 0.5) / radius, z2 = 1 - x * x - y * y;
+        if (z2 <= 0) continue;
+        const Eigen::Vector3d n(x, y, std::sqrt(z2));
+        if (n.dot(l) <= 0) continue;
+        out.push_back(ComputeShadingCosines<double>(n, l, v));
+      }
     }
-    out.emplace_back(l, v);
   }
   return out;
 }
 
-struct ReflectanceResidual {
-  const Material* material;
-  TargetModel model;
-  const std::vector<std::pair<Eigen::Vector3d, Eigen::Vector3d>>* pairs;
-  std::vector<Eigen::Vector3d> reference;  // ctfit's f (n.l)(n.v) per pair
-  double scale;                            // 1 / RMS of the reference
-
-  // x = (alpha, specular k, albedo factor b); alpha fixed (= m) for
-  // roughplastic. Residuals: the RGB difference of f (n.l)(n.v) per pair.
-  bool operator()(const double* x, double* residuals) const {
-    TargetParameters p = Parameters(x);
-    for (size_t i = 0; i < pairs->size(); ++i) {
-      const auto& [l, v] = (*pairs)[i];
-      const Eigen::Vector3d d = TargetReflectance(p, l, v) * v.z() - reference[i];
-      for (int c = 0; c < 3; ++c) residuals[3 * i + c] = d[c] * scale;
-    }
-    return true;
-  }
-
-  TargetParameters Parameters(const double* x) const {
-    TargetParameters p;
-    p.model = model;
-    p.ior = material->eta;
-    p.f0 = FresnelNormalIncidence(material->eta);
-    p.alpha = model == TargetModel::kRoughPlastic ? material->m : x[0];
-    p.specular = x[1];
-    p.albedo = x[2] * M_PI * material->kd;
-    return p;
-  }
-};
-
-constexpr int kMismatchPairs = 100000;
-
-}  // namespace
-
-const char* TargetModelName(TargetModel t) {
-  static constexpr EnumName<TargetModel> kNames[] = {
-      {TargetModel::kGltf, "gltf-pbr-metallic-roughness (GGX, Smith, Schlick)"},
-      {TargetModel::kStandardSurface, "standard-surface (GGX, Smith, exact dielectric Fresnel)"},
-      {TargetModel::kRoughPlastic,
-       "mitsuba-roughplastic (Beckmann, Smith, exact dielectric Fresnel)"},
-  };
-  return NameOf(t, kNames);
+// Every `step`-th light, at most `count` of them (the fit's picture set; the
+// stated mismatch takes them all).
+std::vector<Eigen::Vector3d> SpreadLights(const std::vector<Eigen::Vector3d>& lights,
+                                          size_t count) {
+  if (lights.size() <= count) return lights;
+  std::vector<Eigen::Vector3d> out;
+  for (size_t i = 0; i < count; ++i) out.push_back(lights[i * lights.size() / count]);
+  return out;
 }
 
-Eigen::Vector3d CtfitReflectance(const Material& material,
-                                 const Eigen::Vector3d& l,
-                                 const Eigen::Vector3d& v) {
-  const Eigen::Vector3d n(0, 0, 1);
-  if (l.z() <= 0 || v.z() <= 0) return Eigen::Vector3d::Zero();
-  const ShadingCosines<double> c = ComputeShadingCosines<double>(n, l, v);
-  const double s = CookTorranceS(c, material.m, material.eta, material.fresnel_angle);
+Eigen::Vector3d CtfitPixel(const Material& material, const Pixel& c) {
   // I = kd (n.l) + ks S for unit light: that is f (n.l) already.
-  return material.kd * c.n_dot_l + material.ks * s;
+  return material.kd * DiffuseCosine(c) +
+         material.ks * CookTorranceS(c, material.m, material.eta, material.fresnel_angle);
 }
 
-Eigen::Vector3d TargetReflectance(const TargetParameters& p,
-                                  const Eigen::Vector3d& l,
-                                  const Eigen::Vector3d& v) {
-  if (l.z() <= 0 || v.z() <= 0) return Eigen::Vector3d::Zero();
-  const Eigen::Vector3d h = (l + v).normalized();
-  const double nl = l.z(), nv = v.z(), nh = h.z(), vh = std::max(0.0, v.dot(h));
+Eigen::Vector3d TargetPixel(const TargetParameters& p, const Pixel& c) {
+  const double nl = c.n_dot_l, nv = c.n_dot_v, nh = c.n_dot_h, vh = std::max(0.0, c.v_dot_h);
+  if (nl <= 0 || nv <= 0) return Eigen::Vector3d::Zero();
   double specular = 0.0, diffuse_weight = 1.0;
   switch (p.model) {
     case TargetModel::kGltf: {
-      // glTF 2.0 Appendix B with KHR_materials_specular: specularFactor s
-      // scales the layer, specularColorFactor c scales F0 (clamped to 1):
+      // glTF 2.0 Appendix B (height-correlated Smith V) with
+      // KHR_materials_specular: specularFactor s scales the layer,
+      // specularColorFactor c scales F0 (clamped to 1):
       // f = (1 - s max(F)) base/pi + s F D V.
       const double s = std::min(p.specular, 1.0), color = std::max(p.specular, 1.0);
       const double f = SchlickFresnel(std::min(p.f0 * color, 1.0), vh);
-      specular = s * f * GgxD(nh, p.alpha) * SmithGgxVisibility(nl, nv, p.alpha);
+      specular = s * f * GgxD(nh, p.alpha) * SmithGgxVisibilityHeightCorrelated(nl, nv, p.alpha);
       diffuse_weight = 1.0 - s * f;
       break;
     }
@@ -145,70 +100,201 @@ Eigen::Vector3d TargetReflectance(const TargetParameters& p,
   return (p.albedo / M_PI * diffuse_weight + specular * p.specular_tint) * nl;
 }
 
-TargetParameters ConvertMaterial(const Material& colored, TargetModel target) {
-  colored.Check();
-  // The targets' specular layers are scalar: fit them to the material with
-  // ks at its luminance, then tint each channel (TargetParameters).
-  Material material = colored;
-  if (colored.colored_specular) material.SetScalarKs(colored.ks_luminance());
-  constexpr int kFitPairs = 2000;
-  const auto pairs = SamplePairs(material.m, kFitPairs, 2);
-  auto* functor = new ReflectanceResidual{&material, target, &pairs, {}, 1.0};
+// The largest input a target takes from p: albedo or specular weight.
+double PeakInput(const TargetParameters& p) {
+  return std::max(p.albedo.maxCoeff(), (p.specular * p.specular_tint).maxCoeff());
+}
+
+// Divides albedo and specular weight by one scale: the user's (hand_scale >
+// 0), else the automatic one (the largest input, if above 1). While fitting
+// a by-hand scale too small is raised to the peak, so the target's formulas
+// stay those of in-range inputs; ConvertMaterial refuses it afterwards.
+void Normalize(double hand_scale, TargetParameters* p) {
+  const double peak = PeakInput(*p);
+  p->scale_by_hand = hand_scale > 0;
+  p->scale = p->scale_by_hand ? std::max(hand_scale, peak) : std::max(1.0, peak);
+  p->albedo /= p->scale;
+  p->specular /= p->scale;
+}
+
+// The by-hand scale must leave every input at most 1.
+void CheckHandScale(double hand_scale, const TargetParameters& unscaled) {
+  const double peak = PeakInput(unscaled);
+  if (hand_scale <= 0 || peak <= hand_scale * (1 + 1e-9)) return;
+  char message[200];
+  std::snprintf(message,
+                sizeof(message),
+                "--albedo-scale %.6g leaves the %s at %.4g, above 1: the smallest scale that "
+                "fits is %.6g",
+                hand_scale,
+                unscaled.albedo.maxCoeff() >= peak ? "albedo" : "specular weight",
+                peak / hand_scale,
+                peak);
+  throw std::invalid_argument(message);
+}
+
+// Pixels of the sphere's pictures: ctfit's, and the target's at the
+// parameters x = (alpha, specular k, albedo factor b), brought into range
+// as the file will be (Normalize) and rendered at the scale; alpha fixed
+// (= m) for roughplastic.
+struct PictureResidual {
+  const Material* material;
+  TargetModel model;
+  double hand_scale;
+  std::vector<Pixel> pixels;
+  std::vector<Eigen::Vector3d> reference;  // ctfit's value per pixel
+  double scale = 1.0;                      // 1 / RMS of the reference
+
+  bool operator()(const double* x, double* residuals) const {
+    TargetParameters p = Parameters(x);
+    Normalize(hand_scale, &p);
+    for (size_t i = 0; i < pixels.size(); ++i) {
+      const Eigen::Vector3d d = TargetPixel(p, pixels[i]) * p.scale - reference[i];
+      for (int c = 0; c < 3; ++c) residuals[3 * i + c] = d[c] * scale;
+    }
+    return true;
+  }
+
+  TargetParameters Parameters(const double* x) const {
+    TargetParameters p;
+    p.model = model;
+    p.ior = material->eta;
+    p.f0 = FresnelNormalIncidence(material->eta);
+    p.alpha = model == TargetModel::kRoughPlastic ? material->m : x[0];
+    p.specular = x[1];
+    p.albedo = x[2] * M_PI * material->kd;
+    return p;
+  }
+};
+
+// The fit's pictures: at most 8 lights, 20-pixel spheres (about 1,000
+// pixels each). The stated mismatch: every light, 64-pixel spheres.
+constexpr size_t kFitLights = 8;
+constexpr double kFitRadius = 20.0;
+constexpr double kMismatchRadius = 64.0;
+constexpr double kMinAlpha = 1e-3;
+
+// x = (alpha, k, b) fitted to the pictures, from the exact factors.
+void FitPictures(const Material& material,
+                 TargetModel target,
+                 const ConversionOptions& options,
+                 const std::vector<Eigen::Vector3d>& lights,
+                 double x[3]) {
+  auto* functor = new PictureResidual{&material, target, options.scale, {}, {}, 1.0};
+  functor->pixels = SpherePixels(SpreadLights(lights, kFitLights), kFitRadius);
   double sum2 = 0.0;
-  for (const auto& [l, v] : pairs) {
-    functor->reference.push_back(CtfitReflectance(material, l, v) * v.z());
+  for (const Pixel& c : functor->pixels) {
+    functor->reference.push_back(CtfitPixel(material, c));
     sum2 += functor->reference.back().squaredNorm();
   }
-  functor->scale = sum2 > 0 ? 1.0 / std::sqrt(sum2 / double(3 * pairs.size())) : 1.0;
-
-  // Start from the exact constant factors and alpha = m.
-  double x[3] = {material.m, 4.0 * M_PI * material.ks.x(), 1.0};
+  if (functor->pixels.empty() || sum2 <= 0) {
+    delete functor;
+    return;
+  }
+  functor->scale = 1.0 / std::sqrt(sum2 / double(3 * functor->pixels.size()));
   ceres::Problem problem;
   problem.AddResidualBlock(
-      new ceres::NumericDiffCostFunction<ReflectanceResidual, ceres::CENTRAL, ceres::DYNAMIC, 3>(
-          functor, ceres::TAKE_OWNERSHIP, int(3 * pairs.size())),
+      new ceres::NumericDiffCostFunction<PictureResidual, ceres::CENTRAL, ceres::DYNAMIC, 3>(
+          functor, ceres::TAKE_OWNERSHIP, int(3 * functor->pixels.size())),
       nullptr,
       x);
-  problem.SetParameterLowerBound(x, 0, 1e-3);
+  problem.SetParameterLowerBound(x, 0, kMinAlpha);
   problem.SetParameterUpperBound(x, 0, 1.0);
   problem.SetParameterLowerBound(x, 1, 0.0);
   problem.SetParameterLowerBound(x, 2, 0.0);
   if (target == TargetModel::kRoughPlastic)
     problem.SetManifold(x, new ceres::SubsetManifold(3, {0}));
-  ceres::Solver::Options options;
-  options.linear_solver_type = ceres::DENSE_QR;
-  options.max_num_iterations = 100;
-  options.logging_type = ceres::SILENT;
-  options.num_threads = 1;
+  ceres::Solver::Options solver;
+  solver.linear_solver_type = ceres::DENSE_QR;
+  solver.max_num_iterations = 100;
+  solver.logging_type = ceres::SILENT;
+  solver.num_threads = 1;
   ceres::Solver::Summary summary;
   if (material.ks.x() > 0 || target != TargetModel::kRoughPlastic)
-    ceres::Solve(options, &problem, &summary);
+    ceres::Solve(solver, &problem, &summary);
+}
 
-  TargetParameters p = functor->Parameters(x);
-  p.roughness = target == TargetModel::kRoughPlastic ? p.alpha : std::sqrt(p.alpha);
-  p.exact_albedo_factor = M_PI;
-  p.exact_specular_factor = 4.0 * M_PI;
-  // The stated mismatch: a fixed, large sample of MeasureMismatch's pairs
-  // (tests check it with other seeds).
-  if (colored.colored_specular && material.ks.x() > 0)
-    p.specular_tint = colored.ks / material.ks.x();
-  p.mismatch = MeasureMismatch(colored, p, kMismatchPairs, 1);
-  return p;
+}  // namespace
+
+const char* TargetModelName(TargetModel t) {
+  static constexpr EnumName<TargetModel> kNames[] = {
+      {TargetModel::kGltf, "gltf-pbr-metallic-roughness (GGX, Smith, Schlick)"},
+      {TargetModel::kStandardSurface, "standard-surface (GGX, Smith, exact dielectric Fresnel)"},
+      {TargetModel::kRoughPlastic,
+       "mitsuba-roughplastic (Beckmann, Smith, exact dielectric Fresnel)"},
+  };
+  return NameOf(t, kNames);
+}
+
+std::vector<Eigen::Vector3d> DefaultConversionLights() {
+  const double s = std::sin(35.0 * M_PI / 180), c = std::cos(35.0 * M_PI / 180);
+  return {{0, 0, 1}, {s, 0, c}, {-s, 0, c}, {0, s, c}, {0, -s, c}};
+}
+
+Eigen::Vector3d CtfitReflectance(const Material& material,
+                                 const Eigen::Vector3d& l,
+                                 const Eigen::Vector3d& v) {
+  if (l.z() <= 0 || v.z() <= 0) return Eigen::Vector3d::Zero();
+  return CtfitPixel(material, ComputeShadingCosines<double>(Eigen::Vector3d(0, 0, 1), l, v));
+}
+
+Eigen::Vector3d TargetReflectance(const TargetParameters& p,
+                                  const Eigen::Vector3d& l,
+                                  const Eigen::Vector3d& v) {
+  if (l.z() <= 0 || v.z() <= 0) return Eigen::Vector3d::Zero();
+  return TargetPixel(p, ComputeShadingCosines<double>(Eigen::Vector3d(0, 0, 1), l, v));
+}
+
+TargetParameters ConvertMaterial(const Material& colored,
+                                 TargetModel target,
+                                 const ConversionOptions& options) {
+  colored.Check();
+  const std::vector<Eigen::Vector3d> lights =
+      options.lights.empty() ? DefaultConversionLights() : options.lights;
+  // The targets' specular layers are scalar: fit them to the material with
+  // ks at its luminance, then tint each channel (TargetParameters).
+  Material material = colored;
+  if (colored.colored_specular) material.SetScalarKs(colored.ks_luminance());
+  const PictureResidual parameters{&material, target, options.scale, {}, {}, 1.0};
+  // The exact constant factors, alpha = m: the start, and the floor.
+  const double exact[3] = {
+      std::clamp(material.m, kMinAlpha, 1.0), 4.0 * M_PI * material.ks.x(), 1.0};
+  double x[3] = {exact[0], exact[1], exact[2]};
+  FitPictures(material, target, options, lights, x);
+
+  auto finish = [&](const double* values) {
+    TargetParameters p = parameters.Parameters(values);
+    p.roughness = target == TargetModel::kRoughPlastic ? p.alpha : std::sqrt(p.alpha);
+    if (colored.colored_specular && material.ks.x() > 0)
+      p.specular_tint = colored.ks / material.ks.x();
+    CheckHandScale(options.scale, p);
+    Normalize(options.scale, &p);
+    p.mismatch = MeasureMismatch(colored, p, lights, kMismatchRadius);
+    p.mismatch_lights = int(lights.size());
+    p.exact_albedo_factor = M_PI;
+    p.exact_specular_factor = 4.0 * M_PI;
+    return p;
+  };
+  TargetParameters fitted = finish(x);
+  const TargetParameters plain = finish(exact);
+  fitted.exact_mismatch = plain.mismatch;
+  if (plain.mismatch < fitted.mismatch) {
+    fitted = plain;
+    fitted.exact_mismatch = plain.mismatch;
+    fitted.exact_factors_kept = true;
+  }
+  return fitted;
 }
 
 double MeasureMismatch(const Material& material,
                        const TargetParameters& p,
-                       int count,
-                       unsigned seed) {
+                       const std::vector<Eigen::Vector3d>& lights,
+                       double radius) {
   double diff2 = 0.0, ref2 = 0.0;
-  for (const auto& [l, v] : SamplePairs(material.m, count, seed)) {
-    // Weighted by n.v as well as n.l: f (n.l)(n.v) is the flux a pair of
-    // solid angles exchanges. Without it the RMS is ruled by grazing views,
-    // where Cook-Torrance's 1/(n.v) with Blinn's G grows without bound while
-    // Smith's G goes to 0.
-    const Eigen::Vector3d c = CtfitReflectance(material, l, v) * v.z();
-    diff2 += (TargetReflectance(p, l, v) * v.z() - c).squaredNorm();
-    ref2 += c.squaredNorm();
+  for (const Pixel& c : SpherePixels(lights, radius)) {
+    const Eigen::Vector3d ctfit = CtfitPixel(material, c);
+    diff2 += (TargetPixel(p, c) * p.scale - ctfit).squaredNorm();
+    ref2 += ctfit.squaredNorm();
   }
   return ref2 > 0 ? std::sqrt(diff2 / ref2) : 0.0;
 }

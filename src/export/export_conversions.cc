@@ -5,10 +5,11 @@
 
 namespace ctfit {
 
-ExportConversions ConvertForExports(const Material& material) {
-  auto convert = [&material](TargetModel target) {
-    return std::async(std::launch::async,
-                      [&material, target] { return ConvertMaterial(material, target); });
+ExportConversions ConvertForExports(const Material& material, const ConversionOptions& options) {
+  auto convert = [&material, &options](TargetModel target) {
+    return std::async(std::launch::async, [&material, &options, target] {
+      return ConvertMaterial(material, target, options);
+    });
   };
   auto gltf = convert(TargetModel::kGltf);
   auto standard_surface = convert(TargetModel::kStandardSurface);

@@ -30,23 +30,28 @@ std::string Rgb(const Eigen::Vector3d& c, const char* sep = ", ") {
   return Num(c.x()) + sep + Num(c.y()) + sep + Num(c.z());
 }
 
-// Base colors above 1 are not physical and most renderers clamp them; the
-// export clamps and says so.
-Eigen::Vector3d ClampedAlbedo(const TargetParameters& p) {
-  return p.albedo.cwiseMin(1.0).cwiseMax(0.0);
-}
-
-// Every target's roughness input runs from 0 to 1.
+// The conversion keeps alpha in [1e-3, 1], so every target's roughness input
+// is in its range [0, 1]; the clamp only guards the file.
 double ClampedRoughness(const TargetParameters& p) { return std::clamp(p.roughness, 0.0, 1.0); }
+
+// What the scale means for the file's user (conversion.h, "Scale").
+std::string ScaleNote(const TargetParameters& p) {
+  if (p.scale == 1.0 && !p.scale_by_hand) return "reflectances as fitted (scale 1)";
+  return "reflectances divided by " + Num(p.scale) +
+         (p.scale_by_hand ? " (--albedo-scale)" : " (automatic: the largest input, brought to 1)") +
+         "; a light " + Num(p.scale) + " times as bright renders the fit's pixels";
+}
 
 std::string Provenance(const Material& m, const TargetParameters& p) {
   std::ostringstream s;
   s << "ctfit " << kCtfitVersion << ": Cook-Torrance m=" << Num(m.m) << " eta=" << Num(m.eta)
     << " ks=" << FormatKs(m, 6) << " kd=(" << Rgb(m.kd)
     << ") fresnel_angle=" << FresnelAngleName(m.fresnel_angle) << "; target "
-    << TargetModelName(p.model) << "; relative RMS mismatch of f*cos " << Num(p.mismatch)
-    << " (docs/conventions.md, Exports)";
-  if ((p.albedo.array() > 1.0).any()) s << "; albedo above 1 clamped";
+    << TargetModelName(p.model) << "; relative RMS mismatch " << Num(p.mismatch)
+    << " of the sphere's pictures under " << p.mismatch_lights << " light"
+    << (p.mismatch_lights == 1 ? "" : "s") << " (docs/conventions.md, Exports)"
+    << (p.exact_factors_kept ? "; the exact factors, which matched better than the fit" : "")
+    << "; " << ScaleNote(p);
   return s.str();
 }
 
@@ -126,7 +131,7 @@ MeshBuffer PackMesh(const SphereMesh& mesh) {
 // KHR_materials_specular (conversion.h says how the layer's scale k maps
 // onto specularFactor and specularColorFactor), ctfit's values as extras.
 json GltfMaterial(const Material& material, const TargetParameters& p, const std::string& name) {
-  const Eigen::Vector3d base = ClampedAlbedo(p);
+  const Eigen::Vector3d& base = p.albedo;
   const double specular_factor = std::min(p.specular, 1.0),
                specular_color = std::max(p.specular, 1.0);
   json m;
@@ -141,6 +146,8 @@ json GltfMaterial(const Material& material, const TargetParameters& p, const std
       {"specularColorFactor", {color.x(), color.y(), color.z()}}};
   m["extras"]["ctfit"] = {{"provenance", Provenance(material, p)},
                           {"mismatch", p.mismatch},
+                          {"scale", p.scale},
+                          {"scale_source", p.scale_by_hand ? "--albedo-scale" : "automatic"},
                           {"alpha", p.alpha},
                           {"f0", p.f0}};
   return m;
@@ -289,7 +296,7 @@ std::string MitsubaXml(const ExportSubject& subject) {
     << "    <float name=\"int_ior\" value=\"" << Num(p.ior) << "\"/>\n"
     << "    <float name=\"ext_ior\" value=\"1\"/>\n"
     << "    <boolean name=\"nonlinear\" value=\"false\"/>\n"
-    << "    <rgb name=\"diffuse_reflectance\" value=\"" << Rgb(ClampedAlbedo(p)) << "\"/>\n"
+    << "    <rgb name=\"diffuse_reflectance\" value=\"" << Rgb(p.albedo) << "\"/>\n"
     << "    <rgb name=\"specular_reflectance\" value=\"" << Rgb(p.specular * p.specular_tint)
     << "\"/>\n"
     << "  </bsdf>\n"
@@ -303,8 +310,7 @@ std::string MaterialXDocument(const ExportSubject& subject) {
   s << XmlProlog(subject, "version=\"1.0\"") << "<materialx version=\"1.38\">\n"
     << "  <standard_surface name=\"SR_" << name << "\" type=\"surfaceshader\">\n"
     << "    <input name=\"base\" type=\"float\" value=\"1\"/>\n"
-    << "    <input name=\"base_color\" type=\"color3\" value=\"" << Rgb(ClampedAlbedo(p), ",")
-    << "\"/>\n"
+    << "    <input name=\"base_color\" type=\"color3\" value=\"" << Rgb(p.albedo, ",") << "\"/>\n"
     << "    <input name=\"metalness\" type=\"float\" value=\"0\"/>\n"
     << "    <input name=\"specular\" type=\"float\" value=\"" << Num(p.specular) << "\"/>\n"
     << "    <input name=\"specular_color\" type=\"color3\" value=\"" << Rgb(p.specular_tint, ",")
@@ -322,7 +328,7 @@ std::string MaterialXDocument(const ExportSubject& subject) {
 
 std::string BlenderScript(const ExportSubject& subject) {
   const auto& [material, p, name] = subject;
-  const Eigen::Vector3d base = ClampedAlbedo(p);
+  const Eigen::Vector3d& base = p.albedo;
   std::ostringstream s;
   s << "# Creates the ctfit material '" << name
     << "' (Principled BSDF). Run: blender -b --python THIS.py\n"
@@ -335,6 +341,7 @@ std::string BlenderScript(const ExportSubject& subject) {
     << "IOR = " << Num(p.ior) << "\n"
     << "SPECULAR_SCALE = " << Num(p.specular) << "  # the specular layer's weight, 1 = physical\n"
     << "F0 = " << Num(p.f0) << "\n"
+    << "SCALE = " << Num(p.scale) << "  # " << ScaleNote(p) << "\n"
     << "SPECULAR_TINT = (" << Rgb(p.specular_tint)
     << ", 1.0)  # ks per channel over its luminance\n\n"
     << "material = bpy.data.materials.get(NAME) or bpy.data.materials.new(NAME)\n"
@@ -360,8 +367,11 @@ std::string BlenderScript(const ExportSubject& subject) {
 
 }  // namespace
 
-std::string ExportText(ExportFormat f, const Material& material, const std::string& name) {
-  const TargetParameters p = ConvertMaterial(material, TargetFor(f));
+std::string ExportText(ExportFormat f,
+                       const Material& material,
+                       const std::string& name,
+                       const ConversionOptions& options) {
+  const TargetParameters p = ConvertMaterial(material, TargetFor(f), options);
   const FormatInfo* info = Find(f);
   return info ? info->write({material, p, name}) : "";
 }

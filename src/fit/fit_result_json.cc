@@ -41,7 +41,13 @@ json ExportsBlock(const Material& m, const ExportConversions& exports) {
                 {"F0", p.f0},
                 {"specular", p.specular},
                 {"albedo", JsonVector(p.albedo)},
-                {"mismatch", p.mismatch}};
+                {"scale", p.scale},
+                {"mismatch", p.mismatch},
+                {"mismatch_lights", p.mismatch_lights},
+                {"exact_factors_mismatch", p.exact_mismatch},
+                {"note",
+                 "albedo and specular divided by scale (one for all channels); mismatch: "
+                 "relative RMS of the sphere's pictures under the fit's lights"}};
   }
   return out;
 }
@@ -282,6 +288,28 @@ std::optional<FitInputView> ReadFirstFitInput(const std::string& path) {
   } catch (const std::exception&) {
     return std::nullopt;
   }
+}
+
+std::vector<Eigen::Vector3d> ReadMaterialLights(const std::string& path) {
+  std::ifstream in(path);
+  const nlohmann::json j = nlohmann::json::parse(in, nullptr, false);
+  std::vector<Eigen::Vector3d> lights;
+  auto add = [&lights](const nlohmann::json& l) {
+    if (!l.is_array() || l.size() != 3) return;
+    const Eigen::Vector3d v(l[0].get<double>(), l[1].get<double>(), l[2].get<double>());
+    if (v.allFinite() && v.norm() > 0) lights.push_back(v.normalized());
+  };
+  try {
+    if (j.is_object() && j.contains("inputs") && j["inputs"].is_array()) {
+      for (const auto& input : j["inputs"])
+        if (input.contains("light")) add(input["light"]);
+    } else if (j.is_object() && j.contains("render") && j["render"].contains("light")) {
+      add(j["render"]["light"]);
+    }
+  } catch (const nlohmann::json::exception&) {
+    return {};
+  }
+  return lights;
 }
 
 }  // namespace ctfit

@@ -92,6 +92,31 @@ TEST(SmithGgx, VisibilityIsOneQuarterAtNormalIncidenceAndZeroBelowTheHorizon) {
   EXPECT_EQ(SmithGgxVisibility(0.5, -0.1, 0.4), 0.0);
 }
 
+// Heitz (2014) eq. (99): G2 = 1 / (1 + Lambda(l) + Lambda(v)) with
+// Lambda(x) = (sqrt(1 + alpha^2 tan^2) - 1) / 2, so V = G2 / (4 (n.l)(n.v)).
+TEST(SmithGgx, HeightCorrelatedVisibilityIsHeitzG2OverFourCosines) {
+  auto lambda = [](double c, double alpha) {
+    const double tan2 = (1 - c * c) / (c * c);
+    return 0.5 * (std::sqrt(1 + alpha * alpha * tan2) - 1);
+  };
+  for (double alpha : {0.05, 0.3, 1.0}) {
+    for (double nl : {0.1, 0.5, 1.0}) {
+      for (double nv : {0.2, 0.8}) {
+        const double g2 = 1 / (1 + lambda(nl, alpha) + lambda(nv, alpha));
+        const double expected = g2 / (4 * nl * nv);
+        EXPECT_NEAR(SmithGgxVisibilityHeightCorrelated(nl, nv, alpha), expected, 1e-12 * expected);
+      }
+    }
+  }
+  // By hand, alpha 0.5, n.l 0.6, n.v 0.8: 0.5 / (0.6 sqrt(0.73) + 0.8 sqrt(0.52)).
+  EXPECT_NEAR(SmithGgxVisibilityHeightCorrelated(0.6, 0.8, 0.5), 0.458914, 1e-6);
+  // Correlated masking lets more through than the separable product, except
+  // at normal incidence, where both are 1/4.
+  EXPECT_GT(SmithGgxVisibilityHeightCorrelated(0.3, 0.4, 0.5), SmithGgxVisibility(0.3, 0.4, 0.5));
+  EXPECT_DOUBLE_EQ(SmithGgxVisibilityHeightCorrelated(1.0, 1.0, 0.4), 0.25);
+  EXPECT_EQ(SmithGgxVisibilityHeightCorrelated(0.0, 0.5, 0.4), 0.0);
+}
+
 TEST(SmithBeckmann, G1IsOneAtNormalIncidenceAndZeroBelowTheHorizon) {
   for (double alpha : {0.01, 0.2, 1.0}) EXPECT_EQ(BeckmannSmithG1(1.0, alpha), 1.0);
   EXPECT_EQ(BeckmannSmithG1(0.0, 0.2), 0.0);

@@ -97,6 +97,62 @@ TEST(Export, BlenderScriptSetsThePrincipledBsdfInBlender3And4) {
   }
 }
 
+// Colour is never lost: a material whose pi kd and 4 pi ks exceed 1 (the
+// cream ball's kind) goes to every format with one scale for all channels,
+// so each file's diffuse color has kd's channel ratios (to 1e-3: the files'
+// six digits) and no input above 1, and the scale is stated.
+TEST(Export, EveryFormatKeepsTheHueWithOneScale) {
+  const fs::path d = Dir();
+  const fs::path material = d / "cream.json";
+  ASSERT_EQ(Ctfit("render -q --m 0.25 --eta 1.5 --ks 0.4 --kd 0.62,0.52,0.34 --size 32 -o " +
+                  (d / "cream.exr").string())
+                .code,
+            0);
+  fs::rename(d / "cream.truth.json", material);
+  const double kd[3] = {0.62, 0.52, 0.34};
+  // Each format's diffuse color, as the renderer's own reader would take it.
+  const std::pair<std::string, std::string> formats[] = {
+      {"cream.gltf",
+       "import json; m=json.load(open(F))['materials'][0]; "
+       "print(*m['pbrMetallicRoughness']['baseColorFactor'][:3], "
+       "m['extensions']['KHR_materials_specular']['specularFactor'])"},
+      {"cream.xml",
+       "import xml.etree.ElementTree as E; b=E.parse(F).getroot().find('bsdf'); "
+       "v={e.get('name'): e.get('value') for e in b}; "
+       "print(*v['diffuse_reflectance'].split(', '), v['specular_reflectance'].split(', ')[0])"},
+      {"cream.mtlx",
+       "import xml.etree.ElementTree as E; s=E.parse(F).getroot().find('standard_surface'); "
+       "v={e.get('name'): e.get('value') for e in s}; print(*v['base_color'].split(','), "
+       "v['specular'])"},
+      {"cream.py",
+       "import re; t=open(F).read(); "
+       "print(*re.search(r'BASE_COLOR = \\(([^)]*)\\)', t).group(1).split(', ')[:3], "
+       "re.search(r'SPECULAR_SCALE = (\\S+)', t).group(1))"},
+  };
+  for (const auto& [file, query] : formats) {
+    const fs::path out = d / file;
+    const RunResult r = Ctfit("export " + material.string() + " -o " + out.string());
+    ASSERT_EQ(r.code, 0) << r.output;
+    EXPECT_NE(r.output.find("divided by"), std::string::npos)
+        << "the scale is stated: " << r.output;
+    const RunResult p = Shell("/usr/bin/python3 -c \"F='" + out.string() + "'; " + query + "\"");
+    ASSERT_EQ(p.code, 0) << p.output;
+    double c[3], specular;
+    ASSERT_EQ(std::sscanf(p.output.c_str(), "%lf %lf %lf %lf", &c[0], &c[1], &c[2], &specular), 4)
+        << p.output;
+    for (int k = 0; k < 3; ++k) EXPECT_LE(c[k], 1.0) << file;
+    EXPECT_LE(specular, 1.0) << file;
+    for (int k = 1; k < 3; ++k) EXPECT_NEAR(c[k] / c[0], kd[k] / kd[0], 1e-3) << file;
+  }
+  // A hand scale too small for the material is a usage error naming the
+  // smallest that fits; nothing is written.
+  const RunResult small = Ctfit("export " + material.string() + " --albedo-scale 1.5 -o " +
+                                (d / "small.gltf").string());
+  EXPECT_EQ(small.code, 2) << small.output;
+  EXPECT_NE(small.output.find("smallest scale that fits"), std::string::npos) << small.output;
+  EXPECT_FALSE(fs::exists(d / "small.gltf"));
+}
+
 TEST(Export, PreviewAloneAndBesideAPhoto) {
   const fs::path d = Dir();
   ASSERT_EQ(

@@ -49,6 +49,27 @@ T SmithGgxVisibility(const T& n_dot_l, const T& n_dot_v, const T& alpha) {
   return T(1.0) / (gl * gv);
 }
 
+// The height-correlated Smith visibility for GGX, the form glTF 2.0's
+// Appendix B ("Specular BRDF") now specifies and three.js evaluates
+// (V_GGX_SmithCorrelated): E. Heitz, "Understanding the Masking-Shadowing
+// Function in Microfacet-Based BRDFs", JCGT 3(2), 2014, eq. (99), with the
+// 4 (n.l)(n.v) of the BRDF cancelled:
+//   V = 1 / (2 (n.v sqrt(alpha^2 + (1 - alpha^2)(n.l)^2)
+//             + n.l sqrt(alpha^2 + (1 - alpha^2)(n.v)^2)))
+// It lets more light through than the separable form (the masking of l and
+// v is correlated): the two agree at normal incidence, V = 1/4 there.
+//   n_dot_l, n_dot_v : cosines with the normal; either <= 0 gives 0.
+//   alpha            : GGX width, > 0.
+template <typename T>
+T SmithGgxVisibilityHeightCorrelated(const T& n_dot_l, const T& n_dot_v, const T& alpha) {
+  using std::sqrt;
+  if (n_dot_l <= T(0.0) || n_dot_v <= T(0.0)) return T(0.0);
+  const T a2 = alpha * alpha;
+  const T gv = n_dot_l * sqrt(a2 + (T(1.0) - a2) * n_dot_v * n_dot_v);
+  const T gl = n_dot_v * sqrt(a2 + (T(1.0) - a2) * n_dot_l * n_dot_l);
+  return T(0.5) / (gv + gl);
+}
+
 // Smith G1 for the (normalized) Beckmann distribution with Walter et al.'s
 // rational approximation of the exact 2 / (1 + erf(a) + exp(-a^2) / (a sqrt(pi))),
 // as Mitsuba 3 evaluates it:

@@ -9,13 +9,22 @@
 // hence two exact constant factors: albedo rho = pi kd, specular k = 4 pi ks.
 // What is not exact - GGX instead of Beckmann, Smith instead of Blinn's G,
 // Schlick instead of exact Fresnel, Fresnel at v.h instead of n.l, a diffuse
-// layer dimmed by the specular one - is fitted: the target's parameters
-// minimise the squared difference of f (n.l)(n.v) over a fixed set of direction
-// pairs on the hemisphere, and the relative RMS difference that remains is
-// reported with the export.
+// layer dimmed by the specular one - is fitted, on what a user sees: the
+// pixels of an orthographic picture of the sphere under the fit's own lights.
+// The target's alpha, its specular weight k and one factor on the albedo (one
+// for all channels, so the hue is kept) minimise the squared difference of the
+// two pictures, and the relative RMS difference that remains is reported.
+//
+// Scale: a photo fixes kd Is and ks Is, not kd and ks (its exposure and the
+// light's power are unknown), and the targets' inputs end at 1 (base color,
+// specular weight). So the converted reflectances are divided by one scale
+// for all channels and both layers, the smallest that brings them into range
+// (or the user's, --albedo-scale): the file renders the fit's picture under a
+// light `scale` times as bright. No channel is ever clamped on its own.
 
 #include <Eigen/Core>
 #include <string>
+#include <vector>
 
 #include "ctfit/material/material.h"
 
@@ -50,14 +59,42 @@ struct TargetParameters {
   // scalar parameters above are fitted to the luminance material; the tint
   // then scales each channel's layer, as ks_c does in ctfit's model.
   Eigen::Vector3d specular_tint{1.0, 1.0, 1.0};
-  double mismatch = 0.0;             // MeasureMismatch against ctfit's BRDF (100000 pairs, seed 1)
-  double exact_albedo_factor = 0.0;  // pi: rho = pi kd before any fitting
+  // The file's values are the converted material's divided by `scale` (1:
+  // already in range); the file under a light `scale` times as bright
+  // renders ctfit's picture.
+  double scale = 1.0;
+  bool scale_by_hand = false;  // --albedo-scale, not the automatic one
+  // Relative RMS difference of the pictures (MeasureMismatch: the written
+  // values, times the scale, against ctfit's), over `mismatch_lights` lights.
+  double mismatch = 0.0;
+  int mismatch_lights = 0;
+  // The exact constant factors' mismatch (alpha = m, k = 4 pi ks, rho = pi kd);
+  // when it is lower than the fit's, the exact factors are what is written.
+  double exact_mismatch = 0.0;
+  bool exact_factors_kept = false;
+  double exact_albedo_factor = 0.0;    // pi: rho = pi kd before any fitting
   double exact_specular_factor = 0.0;  // 4 pi: k = 4 pi ks before any fitting
 };
 
+// What a conversion is judged on, and its scale.
+struct ConversionOptions {
+  // Directions toward the lights, camera frame (the fit's own); empty: the
+  // five of DefaultConversionLights.
+  std::vector<Eigen::Vector3d> lights;
+  // > 0: divide the reflectances by this (the user's exposure, --albedo-scale)
+  // instead of the automatic scale; a value that leaves any input above 1 is
+  // refused (std::invalid_argument naming the smallest that fits).
+  double scale = 0.0;
+};
+
+// Frontal, and four 35 degrees off it: a material judged without its lights.
+std::vector<Eigen::Vector3d> DefaultConversionLights();
+
 // Fits the target's free parameters to `material` (ambient is not part of a
-// BRDF and is left out). Deterministic.
-TargetParameters ConvertMaterial(const Material& material, TargetModel target);
+// BRDF and is left out), then scales them into range. Deterministic.
+TargetParameters ConvertMaterial(const Material& material,
+                                 TargetModel target,
+                                 const ConversionOptions& options = {});
 
 // The target BRDF times n.l (linear RGB), and ctfit's, for a local frame with
 // n = +z; exposed for tests that check the stated mismatch.
@@ -68,14 +105,13 @@ Eigen::Vector3d CtfitReflectance(const Material& material,
                                  const Eigen::Vector3d& l,
                                  const Eigen::Vector3d& v);
 
-// Relative RMS difference sqrt(sum |t - c|^2 / sum |c|^2) of the two
-// BRDFs as f (n.l)(n.v) (RGB; the flux between the pair's solid angles, so
-// grazing views, where Cook-Torrance's 1/(n.v) diverges, do not rule it) over `count` seeded
-// direction pairs: l uniform on the hemisphere, v uniform for half the pairs and within about 2
-// alpha of the mirror direction for the other half (where the lobe is), alpha = m.
+// Relative RMS difference sqrt(sum |t - c|^2 / sum |c|^2) (RGB) of two
+// pictures of the sphere, orthographic, `radius` pixels, one per light: c
+// ctfit's, t the target's at p times p.scale. Pixel centres on the disc
+// (pixel area is the weight: the picture a user compares).
 double MeasureMismatch(const Material& material,
                        const TargetParameters& p,
-                       int count,
-                       unsigned seed);
+                       const std::vector<Eigen::Vector3d>& lights,
+                       double radius);
 
 }  // namespace ctfit

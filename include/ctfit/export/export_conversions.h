@@ -13,8 +13,10 @@ struct ExportConversions {
   TargetParameters rough_plastic;     // TargetModel::kRoughPlastic
 };
 
-// ConvertMaterial for each target. They are independent fits, so they run
-// side by side on their own threads. Deterministic.
-ExportConversions ConvertForExports(const Material& material);
+// ConvertMaterial for each target, judged under `options.lights` (the
+// fit's). They are independent fits, so they run side by side on their own
+// threads. Deterministic.
+ExportConversions ConvertForExports(const Material& material,
+                                    const ConversionOptions& options = {});
 
 }  // namespace ctfit

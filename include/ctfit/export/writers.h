@@ -22,7 +22,11 @@ TargetModel TargetFor(ExportFormat f);
 // shows the material in any viewer; a Mitsuba 3 roughplastic BSDF (id = name);
 // a MaterialX 1.38 standard_surface with its surfacematerial; or a Python
 // script for `blender -b --python` that creates a Principled BSDF material
-// called `name` (Blender 3.x and 4.x input names both handled).
-std::string ExportText(ExportFormat f, const Material& material, const std::string& name);
+// called `name` (Blender 3.x and 4.x input names both handled). `options`:
+// the lights the conversion is judged under and its scale (conversion.h).
+std::string ExportText(ExportFormat f,
+                       const Material& material,
+                       const std::string& name,
+                       const ConversionOptions& options = {});
 
 }  // namespace ctfit

@@ -33,4 +33,9 @@ struct FitInputView {
 // truth or hand-written material JSON has none).
 std::optional<FitInputView> ReadFirstFitInput(const std::string& path);
 
+// The lights a material JSON was made under: each input's of a fit result,
+// or a truth JSON's render.light; empty when it records none (a
+// hand-written material) or they cannot be read.
+std::vector<Eigen::Vector3d> ReadMaterialLights(const std::string& path);
+
 }  // namespace ctfit

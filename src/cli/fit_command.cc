@@ -33,6 +33,7 @@ struct FitArgs {
   double min_confidence = kDefaultMinConfidence;  // a detected sphere's, to be used
   std::string output;
   std::string colorspace = "auto";
+  std::string model = "cook-torrance";
   std::string fresnel_angle = "incidence";
   std::vector<std::string> fix;
   int max_iterations = 200;
@@ -56,7 +57,10 @@ struct FitArgs {
 // "--fix eta=1.5", "--fix kd=0.5,0.3,0.2", "--fix kd_r=0.5"; with
 // --colored-specular also "--fix ks=0.9,0.6,0.4" and "--fix ks_g=0.6" (and
 // "--fix ks=0.5" holds all three channels).
-void ApplyFix(const std::string& text, bool colored_specular, FixedParameters* fixed) {
+void ApplyFix(const std::string& text,
+              bool colored_specular,
+              ModelKind model,
+              FixedParameters* fixed) {
   const size_t eq = text.find('=');
   if (eq == std::string::npos) {
     throw UsageError("--fix " + text + ": expected NAME=VALUE (e.g. eta=1.5)");
@@ -69,16 +73,20 @@ void ApplyFix(const std::string& text, bool colored_specular, FixedParameters* f
     throw UsageError("--fix " + text +
                      ": ks per channel needs --colored-specular (or fix the scalar ks)");
   }
-  if (name == "kd" || name == "ambient" || (name == "ks" && colored_specular)) {
+  // A group of three slots (kd, ambient, per-channel ks) takes R,G,B.
+  std::string names;
+  for (const ParameterGroup& g : ParameterGroups(colored_specular, model)) {
+    names += (names.empty() ? "" : ", ") + std::string(g.name);
+    if (name != g.name || g.slots.size() != 3) continue;
     const Eigen::Vector3d rgb = ParseRgb(value, "--fix " + name);
-    const int first = name == "kd" ? kParamKdR : name == "ks" ? kParamKs : kParamAmbientR;
-    for (int c = 0; c < 3; ++c) (*fixed)[first + c] = rgb[c];
+    for (int c = 0; c < 3; ++c) (*fixed)[size_t(g.slots[size_t(c)])] = rgb[c];
     return;
   }
-  const auto index = MaterialParameterFromName(name);
+  const auto index = MaterialParameterFromName(name, model);
   if (!index) {
-    throw UsageError("--fix " + text + ": unknown parameter '" + name +
-                     "' (m, eta, ks, kd, kd_r, kd_g, kd_b, ambient, ambient_r, ...)");
+    throw UsageError("--fix " + text + ": unknown parameter '" + name + "' of the " +
+                     ModelKindName(model) + " model (" + names + ", or one channel: " +
+                     MaterialParameterName(kParamKdR, colored_specular, model) + ", ...)");
   }
   (*fixed)[*index] = ParseNumber(value, "--fix " + name);
 }
@@ -112,11 +120,14 @@ std::string LightsSummary(const std::vector<Observation>& observations, const Fi
 // Options first: a usage error must not wait for image decoding.
 FitOptions FitOptionsFromArgs(const FitArgs& a) {
   FitOptions options;
+  options.model = ParseModelKind(a.model);
   options.fresnel_angle = ParseFresnelAngle(a.fresnel_angle);
+  // glTF's Fresnel takes v.h (gltf_pbr.h); the JSON says so.
+  if (options.model == ModelKind::kGltfPbr) options.fresnel_angle = FresnelAngle::kHalf;
   options.max_iterations = a.max_iterations;
   options.num_threads = a.threads;
   options.colored_specular = a.colored_specular;
-  for (const std::string& f : a.fix) ApplyFix(f, a.colored_specular, &options.fixed);
+  for (const std::string& f : a.fix) ApplyFix(f, a.colored_specular, options.model, &options.fixed);
   options.fit_light = a.fit_light;
   if (a.full_resolution) options.selection.max_full_resolution_pixels = 0;
   options.selection.footprint = ParsePixelFootprint(a.pixel_footprint);
@@ -289,6 +300,13 @@ void AddCaptureOptions(CLI::App* sub, FitArgs* args) {
 
 // What is fitted, held or known, and how sure the inputs are.
 void AddModelOptions(CLI::App* sub, FitArgs* args) {
+  sub->add_option("--model",
+                  args->model,
+                  "cook-torrance (the lecture's, default) or gltf-pbr (glTF 2.0's dielectric: "
+                  "roughness, ior, base color; what three.js, Blender's glTF importer and Filament "
+                  "render)")
+      ->capture_default_str()
+      ->transform(CLI::IsMember({"cook-torrance", "gltf-pbr"}, CLI::ignore_case));
   sub->add_option("--fresnel-angle", args->fresnel_angle, "incidence (c = n.l) or half (c = v.h)")
       ->capture_default_str()
       ->check(CLI::IsMember({"incidence", "half"}));

@@ -23,6 +23,9 @@
 namespace ctfit {
 namespace {
 
+// The smallest alpha a target is given (glTF: roughness 0.03).
+constexpr double kMinAlpha = 1e-3;
+
 // One pixel of a picture of the sphere: its cosines under one light.
 using Pixel = ShadingCosines<double>;
 
@@ -59,9 +62,20 @@ std::vector<Eigen::Vector3d> SpreadLights(const std::vector<Eigen::Vector3d>& li
 }
 
 Eigen::Vector3d CtfitPixel(const Material& material, const Pixel& c) {
-  // I = kd (n.l) + ks S for unit light: that is f (n.l) already.
-  return material.kd * DiffuseCosine(c) +
-         material.ks * CookTorranceS(c, material.m, material.eta, material.fresnel_angle);
+  // I = kd b_diffuse + ks b_specular for unit light (Cook-Torrance: kd (n.l)
+  // + ks S): that is f (n.l) already.
+  const std::array<double, 2> basis = MaterialBasis(material, c);
+  return material.kd * basis[0] + material.ks * basis[1];
+}
+
+// The exact constant factors of a material, x = (alpha, k, b): Cook-Torrance
+// alpha = m, k = 4 pi ks, b = 1 (albedo pi kd); a gltf-pbr material alpha =
+// roughness^2, k = its light scale E, b = 1 (albedo pi kd = E baseColor), which
+// for the glTF target is the material itself.
+std::array<double, 3> ExactFactors(const Material& material) {
+  if (material.model == ModelKind::kGltfPbr)
+    return {std::clamp(GltfAlpha(material.m), kMinAlpha, 1.0), material.ks.x(), 1.0};
+  return {std::clamp(material.m, kMinAlpha, 1.0), 4.0 * M_PI * material.ks.x(), 1.0};
 }
 
 Eigen::Vector3d TargetPixel(const TargetParameters& p, const Pixel& c) {
@@ -160,7 +174,7 @@ struct PictureResidual {
     p.model = model;
     p.ior = material->eta;
     p.f0 = FresnelNormalIncidence(material->eta);
-    p.alpha = model == TargetModel::kRoughPlastic ? material->m : x[0];
+    p.alpha = model == TargetModel::kRoughPlastic ? ExactFactors(*material)[0] : x[0];
     p.specular = x[1];
     p.albedo = x[2] * M_PI * material->kd;
     return p;
@@ -172,7 +186,6 @@ struct PictureResidual {
 constexpr size_t kFitLights = 8;
 constexpr double kFitRadius = 20.0;
 constexpr double kMismatchRadius = 64.0;
-constexpr double kMinAlpha = 1e-3;
 
 // x = (alpha, k, b) fitted to the pictures, from the exact factors.
 void FitPictures(const Material& material,
@@ -256,11 +269,12 @@ TargetParameters ConvertMaterial(const Material& colored,
   Material material = colored;
   if (colored.colored_specular) material.SetScalarKs(colored.ks_luminance());
   const PictureResidual parameters{&material, target, options.scale, {}, {}, 1.0};
-  // The exact constant factors, alpha = m: the start, and the floor.
-  const double exact[3] = {
-      std::clamp(material.m, kMinAlpha, 1.0), 4.0 * M_PI * material.ks.x(), 1.0};
+  // The exact constant factors: the start, and the floor. A gltf-pbr
+  // material is the glTF target's own: nothing to fit.
+  const std::array<double, 3> exact = ExactFactors(material);
   double x[3] = {exact[0], exact[1], exact[2]};
-  FitPictures(material, target, options, lights, x);
+  if (!(material.model == ModelKind::kGltfPbr && target == TargetModel::kGltf))
+    FitPictures(material, target, options, lights, x);
 
   auto finish = [&](const double* values) {
     TargetParameters p = parameters.Parameters(values);
@@ -272,11 +286,11 @@ TargetParameters ConvertMaterial(const Material& colored,
     p.mismatch = MeasureMismatch(colored, p, lights, kMismatchRadius);
     p.mismatch_lights = int(lights.size());
     p.exact_albedo_factor = M_PI;
-    p.exact_specular_factor = 4.0 * M_PI;
+    p.exact_specular_factor = material.model == ModelKind::kGltfPbr ? 1.0 : 4.0 * M_PI;
     return p;
   };
   TargetParameters fitted = finish(x);
-  const TargetParameters plain = finish(exact);
+  const TargetParameters plain = finish(exact.data());
   fitted.exact_mismatch = plain.mismatch;
   if (plain.mismatch < fitted.mismatch) {
     fitted = plain;

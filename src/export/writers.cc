@@ -44,10 +44,15 @@ std::string ScaleNote(const TargetParameters& p) {
 
 std::string Provenance(const Material& m, const TargetParameters& p) {
   std::ostringstream s;
-  s << "ctfit " << kCtfitVersion << ": Cook-Torrance m=" << Num(m.m) << " eta=" << Num(m.eta)
-    << " ks=" << FormatKs(m, 6) << " kd=(" << Rgb(m.kd)
-    << ") fresnel_angle=" << FresnelAngleName(m.fresnel_angle) << "; target "
-    << TargetModelName(p.model) << "; relative RMS mismatch " << Num(p.mismatch)
+  if (m.model == ModelKind::kGltfPbr) {
+    s << "ctfit " << kCtfitVersion << ": gltf-pbr roughness=" << Num(m.m) << " ior=" << Num(m.eta)
+      << " light_scale=" << Num(m.ks.x()) << " diffuse=(" << Rgb(m.kd) << "); target ";
+  } else {
+    s << "ctfit " << kCtfitVersion << ": Cook-Torrance m=" << Num(m.m) << " eta=" << Num(m.eta)
+      << " ks=" << FormatKs(m, 6) << " kd=(" << Rgb(m.kd)
+      << ") fresnel_angle=" << FresnelAngleName(m.fresnel_angle) << "; target ";
+  }
+  s << TargetModelName(p.model) << "; relative RMS mismatch " << Num(p.mismatch)
     << " of the sphere's pictures under " << p.mismatch_lights << " light"
     << (p.mismatch_lights == 1 ? "" : "s") << " (docs/conventions.md, Exports)"
     << (p.exact_factors_kept ? "; the exact factors, which matched better than the fit" : "")

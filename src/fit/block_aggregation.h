@@ -47,7 +47,10 @@ class BlockRule {
         l_(l),
         h_(h),
         tolerance_(tolerance),
-        far_tan2_(50.0 * material.m * material.m) {}
+        // Beckmann's tail only; GGX's falls as a power and is never skipped.
+        far_tan2_(material.model == ModelKind::kCookTorrance
+                      ? 50.0 * material.m * material.m
+                      : std::numeric_limits<double>::infinity()) {}
 
   // Appends the block's sample to `out` and returns true if the rule takes
   // it; `members`: all k^2 pixels of the block, each selected and unsaturated.
@@ -90,10 +93,11 @@ class BlockRule {
   }
 
  private:
-  // ks S at a unit normal (the largest channel's ks: the strictest test).
+  // ks S at a unit normal (the largest channel's ks: the strictest test);
+  // the model's specular term, whichever the model.
   double SpecularAt(const Eigen::Vector3d& n) const {
     const ShadingCosines<double> c = ComputeShadingCosines<double>(n, l_, kViewDirection);
-    return ks_ * CookTorranceS(c, material_.m, material_.eta, material_.fresnel_angle);
+    return ks_ * MaterialBasis(material_, c)[1];
   }
 
   const Material& material_;

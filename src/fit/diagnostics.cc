@@ -28,8 +28,9 @@ void DiagnoseHighlight(FitState* st) {
       const Eigen::Vector3d n(s.nx[i], s.ny[i], s.nz[i]);
       const ShadingCosines<double> c{n.dot(l), n.z(), n.dot(h), h.z()};
       const double w = s.Weight(i);
-      specular += w * ks_luminance * CookTorranceS(c, fitted.m, fitted.eta, fitted.fresnel_angle);
-      diffuse += w * kd_luminance * DiffuseCosine(c);
+      const std::array<double, 2> basis = MaterialBasis(fitted, c);
+      specular += w * ks_luminance * basis[1];
+      diffuse += w * kd_luminance * basis[0];
       if (c.n_dot_h <= 0 ||
           std::sqrt(std::max(0.0, 1 - c.n_dot_h * c.n_dot_h)) >= tan_core * c.n_dot_h)
         continue;

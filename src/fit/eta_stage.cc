@@ -15,8 +15,8 @@ void HoldEtaAtPrior(FitState* st) {
   MaterialVector& start = st->starts[st->best_start];
   const double eta_prior = st->options.eta_prior;
   const double c_ref = st->parameterization.reference_cosine();
-  const double ratio =
-      FresnelDielectric(c_ref, start[kParamEta]) / FresnelDielectric(c_ref, eta_prior);
+  const double ratio = st->parameterization.ReferenceFresnel(start[kParamEta]) /
+                       st->parameterization.ReferenceFresnel(eta_prior);
   if (st->ks_free) {
     for (int c = 0; c < 3; ++c) start[KsParameter(c)] *= ratio;
   }
@@ -24,7 +24,8 @@ void HoldEtaAtPrior(FitState* st) {
   st->fixed[kParamEta] = eta_prior;
   st->held_always.push_back(kParamEta);
   std::sort(st->held_always.begin(), st->held_always.end());
-  st->parameterization = Parameterization(c_ref, false, st->ks_free, st->colored);
+  st->parameterization =
+      Parameterization(c_ref, false, st->ks_free, st->colored, st->options.model);
   st->result.eta_prior = eta_prior;
 }
 

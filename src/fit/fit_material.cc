@@ -30,22 +30,33 @@ void FitOptions::Check() const {
   if (!(selection.rim_fraction > 0.0 && selection.rim_fraction <= 1.0)) {
     throw std::invalid_argument("rim fraction must be in (0, 1]");
   }
+  if (model == ModelKind::kGltfPbr && colored_specular) {
+    throw std::invalid_argument(
+        "--colored-specular: the gltf-pbr model's dielectric highlight is white (fit a colored "
+        "highlight with --model cook-torrance)");
+  }
   for (int i = 0; i < kNumMaterialParameters; ++i) {
     if (!fixed[i]) continue;
     if (IsTiedParameter(i, colored_specular)) {
-      throw std::invalid_argument(std::string("--fix ") + MaterialParameterName(i) +
+      throw std::invalid_argument(std::string("--fix ") + MaterialParameterName(i, true, model) +
                                   " needs --colored-specular (with scalar ks, fix ks)");
     }
     const double v = *fixed[i];
-    if (!std::isfinite(v) || v < MaterialLowerBound(i) || v > MaterialUpperBound(i)) {
+    const double lower = MaterialLowerBound(i, model), upper = MaterialUpperBound(i, model);
+    if (!std::isfinite(v) || v < lower || v > upper) {
       std::ostringstream s;
-      s << "--fix " << MaterialParameterName(i, colored_specular) << "=" << v << " is outside ["
-        << MaterialLowerBound(i) << ", " << MaterialUpperBound(i) << "]";
+      s << "--fix " << MaterialParameterName(i, colored_specular, model) << "=" << v
+        << " is outside [" << lower << ", " << upper << "]";
       throw std::invalid_argument(s.str());
     }
   }
   if (initial) {
     initial->Check();
+    if (initial->model != model) {
+      throw std::invalid_argument(std::string("the starting material is ") +
+                                  ModelKindName(initial->model) + ", the fit's model " +
+                                  ModelKindName(model));
+    }
     if (initial->colored_specular && !colored_specular) {
       throw std::invalid_argument(
           "the starting material has ks per channel: fit it with --colored-specular");

@@ -20,15 +20,25 @@ using json = nlohmann::ordered_json;
 // model's fitted parameters with the mismatch that remains.
 json ExportsBlock(const Material& m, const ExportConversions& exports) {
   json out;
-  out["exact"] = {{"albedo", JsonVector(M_PI * m.kd)},
-                  {"specular_scale", KsJson(4.0 * M_PI * m.ks, m.colored_specular)},
-                  {"F0", FresnelNormalIncidence(m.eta)},
-                  {"ior", m.eta},
-                  {"beckmann_alpha", m.m},
-                  {"note",
-                   "f = kd + ks F D G/((n.l)(n.v)) is rho/pi + k F D_n G/(4 (n.l)(n.v)) with "
-                   "albedo rho = pi kd, "
-                   "k = 4 pi ks, D_n = D/pi the normalized Beckmann distribution of alpha = m"}};
+  if (m.model == ModelKind::kGltfPbr) {
+    const MaterialVector v = m.ToVector();
+    const GltfPbrInputs in = GltfInputsOfSlots(v.data());
+    out["exact"] = {{"baseColorFactor", JsonVector(in.base_color)},
+                    {"roughnessFactor", in.roughness},
+                    {"ior", in.ior},
+                    {"light_scale", m.ks.x()},
+                    {"note", "the fitted model is glTF's own: its glTF export is exact"}};
+  } else {
+    out["exact"] = {{"albedo", JsonVector(M_PI * m.kd)},
+                    {"specular_scale", KsJson(4.0 * M_PI * m.ks, m.colored_specular)},
+                    {"F0", FresnelNormalIncidence(m.eta)},
+                    {"ior", m.eta},
+                    {"beckmann_alpha", m.m},
+                    {"note",
+                     "f = kd + ks F D G/((n.l)(n.v)) is rho/pi + k F D_n G/(4 (n.l)(n.v)) with "
+                     "albedo rho = pi kd, "
+                     "k = 4 pi ks, D_n = D/pi the normalized Beckmann distribution of alpha = m"}};
+  }
   const std::tuple<const char*, TargetModel, const TargetParameters&> targets[] = {
       {"gltf", TargetModel::kGltf, exports.gltf},
       {"standard_surface", TargetModel::kStandardSurface, exports.standard_surface},
@@ -53,12 +63,18 @@ json ExportsBlock(const Material& m, const ExportConversions& exports) {
 }
 
 // Parameter names grouped as the JSON writes them (kd and ambient as RGB).
-json PerParameter(const MaterialVector& v, bool colored_specular) {
-  return {{"m", v[kParamM]},
-          {"eta", v[kParamEta]},
-          {"ks", KsJson({v[kParamKs], v[kParamKsG], v[kParamKsB]}, colored_specular)},
-          {"kd", {v[kParamKdR], v[kParamKdG], v[kParamKdB]}},
-          {"ambient", {v[kParamAmbientR], v[kParamAmbientG], v[kParamAmbientB]}}};
+json PerParameter(const MaterialVector& v, bool colored_specular, ModelKind model) {
+  json out;
+  for (const ParameterGroup& g : ParameterGroups(colored_specular, model)) {
+    if (g.slots.size() == 1) {
+      out[g.name] = v[size_t(g.slots[0])];
+    } else {
+      json channels = json::array();
+      for (int slot : g.slots) channels.push_back(v[size_t(slot)]);
+      out[g.name] = channels;
+    }
+  }
+  return out;
 }
 
 json Correlation(const FitResult& r, bool colored) {
@@ -69,7 +85,7 @@ json Correlation(const FitResult& r, bool colored) {
   for (int i = kParamKdR; i <= kParamAmbientB; ++i) order.push_back(i);
   json corr;
   corr["order"] = json::array();
-  for (int i : order) corr["order"].push_back(MaterialParameterName(i, colored));
+  for (int i : order) corr["order"].push_back(MaterialParameterName(i, colored, r.material.model));
   corr["matrix"] = json::array();
   for (int i : order) {
     json row = json::array();
@@ -105,7 +121,8 @@ json StatusBlock(const FitResult& r, bool colored) {
     return a;
   };
   json out = json::object();
-  for (const ParameterGroup& g : ParameterGroups(colored)) out[g.name] = group(g.slots);
+  for (const ParameterGroup& g : ParameterGroups(colored, r.material.model))
+    out[g.name] = group(g.slots);
   return out;
 }
 
@@ -137,8 +154,8 @@ constexpr const char* kHighlightRule =
     "core: tan(angle(n, h)) < m, where D is within 1/e of its peak; width about 2 m r h_z";
 
 json UncertaintyParts(const FitResult& r, bool colored) {
-  return {{"noise", PerParameter(r.sigma_noise, colored)},
-          {"geometry", PerParameter(r.sigma_geometry, colored)},
+  return {{"noise", PerParameter(r.sigma_noise, colored, r.material.model)},
+          {"geometry", PerParameter(r.sigma_geometry, colored, r.material.model)},
           {"circle_sigma_px", r.circle_sigma_px},
           {"light_sigma_deg", r.light_sigma_deg_used},
           {"rule", kUncertaintyRule}};
@@ -191,7 +208,7 @@ json FitBlock(const FitResult& r, const FitOptions& options, bool colored) {
           {"termination", r.termination},
           {"initial_cost", r.initial_cost},
           {"final_cost", r.final_cost},
-          {"start", PerParameter(r.start, colored)},
+          {"start", PerParameter(r.start, colored, r.material.model)},
           {"initialization",
            options.initial ? "given"
                            : "grid scan of (m, eta), linear least squares for ks, kd, ambient"},
@@ -256,9 +273,10 @@ std::string FitResultJson(const FitResult& r,
   json j = MaterialDocument(r.material);
   j["exports"] = ExportsBlock(r.material, exports);
   json fixed = json::array();
-  for (int i : r.fixed) fixed.push_back(MaterialParameterName(i, colored));
+  for (int i : r.fixed) fixed.push_back(MaterialParameterName(i, colored, r.material.model));
   j["fixed"] = fixed;
-  j["uncertainty"] = r.covariance_ok ? PerParameter(r.sigma, colored) : json(nullptr);
+  j["uncertainty"] =
+      r.covariance_ok ? PerParameter(r.sigma, colored, r.material.model) : json(nullptr);
   j["correlation"] = r.covariance_ok ? Correlation(r, colored) : json(nullptr);
   j["determined"] = Determined(r, colored);
   j["fit"] = FitBlock(r, options, colored);

@@ -67,9 +67,11 @@ double SecondsSince(Clock::time_point t0) {
   return std::chrono::duration<double>(Clock::now() - t0).count();
 }
 
-std::vector<std::string> GroupByParameter(const std::vector<int>& indices, bool colored) {
+std::vector<std::string> GroupByParameter(const std::vector<int>& indices,
+                                          bool colored,
+                                          ModelKind model) {
   std::vector<std::string> out;
-  for (const ParameterGroup& g : ParameterGroups(colored)) {
+  for (const ParameterGroup& g : ParameterGroups(colored, model)) {
     std::vector<std::string> channels;
     for (size_t c = 0; c < g.slots.size(); ++c) {
       if (std::find(indices.begin(), indices.end(), g.slots[c]) != indices.end())

@@ -133,6 +133,8 @@ void AddWarnings(const std::vector<Observation>& observations,
                  FitResult* result);
 
 // Parameter names grouped for messages: "kd", "kd (r, b)", "ks (g)".
-std::vector<std::string> GroupByParameter(const std::vector<int>& indices, bool colored);
+std::vector<std::string> GroupByParameter(const std::vector<int>& indices,
+                                          bool colored,
+                                          ModelKind model);
 
 }  // namespace ctfit::fit_internal

@@ -64,7 +64,9 @@ std::string Describe(const FitResult& r, const std::string& name, const std::vec
     const Eigen::Vector3d& a = r.specular_reflectance;
     const Eigen::Vector3d& s = r.specular_reflectance_sigma;
     const bool per_channel = slots.size() == 3;
-    std::string measured = "conditional on eta's prior; measured: ks·F(" +
+    const bool gltf = r.material.model == ModelKind::kGltfPbr;
+    std::string measured = std::string(gltf ? "conditional on ior's prior; measured: light_scale·F("
+                                            : "conditional on eta's prior; measured: ks·F(") +
                            Number(r.reference_cosine) +
                            ") = " + (per_channel ? Group({a[0], a[1], a[2]}) : Number(a[0]));
     if (r.covariance_ok)
@@ -90,7 +92,7 @@ std::string Describe(const FitResult& r, const std::string& name, const std::vec
 std::vector<std::string> ParameterSummaries(const FitResult& r) {
   const bool colored = r.material.colored_specular;
   std::vector<std::string> out;
-  for (const ParameterGroup& g : ParameterGroups(colored))
+  for (const ParameterGroup& g : ParameterGroups(colored, r.material.model))
     out.push_back(Describe(r, g.name, g.slots));
   return out;
 }

@@ -12,8 +12,8 @@ namespace ctfit::fit_internal {
 void AddFootprints(FitState* st) {
   // Decided at the start material: after the scan, so the highlight's width
   // is known.
-  const Material start_material =
-      Material::FromVector(st->starts[st->best_start], st->options.fresnel_angle, st->colored);
+  const Material start_material = Material::FromVector(
+      st->starts[st->best_start], st->options.fresnel_angle, st->colored, st->options.model);
   const std::vector<Observation> lit = st->ObservationsAtLights();  // moved by the polish if fitted
   FitResult& result = st->result;
   if (st->large) {

@@ -181,28 +181,23 @@ double SolveLinearPart(const std::vector<double>& diffuse,
 
 namespace {
 
-// The per-pixel factors of the scan. S = F(c, eta) D(n.h, m) G / (n.v)
-// factorizes into a part that depends on eta only, one that depends on m
-// only, and one that depends on neither; tabulating the parts makes each
-// (m, eta) cell a product per pixel. The factors are the same templates
-// CookTorranceS evaluates, with its guards.
+// The per-pixel factors of the scan. Each model's specular term factorizes
+// into a part of eta only (Model::ScanFresnel) and a part of m only
+// (ScanLobe); its diffuse term depends on eta at most (ScanDiffuse). So
+// tabulating the parts per eta and per m makes each (m, eta) cell a product
+// per pixel. The factors are the model's Basis terms, with its guards.
 struct ScanTables {
-  std::vector<double> diffuse, value, n_dot_h, fresnel_cosine, geometry;
-  size_t size() const { return diffuse.size(); }
+  std::vector<ShadingCosines<double>> cosines;
+  std::vector<double> value;
+  size_t size() const { return cosines.size(); }
 };
 
-ScanTables Tabulate(const std::vector<PixelSamples>& scanned, FresnelAngle angle) {
+ScanTables Tabulate(const std::vector<PixelSamples>& scanned) {
   ScanTables t;
   for (const auto& s : scanned) {
     for (size_t i = 0; i < s.size(); ++i) {
       if (s.censored[i]) continue;  // a lower bound, not a value: no place in a least-squares start
-      const ShadingCosines<double> c{s.n_dot_l[i], s.nz[i], s.n_dot_h[i], s.v_dot_h};
-      const bool lit = c.n_dot_l > 0 && c.n_dot_v > 0 && c.n_dot_h > 0;
-      t.diffuse.push_back(DiffuseCosine(c));
-      t.n_dot_h.push_back(c.n_dot_h);
-      t.fresnel_cosine.push_back(angle == FresnelAngle::kIncidence ? c.n_dot_l : c.v_dot_h);
-      t.geometry.push_back(lit ? BlinnG(c.n_dot_h, c.n_dot_l, c.n_dot_v, c.v_dot_h) / c.n_dot_v
-                               : 0.0);
+      t.cosines.push_back({s.n_dot_l[i], s.nz[i], s.n_dot_h[i], s.v_dot_h});
       for (int ch = 0; ch < 3; ++ch) t.value.push_back(s.value[3 * i + ch]);
     }
   }
@@ -210,30 +205,35 @@ ScanTables Tabulate(const std::vector<PixelSamples>& scanned, FresnelAngle angle
 }
 
 // The squared error of the best linear part at each (m, eta) cell.
+template <typename Model>
 class CellSolver {
  public:
   CellSolver(const ScanTables& t,
              const std::vector<double>& etas,
              const FixedParameters& fixed,
+             FresnelAngle angle,
              bool colored_specular)
       : t_(t),
         etas_(etas),
         fixed_(fixed),
         colored_(colored_specular),
-        diffuse_moments_(DiffuseMoments(t.diffuse, t.value)),
-        d_of_m_(t.size()),
+        lobe_of_m_(t.size()),
         fresnel_table_(etas.size(), std::vector<double>(t.size())) {
-    // F per pixel for each eta of the grid, computed once.
+    // F and the diffuse term per pixel for each eta of the grid, computed once.
+    std::vector<double> diffuse(t.size());
     for (size_t j = 0; j < etas.size(); ++j) {
-      for (size_t i = 0; i < t.size(); ++i)
-        fresnel_table_[j][i] = FresnelDielectric(t.fresnel_cosine[i], etas[j]);
+      for (size_t i = 0; i < t.size(); ++i) {
+        fresnel_table_[j][i] = Model::ScanFresnel(t.cosines[i], etas[j], angle);
+        diffuse[i] = Model::ScanDiffuse(t.cosines[i], etas[j], angle);
+      }
+      diffuse_moments_.push_back(DiffuseMoments(diffuse, t.value));
+      diffuse_tables_.push_back(diffuse);
     }
   }
-  // Tabulates D G / (n.v) at m for the cells that follow.
+  // Tabulates the specular term's factor of m for the cells that follow.
   void SetRoughness(double m) {
     m_ = m;
-    for (size_t i = 0; i < t_.size(); ++i)
-      d_of_m_[i] = BeckmannD(t_.n_dot_h[i], m) * t_.geometry[i];
+    for (size_t i = 0; i < t_.size(); ++i) lobe_of_m_[i] = Model::ScanLobe(t_.cosines[i], m);
   }
   // The cell (m, etas[j]): its squared error, its material in *params.
   double Cell(size_t j, MaterialVector* params) {
@@ -241,8 +241,10 @@ class CellSolver {
     (*params)[kParamEta] = etas_[j];
     ++cells_;
     const std::vector<double>& f = fresnel_table_[j];
-    const Moments mo = WithSpecular(
-        diffuse_moments_, t_.diffuse, t_.value, [&](size_t i) { return f[i] * d_of_m_[i]; });
+    const Moments mo =
+        WithSpecular(diffuse_moments_[j], diffuse_tables_[j], t_.value, [&](size_t i) {
+          return f[i] * lobe_of_m_[i];
+        });
     return SolveFromMoments(mo, fixed_, colored_, params);
   }
   int cells() const { return cells_; }
@@ -252,8 +254,9 @@ class CellSolver {
   const std::vector<double>& etas_;
   const FixedParameters& fixed_;
   bool colored_;
-  Moments diffuse_moments_;
-  std::vector<double> d_of_m_;
+  std::vector<Moments> diffuse_moments_;
+  std::vector<std::vector<double>> diffuse_tables_;
+  std::vector<double> lobe_of_m_;
   std::vector<std::vector<double>> fresnel_table_;
   double m_ = 0.0;
   int cells_ = 0;
@@ -262,7 +265,8 @@ class CellSolver {
 // The profile over eta: for each eta the best m on the grid, refined by a
 // parabola through its neighbours in log m (the m grid is too coarse for a
 // sharp highlight, and a wrong m makes the wrong eta look best).
-std::vector<std::pair<double, MaterialVector>> EtaProfile(CellSolver* solver,
+template <typename Solver>
+std::vector<std::pair<double, MaterialVector>> EtaProfile(Solver* solver,
                                                           const std::vector<double>& ms,
                                                           size_t num_etas) {
   std::vector<std::vector<double>> sse(ms.size(), std::vector<double>(num_etas));
@@ -296,23 +300,18 @@ std::vector<std::pair<double, MaterialVector>> EtaProfile(CellSolver* solver,
   return profile;
 }
 
-}  // namespace
-
-GridScanResult InitializeByGridScan(const std::vector<PixelSamples>& samples,
-                                    const FixedParameters& fixed,
-                                    FresnelAngle angle,
-                                    bool colored_specular) {
-  size_t total = 0;
-  for (const auto& s : samples) total += s.size();
-  if (total == 0) throw std::invalid_argument("no usable pixels to fit");
-  constexpr size_t kScanPixels = 40000;
-  const ScanTables tables = Tabulate(Subsample(samples, kScanPixels), angle);
-  if (tables.size() == 0) throw std::invalid_argument("every usable pixel is saturated");
-
-  // Roughness log-spaced (ratio 1.12) over the range real materials take;
-  // eta from nearly index-matched to metal-like.
+// The scan for one model: its roughness grid log-spaced (ratio about 1.08-1.12)
+// over the range real materials take within its domain; eta from nearly
+// index-matched to metal-like.
+template <typename Model>
+GridScanResult ScanModel(const ScanTables& tables,
+                         const FixedParameters& fixed,
+                         FresnelAngle angle,
+                         bool colored_specular) {
+  const double lowest = std::max(0.01, Model::Parameter(kParamM).lower);
+  const double highest = std::min(1.5, Model::Parameter(kParamM).upper);
   std::vector<double> m_grid;
-  for (int j = 0; j < 45; ++j) m_grid.push_back(0.01 * std::pow(150.0, j / 44.0));
+  for (int j = 0; j < 45; ++j) m_grid.push_back(lowest * std::pow(highest / lowest, j / 44.0));
   const std::vector<double> ms = Grid(fixed[kParamM], m_grid);
   const std::vector<double> etas =
       Grid(fixed[kParamEta],
@@ -320,7 +319,7 @@ GridScanResult InitializeByGridScan(const std::vector<PixelSamples>& samples,
 
   GridScanResult result;
   result.pixels = tables.size();
-  CellSolver solver(tables, etas, fixed, colored_specular);
+  CellSolver<Model> solver(tables, etas, fixed, angle, colored_specular);
   const std::vector<std::pair<double, MaterialVector>> profile =
       EtaProfile(&solver, ms, etas.size());
   result.cells = solver.cells();
@@ -338,6 +337,24 @@ GridScanResult InitializeByGridScan(const std::vector<PixelSamples>& samples,
   result.sse = result.candidates.front().first;
   result.start = result.candidates.front().second;
   return result;
+}
+
+}  // namespace
+
+GridScanResult InitializeByGridScan(const std::vector<PixelSamples>& samples,
+                                    const FixedParameters& fixed,
+                                    FresnelAngle angle,
+                                    bool colored_specular,
+                                    ModelKind model) {
+  size_t total = 0;
+  for (const auto& s : samples) total += s.size();
+  if (total == 0) throw std::invalid_argument("no usable pixels to fit");
+  constexpr size_t kScanPixels = 40000;
+  const ScanTables tables = Tabulate(Subsample(samples, kScanPixels));
+  if (tables.size() == 0) throw std::invalid_argument("every usable pixel is saturated");
+  return VisitModel(model, [&](auto m) {
+    return ScanModel<decltype(m)>(tables, fixed, angle, colored_specular);
+  });
 }
 
 }  // namespace ctfit

@@ -6,6 +6,7 @@
 #include <cmath>
 #include <memory>
 
+#include "ctfit/brdf/models.h"
 #include "ctfit/fit/fast_pixel_block_residual.h"
 #include "ctfit/fit/pixel_block_residual.h"
 
@@ -22,12 +23,16 @@ MaterialProblem::MaterialProblem(const std::vector<PixelSamples>& samples,
   for (const PixelSamples& s : samples) {
     for (size_t begin = 0; begin < s.size(); begin += settings.pixels_per_block) {
       const size_t end = std::min(s.size(), begin + settings.pixels_per_block);
-      const PixelBlockSpan<CookTorranceModel> span(
-          &s, begin, end, settings.angle, parameterization, settings.loss);
       // Given lights: the analytic-linear residual (same values, cheaper);
       // fitted lights: autodiff over both blocks.
       ceres::CostFunction* cost =
-          fit_light ? PixelBlockResidual::Create(span, true) : new FastPixelBlockResidual(span);
+          VisitModel(parameterization.model(), [&](auto model) -> ceres::CostFunction* {
+            using Model = decltype(model);
+            const PixelBlockSpan<Model> span(
+                &s, begin, end, settings.angle, parameterization, settings.loss);
+            if (fit_light) return PixelBlockResidualT<Model>::Create(span, true);
+            return new FastPixelBlockResidualT<Model>(span);
+          });
       if (fit_light) {
         problem_.AddResidualBlock(cost, nullptr, variables, lights.at(size_t(s.observation)));
       } else {

@@ -16,7 +16,7 @@ MaterialVector Parameterization::FromMaterial(const MaterialVector& p) const {
   MaterialVector x = p;
   if (eta_as_r_) x[kParamEta] = EtaToR(p[kParamEta]);
   if (ks_as_amplitude_) {
-    const double f = FresnelDielectric(reference_cosine_, p[kParamEta]);
+    const double f = ReferenceFresnel(p[kParamEta]);
     for (int c = 0; c < 3; ++c) x[KsParameter(c)] = p[KsParameter(c)] * f;
   }
   return x;
@@ -35,12 +35,12 @@ Eigen::Matrix<double, kNumMaterialParameters, kNumMaterialParameters> Parameteri
 
 double Parameterization::LowerBound(int i) const {
   if (i == kParamEta && eta_as_r_) return EtaToR(kMinEta);
-  return MaterialLowerBound(i);  // A >= 0 as ks >= 0
+  return MaterialLowerBound(i, model_);  // A >= 0 as ks >= 0
 }
 
 double Parameterization::UpperBound(int i) const {
   if (i == kParamEta && eta_as_r_) return EtaToR(kMaxEta);
-  return MaterialUpperBound(i);
+  return MaterialUpperBound(i, model_);
 }
 
 }  // namespace ctfit

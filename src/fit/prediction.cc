@@ -16,15 +16,19 @@ PredictionError EvaluatePrediction(const std::vector<Observation>& observations,
   material.Check();
   PredictionError out;
   double sum_r2 = 0.0, sum_i2 = 0.0;
-  const Parameterization identity(1.0, false, false);
+  const Parameterization identity(1.0, false, false, false, material.model);
   const MaterialVector p = material.ToVector();
   for (size_t k = 0; k < observations.size(); ++k) {
     PixelSamples s = SelectPixels(observations[k], int(k), selection);
     AddPixelFootprints(observations[k], material, selection, &s);
     if (s.size() == 0) continue;
-    const PixelBlockResidual residual({&s, 0, s.size(), material.fresnel_angle, identity});
     std::vector<double> r(3 * s.size());
-    residual(p.data(), r.data());
+    VisitModel(material.model, [&](auto model) {
+      using Model = decltype(model);
+      const PixelBlockResidualT<Model> residual(
+          {&s, 0, s.size(), material.fresnel_angle, identity});
+      residual(p.data(), r.data());
+    });
     for (size_t i = 0; i < r.size(); ++i) {
       sum_r2 += r[i] * r[i];
       sum_i2 += s.value[i] * s.value[i];

@@ -66,8 +66,11 @@ void SelectSamples(FitState* st) {
                                 "image or non-finite); check the circle and the exposure");
   }
   st->result.pixels = st->total;
-  st->parameterization = Parameterization(
-      st->samples.front().v_dot_h, !st->fixed[kParamEta], st->ks_free, st->colored);
+  st->parameterization = Parameterization(st->samples.front().v_dot_h,
+                                          !st->fixed[kParamEta],
+                                          st->ks_free,
+                                          st->colored,
+                                          st->options.model);
 }
 
 void ReselectSamples(FitState* st) {

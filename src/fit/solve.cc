@@ -65,7 +65,7 @@ void WarnHeldAtZero(FitState* st) {
     if (h > 0 && step >= -kNegligiblePull * st->signal_level) continue;
     pushed_below.push_back(i);
   }
-  for (const std::string& name : GroupByParameter(pushed_below, st->colored)) {
+  for (const std::string& name : GroupByParameter(pushed_below, st->colored, st->options.model)) {
     st->result.warnings.push_back(name +
                                   " is held at 0: the pixels would have it negative (a black "
                                   "level offset, or light the model does not explain)");
@@ -80,7 +80,8 @@ void RecordSolution(FitState* st) {
   for (int i = 0; i < kNumMaterialParameters; ++i) {
     if (st->fixed[i]) st->params[i] = *st->fixed[i];  // exactly, whatever the mapping
   }
-  result.material = Material::FromVector(st->params, st->options.fresnel_angle, st->colored);
+  result.material =
+      Material::FromVector(st->params, st->options.fresnel_angle, st->colored, st->options.model);
   result.termination = ToLower(ceres::TerminationTypeToString(summary.termination_type));
   result.initial_cost = summary.initial_cost;
   result.final_cost = summary.final_cost;
@@ -112,7 +113,8 @@ void SolveActiveSet(FitState* st) {
   // gradient is negative); then the problem is solved again.
   const MaterialVector& start = st->starts[st->best_start];
   for (int i = kParamKs; i < kNumMaterialParameters; ++i) {
-    if (!st->fixed[i] && !IsTiedParameter(i, st->colored) && start[i] <= MaterialLowerBound(i)) {
+    if (!st->fixed[i] && !IsTiedParameter(i, st->colored) &&
+        start[i] <= MaterialLowerBound(i, st->options.model)) {
       st->at_bound.push_back(i);
     }
   }

@@ -18,8 +18,8 @@ void CandidateStarts(FitState* st, const std::optional<Material>& initial) {
   if (initial) {
     st->starts.push_back(initial->ToVector());
   } else {
-    const GridScanResult scan =
-        InitializeByGridScan(st->samples, st->fixed, st->options.fresnel_angle, st->colored);
+    const GridScanResult scan = InitializeByGridScan(
+        st->samples, st->fixed, st->options.fresnel_angle, st->colored, st->options.model);
     st->result.grid_cells += scan.cells;
     constexpr size_t kMaxStarts = 3;
     for (size_t k = 0; k < std::min(kMaxStarts, scan.candidates.size()); ++k) {
@@ -29,7 +29,8 @@ void CandidateStarts(FitState* st, const std::optional<Material>& initial) {
   for (MaterialVector& start : st->starts) {
     for (int i = 0; i < kNumMaterialParameters; ++i) {
       if (st->fixed[i]) start[i] = *st->fixed[i];
-      start[i] = std::min(std::max(start[i], MaterialLowerBound(i)), MaterialUpperBound(i));
+      start[i] = std::min(std::max(start[i], MaterialLowerBound(i, st->options.model)),
+                          MaterialUpperBound(i, st->options.model));
     }
     if (!st->colored) start[kParamKsG] = start[kParamKsB] = start[kParamKs];
   }
@@ -90,8 +91,11 @@ void FindStart(FitState* st) {
     if (pass > 0) {
       ReselectSamples(st);
       st->Lap(&timing.select);
-      st->parameterization = Parameterization(
-          st->samples.front().v_dot_h, !st->fixed[kParamEta], st->ks_free, st->colored);
+      st->parameterization = Parameterization(st->samples.front().v_dot_h,
+                                              !st->fixed[kParamEta],
+                                              st->ks_free,
+                                              st->colored,
+                                              st->options.model);
     }
     CandidateStarts(st, initial);
     st->Lap(&timing.scan);

@@ -12,18 +12,19 @@
 namespace ctfit::fit_internal {
 namespace {
 
-// ks_c F(c_ref, eta) and its sigma from the material covariance `cp`.
-// F at c_ref = v.h, where n = h and both Fresnel cosines agree.
+// ks_c F(c_ref, eta) and its sigma from the material covariance `cp`, with
+// the model's Fresnel. F at c_ref = v.h, where n = h and both Fresnel
+// cosines agree.
 void SpecularReflectance(const MaterialVector& p,
                          const MaterialMatrix& cp,
                          bool colored,
+                         ModelKind model,
                          FitResult* result) {
   const double c_ref = result->reference_cosine;
-  const double f = FresnelDielectric(c_ref, p[kParamEta]);
+  auto fresnel = [&](double eta) { return ModelFresnel(model, c_ref, eta); };
+  const double f = fresnel(p[kParamEta]);
   const double step = 1e-6 * p[kParamEta];
-  const double df = (FresnelDielectric(c_ref, p[kParamEta] + step) -
-                     FresnelDielectric(c_ref, p[kParamEta] - step)) /
-                    (2 * step);
+  const double df = (fresnel(p[kParamEta] + step) - fresnel(p[kParamEta] - step)) / (2 * step);
   for (int c = 0; c < 3; ++c) {
     const int ks = colored ? KsParameter(c) : kParamKs;
     result->specular_reflectance[c] = p[ks] * f;
@@ -114,7 +115,7 @@ void ReadCovariance(FitState* st, const VariableCovariance& cov) {
   }
   // With eta at its prior, the prior's spread is in cp: ks F(c) moves little
   // with eta (that is why eta was not determined), but not nothing.
-  SpecularReflectance(st->params, cp, st->colored, &result);
+  SpecularReflectance(st->params, cp, st->colored, st->options.model, &result);
   st->round.circle_step = cov.geometry_step;
   st->round.circle_covariance = cov.geometry_estimate_covariance;
 }
@@ -129,7 +130,8 @@ void ComputeUncertainty(FitState* st) {
     if (cov.ok) ReadCovariance(st, cov);
   }
   if (!result.covariance_ok)
-    SpecularReflectance(st->params, MaterialMatrix::Zero(), st->colored, &result);
+    SpecularReflectance(
+        st->params, MaterialMatrix::Zero(), st->colored, st->options.model, &result);
   AssignStatus(st->options.fixed, st->fixed, st->at_bound, st->colored, &result);
   st->Lap(&result.timing.covariance);
 }

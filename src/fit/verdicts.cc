@@ -50,14 +50,15 @@ void WarnAtLimit(const WarningContext& context) {
   std::vector<int> at_limit;
   for (int i = 0; i < kNumMaterialParameters; ++i) {
     if (is_fixed(i) || IsTiedParameter(i, colored)) continue;
-    const double lo = MaterialLowerBound(i), hi = MaterialUpperBound(i);
+    const double lo = MaterialLowerBound(i, options.model),
+                 hi = MaterialUpperBound(i, options.model);
     const double span = std::isfinite(hi) ? hi - lo : 1.0;
     if ((std::abs(p[i] - lo) < 1e-9 * span && lo > 0) ||
         (std::isfinite(hi) && hi - p[i] < 1e-9 * span)) {
       at_limit.push_back(i);
     }
   }
-  for (const std::string& n : GroupByParameter(at_limit, colored)) {
+  for (const std::string& n : GroupByParameter(at_limit, colored, options.model)) {
     result->warnings.push_back(n +
                                " ended at its bound; the data do not support a value inside "
                                "the model's range: check the light, the circle and the colorspace");
@@ -114,7 +115,7 @@ void WarnSolve(const WarningContext& context) {
 void WarnCorrelations(const WarningContext& context) {
   const auto& [observations, options, is_fixed, p, result] = context;
   const bool colored = options.colored_specular;
-  auto name = [&](int i) { return std::string(MaterialParameterName(i, colored)); };
+  auto name = [&](int i) { return std::string(MaterialParameterName(i, colored, options.model)); };
   if (result->covariance_ok) {
     // Strong correlation alone is normal here (eta and ks always trade off
     // somewhat); it matters when it leaves a parameter poorly determined.

@@ -1,4 +1,4 @@
-// The Cook-Torrance material: names, domains, its vector of model slots, and
+// A material of one of ctfit's models: names, domains, its vector of model slots, and
 // its shading with doubles (material.h).
 #include "ctfit/material/material.h"
 
@@ -14,33 +14,51 @@
 #include "ctfit/util/enum_names.h"
 
 namespace ctfit {
-const char* MaterialParameterName(int index, bool colored_specular) {
-  if (index < 0 || index >= kNumMaterialParameters) return "?";
-  if (index == kParamKs && !colored_specular) return "ks";
-  return CookTorranceModel::Parameter(index).name;
+namespace {
+constexpr EnumName<ModelKind> kModelKinds[] = {{ModelKind::kCookTorrance, CookTorranceModel::kName},
+                                               {ModelKind::kGltfPbr, GltfPbrModel::kName}};
+}  // namespace
+
+const char* ModelKindName(ModelKind kind) { return NameOf(kind, kModelKinds); }
+
+ModelKind ParseModelKind(const std::string& name) {
+  if (const std::optional<ModelKind> k = ValueOf(name, kModelKinds)) return *k;
+  throw std::invalid_argument("unknown model '" + name + "' (cook-torrance, gltf-pbr)");
 }
 
-std::vector<ParameterGroup> ParameterGroups(bool colored_specular) {
-  return {{"m", {kParamM}},
-          {"eta", {kParamEta}},
-          {"ks",
+// The name of the scalar specular weight's slot: "ks", or glTF's "light_scale".
+static const char* ScalarSpecularName(ModelKind model) {
+  return model == ModelKind::kGltfPbr ? "light_scale" : "ks";
+}
+
+const char* MaterialParameterName(int index, bool colored_specular, ModelKind model) {
+  if (index < 0 || index >= kNumMaterialParameters) return "?";
+  if (index == kParamKs && !colored_specular) return ScalarSpecularName(model);
+  return ModelParameter(model, index).name;
+}
+
+std::vector<ParameterGroup> ParameterGroups(bool colored_specular, ModelKind model) {
+  const bool gltf = model == ModelKind::kGltfPbr;
+  return {{gltf ? "roughness" : "m", {kParamM}},
+          {gltf ? "ior" : "eta", {kParamEta}},
+          {ScalarSpecularName(model),
            colored_specular ? std::vector<int>{kParamKs, kParamKsG, kParamKsB}
                             : std::vector<int>{kParamKs}},
-          {"kd", {kParamKdR, kParamKdG, kParamKdB}},
+          {gltf ? "diffuse" : "kd", {kParamKdR, kParamKdG, kParamKdB}},
           {"ambient", {kParamAmbientR, kParamAmbientG, kParamAmbientB}}};
 }
 
-std::optional<int> MaterialParameterFromName(const std::string& name) {
-  if (name == "ks") return int(kParamKs);
+std::optional<int> MaterialParameterFromName(const std::string& name, ModelKind model) {
+  if (name == ScalarSpecularName(model)) return int(kParamKs);
   for (int i = 0; i < kNumMaterialParameters; ++i) {
-    if (name == CookTorranceModel::Parameter(i).name) return i;
+    if (name == ModelParameter(model, i).name) return i;
   }
   return std::nullopt;
 }
 
-double MaterialLowerBound(int index) { return CookTorranceModel::Parameter(index).lower; }
+double MaterialLowerBound(int index, ModelKind model) { return ModelParameter(model, index).lower; }
 
-double MaterialUpperBound(int index) { return CookTorranceModel::Parameter(index).upper; }
+double MaterialUpperBound(int index, ModelKind model) { return ModelParameter(model, index).upper; }
 
 MaterialVector Material::ToVector() const {
   return {m,
@@ -56,8 +74,12 @@ MaterialVector Material::ToVector() const {
           ks.z()};
 }
 
-Material Material::FromVector(const MaterialVector& p, FresnelAngle angle, bool colored_specular) {
+Material Material::FromVector(const MaterialVector& p,
+                              FresnelAngle angle,
+                              bool colored_specular,
+                              ModelKind model) {
   Material mat;
+  mat.model = model;
   mat.m = p[kParamM];
   mat.eta = p[kParamEta];
   mat.colored_specular = colored_specular;
@@ -91,11 +113,17 @@ void Material::Check() const {
     throw std::invalid_argument(
         "ks differs between channels but the material is not colored_specular");
   }
+  if (model == ModelKind::kGltfPbr && colored_specular) {
+    throw std::invalid_argument(
+        "the gltf-pbr model's dielectric highlight is white: no per-channel specular "
+        "(fit a colored highlight with cook-torrance --colored-specular)");
+  }
   for (int i = 0; i < kNumMaterialParameters; ++i) {
-    if (!std::isfinite(p[i]) || p[i] < MaterialLowerBound(i) || p[i] > MaterialUpperBound(i)) {
+    const double lower = MaterialLowerBound(i, model), upper = MaterialUpperBound(i, model);
+    if (!std::isfinite(p[i]) || p[i] < lower || p[i] > upper) {
       std::ostringstream s;
-      s << MaterialParameterName(i, colored_specular) << " = " << p[i] << " is outside ["
-        << MaterialLowerBound(i) << ", " << MaterialUpperBound(i) << "]";
+      s << MaterialParameterName(i, colored_specular, model) << " = " << p[i] << " is outside ["
+        << lower << ", " << upper << "]";
       throw std::invalid_argument(s.str());
     }
   }
@@ -119,21 +147,32 @@ std::string FormatKs(const Material& m, int digits) {
   return text;
 }
 
+std::array<double, 2> MaterialBasis(const Material& material, const ShadingCosines<double>& c) {
+  const MaterialVector p = material.ToVector();
+  return VisitModel(material.model, [&](auto model) -> std::array<double, 2> {
+    using Model = decltype(model);
+    static_assert(Model::kNumBasis == 2 && Model::kDiffuseTerm == 0 && Model::kSpecularTerm == 1);
+    return Model::Basis(c, p.data(), material.fresnel_angle);
+  });
+}
+
 Eigen::Vector3d ShadeMaterial(const Material& material,
                               const Eigen::Vector3d& n,
                               const Eigen::Vector3d& l,
                               const Eigen::Vector3d& light_intensity) {
-  using Model = CookTorranceModel;
   const ShadingCosines<double> c = ComputeShadingCosines<double>(n, l, kViewDirection);
   const MaterialVector p = material.ToVector();
-  const std::array<double, Model::kNumBasis> basis =
-      Model::Basis(c, p.data(), material.fresnel_angle);
   // The light's intensity scales the specular term: ks Is S.
   MaterialVector lit = p;
   for (int ch = 0; ch < 3; ++ch) lit[KsParameter(ch)] = material.ks[ch] * light_intensity[ch];
-  Eigen::Vector3d out;
-  for (int ch = 0; ch < 3; ++ch) out[ch] = ModelChannel<Model>(basis, lit.data(), ch, true);
-  return out;
+  return VisitModel(material.model, [&](auto model) {
+    using Model = decltype(model);
+    const std::array<double, Model::kNumBasis> basis =
+        Model::Basis(c, p.data(), material.fresnel_angle);
+    Eigen::Vector3d out;
+    for (int ch = 0; ch < 3; ++ch) out[ch] = ModelChannel<Model>(basis, lit.data(), ch, true);
+    return out;
+  });
 }
 
 namespace {

@@ -19,8 +19,23 @@ using json = nlohmann::ordered_json;
 // model.conventions.distribution_normalization.
 constexpr const char* kDistributionNormalization = "none (no 1/pi): D(0) = 1/m^2";
 
-json ModelBlock(const Material& material) {
-  return {{"name", kModelName},
+json Conventions() {
+  return {{"pixel", kPixelConvention},
+          {"camera", kCameraConvention},
+          {"color", kColorConvention},
+          // An alias, for readers that look for the key in British spelling.
+          {"colour", kColorConvention}};
+}
+
+json CookTorranceModelBlock(const Material& material) {
+  json conventions = Conventions();
+  conventions["distribution_normalization"] = kDistributionNormalization;
+  // The alias in the spelling earlier versions wrote, for their readers.
+  conventions["distribution_normalisation"] = kDistributionNormalization;
+  conventions["specular_denominator"] = "n.v only (no pi, no 4)";
+  conventions["diffuse"] = "kd*max(n.l,0), no 1/pi";
+  conventions["light_intensity"] = "pixel values divided by each light's RGB intensity, so Is = 1";
+  return {{"name", CookTorranceModel::kName},
           {"distribution", kDistributionName},
           {"geometry_term", kGeometryTermName},
           {"fresnel", kFresnelName},
@@ -29,20 +44,39 @@ json ModelBlock(const Material& material) {
           // An alias, for readers that look for the key in British spelling.
           {"specular_colour", material.colored_specular ? kPerChannelSpecular : kScalarSpecular},
           {"formula", kModelFormula},
-          {"conventions",
-           {{"pixel", kPixelConvention},
-            {"camera", kCameraConvention},
-            {"color", kColorConvention},
-            {"distribution_normalization", kDistributionNormalization},
-            // Aliases in the spelling earlier versions wrote, for their readers.
-            {"colour", kColorConvention},
-            {"distribution_normalisation", kDistributionNormalization},
-            {"specular_denominator", "n.v only (no pi, no 4)"},
-            {"diffuse", "kd*max(n.l,0), no 1/pi"},
-            {"light_intensity", "pixel values divided by each light's RGB intensity, so Is = 1"}}}};
+          {"conventions", conventions}};
+}
+
+json GltfModelBlock() {
+  json conventions = Conventions();
+  conventions["distribution_normalization"] = "normalized, D(n) = 1/(pi alpha^2)";
+  conventions["diffuse"] = "diffuse = E*baseColor/pi: the weight of (1-F)*max(n.l,0)";
+  conventions["light_intensity"] =
+      "pixel values divided by each light's RGB intensity; light_scale E is what remains";
+  return {{"name", GltfPbrModel::kName},
+          {"distribution", kGltfDistributionName},
+          {"geometry_term", kGltfGeometryTermName},
+          {"fresnel", kGltfFresnelName},
+          {"fresnel_angle", "half"},
+          {"specular_color", kScalarSpecular},
+          {"formula", kGltfModelFormula},
+          {"fixed", {{"metallic", 0.0}, {"specularFactor", 1.0}, {"specularColorFactor", 1.0}}},
+          {"conventions", conventions}};
+}
+
+json ModelBlock(const Material& material) {
+  return material.model == ModelKind::kGltfPbr ? GltfModelBlock()
+                                               : CookTorranceModelBlock(material);
 }
 
 json ParametersBlock(const Material& m) {
+  if (m.model == ModelKind::kGltfPbr) {
+    return {{"roughness", m.m},
+            {"ior", m.eta},
+            {"light_scale", m.ks.x()},
+            {"diffuse", JsonVector(m.kd)},
+            {"ambient", JsonVector(m.ambient)}};
+  }
   return {{"m", m.m},
           {"eta", m.eta},
           {"ks", KsJson(m.ks, m.colored_specular)},
@@ -51,8 +85,25 @@ json ParametersBlock(const Material& m) {
 }
 
 json DerivedBlock(const Material& m) {
-  return {{"F0", FresnelNormalIncidence(m.eta)},
-          {"note", "F0 = ((eta-1)/(eta+1))^2, the reflectance at normal incidence"}};
+  json derived = {{"F0", FresnelNormalIncidence(m.eta)}};
+  if (m.model == ModelKind::kGltfPbr) {
+    const MaterialVector p = m.ToVector();
+    const GltfPbrInputs in = GltfInputsOfSlots(p.data());
+    // Ready to paste: the glTF material of the fit (under a light of
+    // irradiance light_scale).
+    derived["gltf"] = {{"baseColorFactor", JsonVector(in.base_color)},
+                       {"metallicFactor", in.metallic},
+                       {"roughnessFactor", in.roughness},
+                       {"ior", in.ior},
+                       {"specularFactor", in.specular},
+                       {"specularColorFactor", JsonVector(in.specular_color)}};
+    derived["note"] =
+        "F0 = ((ior-1)/(ior+1))^2; baseColorFactor = pi*diffuse/light_scale (pi*diffuse when "
+        "light_scale is 0, which leaves it undetermined)";
+    return derived;
+  }
+  derived["note"] = "F0 = ((eta-1)/(eta+1))^2, the reflectance at normal incidence";
+  return derived;
 }
 
 bool AllFinite(const json& j) {
@@ -121,14 +172,32 @@ Material ParseMaterialJson(const std::string& text, const std::string& label) {
   }
   const json& p = j["parameters"];
   Material m;
-  m.m = Number(p, "m", label);
-  m.eta = Number(p, "eta", label);
-  m.ks = Rgb(p, "ks", label);
-  m.colored_specular = p["ks"].is_array();  // Rgb above required the key
-  m.kd = Rgb(p, "kd", label);
+  if (j.contains("model") && j["model"].is_object() && j["model"].contains("name")) {
+    const json& name = j["model"]["name"];
+    if (!name.is_string()) throw std::runtime_error(label + ": model.name is not a string");
+    try {
+      m.model = ParseModelKind(name.get<std::string>());
+    } catch (const std::invalid_argument& e) {
+      throw std::runtime_error(label + ": model.name: " + e.what());
+    }
+  }
+  if (m.model == ModelKind::kGltfPbr) {
+    m.m = Number(p, "roughness", label);
+    m.eta = Number(p, "ior", label);
+    m.SetScalarKs(Number(p, "light_scale", label));
+    m.kd = Rgb(p, "diffuse", label);
+    m.fresnel_angle = FresnelAngle::kHalf;
+  } else {
+    m.m = Number(p, "m", label);
+    m.eta = Number(p, "eta", label);
+    m.ks = Rgb(p, "ks", label);
+    m.colored_specular = p["ks"].is_array();  // Rgb above required the key
+    m.kd = Rgb(p, "kd", label);
+    m.fresnel_angle = FresnelAngle::kIncidence;
+  }
   m.ambient = p.contains("ambient") ? Rgb(p, "ambient", label) : Eigen::Vector3d::Zero();
-  m.fresnel_angle = FresnelAngle::kIncidence;
-  if (j.contains("model") && j["model"].is_object() && j["model"].contains("fresnel_angle")) {
+  if (m.model == ModelKind::kCookTorrance && j.contains("model") && j["model"].is_object() &&
+      j["model"].contains("fresnel_angle")) {
     const json& a = j["model"]["fresnel_angle"];
     if (!a.is_string()) throw std::runtime_error(label + ": model.fresnel_angle is not a string");
     try {

@@ -153,6 +153,58 @@ TEST(Export, EveryFormatKeepsTheHueWithOneScale) {
   EXPECT_FALSE(fs::exists(d / "small.gltf"));
 }
 
+// The gltf-pbr model end to end through the binary: render a glTF material
+// (read from its JSON), fit it with --model gltf-pbr, and export it to glTF,
+// its own format: the file holds the fit's baseColor and roughness and the
+// stated mismatch is 0.
+TEST(Export, GltfPbrFitExportsToGltfExactly) {
+  const fs::path d = Dir();
+  const fs::path truth = d / "glossy.json";
+  {
+    std::ofstream out(truth);
+    out << R"({"schema": "ctfit.material/1", "model": {"name": "gltf-pbr"},
+      "parameters": {"roughness": 0.45, "ior": 1.5, "light_scale": 3.0,
+                     "diffuse": [0.5, 0.3, 0.2], "ambient": [0, 0, 0]}})";
+  }
+  ASSERT_EQ(Ctfit("render -q --material " + truth.string() + " --size 160 -o " +
+                  (d / "glossy.exr").string())
+                .code,
+            0);
+  const RunResult fit =
+      Ctfit("fit " + (d / "glossy.exr").string() + " --light 0.3,0.4,1 --model gltf-pbr -q -o " +
+            (d / "glossy.fit.json").string());
+  ASSERT_EQ(fit.code, 0) << fit.output;
+  std::ifstream in(d / "glossy.fit.json");
+  const auto j = nlohmann::json::parse(in);
+  EXPECT_EQ(j["model"]["name"], "gltf-pbr");
+  EXPECT_NEAR(j["parameters"]["roughness"].get<double>(), 0.45, 1e-3);
+  const auto& base = j["derived"]["gltf"]["baseColorFactor"];
+  const double expected[3] = {M_PI * 0.5 / 3, M_PI * 0.3 / 3, M_PI * 0.2 / 3};
+  for (int c = 0; c < 3; ++c) EXPECT_NEAR(base[c].get<double>(), expected[c], 2e-3);
+  // One light: ior at its prior, said so.
+  EXPECT_EQ(j["fit"]["status"]["ior"], "prior");
+  EXPECT_LT(j["exports"]["gltf"]["mismatch"].get<double>(), 1e-9);
+  const fs::path gltf = d / "glossy.gltf";
+  const RunResult e = Ctfit("export " + (d / "glossy.fit.json").string() + " -o " + gltf.string());
+  ASSERT_EQ(e.code, 0) << e.output;
+  std::ifstream g(gltf);
+  const auto doc = nlohmann::json::parse(g);
+  const auto& m = doc["materials"][0];
+  EXPECT_LT(m["extras"]["ctfit"]["mismatch"].get<double>(), 1e-9);
+  EXPECT_NEAR(m["extras"]["ctfit"]["scale"].get<double>(), j["parameters"]["light_scale"], 1e-9);
+  EXPECT_NEAR(m["pbrMetallicRoughness"]["roughnessFactor"].get<double>(),
+              j["parameters"]["roughness"].get<double>(),
+              1e-12);
+  for (int c = 0; c < 3; ++c)
+    EXPECT_NEAR(
+        m["pbrMetallicRoughness"]["baseColorFactor"][c].get<double>(), base[c].get<double>(), 1e-9);
+  // A Cook-Torrance option that the glTF model has no place for is refused.
+  EXPECT_EQ(Ctfit("fit " + (d / "glossy.exr").string() +
+                  " --light 0.3,0.4,1 --model gltf-pbr --colored-specular -q")
+                .code,
+            2);
+}
+
 TEST(Export, PreviewAloneAndBesideAPhoto) {
   const fs::path d = Dir();
   ASSERT_EQ(

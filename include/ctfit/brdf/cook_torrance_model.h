@@ -92,6 +92,29 @@ struct CookTorranceModel {
   static constexpr bool DependsOnNonlinear(int term) { return term == kSpecularTerm; }
   // max(n.l, 0) is linear in n where n.l > 0; S is not.
   static constexpr bool LinearInNormal(int term) { return term == kDiffuseTerm; }
+
+  // The exact dielectric Fresnel at cosine c (the parameterization's
+  // reference amplitude, parameterization.h).
+  template <typename T>
+  static T Fresnel(const T& cosine, const T& eta) {
+    return FresnelDielectric(cosine, eta);
+  }
+
+  // The factors of the start's grid scan (fit/initialize.cc): the diffuse
+  // term, and S as F(eta) times a factor of m, D G / (n.v) - CookTorranceS's
+  // terms under its guards.
+  static double ScanDiffuse(const ShadingCosines<double>& c, double, Settings) {
+    return DiffuseCosine(c);
+  }
+  static double ScanFresnel(const ShadingCosines<double>& c, double eta, Settings angle) {
+    return FresnelDielectric(angle == FresnelAngle::kIncidence ? c.n_dot_l : c.v_dot_h, eta);
+  }
+  static double ScanLobe(const ShadingCosines<double>& c, double m) {
+    const bool lit = c.n_dot_l > 0 && c.n_dot_v > 0 && c.n_dot_h > 0;
+    return lit ? BeckmannD(c.n_dot_h, m) *
+                     (BlinnG(c.n_dot_h, c.n_dot_l, c.n_dot_v, c.v_dot_h) / c.n_dot_v)
+               : 0.0;
+  }
 };
 
 }  // namespace ctfit

@@ -24,6 +24,9 @@
 namespace ctfit {
 
 struct FitOptions {
+  // The model fitted (brdf/models.h); gltf-pbr takes v.h for its Fresnel
+  // whatever fresnel_angle says, and has no per-channel specular.
+  ModelKind model = ModelKind::kCookTorrance;
   FresnelAngle fresnel_angle = FresnelAngle::kIncidence;
   FixedParameters fixed;            // held at the given values
   std::optional<Material> initial;  // start here instead of the grid scan

@@ -34,7 +34,8 @@ struct GridScanResult {
 GridScanResult InitializeByGridScan(const std::vector<PixelSamples>& samples,
                                     const FixedParameters& fixed,
                                     FresnelAngle angle,
-                                    bool colored_specular = false);
+                                    bool colored_specular = false,
+                                    ModelKind model = ModelKind::kCookTorrance);
 
 // Solves min |A x - b|^2 over the linear parameters (ks, kd, ambient) with
 // x >= 0 and fixed entries held, given per-pixel diffuse cosine and specular

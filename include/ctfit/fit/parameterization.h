@@ -34,14 +34,18 @@ class Parameterization {
  public:
   // reference_cosine: c_ref; reparameterize_eta / _ks: false where held (any
   // ks slot, for colored specular).
+  // model: whose Fresnel the amplitude A = ks F(c_ref) takes, and whose
+  // domains bound the slots.
   Parameterization(double reference_cosine,
                    bool reparameterize_eta,
                    bool reparameterize_ks,
-                   bool colored_specular = false)
+                   bool colored_specular = false,
+                   ModelKind model = ModelKind::kCookTorrance)
       : reference_cosine_(reference_cosine),
         eta_as_r_(reparameterize_eta),
         ks_as_amplitude_(reparameterize_ks),
-        colored_specular_(colored_specular) {}
+        colored_specular_(colored_specular),
+        model_(model) {}
 
   // Optimiser variables x -> material parameters p (any scalar type).
   template <typename T>
@@ -66,7 +70,12 @@ class Parameterization {
   // ks_c / A_c = 1/F(c_ref, eta) where the ks slots carry the amplitude, else 1.
   template <typename T>
   T SpecularScale(const T& eta) const {
-    return ks_as_amplitude_ ? T(1.0) / FresnelDielectric(T(reference_cosine_), eta) : T(1.0);
+    return ks_as_amplitude_ ? T(1.0) / ReferenceFresnel(eta) : T(1.0);
+  }
+  // The model's F(c_ref, eta).
+  template <typename T>
+  T ReferenceFresnel(const T& eta) const {
+    return ModelFresnel(model_, T(reference_cosine_), eta);
   }
 
   // The variable slot that carries channel c's specular weight.
@@ -90,6 +99,7 @@ class Parameterization {
   bool eta_as_r() const { return eta_as_r_; }
   bool ks_as_amplitude() const { return ks_as_amplitude_; }
   bool colored_specular() const { return colored_specular_; }
+  ModelKind model() const { return model_; }
   double UpperBound(int i) const;
 
  private:
@@ -97,6 +107,7 @@ class Parameterization {
   bool eta_as_r_;
   bool ks_as_amplitude_;
   bool colored_specular_;
+  ModelKind model_;
 };
 
 }  // namespace ctfit

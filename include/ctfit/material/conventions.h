@@ -18,6 +18,15 @@ inline constexpr const char* kModelFormula =
     "G = min(1, 2(n.h)(n.l)/(h.l), 2(n.h)(n.v)/(h.l)) (Blinn); "
     "F = exact unpolarized dielectric Fresnel of eta at c (c = n.l for fresnel_angle "
     "'incidence', c = v.h for 'half'); Is = 1 (pixels divided by the light's intensity)";
+// The gltf-pbr model's terms (brdf/gltf_pbr.h).
+inline constexpr const char* kGltfDistributionName = "ggx (trowbridge-reitz), alpha = roughness^2";
+inline constexpr const char* kGltfGeometryTermName = "smith, height-correlated (glTF Appendix B)";
+inline constexpr const char* kGltfFresnelName = "schlick at v.h, F0 = ((ior-1)/(ior+1))^2";
+inline constexpr const char* kGltfModelFormula =
+    "I = ambient + E*f*max(n.l,0); f = glTF 2.0 Appendix B with metallic 0, specularFactor 1, "
+    "specularColorFactor 1: f = (1-F)*baseColor/pi + F*D*V; diffuse = E*baseColor/pi, "
+    "E = light_scale (the light's irradiance times the camera's gain; pixels divided by the "
+    "light's intensity first)";
 inline constexpr const char* kPixelConvention =
     "pixel (col,row) centre at (col+0.5,row+0.5); circle (cx,cy,radius) in those units";
 inline constexpr const char* kCameraConvention =

@@ -1,6 +1,8 @@
 #pragma once
-// A Cook-Torrance material: the parameters ctfit fits and renders, by name,
-// and their vector in the slots of CookTorranceModel (brdf/cook_torrance_model.h).
+// A material: the parameters ctfit fits and renders, by name, and their
+// vector in the slots of its model (brdf/models.h: Cook-Torrance, whose names
+// the fields below carry, or glTF PBR, whose roughness, ior, light scale and
+// diffuse weight take the same slots, brdf/gltf_pbr.h).
 
 #include <Eigen/Core>
 #include <array>
@@ -9,6 +11,7 @@
 #include <vector>
 
 #include "ctfit/brdf/cook_torrance_model.h"
+#include "ctfit/brdf/models.h"
 
 namespace ctfit {
 
@@ -17,9 +20,13 @@ using MaterialVector = std::array<double, kNumMaterialParameters>;
 // Names used in JSON and on the command line: m, eta, ks_r, kd_r, kd_g, kd_b,
 // ambient_r, ambient_g, ambient_b, ks_g, ks_b. With scalar ks (the default)
 // the three ks slots are one parameter, named "ks" (the ks_r slot).
-const char* MaterialParameterName(int index, bool colored_specular = true);
-// "ks" names the ks_r slot.
-std::optional<int> MaterialParameterFromName(const std::string& name);
+// gltf-pbr's: roughness, ior, light_scale, diffuse_r, ... (gltf_pbr.h).
+const char* MaterialParameterName(int index,
+                                  bool colored_specular = true,
+                                  ModelKind model = ModelKind::kCookTorrance);
+// "ks" (gltf-pbr: "light_scale") names the ks_r slot.
+std::optional<int> MaterialParameterFromName(const std::string& name,
+                                             ModelKind model = ModelKind::kCookTorrance);
 // True for the ks_g and ks_b slots of a scalar-ks material: copies of ks_r,
 // not parameters of their own.
 inline bool IsTiedParameter(int index, bool colored_specular) {
@@ -33,13 +40,18 @@ struct ParameterGroup {
   const char* name;
   std::vector<int> slots;
 };
-std::vector<ParameterGroup> ParameterGroups(bool colored_specular);
+std::vector<ParameterGroup> ParameterGroups(bool colored_specular,
+                                            ModelKind model = ModelKind::kCookTorrance);
 
-// The model's domains (CookTorranceModel::Parameter).
-double MaterialLowerBound(int index);
-double MaterialUpperBound(int index);  // +inf where unbounded
+// The model's domains (its Parameter(slot)).
+double MaterialLowerBound(int index, ModelKind model = ModelKind::kCookTorrance);
+double MaterialUpperBound(int index, ModelKind model = ModelKind::kCookTorrance);  // +inf: none
 
 struct Material {
+  // Which model the slots below belong to. For gltf-pbr: m is the roughness,
+  // eta the ior, ks (scalar) the light scale E, kd the diffuse weight
+  // E baseColor / pi (gltf_pbr.h).
+  ModelKind model = ModelKind::kCookTorrance;
   double m = 0.3;
   double eta = 1.5;
   // Specular weight per channel. With colored_specular false (the default)
@@ -56,7 +68,8 @@ struct Material {
   // channels.
   static Material FromVector(const MaterialVector& p,
                              FresnelAngle angle,
-                             bool colored_specular = false);
+                             bool colored_specular = false,
+                             ModelKind model = ModelKind::kCookTorrance);
   // One number for ks where a single one is wanted (summaries, exports'
   // scalar fits): the Rec. 709 luminance of the per-channel weights, which is
   // ks itself when they are equal.
@@ -79,6 +92,11 @@ struct Material {
 // "0.3", or "(0.9,0.6,0.4)" for colored specular: ks for one-line summaries
 // and provenance strings, to `digits` significant digits.
 std::string FormatKs(const Material& material, int digits = 4);
+
+// The material's two basis terms at one surface point (both models have a
+// diffuse and a specular term, brdf/models.h): [0] what kd weights, [1] what
+// ks (gltf-pbr: the light scale) weights.
+std::array<double, 2> MaterialBasis(const Material& material, const ShadingCosines<double>& c);
 
 // Evaluates the model with doubles at one surface point: RGB linear value.
 Eigen::Vector3d ShadeMaterial(const Material& material,

@@ -1,0 +1,51 @@
+#pragma once
+// The reflectance models ctfit renders and fits (model.h), by name: the one
+// place a model is chosen at run time. Both share the slot layout of
+// MaterialParameter (cook_torrance_model.h), so one parameter vector, start,
+// covariance and JSON serve either; what a slot means is the model's.
+
+#include <optional>
+#include <string>
+#include <utility>
+
+#include "ctfit/brdf/cook_torrance_model.h"
+#include "ctfit/brdf/gltf_pbr.h"
+#include "ctfit/brdf/model.h"
+
+namespace ctfit {
+
+enum class ModelKind {
+  kCookTorrance,  // the lecture's (cook_torrance_model.h), the default
+  kGltfPbr,       // glTF 2.0's dielectric (gltf_pbr.h)
+};
+
+// "cook-torrance", "gltf-pbr".
+const char* ModelKindName(ModelKind kind);
+// Throws std::invalid_argument naming the known models.
+ModelKind ParseModelKind(const std::string& name);
+
+// Calls f with the model's type tag (CookTorranceModel{} or GltfPbrModel{}),
+// for code templated on the model.
+template <typename F>
+decltype(auto) VisitModel(ModelKind kind, F&& f) {
+  switch (kind) {
+    case ModelKind::kGltfPbr:
+      return std::forward<F>(f)(GltfPbrModel{});
+    case ModelKind::kCookTorrance:
+    default:
+      return std::forward<F>(f)(CookTorranceModel{});
+  }
+}
+
+// The model's own Fresnel at cosine c (exact dielectric, or glTF's Schlick).
+template <typename T>
+T ModelFresnel(ModelKind kind, const T& cosine, const T& eta) {
+  return kind == ModelKind::kGltfPbr ? GltfPbrModel::Fresnel(cosine, eta)
+                                     : CookTorranceModel::Fresnel(cosine, eta);
+}
+
+inline ParameterInfo ModelParameter(ModelKind kind, int slot) {
+  return VisitModel(kind, [slot](auto model) { return decltype(model)::Parameter(slot); });
+}
+
+}  // namespace ctfit

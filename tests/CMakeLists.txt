@@ -52,6 +52,7 @@ ctfit_test(export_test export/conversion_test.cc export/export_cli_test.cc)
 add_dependencies(export_test ctfit_cli)
 # Test tools scripts/setup installs outside the build (the glTF validator).
 target_compile_definitions(export_test PRIVATE CTFIT_TOOLS_DIR="${PROJECT_SOURCE_DIR}/.tools")
+add_subdirectory(external/threejs)  # three.js renders of the glTF exports (External.ThreeJs.*)
 
 # The installed package, used by another CMake project. Not in sanitizer
 # builds: their static libraries need -fsanitize at the consumer's link, which

@@ -33,28 +33,32 @@ const tools = process.env.CTFIT_TOOLS_DIR || path.resolve(here, '../../../.tools
 const skip = (why) => { console.error(`render_gltf: SKIP: ${why}`); process.exit(77); };
 const fail = (why) => { console.error(`render_gltf: ${why}`); process.exit(1); };
 
-// ---- arguments
-const args = process.argv.slice(2);
-const opt = { light: '0.3,0.4,1', size: '256', supersample: '4', segments: '1024' };
-const materialKeys = {};
-for (let i = 0; i < args.length; ++i) {
-  const a = args[i];
-  if (a === '-o') opt.output = args[++i];
-  else if (a === '--material') {
-    while (i + 1 < args.length && !args[i + 1].startsWith('-')) {
-      const [k, v] = args[++i].split('=');
-      materialKeys[k] = v.split(',').map(Number);
-    }
-  } else if (a.startsWith('--')) opt[a.slice(2)] = args[++i];
-  else fail(`unexpected argument ${a}`);
-}
-if (!opt.output || (!opt.gltf && !Object.keys(materialKeys).length))
-  fail('usage: render_gltf.mjs (--gltf FILE | --material key=value...) [--light X,Y,Z] ' +
-       '[--size WxH] [--circle CX,CY,R] [--supersample K] -o OUT.exr|.pfm');
+// ---- arguments: one job from the command line, or one per line of --batch
+// FILE (the same options; one browser for all, which is most of the time).
 const nums = (s) => s.split(/[,x]/).map(Number);
-const [W, H = W] = nums(opt.size);
-const [cx, cy, R] = opt.circle ? nums(opt.circle) : [W / 2, H / 2, 0.4 * Math.min(W, H)];
-const light = nums(opt.light), K = Number(opt.supersample), segments = Number(opt.segments);
+function parseJob(args) {
+  const opt = { light: '0.3,0.4,1', size: '256', supersample: '4', segments: '1024' };
+  const materialKeys = {};
+  for (let i = 0; i < args.length; ++i) {
+    const a = args[i];
+    if (a === '-o') opt.output = args[++i];
+    else if (a === '--material') {
+      while (i + 1 < args.length && !args[i + 1].startsWith('-')) {
+        const [k, v] = args[++i].split('=');
+        materialKeys[k] = v.split(',').map(Number);
+      }
+    } else if (a.startsWith('--')) opt[a.slice(2)] = args[++i];
+    else fail(`unexpected argument ${a}`);
+  }
+  if (!opt.output || (!opt.gltf && !Object.keys(materialKeys).length))
+    fail('usage: render_gltf.mjs (--gltf FILE | --material key=value...) [--light X,Y,Z] ' +
+         '[--size WxH] [--circle CX,CY,R] [--supersample K] -o OUT.exr|.pfm; or --batch FILE');
+  const [W, H = W] = nums(opt.size);
+  const [cx, cy, R] = opt.circle ? nums(opt.circle) : [W / 2, H / 2, 0.4 * Math.min(W, H)];
+  return { output: opt.output, W, H, cx, cy, R, light: nums(opt.light), K: Number(opt.supersample),
+           segments: Number(opt.segments),
+           gltf: opt.gltf ? fs.readFileSync(opt.gltf, 'utf8') : JSON.stringify(materialGltf(materialKeys)) };
+}
 
 // A minimal glTF holding just the material, for --material (the glTF 2.0
 // names; extensions only when a key asks for them, as an exporter would).
@@ -74,7 +78,11 @@ function materialGltf(m) {
   return { asset: { version: '2.0' }, extensionsUsed: Object.keys(material.extensions),
            materials: [material] };
 }
-const gltfText = opt.gltf ? fs.readFileSync(opt.gltf, 'utf8') : JSON.stringify(materialGltf(materialKeys));
+const argv = process.argv.slice(2);
+const jobs = argv[0] === '--batch'
+  ? fs.readFileSync(argv[1], 'utf8').split('\n').filter((l) => l.trim() && !l.startsWith('#'))
+      .map((l) => parseJob(l.trim().split(/\s+/)))
+  : [parseJob(argv)];
 
 // ---- prerequisites
 const require = createRequire(path.join(tools, 'package.json'));
@@ -93,14 +101,14 @@ const page = `<!doctype html><script type="importmap">{"imports":{"three":"/thre
 "three/addons/":"/three/examples/jsm/"}}</script><script type="module">
 import * as THREE from 'three';
 import { GLTFLoader } from 'three/addons/loaders/GLTFLoader.js';
+const renderer = new THREE.WebGLRenderer({ antialias: false });  // one context for all jobs
+renderer.toneMapping = THREE.NoToneMapping;
+renderer.outputColorSpace = THREE.LinearSRGBColorSpace;
 window.renderSphere = async (p) => {
+  const t0 = performance.now();
   const gltf = await new Promise((ok, bad) => new GLTFLoader().parse(p.gltf, '/', ok, bad));
   const material = await gltf.parser.getDependency('material', 0);
   const w = p.W * p.K, h = p.H * p.K;           // the supersampled image, in sub-pixels
-  const renderer = new THREE.WebGLRenderer({ antialias: false });
-  renderer.toneMapping = THREE.NoToneMapping;
-  renderer.outputColorSpace = THREE.LinearSRGBColorSpace;
-  renderer.setPixelRatio(1);
   const scene = new THREE.Scene();              // background and environment null: black
   // Poles along z: the silhouette is the equator, 'segments' chords around it.
   const geometry = new THREE.SphereGeometry(p.R, p.segments, p.segments / 2);
@@ -114,11 +122,14 @@ window.renderSphere = async (p) => {
   // Pixel units: x = col in [0, W], y = -row in [-H, 0].
   const camera = new THREE.OrthographicCamera(0, p.W, 0, -p.H, 0.1, 4 * p.R + 10);
   camera.position.set(0, 0, 2 * p.R + 5);
-  let target = new THREE.WebGLRenderTarget(w, h, { type: THREE.FloatType });
+  const target = new THREE.WebGLRenderTarget(w, h, { type: THREE.FloatType });
   renderer.setRenderTarget(target);
   renderer.render(scene, camera);
+  const t1 = performance.now();
   const px = new Float32Array(w * h * 4);
   renderer.readRenderTargetPixels(target, 0, 0, w, h, px);
+  target.dispose(); geometry.dispose(); material.dispose();
+  const t2 = performance.now();
   // Box-downsample K x K; WebGL rows run bottom-up, the image's top-down.
   const out = new Float32Array(p.W * p.H * 3);
   for (let y = 0; y < h; ++y) for (let x = 0; x < w; ++x) {
@@ -128,7 +139,7 @@ window.renderSphere = async (p) => {
   const bytes = new Uint8Array(out.buffer);
   let s = ''; for (let i = 0; i < bytes.length; i += 0x8000)
     s += String.fromCharCode.apply(null, bytes.subarray(i, i + 0x8000));
-  return { data: btoa(s), material: material.type, gl: renderer.getContext().getParameter(
+  return { ms: [t1 - t0, t2 - t1, performance.now() - t2].map(Math.round), data: btoa(s), material: material.type, gl: renderer.getContext().getParameter(
     renderer.getContext().VERSION), float: renderer.extensions.has('EXT_color_buffer_float') };
 };
 window.ready = true;
@@ -154,12 +165,12 @@ try {
   tab.on('console', (m) => { if (m.type() === 'error' || m.type() === 'warning') console.error(`render_gltf: page: ${m.text()}`); });
   await tab.goto(`http://127.0.0.1:${server.address().port}/`);
   await tab.waitForFunction('window.ready === true', { timeout: 30000 });
-  const r = await tab.evaluate((p) => window.renderSphere(p),
-    { gltf: gltfText, W, H, K, cx, cy, R, light, segments });
-  if (!r.float) fail('WebGL has no EXT_color_buffer_float: the float render target is not renderable');
-  const pixels = Buffer.from(r.data, 'base64');
-  writeImage(opt.output, pixels);
-  console.error(`render_gltf: ${r.material} (${r.gl}), ${W}x${H}, ${K}x${K} samples -> ${opt.output}`);
+  for (const job of jobs) {
+    const r = await tab.evaluate((p) => window.renderSphere(p), job);
+    if (!r.float) fail('WebGL has no EXT_color_buffer_float: the float render target is not renderable');
+    writeImage(job, Buffer.from(r.data, 'base64'));
+    console.error(`render_gltf: ${r.material} (${r.gl}), ${job.W}x${job.H}, ${job.K}x${job.K} samples -> ${job.output} (ms: set-up+render, read, downsample ${r.ms})`);
+  }
 } catch (e) {
   fail(e.stack || String(e));
 } finally {
@@ -168,7 +179,7 @@ try {
 }
 
 // .pfm directly (bottom-up rows, little-endian); .exr and others via OIIO.
-function writeImage(file, rgb) {
+function writeImage({ output: file, W, H }, rgb) {
   const pfm = file.endsWith('.pfm') ? file : path.join(fs.mkdtempSync(path.join(os.tmpdir(), 'three-')), 'i.pfm');
   const rows = [];
   for (let y = H - 1; y >= 0; --y) rows.push(rgb.subarray(12 * W * y, 12 * W * (y + 1)));

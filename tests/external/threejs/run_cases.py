@@ -1,0 +1,116 @@
+#!/usr/bin/python3
+"""Renders materials with ctfit and with three.js and compares them (CTest driver).
+
+    run_cases.py CTFIT_BINARY WORK_DIR scene|exports
+
+scene:   ctfit's Lambert-only sphere against three.js given baseColor = pi kd,
+         metallic 0, specularFactor 0 directly (no exporter involved): proves the
+         harness's geometry, light and units. Passes at relative RMS <= 2e-3.
+exports: ctfit render (reference) -> ctfit export --to gltf -> three.js render
+         of the exported material. Passes at relative RMS <= stated mismatch
+         (materials[0].extras.ctfit.mismatch) + 0.02.
+Relative RMS = sqrt(sum |t - c|^2 / sum |c|^2) over RGB of the sphere's interior
+pixels (compare.py). Both renders average 4 x 4 samples per pixel. Exit 0 all
+pass, 1 a case failed, 77 the harness cannot run here (no Chromium/three).
+"""
+import json
+import math
+import os
+import subprocess
+import sys
+import time
+
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+import compare  # noqa: E402
+
+HERE = os.path.dirname(os.path.abspath(__file__))
+SOURCE = os.path.abspath(os.path.join(HERE, "../../.."))
+SIZE, LIGHT = 256, "0.3,0.4,1"
+CIRCLE = (SIZE / 2, SIZE / 2, 0.4 * SIZE)  # ctfit render's default circle
+KD = (0.5, 0.3, 0.2)
+NODE = os.environ.get("CTFIT_NODE") or "node"  # CMake's find_program, when it found one
+
+# (name, ctfit render's material options or a material JSON)
+EXPORT_CASES = [
+    ("diffuse kd .5,.3,.2", ["--m", "0.25", "--eta", "1.5", "--ks", "0", "--kd", "0.5,0.3,0.2"]),
+    ("m .25 eta 1.5 ks .4 kd .5,.3,.2", ["--m", "0.25", "--eta", "1.5", "--ks", "0.4", "--kd", "0.5,0.3,0.2"]),
+    ("m .1 eta 1.5 ks .4 kd .5,.3,.2", ["--m", "0.1", "--eta", "1.5", "--ks", "0.4", "--kd", "0.5,0.3,0.2"]),
+    ("m .4 eta 1.5 ks .3 kd .2", ["--m", "0.4", "--eta", "1.5", "--ks", "0.3", "--kd", "0.2,0.2,0.2"]),
+    ("data/example_material.json", os.path.join(SOURCE, "data/example_material.json")),
+]
+
+
+def run(cmd):
+    try:
+        r = subprocess.run(cmd, capture_output=True, text=True)
+    except FileNotFoundError:
+        print(f"run_cases.py: SKIP: {cmd[0]} not found (Node.js: scripts/setup)")
+        sys.exit(77)
+    if r.returncode != 0:
+        sys.stderr.write(r.stdout + r.stderr)
+        if cmd[0] == NODE and r.returncode == 77:
+            print(r.stderr.strip())
+            sys.exit(77)
+        sys.exit(f"run_cases.py: failed ({r.returncode}): {' '.join(cmd)}")
+    return r
+
+
+def render_reference(ctfit, out, material):
+    if isinstance(material, str):
+        # The glTF carries no ambient term (a capture's, not the material's), and the
+        # three.js scene has no ambient light: render the reference without it.
+        with open(material) as f:
+            m = json.load(f)
+        m["parameters"]["ambient"] = [0.0, 0.0, 0.0]
+        material = out + ".material.json"
+        with open(material, "w") as f:
+            json.dump(m, f)
+        material = ["--material", material]
+    run([ctfit, "render", "-q", "-o", out, "--light", LIGHT, "--size", str(SIZE), *material])
+
+
+def main():
+    if len(sys.argv) != 4 or sys.argv[3] not in ("scene", "exports"):
+        sys.exit(__doc__)
+    ctfit, work, mode = sys.argv[1:]
+    os.makedirs(work, exist_ok=True)
+    start = time.time()
+    cases, jobs = [], []  # (name, reference, three image, stated mismatch, tolerance)
+    if mode == "scene":
+        ref = os.path.join(work, "lambert.exr")
+        render_reference(ctfit, ref, ["--m", "0.25", "--eta", "1.5", "--ks", "0", "--kd", ",".join(map(str, KD))])
+        base = ",".join(repr(math.pi * k) for k in KD)  # three's BRDF_Lambert is color / pi
+        out = os.path.join(work, "lambert.three.exr")
+        jobs.append(f"--material base={base} metallic=0 roughness=0.5 specular=0 -o {out}")
+        cases.append(("diffuse kd .5,.3,.2 (direct)", ref, out, 0.0, 2e-3))
+    else:
+        for i, (name, material) in enumerate(EXPORT_CASES):
+            ref = os.path.join(work, f"case{i}.exr")
+            gltf = os.path.join(work, f"case{i}.gltf")
+            render_reference(ctfit, ref, material)
+            run([ctfit, "export", "-q", ref[:-4] + ".truth.json", "--to", "gltf", "-o", gltf])
+            with open(gltf) as f:
+                stated = json.load(f)["materials"][0]["extras"]["ctfit"]["mismatch"]
+            out = os.path.join(work, f"case{i}.three.exr")
+            jobs.append(f"--gltf {gltf} -o {out}")
+            cases.append((name, ref, out, stated, stated + 0.02))
+    batch = os.path.join(work, "jobs.txt")
+    with open(batch, "w") as f:
+        f.write("".join(f"{j} --light {LIGHT} --size {SIZE}\n" for j in jobs))
+    run([NODE, os.path.join(HERE, "render_gltf.mjs"), "--batch", batch])
+
+    failed = []
+    print(f"{'material':34} {'stated':>9} {'measured':>9} {'limit':>9}  result")
+    for name, ref, out, stated, limit in cases:
+        c = compare.read_rgb(ref)
+        rel = compare.relative_rms(compare.read_rgb(out), c, compare.interior_mask(*c.shape[:2], *CIRCLE))
+        ok = rel <= limit
+        failed += [] if ok else [name]
+        print(f"{name:34} {stated:9.4g} {rel:9.4g} {limit:9.4g}  {'ok' if ok else 'FAIL'}")
+    print(f"wall time {time.time() - start:.1f} s")
+    if failed:
+        sys.exit(f"run_cases.py: relative RMS above the limit: {', '.join(failed)}")
+
+
+if __name__ == "__main__":
+    main()

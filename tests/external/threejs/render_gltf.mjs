@@ -126,16 +126,28 @@ window.renderSphere = async (p) => {
   renderer.setRenderTarget(target);
   renderer.render(scene, camera);
   const t1 = performance.now();
-  const px = new Float32Array(w * h * 4);
-  renderer.readRenderTargetPixels(target, 0, 0, w, h, px);
-  target.dispose(); geometry.dispose(); material.dispose();
+  // Box-downsample K x K on the GPU (reading back only W x H floats is what is
+  // slow under SwiftShader): one texel per pixel, the mean of its K x K samples.
+  const small = new THREE.WebGLRenderTarget(p.W, p.H, { type: THREE.FloatType });
+  const box = new THREE.Mesh(new THREE.PlaneGeometry(2, 2), new THREE.RawShaderMaterial({
+    glslVersion: THREE.GLSL3, uniforms: { samples: { value: target.texture } },
+    vertexShader: 'in vec3 position; void main() { gl_Position = vec4(position, 1.0); }',
+    defines: { K: p.K },  // samples per pixel side
+    fragmentShader: 'precision highp float; uniform highp sampler2D samples; out vec4 color;' +
+      'void main() { vec3 sum = vec3(0.0); ivec2 o = ivec2(gl_FragCoord.xy) * K;' +
+      '  for (int j = 0; j < K; ++j) for (int i = 0; i < K; ++i)' +
+      '    sum += texelFetch(samples, o + ivec2(i, j), 0).rgb;' +
+      '  color = vec4(sum / float(K * K), 1.0); }' }));
+  renderer.setRenderTarget(small);
+  renderer.render(box, new THREE.Camera());
   const t2 = performance.now();
-  // Box-downsample K x K; WebGL rows run bottom-up, the image's top-down.
+  const px = new Float32Array(p.W * p.H * 4);
+  renderer.readRenderTargetPixels(small, 0, 0, p.W, p.H, px);
+  [target, small, geometry, material, box.geometry, box.material].forEach((x) => x.dispose());
+  // WebGL rows run bottom-up, the image's top-down.
   const out = new Float32Array(p.W * p.H * 3);
-  for (let y = 0; y < h; ++y) for (let x = 0; x < w; ++x) {
-    const o = 3 * ((p.H - 1 - Math.floor(y / p.K)) * p.W + Math.floor(x / p.K));
-    for (let c = 0; c < 3; ++c) out[o + c] += px[4 * (y * w + x) + c] / (p.K * p.K);
-  }
+  for (let y = 0; y < p.H; ++y) for (let x = 0; x < p.W; ++x)
+    for (let c = 0; c < 3; ++c) out[3 * ((p.H - 1 - y) * p.W + x) + c] = px[4 * (y * p.W + x) + c];
   const bytes = new Uint8Array(out.buffer);
   let s = ''; for (let i = 0; i < bytes.length; i += 0x8000)
     s += String.fromCharCode.apply(null, bytes.subarray(i, i + 0x8000));
@@ -158,18 +170,28 @@ await new Promise((ok) => server.listen(0, '127.0.0.1', ok));
 let browser;
 try {
   // SwiftShader gives WebGL2 with float render targets headless (no GPU).
+  const t0 = Date.now();
   browser = await puppeteer.launch({ executablePath: browserPath, headless: true,
     args: ['--headless=new', '--use-angle=swiftshader', '--enable-unsafe-swiftshader', '--no-sandbox'] });
+  const t1 = Date.now();
   const tab = await browser.newPage();
   tab.on('pageerror', (e) => console.error(`render_gltf: page: ${e.message}`));
   tab.on('console', (m) => { if (m.type() === 'error' || m.type() === 'warning') console.error(`render_gltf: page: ${m.text()}`); });
+  // A module that fails to load leaves window.ready unset: fail at once, not at the timeout.
+  let loadError = null;
+  tab.on('response', (r) => { if (r.status() >= 400) loadError = `${r.url()}: HTTP ${r.status()}`; });
+  tab.on('pageerror', (e) => { loadError = e.message; });
   await tab.goto(`http://127.0.0.1:${server.address().port}/`);
-  await tab.waitForFunction('window.ready === true', { timeout: 30000 });
+  let poll;
+  await Promise.race([tab.waitForFunction('window.ready === true', { timeout: 30000 }),
+    new Promise((_, bad) => { poll = setInterval(() => loadError && bad(new Error(loadError)), 100); })])
+    .finally(() => clearInterval(poll));
+  if (process.env.CTFIT_THREE_TIMING) console.error(`render_gltf: launch ${t1 - t0} ms, page ${Date.now() - t1} ms`);
   for (const job of jobs) {
     const r = await tab.evaluate((p) => window.renderSphere(p), job);
     if (!r.float) fail('WebGL has no EXT_color_buffer_float: the float render target is not renderable');
     writeImage(job, Buffer.from(r.data, 'base64'));
-    console.error(`render_gltf: ${r.material} (${r.gl}), ${job.W}x${job.H}, ${job.K}x${job.K} samples -> ${job.output} (ms: set-up+render, read, downsample ${r.ms})`);
+    console.error(`render_gltf: ${r.material} (${r.gl}), ${job.W}x${job.H}, ${job.K}x${job.K} samples -> ${job.output} (ms: set-up+render, downsample, read ${r.ms})`);
   }
 } catch (e) {
   fail(e.stack || String(e));

@@ -6,6 +6,9 @@
 scene:   ctfit's Lambert-only sphere against three.js given baseColor = pi kd,
          metallic 0, specularFactor 0 directly (no exporter involved): proves the
          harness's geometry, light and units. Passes at relative RMS <= 2e-3.
+         Then materials given directly (dielectric, metal, tinted specular) against
+         three_model.py's transcription of three's shader (docs/external-renderers.md):
+         passes at relative RMS <= 2e-3; the Appendix B column is for information.
 exports: ctfit render (reference) -> ctfit export --to gltf -> three.js render
          of the exported material. Passes at relative RMS <= stated mismatch
          (materials[0].extras.ctfit.mismatch) + 0.02.
@@ -22,6 +25,7 @@ import time
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 import compare  # noqa: E402
+import three_model  # noqa: E402
 
 HERE = os.path.dirname(os.path.abspath(__file__))
 SOURCE = os.path.abspath(os.path.join(HERE, "../../.."))
@@ -31,6 +35,13 @@ KD = (0.5, 0.3, 0.2)
 NODE = os.environ.get("CTFIT_NODE") or "node"  # CMake's find_program, when it found one
 
 # (name, ctfit render's material options or a material JSON)
+# three_model.py's check: glTF factors given directly (render_gltf.mjs --material).
+FORMULA_CASES = [
+    ("dielectric r .4", "base=0.8,0.5,0.3 metallic=0 roughness=0.4 ior=1.5 specular=1"),
+    ("dielectric r .15 ior 1.8", "base=0.3,0.3,0.3 metallic=0 roughness=0.15 ior=1.8 specular=1"),
+    ("metal r .3", "base=0.9,0.6,0.3 metallic=1 roughness=0.3"),
+    ("tinted specular r .25", "base=0.5,0.5,0.5 metallic=0 roughness=0.25 ior=1.5 specular=0.7 specularColor=2,1,0.5"),
+]
 EXPORT_CASES = [
     ("diffuse kd .5,.3,.2", ["--m", "0.25", "--eta", "1.5", "--ks", "0", "--kd", "0.5,0.3,0.2"]),
     ("m .25 eta 1.5 ks .4 kd .5,.3,.2", ["--m", "0.25", "--eta", "1.5", "--ks", "0.4", "--kd", "0.5,0.3,0.2"]),
@@ -75,14 +86,21 @@ def main():
     ctfit, work, mode = sys.argv[1:]
     os.makedirs(work, exist_ok=True)
     start = time.time()
-    cases, jobs = [], []  # (name, reference, three image, stated mismatch, tolerance)
+    # (name, reference image or None, three image, glTF or None, stated mismatch, limit)
+    cases, jobs = [], []
     if mode == "scene":
         ref = os.path.join(work, "lambert.exr")
         render_reference(ctfit, ref, ["--m", "0.25", "--eta", "1.5", "--ks", "0", "--kd", ",".join(map(str, KD))])
         base = ",".join(repr(math.pi * k) for k in KD)  # three's BRDF_Lambert is color / pi
-        out = os.path.join(work, "lambert.three.exr")
+        out = os.path.join(work, "lambert.three.pfm")
         jobs.append(f"--material base={base} metallic=0 roughness=0.5 specular=0 -o {out}")
-        cases.append(("diffuse kd .5,.3,.2 (direct)", ref, out, 0.0, 2e-3))
+        cases.append(("diffuse kd .5,.3,.2 (direct)", ref, out, None, 0.0, 2e-3))
+        for i, (name, factors) in enumerate(FORMULA_CASES):
+            gltf, out = os.path.join(work, f"formula{i}.gltf"), os.path.join(work, f"formula{i}.three.pfm")
+            with open(gltf, "w") as f:  # for three_model.py; the harness builds the same one
+                json.dump(three_model.factors_gltf(factors), f)
+            jobs.append(f"--material {factors} -o {out}")
+            cases.append((name, None, out, gltf, 0.0, 2e-3))
     else:
         for i, (name, material) in enumerate(EXPORT_CASES):
             ref = os.path.join(work, f"case{i}.exr")
@@ -91,22 +109,31 @@ def main():
             run([ctfit, "export", "-q", ref[:-4] + ".truth.json", "--to", "gltf", "-o", gltf])
             with open(gltf) as f:
                 stated = json.load(f)["materials"][0]["extras"]["ctfit"]["mismatch"]
-            out = os.path.join(work, f"case{i}.three.exr")
+            out = os.path.join(work, f"case{i}.three.pfm")
             jobs.append(f"--gltf {gltf} -o {out}")
-            cases.append((name, ref, out, stated, stated + 0.02))
+            cases.append((name, ref, out, gltf, stated, stated + 0.02))
     batch = os.path.join(work, "jobs.txt")
     with open(batch, "w") as f:
-        f.write("".join(f"{j} --light {LIGHT} --size {SIZE}\n" for j in jobs))
+        # 512 segments: 0.3 s a job less than the default 1024 under SwiftShader, and
+        # within 3e-4 (relative RMS) of it; .pfm: no OpenImageIO process per image.
+        f.write("".join(f"{j} --light {LIGHT} --size {SIZE} --segments 512\n" for j in jobs))
     run([NODE, os.path.join(HERE, "render_gltf.mjs"), "--batch", batch])
 
+    # Columns: measured = three.js against ctfit's render (or, without one, against
+    # three_model.py's transcription of three); three.py and App.B = the
+    # transcription and glTF Appendix B against the three.js image.
     failed = []
-    print(f"{'material':34} {'stated':>9} {'measured':>9} {'limit':>9}  result")
-    for name, ref, out, stated, limit in cases:
-        c = compare.read_rgb(ref)
-        rel = compare.relative_rms(compare.read_rgb(out), c, compare.interior_mask(*c.shape[:2], *CIRCLE))
+    mask = compare.interior_mask(SIZE, SIZE, *CIRCLE)
+    print(f"{'material':32} {'stated':>7} {'measured':>9} {'limit':>7} {'three.py':>9} {'App.B':>8}  result")
+    for name, ref, out, gltf, stated, limit in cases:
+        image = compare.read_rgb(out)
+        models = three_model.evaluate(gltf, LIGHT, SIZE, CIRCLE, 4) if gltf else None
+        rel_py = compare.relative_rms(models["three"], image, mask) if models else float("nan")
+        rel_b = compare.relative_rms(models["appendixB"], image, mask) if models else float("nan")
+        rel = compare.relative_rms(image, compare.read_rgb(ref), mask) if ref else rel_py
         ok = rel <= limit
         failed += [] if ok else [name]
-        print(f"{name:34} {stated:9.4g} {rel:9.4g} {limit:9.4g}  {'ok' if ok else 'FAIL'}")
+        print(f"{name:32} {stated:7.4g} {rel:9.4g} {limit:7.4g} {rel_py:9.3g} {rel_b:8.3g}  {'ok' if ok else 'FAIL'}")
     print(f"wall time {time.time() - start:.1f} s")
     if failed:
         sys.exit(f"run_cases.py: relative RMS above the limit: {', '.join(failed)}")

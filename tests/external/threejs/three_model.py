@@ -28,6 +28,23 @@ HERE = os.path.dirname(os.path.abspath(__file__))
 TOOLS = os.environ.get("CTFIT_TOOLS_DIR", os.path.join(HERE, "../../../.tools"))
 
 
+def factors_gltf(text):
+    """render_gltf.mjs's minimal glTF for --material's key=value list (the same rules)."""
+    m = {k: [float(x) for x in v.split(",")] for k, v in (kv.split("=") for kv in text.split())}
+    one = lambda k, d: m[k][0] if k in m else d
+    material = {"pbrMetallicRoughness": {"baseColorFactor": m.get("base", [1, 1, 1]) + [1],
+                                         "metallicFactor": one("metallic", 1),
+                                         "roughnessFactor": one("roughness", 1)},
+                "extensions": {}}
+    if "ior" in m:
+        material["extensions"]["KHR_materials_ior"] = {"ior": m["ior"][0]}
+    if "specular" in m or "specularColor" in m:
+        material["extensions"]["KHR_materials_specular"] = {
+            "specularFactor": one("specular", 1), "specularColorFactor": m.get("specularColor", [1, 1, 1])}
+    return {"asset": {"version": "2.0"}, "extensionsUsed": list(material["extensions"]),
+            "materials": [material]}
+
+
 def gltf_material(path):
     """The glTF material's factors as GLTFLoader passes them to three (defaults included)."""
     with open(path) as f:
@@ -142,6 +159,18 @@ def appendix_b(m, n, light, visibility):
     dielectric = (1 - s * fr.max(-1, keepdims=True)) * m["base"] / np.pi + s * fr * brdf
     metal = (m["base"] + (1 - m["base"]) * x5) * brdf
     return nl[..., None] * (dielectric * (1 - m["metallic"]) + metal * m["metallic"])
+
+
+def evaluate(gltf, light, size, circle, k):
+    """The three models' images (size x size, K x K sub-pixel centres box-averaged)."""
+    if isinstance(light, str):
+        light = [float(x) for x in light.split(",")]
+    m, (cx, cy, r) = gltf_material(gltf), circle
+    n = normals(size * k, size * k, cx * k, cy * k, r * k)
+    box = lambda x: x.reshape(size, k, size, k, 3).mean(axis=(1, 3))
+    return {"three": box(three_shading(m, n, light, dfg_lut())),
+            "appendixB": box(appendix_b(m, n, light, v_height_correlated)),
+            "separable": box(appendix_b(m, n, light, v_separable))}
 
 
 def main():

@@ -92,8 +92,8 @@ catch { skip(`puppeteer-core not installed under ${tools} (scripts/setup)`); }
 const threeDir = path.join(tools, 'node_modules/three');
 if (!fs.existsSync(path.join(threeDir, 'build/three.module.js')))
   skip(`three not installed under ${tools} (scripts/setup)`);
-const browserPath = process.env.CHROMIUM || ['/usr/bin/chromium', '/usr/bin/chromium-browser',
-  '/usr/bin/google-chrome'].find((p) => fs.existsSync(p));
+const browserPath = [process.env.CHROMIUM, '/usr/bin/chromium', '/usr/bin/chromium-browser',
+  '/usr/bin/google-chrome'].find((p) => p && fs.existsSync(p));
 if (!browserPath) skip('no chromium (apt-get install chromium)');
 
 // ---- the page: served with three from node_modules (module imports need http)

@@ -58,10 +58,10 @@ def run(cmd):
         print(f"run_cases.py: SKIP: {cmd[0]} not found (Node.js: scripts/setup)")
         sys.exit(77)
     if r.returncode != 0:
-        sys.stderr.write(r.stdout + r.stderr)
-        if cmd[0] == NODE and r.returncode == 77:
+        if cmd[0] == NODE and r.returncode == 77:  # the harness says why it skips
             print(r.stderr.strip())
             sys.exit(77)
+        sys.stderr.write(r.stdout + r.stderr)
         sys.exit(f"run_cases.py: failed ({r.returncode}): {' '.join(cmd)}")
     return r
 

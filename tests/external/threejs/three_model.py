@@ -17,6 +17,7 @@ The scene: orthographic view v = (0,0,1), one directional light of irradiance 1.
 """
 import argparse
 import json
+import math
 import os
 import re
 
@@ -161,16 +162,24 @@ def appendix_b(m, n, light, visibility):
     return nl[..., None] * (dielectric * (1 - m["metallic"]) + metal * m["metallic"])
 
 
-def evaluate(gltf, light, size, circle, k):
-    """The three models' images (size x size, K x K sub-pixel centres box-averaged)."""
+def evaluate(gltf, light, size, circle, k, models=("three", "appendixB")):
+    """The models' images (size x size; K x K sub-pixel centres box-averaged), computed
+    on the circle's bounding box only (outside it the sphere is absent: 0)."""
     if isinstance(light, str):
         light = [float(x) for x in light.split(",")]
     m, (cx, cy, r) = gltf_material(gltf), circle
-    n = normals(size * k, size * k, cx * k, cy * k, r * k)
-    box = lambda x: x.reshape(size, k, size, k, 3).mean(axis=(1, 3))
-    return {"three": box(three_shading(m, n, light, dfg_lut())),
-            "appendixB": box(appendix_b(m, n, light, v_height_correlated)),
-            "separable": box(appendix_b(m, n, light, v_separable))}
+    r0, r1 = max(int(cy - r), 0), min(int(math.ceil(cy + r)), size)
+    c0, c1 = max(int(cx - r), 0), min(int(math.ceil(cx + r)), size)
+    n = normals((r1 - r0) * k, (c1 - c0) * k, (cx - c0) * k, (cy - r0) * k, r * k)
+    shade = {"three": lambda: three_shading(m, n, light, dfg_lut()),
+             "appendixB": lambda: appendix_b(m, n, light, v_height_correlated),
+             "separable": lambda: appendix_b(m, n, light, v_separable)}
+    out = {}
+    for name in models:
+        image = np.zeros((size, size, 3))
+        image[r0:r1, c0:c1] = shade[name]().reshape(r1 - r0, k, c1 - c0, k, 3).mean(axis=(1, 3))
+        out[name] = image
+    return out
 
 
 def main():
@@ -185,15 +194,12 @@ def main():
     h, w = img.shape[:2]
     cx, cy, r = (map(float, a.circle.split(",")) if a.circle else (w / 2, h / 2, 0.4 * min(w, h)))
     light = [float(x) for x in a.light.split(",")]
-    m = gltf_material(a.gltf)
-    k = a.supersample
-    n = normals(h * k, w * k, cx * k, cy * k, r * k)
-    box = lambda x: x.reshape(h, k, w, k, 3).mean(axis=(1, 3))
+    if h != w:
+        raise SystemExit("three_model.py: square images only")
+    models = evaluate(a.gltf, light, w, (cx, cy, r), a.supersample, ("three", "appendixB", "separable"))
     mask = compare.interior_mask(h, w, cx, cy, r)
     bright = mask & (img.max(-1) > 0.1 * img[mask].max())
-    for name, model in [("three", box(three_shading(m, n, light, dfg_lut()))),
-                        ("appendixB", box(appendix_b(m, n, light, v_height_correlated))),
-                        ("separable", box(appendix_b(m, n, light, v_separable)))]:
+    for name, model in models.items():
         rel = np.abs(model - img)[bright] / np.maximum(np.abs(img[bright]), 1e-12)
         print(f"{name:10} relRMS {compare.relative_rms(model, img, mask):.3g}  maxrel {rel.max():.3g}")
 

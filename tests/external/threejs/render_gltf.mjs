@@ -125,7 +125,6 @@ window.renderSphere = async (p) => {
   const target = new THREE.WebGLRenderTarget(w, h, { type: THREE.FloatType });
   renderer.setRenderTarget(target);
   renderer.render(scene, camera);
-  const t1 = performance.now();
   // Box-downsample K x K on the GPU (reading back only W x H floats is what is
   // slow under SwiftShader): one texel per pixel, the mean of its K x K samples.
   const small = new THREE.WebGLRenderTarget(p.W, p.H, { type: THREE.FloatType });
@@ -140,7 +139,6 @@ window.renderSphere = async (p) => {
       '  color = vec4(sum / float(K * K), 1.0); }' }));
   renderer.setRenderTarget(small);
   renderer.render(box, new THREE.Camera());
-  const t2 = performance.now();
   const px = new Float32Array(p.W * p.H * 4);
   renderer.readRenderTargetPixels(small, 0, 0, p.W, p.H, px);
   [target, small, geometry, material, box.geometry, box.material].forEach((x) => x.dispose());
@@ -151,8 +149,9 @@ window.renderSphere = async (p) => {
   const bytes = new Uint8Array(out.buffer);
   let s = ''; for (let i = 0; i < bytes.length; i += 0x8000)
     s += String.fromCharCode.apply(null, bytes.subarray(i, i + 0x8000));
-  return { ms: [t1 - t0, t2 - t1, performance.now() - t2].map(Math.round), data: btoa(s), material: material.type, gl: renderer.getContext().getParameter(
-    renderer.getContext().VERSION), float: renderer.extensions.has('EXT_color_buffer_float') };
+  const gl = renderer.getContext();
+  return { ms: Math.round(performance.now() - t0), data: btoa(s), material: material.type,
+           gl: gl.getParameter(gl.VERSION), float: renderer.extensions.has('EXT_color_buffer_float') };
 };
 window.ready = true;
 </script>`;
@@ -175,12 +174,13 @@ try {
     args: ['--headless=new', '--use-angle=swiftshader', '--enable-unsafe-swiftshader', '--no-sandbox'] });
   const t1 = Date.now();
   const tab = await browser.newPage();
-  tab.on('pageerror', (e) => console.error(`render_gltf: page: ${e.message}`));
-  tab.on('console', (m) => { if (m.type() === 'error' || m.type() === 'warning') console.error(`render_gltf: page: ${m.text()}`); });
+  tab.on('console', (m) => {
+    if (m.type() === 'error' || m.type() === 'warning') console.error(`render_gltf: page: ${m.text()}`);
+  });
   // A module that fails to load leaves window.ready unset: fail at once, not at the timeout.
   let loadError = null;
   tab.on('response', (r) => { if (r.status() >= 400) loadError = `${r.url()}: HTTP ${r.status()}`; });
-  tab.on('pageerror', (e) => { loadError = e.message; });
+  tab.on('pageerror', (e) => { loadError = e.message; console.error(`render_gltf: page: ${e.message}`); });
   await tab.goto(`http://127.0.0.1:${server.address().port}/`);
   let poll;
   await Promise.race([tab.waitForFunction('window.ready === true', { timeout: 30000 }),
@@ -191,7 +191,7 @@ try {
     const r = await tab.evaluate((p) => window.renderSphere(p), job);
     if (!r.float) fail('WebGL has no EXT_color_buffer_float: the float render target is not renderable');
     writeImage(job, Buffer.from(r.data, 'base64'));
-    console.error(`render_gltf: ${r.material} (${r.gl}), ${job.W}x${job.H}, ${job.K}x${job.K} samples -> ${job.output} (ms: set-up+render, downsample, read ${r.ms})`);
+    console.error(`render_gltf: ${r.material} (${r.gl}), ${job.W}x${job.H}, ${job.K}x${job.K} samples, ${r.ms} ms -> ${job.output}`);
   }
 } catch (e) {
   fail(e.stack || String(e));

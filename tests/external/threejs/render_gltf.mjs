@@ -23,6 +23,7 @@
 import fs from 'node:fs';
 import http from 'node:http';
 import path from 'node:path';
+import readline from 'node:readline';
 import os from 'node:os';
 import { execFileSync } from 'node:child_process';
 import { createRequire } from 'node:module';
@@ -34,7 +35,7 @@ const skip = (why) => { console.error(`render_gltf: SKIP: ${why}`); process.exit
 const fail = (why) => { console.error(`render_gltf: ${why}`); process.exit(1); };
 
 // ---- arguments: one job from the command line, or one per line of --batch
-// FILE (the same options; one browser for all, which is most of the time).
+// FILE (the same options; one browser for all: its start is most of the time).
 const nums = (s) => s.split(/[,x]/).map(Number);
 function parseJob(args) {
   const opt = { light: '0.3,0.4,1', size: '256', supersample: '4', segments: '1024' };
@@ -78,11 +79,16 @@ function materialGltf(m) {
   return { asset: { version: '2.0' }, extensionsUsed: Object.keys(material.extensions),
            materials: [material] };
 }
+// Jobs: the command line's, or --batch FILE's lines ('-': standard input, read
+// as lines arrive, so a caller can start the browser while it prepares inputs).
 const argv = process.argv.slice(2);
-const jobs = argv[0] === '--batch'
-  ? fs.readFileSync(argv[1], 'utf8').split('\n').filter((l) => l.trim() && !l.startsWith('#'))
-      .map((l) => parseJob(l.trim().split(/\s+/)))
-  : [parseJob(argv)];
+async function* allJobs() {
+  if (argv[0] !== '--batch') { yield parseJob(argv); return; }
+  const input = argv[1] === '-' ? process.stdin : fs.createReadStream(argv[1]);
+  for await (const line of readline.createInterface({ input, crlfDelay: Infinity }))
+    if (line.trim() && !line.startsWith('#')) yield parseJob(line.trim().split(/\s+/));
+}
+if (argv[0] !== '--batch') parseJob(argv);  // usage errors before the browser starts
 
 // ---- prerequisites
 const require = createRequire(path.join(tools, 'package.json'));
@@ -175,7 +181,7 @@ try {
   const t1 = Date.now();
   const tab = await browser.newPage();
   tab.on('console', (m) => {
-    if (m.type() === 'error' || m.type() === 'warning') console.error(`render_gltf: page: ${m.text()}`);
+    if (['error', 'warn', 'warning'].includes(m.type())) console.error(`render_gltf: page: ${m.text()}`);
   });
   // A module that fails to load leaves window.ready unset: fail at once, not at the timeout.
   let loadError = null;
@@ -183,11 +189,11 @@ try {
   tab.on('pageerror', (e) => { loadError = e.message; console.error(`render_gltf: page: ${e.message}`); });
   await tab.goto(`http://127.0.0.1:${server.address().port}/`);
   let poll;
-  await Promise.race([tab.waitForFunction('window.ready === true', { timeout: 30000 }),
+  await Promise.race([tab.waitForFunction('window.ready === true', { timeout: 30000, polling: 50 }),
     new Promise((_, bad) => { poll = setInterval(() => loadError && bad(new Error(loadError)), 100); })])
     .finally(() => clearInterval(poll));
   if (process.env.CTFIT_THREE_TIMING) console.error(`render_gltf: launch ${t1 - t0} ms, page ${Date.now() - t1} ms`);
-  for (const job of jobs) {
+  for await (const job of allJobs()) {
     const r = await tab.evaluate((p) => window.renderSphere(p), job);
     if (!r.float) fail('WebGL has no EXT_color_buffer_float: the float render target is not renderable');
     writeImage(job, Buffer.from(r.data, 'base64'));

@@ -19,6 +19,7 @@ pass, 1 a case failed, 77 the harness cannot run here (no Chromium/three).
 import json
 import math
 import os
+import shutil
 import subprocess
 import sys
 import time
@@ -52,15 +53,8 @@ EXPORT_CASES = [
 
 
 def run(cmd):
-    try:
-        r = subprocess.run(cmd, capture_output=True, text=True)
-    except FileNotFoundError:
-        print(f"run_cases.py: SKIP: {cmd[0]} not found (Node.js: scripts/setup)")
-        sys.exit(77)
+    r = subprocess.run(cmd, capture_output=True, text=True)
     if r.returncode != 0:
-        if cmd[0] == NODE and r.returncode == 77:  # the harness says why it skips
-            print(r.stderr.strip())
-            sys.exit(77)
         sys.stderr.write(r.stdout + r.stderr)
         sys.exit(f"run_cases.py: failed ({r.returncode}): {' '.join(cmd)}")
     return r
@@ -85,22 +79,43 @@ def main():
         sys.exit(__doc__)
     ctfit, work, mode = sys.argv[1:]
     os.makedirs(work, exist_ok=True)
+    if not shutil.which(NODE):
+        print(f"run_cases.py: SKIP: {NODE} not found (Node.js: scripts/setup)")
+        sys.exit(77)
     start = time.time()
-    # (name, reference image or None, three image, glTF or None, stated mismatch, limit)
-    cases, jobs = [], []
+    # The harness starts its browser at once and renders each job line as it comes
+    # (--batch -) while ctfit renders and exports the next case.
+    # 512 segments: 0.3-1 s a job less than the default 1024 under SwiftShader, and
+    # within 3e-4 (relative RMS) of it; .pfm: no OpenImageIO process per image.
+    harness = subprocess.Popen([NODE, os.path.join(HERE, "render_gltf.mjs"), "--batch", "-"],
+                               stdin=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+
+    def job(line):
+        try:
+            harness.stdin.write(f"{line} --light {LIGHT} --size {SIZE} --segments 512\n")
+            harness.stdin.flush()
+        except BrokenPipeError:  # it exited (a skip or an error): its code says which
+            pass
+
+    # three_model.py's images of a glTF, computed while the harness renders.
+    def models(gltf):
+        return three_model.evaluate(gltf, LIGHT, SIZE, CIRCLE, 4)
+
+    # (name, reference image or None, three image, models or None, stated mismatch, limit)
+    cases = []
     if mode == "scene":
         ref = os.path.join(work, "lambert.exr")
         render_reference(ctfit, ref, ["--m", "0.25", "--eta", "1.5", "--ks", "0", "--kd", ",".join(map(str, KD))])
         base = ",".join(repr(math.pi * k) for k in KD)  # three's BRDF_Lambert is color / pi
         out = os.path.join(work, "lambert.three.pfm")
-        jobs.append(f"--material base={base} metallic=0 roughness=0.5 specular=0 -o {out}")
+        job(f"--material base={base} metallic=0 roughness=0.5 specular=0 -o {out}")
         cases.append(("diffuse kd .5,.3,.2 (direct)", ref, out, None, 0.0, 2e-3))
         for i, (name, factors) in enumerate(FORMULA_CASES):
             gltf, out = os.path.join(work, f"formula{i}.gltf"), os.path.join(work, f"formula{i}.three.pfm")
             with open(gltf, "w") as f:  # for three_model.py; the harness builds the same one
                 json.dump(three_model.factors_gltf(factors), f)
-            jobs.append(f"--material {factors} -o {out}")
-            cases.append((name, None, out, gltf, 0.0, 2e-3))
+            job(f"--material {factors} -o {out}")
+            cases.append((name, None, out, models(gltf), 0.0, 2e-3))
     else:
         for i, (name, material) in enumerate(EXPORT_CASES):
             ref = os.path.join(work, f"case{i}.exr")
@@ -110,14 +125,18 @@ def main():
             with open(gltf) as f:
                 stated = json.load(f)["materials"][0]["extras"]["ctfit"]["mismatch"]
             out = os.path.join(work, f"case{i}.three.pfm")
-            jobs.append(f"--gltf {gltf} -o {out}")
-            cases.append((name, ref, out, gltf, stated, stated + 0.02))
-    batch = os.path.join(work, "jobs.txt")
-    with open(batch, "w") as f:
-        # 512 segments: 0.3 s a job less than the default 1024 under SwiftShader, and
-        # within 3e-4 (relative RMS) of it; .pfm: no OpenImageIO process per image.
-        f.write("".join(f"{j} --light {LIGHT} --size {SIZE} --segments 512\n" for j in jobs))
-    run([NODE, os.path.join(HERE, "render_gltf.mjs"), "--batch", batch])
+            job(f"--gltf {gltf} -o {out}")
+            cases.append((name, ref, out, models(gltf), stated, stated + 0.02))
+    try:
+        harness.stdin.close()
+    except BrokenPipeError:
+        pass
+    log = harness.stderr.read()
+    if harness.wait() != 0:
+        if harness.returncode == 77:  # the harness says why it skips
+            print(log.strip())
+            sys.exit(77)
+        sys.exit(f"{log}run_cases.py: the harness failed ({harness.returncode})")
 
     # Columns: measured = three.js against ctfit's render (or, without one, against
     # three_model.py's transcription of three); three.py and App.B = the
@@ -125,9 +144,8 @@ def main():
     failed = []
     mask = compare.interior_mask(SIZE, SIZE, *CIRCLE)
     print(f"{'material':32} {'stated':>7} {'measured':>9} {'limit':>7} {'three.py':>9} {'App.B':>8}  result")
-    for name, ref, out, gltf, stated, limit in cases:
+    for name, ref, out, models, stated, limit in cases:
         image = compare.read_rgb(out)
-        models = three_model.evaluate(gltf, LIGHT, SIZE, CIRCLE, 4) if gltf else None
         rel_py = compare.relative_rms(models["three"], image, mask) if models else float("nan")
         rel_b = compare.relative_rms(models["appendixB"], image, mask) if models else float("nan")
         rel = compare.relative_rms(image, compare.read_rgb(ref), mask) if ref else rel_py

@@ -33,7 +33,8 @@ SOURCE = os.path.abspath(os.path.join(HERE, "../../.."))
 SIZE, LIGHT = 256, "0.3,0.4,1"
 CIRCLE = (SIZE / 2, SIZE / 2, 0.4 * SIZE)  # ctfit render's default circle
 KD = (0.5, 0.3, 0.2)
-NODE = os.environ.get("CTFIT_NODE") or "node"  # CMake's find_program, when it found one
+NODE = os.environ.get("CTFIT_NODE", "")  # CMake's find_program: a path or "...-NOTFOUND"
+NODE = "node" if not NODE or NODE.endswith("NOTFOUND") else NODE
 
 # (name, ctfit render's material options or a material JSON)
 # three_model.py's check: glTF factors given directly (render_gltf.mjs --material).

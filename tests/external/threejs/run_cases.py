@@ -36,7 +36,6 @@ KD = (0.5, 0.3, 0.2)
 NODE = os.environ.get("CTFIT_NODE", "")  # CMake's find_program: a path or "...-NOTFOUND"
 NODE = "node" if not NODE or NODE.endswith("NOTFOUND") else NODE
 
-# (name, ctfit render's material options or a material JSON)
 # three_model.py's check: glTF factors given directly (render_gltf.mjs --material).
 FORMULA_CASES = [
     ("dielectric r .4", "base=0.8,0.5,0.3 metallic=0 roughness=0.4 ior=1.5 specular=1"),
@@ -44,6 +43,7 @@ FORMULA_CASES = [
     ("metal r .3", "base=0.9,0.6,0.3 metallic=1 roughness=0.3"),
     ("tinted specular r .25", "base=0.5,0.5,0.5 metallic=0 roughness=0.25 ior=1.5 specular=0.7 specularColor=2,1,0.5"),
 ]
+# (name, ctfit render's material options or a material JSON)
 EXPORT_CASES = [
     ("diffuse kd .5,.3,.2", ["--m", "0.25", "--eta", "1.5", "--ks", "0", "--kd", "0.5,0.3,0.2"]),
     ("m .25 eta 1.5 ks .4 kd .5,.3,.2", ["--m", "0.25", "--eta", "1.5", "--ks", "0.4", "--kd", "0.5,0.3,0.2"]),
@@ -145,14 +145,15 @@ def main():
     failed = []
     mask = compare.interior_mask(SIZE, SIZE, *CIRCLE)
     print(f"{'material':32} {'stated':>7} {'measured':>9} {'limit':>7} {'three.py':>9} {'App.B':>8}  result")
-    for name, ref, out, models, stated, limit in cases:
+    for name, ref, out, model_images, stated, limit in cases:
         image = compare.read_rgb(out)
-        rel_py = compare.relative_rms(models["three"], image, mask) if models else float("nan")
-        rel_b = compare.relative_rms(models["appendixB"], image, mask) if models else float("nan")
+        rel_py = compare.relative_rms(model_images["three"], image, mask) if model_images else float("nan")
+        rel_b = compare.relative_rms(model_images["appendixB"], image, mask) if model_images else float("nan")
         rel = compare.relative_rms(image, compare.read_rgb(ref), mask) if ref else rel_py
         ok = rel <= limit
         failed += [] if ok else [name]
         print(f"{name:32} {stated:7.4g} {rel:9.4g} {limit:7.4g} {rel_py:9.3g} {rel_b:8.3g}  {'ok' if ok else 'FAIL'}")
+    print(log.strip())  # the harness's line per image (material type, time)
     print(f"wall time {time.time() - start:.1f} s")
     if failed:
         sys.exit(f"run_cases.py: relative RMS above the limit: {', '.join(failed)}")

@@ -1,17 +1,17 @@
 # ctfit's renders against the real three.js (headless Chromium, SwiftShader
 # WebGL2): docs/external-renderers.md. scripts/setup installs chromium and, under
 # .tools/, three and puppeteer-core; without them the tests skip (77).
-# LambertScene checks the harness itself (no exporter); CookTorranceExports
-# checks `ctfit export --to gltf` against its stated mismatch.
 find_program(CTFIT_NODE node)
-foreach(test_mode LambertScene:scene CookTorranceExports:exports)
-  string(REPLACE ":" ";" parts ${test_mode})
-  list(GET parts 0 name)
-  list(GET parts 1 mode)
+function(ctfit_threejs_test name mode)
   add_test(NAME External.ThreeJs.${name}
            COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/run_cases.py
                    $<TARGET_FILE:ctfit_cli> ${CMAKE_CURRENT_BINARY_DIR}/${mode} ${mode})
   set_tests_properties(External.ThreeJs.${name} PROPERTIES
     SKIP_RETURN_CODE 77 TIMEOUT 300 LABELS external
     ENVIRONMENT "CTFIT_TOOLS_DIR=${PROJECT_SOURCE_DIR}/.tools;CTFIT_NODE=${CTFIT_NODE}")
-endforeach()
+endfunction()
+# The harness itself (no exporter): ctfit's Lambert sphere, and three's shader
+# against its transcription (three_model.py).
+ctfit_threejs_test(LambertScene scene)
+# `ctfit export --to gltf` against its stated mismatch.
+ctfit_threejs_test(CookTorranceExports exports)

@@ -83,6 +83,9 @@ def main():
     if not shutil.which(NODE):
         print(f"run_cases.py: SKIP: {NODE} not found (Node.js: scripts/setup)")
         sys.exit(77)
+    if not os.path.exists(three_model.DFG_LUT_JS):
+        print(f"run_cases.py: SKIP: three not installed ({three_model.DFG_LUT_JS}: scripts/setup)")
+        sys.exit(77)
     start = time.time()
     # The harness starts its browser at once and renders each job line as it comes
     # (--batch -) while ctfit renders and exports the next case.
@@ -112,6 +115,8 @@ def main():
         job(f"--material base={base} metallic=0 roughness=0.5 specular=0 -o {out}")
         cases.append(("diffuse kd .5,.3,.2 (direct)", ref, out, None, 0.0, 2e-3))
         for i, (name, factors) in enumerate(FORMULA_CASES):
+            if harness.poll() is not None:  # it skipped or failed: say so below
+                break
             gltf, out = os.path.join(work, f"formula{i}.gltf"), os.path.join(work, f"formula{i}.three.pfm")
             with open(gltf, "w") as f:  # for three_model.py; the harness builds the same one
                 json.dump(three_model.factors_gltf(factors), f)
@@ -119,6 +124,8 @@ def main():
             cases.append((name, None, out, models(gltf), 0.0, 2e-3))
     else:
         for i, (name, material) in enumerate(EXPORT_CASES):
+            if harness.poll() is not None:  # it skipped or failed: say so below
+                break
             ref = os.path.join(work, f"case{i}.exr")
             gltf = os.path.join(work, f"case{i}.gltf")
             render_reference(ctfit, ref, material)

@@ -60,9 +60,12 @@ def gltf_material(path):
                 physical=bool(ext))  # any extension: GLTFLoader makes a MeshPhysicalMaterial
 
 
+DFG_LUT_JS = os.path.join(TOOLS, "node_modules/three/src/renderers/shaders/DFGLUTData.js")
+
+
 def dfg_lut():
     """three's 16x16 RG half-float DFG table (src/renderers/shaders/DFGLUTData.js)."""
-    with open(os.path.join(TOOLS, "node_modules/three/src/renderers/shaders/DFGLUTData.js")) as f:
+    with open(DFG_LUT_JS) as f:
         text = f.read()
     body = text[text.index("new Uint16Array( [") : text.index("] );")]
     words = np.array([int(h, 16) for h in re.findall(r"0x([0-9a-fA-F]{4})", body)], np.uint16)

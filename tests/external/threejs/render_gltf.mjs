@@ -49,10 +49,10 @@ function parseJob(args) {
         materialKeys[k] = v.split(',').map(Number);
       }
     } else if (a.startsWith('--')) opt[a.slice(2)] = args[++i];
-    else fail(`unexpected argument ${a}`);
+    else throw new Error(`unexpected argument ${a}`);
   }
   if (!opt.output || (!opt.gltf && !Object.keys(materialKeys).length))
-    fail('usage: render_gltf.mjs (--gltf FILE | --material key=value...) [--light X,Y,Z] ' +
+    throw new Error('usage: render_gltf.mjs (--gltf FILE | --material key=value...) [--light X,Y,Z] ' +
          '[--size WxH] [--circle CX,CY,R] [--supersample K] -o OUT.exr|.pfm; or --batch FILE');
   const [W, H = W] = nums(opt.size);
   const [cx, cy, R] = opt.circle ? nums(opt.circle) : [W / 2, H / 2, 0.4 * Math.min(W, H)];
@@ -88,7 +88,9 @@ async function* allJobs() {
   for await (const line of readline.createInterface({ input, crlfDelay: Infinity }))
     if (line.trim() && !line.startsWith('#')) yield parseJob(line.trim().split(/\s+/));
 }
-if (argv[0] !== '--batch') parseJob(argv);  // usage errors before the browser starts
+if (argv[0] !== '--batch') {  // usage errors before the browser starts
+  try { parseJob(argv); } catch (e) { fail(e.message); }
+}
 
 // ---- prerequisites
 const require = createRequire(path.join(tools, 'package.json'));
@@ -195,13 +197,14 @@ try {
   if (process.env.CTFIT_THREE_TIMING) console.error(`render_gltf: launch ${t1 - t0} ms, page ${Date.now() - t1} ms`);
   for await (const job of allJobs()) {
     const r = await tab.evaluate((p) => window.renderSphere(p), job);
-    if (!r.float) fail('WebGL has no EXT_color_buffer_float: the float render target is not renderable');
+    if (!r.float) throw new Error('WebGL has no EXT_color_buffer_float: no float render target');
     writeImage(job, Buffer.from(r.data, 'base64'));
     console.error(`render_gltf: ${r.material} (${r.gl}), ${job.W}x${job.H}, ${job.K}x${job.K} samples, ${r.ms} ms -> ${job.output}`);
   }
 } catch (e) {
-  fail(e.stack || String(e));
-} finally {
+  console.error(`render_gltf: ${e.stack || e}`);
+  process.exitCode = 1;
+} finally {  // close the browser on errors too
   if (browser) await browser.close();
   server.close();
 }

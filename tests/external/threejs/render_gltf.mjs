@@ -10,6 +10,7 @@
 //          --size W or WxH (256)   --circle CX,CY,R (centred, R = 0.4 min(W,H))
 //          --supersample K (4: K x K samples per pixel at (col+(i+0.5)/K, ...))
 //          --segments N (1024: the sphere's segments around its rim)
+//          --intensity S (1: the light's intensity, e.g. an export's extras.ctfit.scale)
 //
 // Scene (docs/external-renderers.md): world units are pixels, x = col,
 // y = -row, z toward the camera; an OrthographicCamera covers the image, so
@@ -38,7 +39,7 @@ const fail = (why) => { console.error(`render_gltf: ${why}`); process.exit(1); }
 // FILE (the same options; one browser for all: its start is most of the time).
 const nums = (s) => s.split(/[,x]/).map(Number);
 function parseJob(args) {
-  const opt = { light: '0.3,0.4,1', size: '256', supersample: '4', segments: '1024' };
+  const opt = { light: '0.3,0.4,1', size: '256', supersample: '4', segments: '1024', intensity: '1' };
   const materialKeys = {};
   for (let i = 0; i < args.length; ++i) {
     const a = args[i];
@@ -53,11 +54,11 @@ function parseJob(args) {
   }
   if (!opt.output || (!opt.gltf && !Object.keys(materialKeys).length))
     throw new Error('usage: render_gltf.mjs (--gltf FILE | --material key=value...) [--light X,Y,Z] ' +
-         '[--size WxH] [--circle CX,CY,R] [--supersample K] -o OUT.exr|.pfm; or --batch FILE');
+         '[--size WxH] [--circle CX,CY,R] [--supersample K] [--intensity S] -o OUT.exr|.pfm; or --batch FILE');
   const [W, H = W] = nums(opt.size);
   const [cx, cy, R] = opt.circle ? nums(opt.circle) : [W / 2, H / 2, 0.4 * Math.min(W, H)];
   return { output: opt.output, W, H, cx, cy, R, light: nums(opt.light), K: Number(opt.supersample),
-           segments: Number(opt.segments),
+           segments: Number(opt.segments), intensity: Number(opt.intensity),
            gltf: opt.gltf ? fs.readFileSync(opt.gltf, 'utf8') : JSON.stringify(materialGltf(materialKeys)) };
 }
 
@@ -124,7 +125,7 @@ window.renderSphere = async (p) => {
   const mesh = new THREE.Mesh(geometry, material);
   mesh.position.set(p.cx, -p.cy, 0);
   scene.add(mesh);
-  const sun = new THREE.DirectionalLight(0xffffff, 1);
+  const sun = new THREE.DirectionalLight(0xffffff, p.intensity);
   sun.position.set(...p.light).normalize();     // target at the origin: direction only
   scene.add(sun);
   // Pixel units: x = col in [0, W], y = -row in [-H, 0].

@@ -102,8 +102,8 @@ def main():
             pass
 
     # three_model.py's images of a glTF, computed while the harness renders.
-    def models(gltf):
-        return three_model.evaluate(gltf, LIGHT, SIZE, CIRCLE, 4)
+    def models(gltf, intensity=1.0):
+        return {k: intensity * v for k, v in three_model.evaluate(gltf, LIGHT, SIZE, CIRCLE, 4).items()}
 
     # (name, reference image or None, three image, models or None, stated mismatch, limit)
     cases = []
@@ -131,10 +131,13 @@ def main():
             render_reference(ctfit, ref, material)
             run([ctfit, "export", "-q", ref[:-4] + ".truth.json", "--to", "gltf", "-o", gltf])
             with open(gltf) as f:
-                stated = json.load(f)["materials"][0]["extras"]["ctfit"]["mismatch"]
+                extras = json.load(f)["materials"][0]["extras"]["ctfit"]
+            # An export divides every reflectance by one scale (to bring them to <= 1):
+            # it renders ctfit's picture under a light that much brighter.
+            stated, scale = extras["mismatch"], extras.get("scale", 1.0)
             out = os.path.join(work, f"case{i}.three.pfm")
-            job(f"--gltf {gltf} -o {out}")
-            cases.append((name, ref, out, models(gltf), stated, stated + 0.02))
+            job(f"--gltf {gltf} --intensity {scale!r} -o {out}")
+            cases.append((name, ref, out, models(gltf, scale), stated, stated + 0.02))
     try:
         harness.stdin.close()
     except BrokenPipeError:

@@ -11,8 +11,8 @@ Prints, over the sphere's interior pixels, the relative RMS and the max relative
 difference (pixels above 10% of the peak) of three models against the harness:
   three     this file's transcription of three's shader (docs/external-renderers.md)
   appendixB glTF 2.0 Appendix B + KHR_materials_specular (height-correlated Smith)
-  separable the same with separable Smith G (the spec before 2026-01-25; ctfit's
-            exporter's TargetReflectance)
+  separable the same with separable Smith G (the spec before 2026-01-25, and
+            ctfit's glTF target before ce8f6f6)
 The scene: orthographic view v = (0,0,1), one directional light of irradiance 1.
 """
 import argparse

@@ -1,0 +1,198 @@
+"""The External.Blender.* tests: ctfit's renders against Blender 3.4 Cycles' (run with /usr/bin/python3).
+
+    python3 blender_checks.py lambert|exports|principled --ctfit BIN --source-dir DIR --work DIR
+
+lambert     the harness's scene: a Diffuse BSDF of colour pi kd against ctfit's Lambert render.
+exports     `ctfit export --to blender` of several materials, rendered by Blender, against ctfit's
+            render of the material: measured relative RMS <= the stated mismatch + 0.02.
+principled  Blender's Principled BSDF renders against principled.py's prediction (the port of
+            include/ctfit/export/blender_principled.h).
+Exit 77 (CTest SKIP) when blender is absent or not 3.x.
+"""
+import argparse
+import os
+import re
+import shutil
+import subprocess
+import sys
+import time
+
+import numpy as np
+
+HERE = os.path.dirname(os.path.abspath(__file__))
+sys.path.insert(0, HERE)
+import compare  # noqa: E402
+import principled  # noqa: E402
+
+SKIP = 77
+LIGHT = "0.3,0.4,1"
+
+# (name, ctfit render arguments); the exports test's materials.
+EXPORT_MATERIALS = [
+    ("diffuse kd .5,.3,.2", ["--m", "0.25", "--eta", "1.5", "--ks", "0", "--kd", "0.5,0.3,0.2"]),
+    ("m .25 ks .4 kd .5,.3,.2", ["--m", "0.25", "--eta", "1.5", "--ks", "0.4", "--kd", "0.5,0.3,0.2"]),
+    ("m .1 ks .4 kd .5,.3,.2", ["--m", "0.1", "--eta", "1.5", "--ks", "0.4", "--kd", "0.5,0.3,0.2"]),
+    ("m .25 ks .4 kd .25", ["--m", "0.25", "--eta", "1.5", "--ks", "0.4", "--kd", "0.25"]),
+    # The example's ambient is no part of a BRDF, and no export carries it.
+    ("data/example_material.json", ["--material", "{src}/data/example_material.json", "--ambient", "0"]),
+]
+
+# Principled inputs the formula check renders (metallic 0 and 1, rough and glossy, tint).
+PRINCIPLED_CASES = [
+    dict(base_color=(0.5, 0.3, 0.2), metallic=0.0, specular=0.5, specular_tint=0.0, roughness=0.5),
+    dict(base_color=(0.5, 0.3, 0.2), metallic=0.0, specular=1.0, specular_tint=0.0, roughness=0.2),
+    dict(base_color=(0.2, 0.4, 0.6), metallic=0.0, specular=0.8, specular_tint=1.0, roughness=0.35),
+    dict(base_color=(0.9, 0.6, 0.3), metallic=1.0, specular=0.5, specular_tint=0.0, roughness=0.3),
+    dict(base_color=(0.5, 0.3, 0.2), metallic=0.0, specular=0.0, specular_tint=0.0, roughness=1.0),
+]
+
+
+def run(cmd, log):
+    t0 = time.monotonic()
+    r = subprocess.run(cmd, capture_output=True, text=True)
+    dt = time.monotonic() - t0
+    log.write("$ " + " ".join(cmd) + f"\n{r.stdout}{r.stderr}[{dt:.2f} s, exit {r.returncode}]\n")
+    if r.returncode != 0:
+        raise SystemExit(f"failed ({r.returncode}): {' '.join(cmd)}\n{r.stdout[-2000:]}{r.stderr[-2000:]}")
+    return r.stdout, dt
+
+
+class Harness:
+    def __init__(self, a):
+        self.a = a
+        os.makedirs(a.work, exist_ok=True)
+        self.log = open(os.path.join(a.work, f"{a.check}.log"), "w")
+        self.blender_seconds = []
+
+    def ctfit_render(self, out, args, pixel):
+        args = [x.format(src=self.a.source_dir) for x in args]
+        if pixel == "centre":
+            args += ["--supersample", "1"]
+        run([self.a.ctfit, "render", "-q", "-o", out, "--light", LIGHT, "--size", str(self.a.size)] + args,
+            self.log)
+
+    def blender(self, out, args, pixel):
+        """pixel 'area': a 1 px box filter averages the pixel like ctfit's 4x4 supersamples (with
+        --samples of noise); 'centre': Cycles' narrowest filter and one sample, the value at the
+        pixel's centre (within 0.005 px), as `ctfit render --supersample 1` - exact and noise-free."""
+        px = (["--samples", "1", "--filter-width", "0.01"] if pixel == "centre" else
+              ["--samples", str(self.a.samples), "--filter-width", "1"])
+        cmd = [self.a.blender, "-b", "--factory-startup", "--python-exit-code", "1",
+               "--python", os.path.join(HERE, "render_export.py"), "--",
+               "--out", out, "--size", str(self.a.size), "--light", LIGHT,
+               "--threads", str(self.a.threads)] + px + args
+        stdout, dt = run(cmd, self.log)
+        self.blender_seconds.append(dt)
+        return stdout
+
+    def path(self, name):
+        return os.path.join(self.a.work, name)
+
+
+def check_lambert(h):
+    """Both pixel models: the footprint average (ctfit's 4x4) and pixel centres."""
+    kd = np.array([0.5, 0.3, 0.2])
+    worst = 0.0
+    for pixel in ("area", "centre"):
+        ref, out = h.path(f"lambert_ctfit_{pixel}.exr"), h.path(f"lambert_blender_{pixel}.exr")
+        h.ctfit_render(ref, ["--m", "0.25", "--eta", "1.5", "--ks", "0", "--kd", "0.5,0.3,0.2"], pixel)
+        h.blender(out, ["--diffuse", ",".join(f"{x:.9g}" for x in np.pi * kd)], pixel)
+        interior, inside, ratio = compare.compare(out, ref)
+        worst = max(worst, interior)
+        print(f"Lambert scene, pixel {pixel}: relative RMS {interior:.2e} (interior pixels), "
+              f"{inside:.2e} (with edge pixels), mean ratio Blender/ctfit {np.array2string(ratio, precision=6)}")
+    return 0 if worst <= 2e-3 else 1
+
+
+def stated_mismatch(script):
+    m = re.search(r"relative RMS mismatch of f\*cos ([0-9.eE+-]+)", open(script).read())
+    if not m:
+        raise SystemExit(f"{script}: no 'relative RMS mismatch of f*cos X' in its header")
+    return float(m.group(1))
+
+
+def check_exports(h):
+    rows, failed = [], 0
+    for i, (name, args) in enumerate(EXPORT_MATERIALS):
+        ref, script, out = h.path(f"export{i}_ctfit.exr"), h.path(f"export{i}.py"), h.path(f"export{i}_blender.exr")
+        h.ctfit_render(ref, args, h.a.pixel)
+        truth = ref[:-4] + ".truth.json"
+        run([h.a.ctfit, "export", "-q", truth, "--to", "blender", "-o", script], h.log)
+        stated = stated_mismatch(script)
+        inputs = [ln for ln in h.blender(out, ["--material-script", script], h.a.pixel).splitlines()
+                  if ln.startswith("render_export: BSDF")]
+        measured, with_edge, ratio = compare.compare(out, ref)
+        ok = measured <= stated + 0.02
+        failed += not ok
+        rows.append((name, stated, measured, with_edge, ratio, ok, inputs[0] if inputs else ""))
+    print(f"{'material':30} {'stated':>8} {'measured':>9} {'w/ edge':>8}  mean ratio B/c (RGB)   verdict")
+    for name, stated, measured, with_edge, ratio, ok, _ in rows:
+        print(f"{name:30} {stated:8.4f} {measured:9.4f} {with_edge:8.4f}  "
+              f"{np.array2string(ratio, precision=3):20}  {'ok' if ok else 'FAIL (> stated + 0.02)'}")
+    for name, *_, inputs in rows:
+        print(f"  {name}: {inputs.replace('render_export: ', '')}")
+    return 1 if failed else 0
+
+
+def check_principled(h):
+    worst = 0.0
+    for i, p in enumerate(PRINCIPLED_CASES):
+        out = h.path(f"principled{i}.exr")
+        h.blender(out, ["--principled", "--base-color", ",".join(map(str, p["base_color"])),
+                        "--metallic", str(p["metallic"]), "--specular", str(p["specular"]),
+                        "--specular-tint", str(p["specular_tint"]), "--roughness", str(p["roughness"]),
+                        "--ior", "3.0"], h.a.pixel)  # IOR feeds only transmission in 3.4
+        light = [float(x) for x in LIGHT.split(",")]
+        predicted = principled.render_sphere(p, h.a.size, h.a.size, light, sub=1 if h.a.pixel == "centre" else 8)
+        t = compare.read_rgb(out)
+        interior, _ = compare.sphere_masks(t.shape, None)
+        err = np.sqrt(np.sum((t[interior] - predicted[interior]) ** 2) / np.sum(predicted[interior] ** 2))
+        peak = np.max(np.abs(t[interior] - predicted[interior])) / np.max(predicted[interior])
+        worst = max(worst, err)
+        print(f"Principled {p}: relative RMS {err:.2e}, max |diff|/max {peak:.2e}")
+    print(f"worst relative RMS of blender_principled.h against Blender: {worst:.2e}")
+    return 0 if worst <= h.a.principled_tolerance else 1
+
+
+def blender_usable(a):
+    exe = shutil.which(a.blender)
+    if not exe:
+        return f"no '{a.blender}' on PATH (Debian: apt-get install blender)"
+    r = subprocess.run([exe, "--version"], capture_output=True, text=True)
+    m = re.search(r"Blender (\d+)\.(\d+)", r.stdout)
+    if not m:
+        return f"'{exe} --version' printed no version"
+    if int(m.group(1)) != 3:
+        return f"Blender {m.group(1)}.{m.group(2)}: these checks are of Blender 3.x's Principled BSDF v1"
+    a.blender = exe
+    return None
+
+
+def main():
+    p = argparse.ArgumentParser()
+    p.add_argument("check", choices=["lambert", "exports", "principled"])
+    p.add_argument("--ctfit", required=True)
+    p.add_argument("--source-dir", required=True)
+    p.add_argument("--work", required=True)
+    p.add_argument("--blender", default=os.environ.get("CTFIT_BLENDER", "blender"))
+    p.add_argument("--size", type=int, default=128)
+    p.add_argument("--samples", type=int, default=16, help="AA samples for --pixel area")
+    p.add_argument("--pixel", choices=["centre", "area"], default="centre",
+                   help="pixel model for exports and principled (lambert checks both)")
+    p.add_argument("--threads", type=int, default=1)
+    p.add_argument("--principled-tolerance", type=float, default=2e-3)
+    a = p.parse_args()
+    reason = blender_usable(a)
+    if reason:
+        print(f"SKIP: {reason}")
+        return SKIP
+    h = Harness(a)
+    t0 = time.monotonic()
+    rc = {"lambert": check_lambert, "exports": check_exports, "principled": check_principled}[a.check](h)
+    print(f"wall {time.monotonic() - t0:.1f} s; Blender runs {len(h.blender_seconds)}, "
+          f"{sum(h.blender_seconds):.1f} s ({', '.join(f'{s:.1f}' for s in h.blender_seconds)}); log {h.log.name}")
+    return rc
+
+
+if __name__ == "__main__":
+    sys.exit(main())

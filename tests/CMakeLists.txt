@@ -48,7 +48,8 @@ foreach(target material_json vectors_file image_read)
     target_link_options(fuzz_${target} PRIVATE -fsanitize=fuzzer)
   endif()
 endforeach()
-ctfit_test(export_test export/conversion_test.cc export/export_cli_test.cc)
+ctfit_test(export_test export/conversion_test.cc export/export_cli_test.cc
+  export/blender_principled_test.cc)
 add_dependencies(export_test ctfit_cli)
 # Test tools scripts/setup installs outside the build (the glTF validator).
 target_compile_definitions(export_test PRIVATE CTFIT_TOOLS_DIR="${PROJECT_SOURCE_DIR}/.tools")

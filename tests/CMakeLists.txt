@@ -48,6 +48,7 @@ foreach(target material_json vectors_file image_read)
     target_link_options(fuzz_${target} PRIVATE -fsanitize=fuzzer)
   endif()
 endforeach()
+add_subdirectory(external/blender)
 ctfit_test(export_test export/conversion_test.cc export/export_cli_test.cc
   export/blender_principled_test.cc)
 add_dependencies(export_test ctfit_cli)

@@ -17,14 +17,17 @@ import subprocess
 import sys
 import time
 
-import numpy as np
-
+SKIP = 77
 HERE = os.path.dirname(os.path.abspath(__file__))
 sys.path.insert(0, HERE)
-import compare  # noqa: E402
-import principled  # noqa: E402
+try:
+    import numpy as np
+    import compare
+    import principled
+except ImportError as e:
+    print(f"SKIP: {e} (these checks run with Debian's /usr/bin/python3: python3-numpy, python3-openimageio)")
+    sys.exit(SKIP)
 
-SKIP = 77
 LIGHT = "0.3,0.4,1"
 
 # (name, ctfit render arguments); the exports test's materials.
@@ -44,6 +47,8 @@ PRINCIPLED_CASES = [
     dict(base_color=(0.2, 0.4, 0.6), metallic=0.0, specular=0.8, specular_tint=1.0, roughness=0.35),
     dict(base_color=(0.9, 0.6, 0.3), metallic=1.0, specular=0.5, specular_tint=0.0, roughness=0.3),
     dict(base_color=(0.5, 0.3, 0.2), metallic=0.0, specular=0.0, specular_tint=0.0, roughness=1.0),
+    # Out of the sockets' [0, 1] ranges, as exports write them: Python does not clamp them.
+    dict(base_color=(1.5, 0.9, 0.6), metallic=0.0, specular=8.2, specular_tint=0.0, roughness=0.48),
 ]
 
 

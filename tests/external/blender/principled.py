@@ -66,12 +66,10 @@ def specular(p, n, l, v):
     h = l + v
     h = h / np.maximum(np.linalg.norm(h, axis=-1, keepdims=True), 1e-300)
     c = dot(n, h)
-    c2 = np.maximum(c * c, 1e-300)
-    tan2 = (1.0 - c2) / c2
-    d = a2 / (np.pi * c2 * c2 * (a2 + tan2) ** 2)
-    safe = lambda x: np.sqrt(np.maximum(x, 0.0))
+    # Cycles' alpha^2 / (pi cos^4 (alpha^2 + tan^2)^2), with tan^2 written through cos^2.
+    d = a2 / (np.pi * (c * c * (a2 - 1.0) + 1.0) ** 2)
     nv2, nl2 = np.maximum(nv * nv, 1e-300), np.maximum(nl * nl, 1e-300)
-    g = (2.0 / (1.0 + safe(1.0 + a2 * (1.0 - nv2) / nv2))) * (2.0 / (1.0 + safe(1.0 + a2 * (1.0 - nl2) / nl2)))
+    g = (2.0 / (1.0 + np.sqrt(1.0 + a2 * (1.0 - nv2) / nv2))) * (2.0 / (1.0 + np.sqrt(1.0 + a2 * (1.0 - nl2) / nl2)))
     ior = specular_ior(p["specular"])
     f0 = fresnel_dielectric(1.0, ior)
     fh = (fresnel_dielectric(dot(l, h), ior) - f0) / (1.0 - f0)

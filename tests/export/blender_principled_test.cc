@@ -91,6 +91,17 @@ TEST(BlenderPrincipled, ReciprocalAndZeroBelowHorizon) {
             Eigen::Vector3d::Zero());
 }
 
+// Along the normal ctfit's f (n.l) is kd + ks F0/m^2 (D(0) = 1/m^2, G = 1, F(1) = F0); the
+// match must give exactly that, and Specular 2.5133 for ks 0.4 at eta 1.5.
+TEST(BlenderPrincipled, NormalIncidenceMatchIsExactAlongTheNormal) {
+  const Eigen::Vector3d kd(0.5, 0.3, 0.2);
+  const double ks = 0.4, m = 0.25, eta = 1.5;
+  const auto p = BlenderPrincipledNormalIncidenceMatch(kd, ks, m, eta);
+  EXPECT_NEAR(p.specular, 4 * M_PI * 0.4 * 0.04 / 0.08, 1e-12);
+  const Eigen::Vector3d f = BlenderPrincipledReflectance(p, kN, kN, kN);
+  for (int c = 0; c < 3; ++c) EXPECT_NEAR(f[c], kd[c] + ks * 0.04 / (m * m), 1e-12);
+}
+
 // Pixels of Blender 3.4.1 Cycles renders (tests/external/blender, pixel-centre mode:
 // filter width 0.01, 1 sample; 128x128, circle (64, 64, 51.2), light (0.3, 0.4, 1), sun
 // strength 1), read from its EXRs. Cycles computes in float and jitters by 0.005 px.

@@ -143,4 +143,28 @@ inline Eigen::Vector3d BlenderPrincipledReflectance(const BlenderPrincipledInput
   return BlenderPrincipledDiffuse(p, n, l, v) + BlenderPrincipledSpecular(p, n, l, v);
 }
 
+// The Principled inputs that equal ctfit's Cook-Torrance (kd, ks, m, eta; docs/conventions.md)
+// exactly for light and view along the normal, where ctfit's f (n.l) is kd + ks F0/m^2:
+//   Base Color = pi kd (not clamped: Blender renders values above 1 as they are),
+//   Roughness  = sqrt(m)  (GGX alpha = m: the same peak D(n) = 1/(pi m^2) as normalized Beckmann),
+//   Specular   = 4 pi ks F0(eta) / 0.08  (F0 = ((eta - 1)/(eta + 1))^2; cspec0 = 4 pi ks F0
+//                is exact up to 1, i.e. Specular 12.5; the IOR input is irrelevant),
+//   Metallic 0, Specular Tint 0.
+// Away from the normal the lobes' shapes differ (Burley against Lambert, GGX and Smith against
+// Beckmann and Blinn, a Fresnel that rises to 1 instead of to 4 pi ks); in renders under a
+// light near the view this leaves a few percent (tests/external/blender).
+inline BlenderPrincipledInputs BlenderPrincipledNormalIncidenceMatch(const Eigen::Vector3d& kd,
+                                                                     double ks,
+                                                                     double m,
+                                                                     double eta) {
+  const double r = (eta - 1.0) / (eta + 1.0);
+  BlenderPrincipledInputs p;
+  p.base_color = M_PI * kd;
+  p.roughness = std::sqrt(m);
+  p.specular = 4.0 * M_PI * ks * r * r / 0.08;
+  p.metallic = 0.0;
+  p.specular_tint = 0.0;
+  return p;
+}
+
 }  // namespace ctfit

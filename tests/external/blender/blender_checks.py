@@ -10,6 +10,7 @@ principled  Blender's Principled BSDF renders against principled.py's prediction
 Exit 77 (CTest SKIP) when blender is absent or not 3.x.
 """
 import argparse
+import json
 import os
 import re
 import shutil
@@ -116,7 +117,19 @@ def stated_mismatch(script):
     return float(m.group(1))
 
 
+def normal_incidence_args(truth):
+    """BlenderPrincipledNormalIncidenceMatch (blender_principled.h) of a truth JSON's material."""
+    q = json.load(open(truth))["parameters"]
+    kd = np.broadcast_to(np.asarray(q["kd"], dtype=np.float64), 3)
+    ks = float(np.mean(q["ks"]))
+    f0 = ((q["eta"] - 1) / (q["eta"] + 1)) ** 2
+    return ["--principled", "--base-color", ",".join(f"{x:.9g}" for x in np.pi * kd),
+            "--roughness", f"{np.sqrt(q['m']):.9g}", "--specular", f"{4 * np.pi * ks * f0 / 0.08:.9g}"]
+
+
 def check_exports(h):
+    """Asserts the export's measured mismatch; beside it, not asserted, the mismatch of the
+    normal-incidence mapping (what an exporter could write instead)."""
     rows, failed = [], 0
     for i, (name, args) in enumerate(EXPORT_MATERIALS):
         ref, script, out = h.path(f"export{i}_ctfit.exr"), h.path(f"export{i}.py"), h.path(f"export{i}_blender.exr")
@@ -127,14 +140,19 @@ def check_exports(h):
         inputs = [ln for ln in h.blender(out, ["--material-script", script], h.a.pixel).splitlines()
                   if ln.startswith("render_export: BSDF")]
         measured, with_edge, ratio = compare.compare(out, ref)
+        ni = h.path(f"export{i}_normal_incidence.exr")
+        h.blender(ni, normal_incidence_args(truth), h.a.pixel)
+        ni_measured = compare.compare(ni, ref)[0]
         ok = measured <= stated + 0.02
         failed += not ok
-        rows.append((name, stated, measured, with_edge, ratio, ok, inputs[0] if inputs else ""))
-    print(f"{'material':30} {'stated':>8} {'measured':>9} {'w/ edge':>8}  mean ratio B/c (RGB)   verdict")
-    for name, stated, measured, with_edge, ratio, ok, _ in rows:
-        print(f"{name:30} {stated:8.4f} {measured:9.4f} {with_edge:8.4f}  "
-              f"{np.array2string(ratio, precision=3):20}  {'ok' if ok else 'FAIL (> stated + 0.02)'}")
-    for name, *_, inputs in rows:
+        rows.append((name, stated, measured, with_edge, ratio, ok, inputs[0] if inputs else "", ni_measured))
+    print(f"{'material':28} {'stated':>7} {'measured':>8} {'w/ edge':>7}  {'mean ratio B/c (RGB)':20}  "
+          f"{'verdict':22} normal-incidence mapping")
+    for name, stated, measured, with_edge, ratio, ok, _, ni_measured in rows:
+        print(f"{name:28} {stated:7.4f} {measured:8.4f} {with_edge:7.4f}  "
+              f"{np.array2string(ratio, precision=3):20}  {'ok' if ok else 'FAIL (> stated + 0.02)':22} "
+              f"{ni_measured:.4f}")
+    for name, *_, inputs, _ in rows:
         print(f"  {name}: {inputs.replace('render_export: ', '')}")
     return 1 if failed else 0
 

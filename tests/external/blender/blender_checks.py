@@ -68,7 +68,8 @@ class Harness:
         self.a = a
         os.makedirs(a.work, exist_ok=True)
         self.log = open(os.path.join(a.work, f"{a.check}.log"), "w")
-        self.blender_seconds = []
+        self.blender_seconds = []  # per Blender process
+        self.jobs, self.renders = [], 0
 
     def ctfit_render(self, out, args, pixel):
         args = [x.format(src=self.a.source_dir) for x in args]
@@ -77,19 +78,29 @@ class Harness:
         run([self.a.ctfit, "render", "-q", "-o", out, "--light", LIGHT, "--size", str(self.a.size)] + args,
             self.log)
 
-    def blender(self, out, args, pixel):
-        """pixel 'area': a 1 px box filter averages the pixel like ctfit's 4x4 supersamples (with
-        --samples of noise); 'centre': Cycles' narrowest filter and one sample, the value at the
-        pixel's centre (within 0.005 px), as `ctfit render --supersample 1` - exact and noise-free."""
+    def queue(self, out, args, pixel):
+        """A render for the next flush(). pixel 'area': a 1 px box filter averages the pixel like
+        ctfit's 4x4 supersamples (with --samples of noise); 'centre': Cycles' narrowest filter and
+        one sample, the value at the pixel's centre (within 0.005 px), as `ctfit render
+        --supersample 1` - exact and noise-free."""
         px = (["--samples", "1", "--filter-width", "0.01"] if pixel == "centre" else
               ["--samples", str(self.a.samples), "--filter-width", "1"])
+        self.jobs.append(["--out", out, "--size", str(self.a.size), "--light", LIGHT,
+                          "--threads", str(self.a.threads)] + px + args)
+
+    def flush(self):
+        """Renders the queued jobs in one Blender process (its start-up is most of a render's
+        time); returns {out: the BSDF inputs line render_export.py printed}."""
+        batch = self.path(f"jobs{len(self.blender_seconds)}.json")
+        json.dump(self.jobs, open(batch, "w"))
         cmd = [self.a.blender, "-b", "--factory-startup", "--python-exit-code", "1",
-               "--python", os.path.join(HERE, "render_export.py"), "--",
-               "--out", out, "--size", str(self.a.size), "--light", LIGHT,
-               "--threads", str(self.a.threads)] + px + args
+               "--python", os.path.join(HERE, "render_export.py"), "--", "--batch", batch]
         stdout, dt = run(cmd, self.log)
         self.blender_seconds.append(dt)
-        return stdout
+        self.renders += len(self.jobs)
+        self.jobs = []
+        lines = [ln[len("render_export: "):] for ln in stdout.splitlines() if ln.startswith("render_export: /")]
+        return {ln.split(": ", 1)[0]: ln.split(": ", 1)[1] for ln in lines}
 
     def path(self, name):
         return os.path.join(self.a.work, name)
@@ -99,10 +110,12 @@ def check_lambert(h):
     """Both pixel models: the footprint average (ctfit's 4x4) and pixel centres."""
     kd = np.array([0.5, 0.3, 0.2])
     worst = 0.0
-    for pixel in ("area", "centre"):
-        ref, out = h.path(f"lambert_ctfit_{pixel}.exr"), h.path(f"lambert_blender_{pixel}.exr")
+    files = {p: (h.path(f"lambert_ctfit_{p}.exr"), h.path(f"lambert_blender_{p}.exr")) for p in ("area", "centre")}
+    for pixel, (ref, out) in files.items():
         h.ctfit_render(ref, ["--m", "0.25", "--eta", "1.5", "--ks", "0", "--kd", "0.5,0.3,0.2"], pixel)
-        h.blender(out, ["--diffuse", ",".join(f"{x:.9g}" for x in np.pi * kd)], pixel)
+        h.queue(out, ["--diffuse", ",".join(f"{x:.9g}" for x in np.pi * kd)], pixel)
+    h.flush()
+    for pixel, (ref, out) in files.items():
         interior, inside, ratio = compare.compare(out, ref)
         worst = max(worst, interior)
         print(f"Lambert scene, pixel {pixel}: relative RMS {interior:.2e} (interior pixels), "
@@ -130,22 +143,25 @@ def normal_incidence_args(truth):
 def check_exports(h):
     """Asserts the export's measured mismatch; beside it, not asserted, the mismatch of the
     normal-incidence mapping (what an exporter could write instead)."""
-    rows, failed = [], 0
+    cases = []
     for i, (name, args) in enumerate(EXPORT_MATERIALS):
         ref, script, out = h.path(f"export{i}_ctfit.exr"), h.path(f"export{i}.py"), h.path(f"export{i}_blender.exr")
+        ni = h.path(f"export{i}_normal_incidence.exr")
         h.ctfit_render(ref, args, h.a.pixel)
         truth = ref[:-4] + ".truth.json"
         run([h.a.ctfit, "export", "-q", truth, "--to", "blender", "-o", script], h.log)
+        h.queue(out, ["--material-script", script], h.a.pixel)
+        h.queue(ni, normal_incidence_args(truth), h.a.pixel)
+        cases.append((name, ref, script, out, ni))
+    inputs = h.flush()
+    rows, failed = [], 0
+    for name, ref, script, out, ni in cases:
         stated = stated_mismatch(script)
-        inputs = [ln for ln in h.blender(out, ["--material-script", script], h.a.pixel).splitlines()
-                  if ln.startswith("render_export: BSDF")]
         measured, with_edge, ratio = compare.compare(out, ref)
-        ni = h.path(f"export{i}_normal_incidence.exr")
-        h.blender(ni, normal_incidence_args(truth), h.a.pixel)
         ni_measured = compare.compare(ni, ref)[0]
         ok = measured <= stated + 0.02
         failed += not ok
-        rows.append((name, stated, measured, with_edge, ratio, ok, inputs[0] if inputs else "", ni_measured))
+        rows.append((name, stated, measured, with_edge, ratio, ok, inputs.get(out, ""), ni_measured))
     print(f"{'material':28} {'stated':>7} {'measured':>8} {'w/ edge':>7}  {'mean ratio B/c (RGB)':20}  "
           f"{'verdict':22} normal-incidence mapping")
     for name, stated, measured, with_edge, ratio, ok, _, ni_measured in rows:
@@ -160,11 +176,13 @@ def check_exports(h):
 def check_principled(h):
     worst = 0.0
     for i, p in enumerate(PRINCIPLED_CASES):
-        out = h.path(f"principled{i}.exr")
-        h.blender(out, ["--principled", "--base-color", ",".join(map(str, p["base_color"])),
+        h.queue(h.path(f"principled{i}.exr"), ["--principled", "--base-color", ",".join(map(str, p["base_color"])),
                         "--metallic", str(p["metallic"]), "--specular", str(p["specular"]),
                         "--specular-tint", str(p["specular_tint"]), "--roughness", str(p["roughness"]),
                         "--ior", "3.0"], h.a.pixel)  # IOR feeds only transmission in 3.4
+    h.flush()
+    for i, p in enumerate(PRINCIPLED_CASES):
+        out = h.path(f"principled{i}.exr")
         light = [float(x) for x in LIGHT.split(",")]
         predicted = principled.render_sphere(p, h.a.size, h.a.size, light, sub=1 if h.a.pixel == "centre" else 8)
         t = compare.read_rgb(out)
@@ -212,8 +230,8 @@ def main():
     h = Harness(a)
     t0 = time.monotonic()
     rc = {"lambert": check_lambert, "exports": check_exports, "principled": check_principled}[a.check](h)
-    print(f"wall {time.monotonic() - t0:.1f} s; Blender runs {len(h.blender_seconds)}, "
-          f"{sum(h.blender_seconds):.1f} s ({', '.join(f'{s:.1f}' for s in h.blender_seconds)}); log {h.log.name}")
+    print(f"wall {time.monotonic() - t0:.1f} s; {h.renders} renders in {len(h.blender_seconds)} Blender "
+          f"process(es), {sum(h.blender_seconds):.1f} s; log {h.log.name}")
     return rc
 
 

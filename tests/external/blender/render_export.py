@@ -4,6 +4,7 @@
 #       --out OUT.exr [--size 128 | --width W --height H] [--circle CX,CY,R] [--light X,Y,Z]
 #       (--material-script EXPORT.py | --diffuse R,G,B | --principled [--base-color R,G,B
 #        --metallic M --specular S --specular-tint T --roughness R --ior I])
+#   ... -- --batch JOBS.json   (a JSON list of such argument lists: one Blender start-up for all)
 #
 # Scene (ctfit's, docs/conventions.md): camera frame x right, y up, z toward the camera is
 # Blender's world frame, the camera an orthographic one at +z looking down -z; so n, l and v
@@ -18,8 +19,7 @@ import bpy
 from mathutils import Vector
 
 
-def parse_args():
-    argv = sys.argv[sys.argv.index("--") + 1:] if "--" in sys.argv else []
+def parse_args(argv):
     p = argparse.ArgumentParser(prog="render_export.py")
     p.add_argument("--out", required=True)
     p.add_argument("--size", type=int, default=128)
@@ -83,7 +83,7 @@ def material_from_args(a):
     return mat
 
 
-def report_inputs(mat):
+def report_inputs(mat, out):
     """Prints the BSDF's inputs as Blender holds them (the socket ranges may clamp values)."""
     for node in mat.node_tree.nodes:
         if node.type in ("BSDF_PRINCIPLED", "BSDF_DIFFUSE"):
@@ -94,7 +94,7 @@ def report_inputs(mat):
                     v = s.default_value
                     vals[s.name] = [round(x, 6) for x in v][:3] if hasattr(v, "__len__") else round(v, 6)
             extra = f" distribution={node.distribution}" if node.type == "BSDF_PRINCIPLED" else ""
-            print(f"render_export: {node.type}{extra} {vals}")
+            print(f"render_export: {out}: {node.type}{extra} {vals}")
 
 
 def sphere_object(mat):
@@ -180,16 +180,26 @@ def render_settings(a):
     scene.render.use_file_extension = False
 
 
-def main():
-    a = parse_args()
+def render(argv):
+    a = parse_args(argv)
     bpy.ops.wm.read_factory_settings(use_empty=True)
     mat = material_from_args(a)
-    report_inputs(mat)
+    report_inputs(mat, a.out)
     sphere_object(mat)
     camera_and_light(a)
     render_settings(a)
     bpy.ops.render.render(write_still=True)
     print(f"render_export: wrote {a.out} ({a.width}x{a.height}, {a.samples} spp)")
+
+
+def main():
+    argv = sys.argv[sys.argv.index("--") + 1:] if "--" in sys.argv else []
+    if argv[:1] == ["--batch"] and len(argv) == 2:
+        import json
+        for job in json.load(open(argv[1])):
+            render(job)
+    else:
+        render(argv)
 
 
 main()

@@ -50,6 +50,11 @@ PRINCIPLED_CASES = [
     dict(base_color=(0.5, 0.3, 0.2), metallic=0.0, specular=0.0, specular_tint=0.0, roughness=1.0),
     # Out of the sockets' [0, 1] ranges, as exports write them: Python does not clamp them.
     dict(base_color=(1.5, 0.9, 0.6), metallic=0.0, specular=8.2, specular_tint=0.0, roughness=0.48),
+    # A light far from the view (72 degrees): grazing Fresnel, retro-reflection, Smith's G.
+    dict(base_color=(0.5, 0.3, 0.2), metallic=0.0, specular=1.0, specular_tint=0.0, roughness=0.6,
+         light="-0.8,0.5,0.3"),
+    dict(base_color=(0.9, 0.6, 0.3), metallic=1.0, specular=0.5, specular_tint=0.0, roughness=0.4,
+         light="-0.8,0.5,0.3"),
 ]
 
 
@@ -179,11 +184,12 @@ def check_principled(h):
         h.queue(h.path(f"principled{i}.exr"), ["--principled", "--base-color", ",".join(map(str, p["base_color"])),
                         "--metallic", str(p["metallic"]), "--specular", str(p["specular"]),
                         "--specular-tint", str(p["specular_tint"]), "--roughness", str(p["roughness"]),
-                        "--ior", "3.0"], h.a.pixel)  # IOR feeds only transmission in 3.4
+                        "--ior", "3.0", f"--light={p.get('light', LIGHT)}"],  # IOR: transmission only
+                h.a.pixel)
     h.flush()
     for i, p in enumerate(PRINCIPLED_CASES):
         out = h.path(f"principled{i}.exr")
-        light = [float(x) for x in LIGHT.split(",")]
+        light = [float(x) for x in p.get("light", LIGHT).split(",")]
         predicted = principled.render_sphere(p, h.a.size, h.a.size, light, sub=1 if h.a.pixel == "centre" else 8)
         t = compare.read_rgb(out)
         interior, _ = compare.sphere_masks(t.shape, None)

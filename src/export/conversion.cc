@@ -17,6 +17,7 @@
 #include "ctfit/brdf/ggx.h"
 #include "ctfit/brdf/schlick.h"
 #include "ctfit/brdf/smith.h"
+#include "ctfit/export/blender_principled.h"
 #include "ctfit/geometry/sphere.h"
 #include "ctfit/util/enum_names.h"
 
@@ -27,7 +28,17 @@ namespace {
 constexpr double kMinAlpha = 1e-3;
 
 // One pixel of a picture of the sphere: its cosines under one light.
-using Pixel = ShadingCosines<double>;
+// The cosines, and the vectors (Blender's diffuse needs l.v).
+struct Pixel {
+  ShadingCosines<double> c;
+  Eigen::Vector3d n, l, v;
+};
+
+Pixel MakePixel(const Eigen::Vector3d& n,
+                const Eigen::Vector3d& l,
+                const Eigen::Vector3d& v = Eigen::Vector3d(0, 0, 1)) {
+  return {ComputeShadingCosines<double>(n, l, v), n, l, v};
+}
 
 // Pixel centres of an orthographic sphere of `radius` pixels (camera frame,
 // v = +z), under each light, where the light reaches (elsewhere both models
@@ -35,7 +46,6 @@ using Pixel = ShadingCosines<double>;
 std::vector<Pixel> SpherePixels(const std::vector<Eigen::Vector3d>& lights, double radius) {
   std::vector<Pixel> out;
   const int r = int(std::ceil(radius));
-  const Eigen::Vector3d v(0, 0, 1);
   for (const Eigen::Vector3d& light : lights) {
     const Eigen::Vector3d l = light.normalized();
     for (int row = -r; row < r; ++row) {
@@ -44,7 +54,7 @@ std::vector<Pixel> SpherePixels(const std::vector<Eigen::Vector3d>& lights, doub
         if (z2 <= 0) continue;
         const Eigen::Vector3d n(x, y, std::sqrt(z2));
         if (n.dot(l) <= 0) continue;
-        out.push_back(ComputeShadingCosines<double>(n, l, v));
+        out.push_back(MakePixel(n, l));
       }
     }
   }
@@ -61,7 +71,8 @@ std::vector<Eigen::Vector3d> SpreadLights(const std::vector<Eigen::Vector3d>& li
   return out;
 }
 
-Eigen::Vector3d CtfitPixel(const Material& material, const Pixel& c) {
+Eigen::Vector3d CtfitPixel(const Material& material, const Pixel& pixel) {
+  const ShadingCosines<double>& c = pixel.c;
   // I = kd b_diffuse + ks b_specular for unit light (Cook-Torrance: kd (n.l)
   // + ks S): that is f (n.l) already.
   const std::array<double, 2> basis = MaterialBasis(material, c);
@@ -78,7 +89,20 @@ std::array<double, 3> ExactFactors(const Material& material) {
   return {std::clamp(material.m, kMinAlpha, 1.0), 4.0 * M_PI * material.ks.x(), 1.0};
 }
 
-Eigen::Vector3d TargetPixel(const TargetParameters& p, const Pixel& c) {
+Eigen::Vector3d TargetPixel(const TargetParameters& p, const Pixel& pixel) {
+  if (p.model == TargetModel::kBlenderPrincipled) {
+    // Blender 3.4's own formulas (blender_principled.h); the specular weight
+    // k scales F0: Specular = k F0 / 0.08.
+    BlenderPrincipledInputs in;
+    in.base_color = p.albedo;
+    in.roughness = std::sqrt(p.alpha);
+    in.specular = p.specular * p.f0 / 0.08;
+    in.metallic = 0.0;
+    in.specular_tint = 0.0;
+    return BlenderPrincipledDiffuse(in, pixel.n, pixel.l, pixel.v) +
+           BlenderPrincipledSpecular(in, pixel.n, pixel.l, pixel.v).cwiseProduct(p.specular_tint);
+  }
+  const ShadingCosines<double>& c = pixel.c;
   const double nl = c.n_dot_l, nv = c.n_dot_v, nh = c.n_dot_h, vh = std::max(0.0, c.v_dot_h);
   if (nl <= 0 || nv <= 0) return Eigen::Vector3d::Zero();
   double specular = 0.0, diffuse_weight = 1.0;
@@ -100,6 +124,8 @@ Eigen::Vector3d TargetPixel(const TargetParameters& p, const Pixel& c) {
       diffuse_weight = 1.0 - std::min(1.0, p.specular * f);
       break;
     }
+    case TargetModel::kBlenderPrincipled:
+      break;  // above
     case TargetModel::kRoughPlastic: {
       // F D G / (4 (n.l)(n.v)) with normalized Beckmann D and Smith G; the
       // diffuse base seen through the interface on the way in and out.
@@ -114,9 +140,12 @@ Eigen::Vector3d TargetPixel(const TargetParameters& p, const Pixel& c) {
   return (p.albedo / M_PI * diffuse_weight + specular * p.specular_tint) * nl;
 }
 
-// The largest input a target takes from p: albedo or specular weight.
+// The largest input a target takes from p: albedo, or its specular input
+// (the layer weight; Blender's F0 k, its cspec0, which saturates at 1).
 double PeakInput(const TargetParameters& p) {
-  return std::max(p.albedo.maxCoeff(), (p.specular * p.specular_tint).maxCoeff());
+  const double specular =
+      p.model == TargetModel::kBlenderPrincipled ? p.specular * p.f0 : p.specular;
+  return std::max(p.albedo.maxCoeff(), (specular * p.specular_tint).maxCoeff());
 }
 
 // Divides albedo and specular weight by one scale: the user's (hand_scale >
@@ -235,6 +264,8 @@ const char* TargetModelName(TargetModel t) {
       {TargetModel::kStandardSurface, "standard-surface (GGX, Smith, exact dielectric Fresnel)"},
       {TargetModel::kRoughPlastic,
        "mitsuba-roughplastic (Beckmann, Smith, exact dielectric Fresnel)"},
+      {TargetModel::kBlenderPrincipled,
+       "blender-3.4-principled (Burley diffuse, GGX, separable Smith, Fresnel from Specular)"},
   };
   return NameOf(t, kNames);
 }
@@ -248,14 +279,14 @@ Eigen::Vector3d CtfitReflectance(const Material& material,
                                  const Eigen::Vector3d& l,
                                  const Eigen::Vector3d& v) {
   if (l.z() <= 0 || v.z() <= 0) return Eigen::Vector3d::Zero();
-  return CtfitPixel(material, ComputeShadingCosines<double>(Eigen::Vector3d(0, 0, 1), l, v));
+  return CtfitPixel(material, MakePixel(Eigen::Vector3d(0, 0, 1), l, v));
 }
 
 Eigen::Vector3d TargetReflectance(const TargetParameters& p,
                                   const Eigen::Vector3d& l,
                                   const Eigen::Vector3d& v) {
   if (l.z() <= 0 || v.z() <= 0) return Eigen::Vector3d::Zero();
-  return TargetPixel(p, ComputeShadingCosines<double>(Eigen::Vector3d(0, 0, 1), l, v));
+  return TargetPixel(p, MakePixel(Eigen::Vector3d(0, 0, 1), l, v));
 }
 
 TargetParameters ConvertMaterial(const Material& colored,

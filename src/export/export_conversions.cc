@@ -14,7 +14,8 @@ ExportConversions ConvertForExports(const Material& material, const ConversionOp
   auto gltf = convert(TargetModel::kGltf);
   auto standard_surface = convert(TargetModel::kStandardSurface);
   auto rough_plastic = convert(TargetModel::kRoughPlastic);
-  return {gltf.get(), standard_surface.get(), rough_plastic.get()};
+  auto blender = convert(TargetModel::kBlenderPrincipled);
+  return {gltf.get(), standard_surface.get(), rough_plastic.get(), blender.get()};
 }
 
 }  // namespace ctfit

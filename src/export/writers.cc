@@ -217,7 +217,7 @@ const FormatInfo kFormats[] = {
      ".mtlx",
      TargetModel::kStandardSurface,
      MaterialXDocument},
-    {ExportFormat::kBlender, "blender", ".py", TargetModel::kStandardSurface, BlenderScript},
+    {ExportFormat::kBlender, "blender", ".py", TargetModel::kBlenderPrincipled, BlenderScript},
 };
 
 // Nothing for a value outside the enum.
@@ -344,7 +344,8 @@ std::string BlenderScript(const ExportSubject& subject) {
     << "ROUGHNESS = " << Num(ClampedRoughness(p))
     << "  # GGX alpha = roughness^2 = " << Num(p.alpha) << "\n"
     << "IOR = " << Num(p.ior) << "\n"
-    << "SPECULAR_SCALE = " << Num(p.specular) << "  # the specular layer's weight, 1 = physical\n"
+    << "SPECULAR_SCALE = " << Num(p.specular)
+    << "  # F0's factor: 3.x Specular = F0 x this / 0.08 (Cycles 3.4: F0 = 0.08 Specular)\n"
     << "F0 = " << Num(p.f0) << "\n"
     << "SCALE = " << Num(p.scale) << "  # " << ScaleNote(p) << "\n"
     << "SPECULAR_TINT = (" << Rgb(p.specular_tint)
@@ -357,7 +358,8 @@ std::string BlenderScript(const ExportSubject& subject) {
     << "bsdf.inputs[\"Roughness\"].default_value = ROUGHNESS\n"
     << "bsdf.inputs[\"IOR\"].default_value = IOR\n"
     << "if bpy.app.version >= (4, 0, 0):\n"
-    << "    # 4.x: F0 from IOR, scaled by 2 x 'Specular IOR Level' (0.5 leaves it as is).\n"
+    << "    # 4.x (Principled v2, not what the conversion was fitted to: it fits 3.4's\n"
+    << "    # formulas): F0 from IOR, scaled by 2 x 'Specular IOR Level'.\n"
     << "    bsdf.inputs[\"Specular IOR Level\"].default_value = 0.5 * SPECULAR_SCALE\n"
     << "    bsdf.inputs[\"Specular Tint\"].default_value = SPECULAR_TINT\n"
     << "else:\n"

@@ -100,7 +100,8 @@ TEST(Export, BlenderScriptSetsThePrincipledBsdfInBlender3And4) {
 // Colour is never lost: a material whose pi kd and 4 pi ks exceed 1 (the
 // cream ball's kind) goes to every format with one scale for all channels,
 // so each file's diffuse color has kd's channel ratios (to 1e-3: the files'
-// six digits) and no input above 1, and the scale is stated.
+// six digits) and no input above 1 (Blender's specular input is its F0 =
+// 0.08 Specular), and the scale is stated.
 TEST(Export, EveryFormatKeepsTheHueWithOneScale) {
   const fs::path d = Dir();
   const fs::path material = d / "cream.json";
@@ -126,8 +127,9 @@ TEST(Export, EveryFormatKeepsTheHueWithOneScale) {
        "v['specular'])"},
       {"cream.py",
        "import re; t=open(F).read(); "
-       "print(*re.search(r'BASE_COLOR = \\(([^)]*)\\)', t).group(1).split(', ')[:3], "
-       "re.search(r'SPECULAR_SCALE = (\\S+)', t).group(1))"},
+       "k=float(re.search(r'SPECULAR_SCALE = (\\S+)', t).group(1)); "
+       "f0=float(re.search(r'F0 = (\\S+)', t).group(1)); "
+       "print(*re.search(r'BASE_COLOR = \\(([^)]*)\\)', t).group(1).split(', ')[:3], k * f0)"},
   };
   for (const auto& [file, query] : formats) {
     const fs::path out = d / file;

@@ -36,10 +36,15 @@ namespace ctfit {
 enum class TargetModel {
   // glTF 2.0 pbrMetallicRoughness + KHR_materials_ior/_specular: GGX, Smith, Schlick.
   kGltf,
-  // MaterialX standard_surface, Blender Principled: GGX, Smith, exact dielectric F.
+  // MaterialX standard_surface: GGX, Smith, exact dielectric F.
   kStandardSurface,
   // Mitsuba 3 roughplastic: Beckmann (alpha = m), Smith, exact dielectric F.
   kRoughPlastic,
+  // Blender 3.4's Principled BSDF v1 as Cycles evaluates it
+  // (blender_principled.h): Burley diffuse, not dimmed by the specular; GGX
+  // with separable Smith; Fresnel from Specular alone (F0 = 0.08 Specular,
+  // rising to 1 at grazing). The specular weight k sets F0 = k F0(eta).
+  kBlenderPrincipled,
 };
 
 const char* TargetModelName(TargetModel t);

@@ -1,6 +1,6 @@
 #pragma once
 // The conversions a fit result lists under "exports" (fit_result_json.h):
-// ctfit's material in the three families of target models (conversion.h).
+// ctfit's material in the four target models (conversion.h).
 
 #include "ctfit/export/conversion.h"
 #include "ctfit/material/material.h"
@@ -11,6 +11,7 @@ struct ExportConversions {
   TargetParameters gltf;              // TargetModel::kGltf
   TargetParameters standard_surface;  // TargetModel::kStandardSurface
   TargetParameters rough_plastic;     // TargetModel::kRoughPlastic
+  TargetParameters blender;           // TargetModel::kBlenderPrincipled
 };
 
 // ConvertMaterial for each target, judged under `options.lights` (the

@@ -129,10 +129,16 @@ def check_lambert(h):
 
 
 def stated_mismatch(script):
-    m = re.search(r"relative RMS mismatch of f\*cos ([0-9.eE+-]+)", open(script).read())
+    m = re.search(r"relative RMS mismatch ([0-9.eE+-]+) of the sphere's pictures", open(script).read())
     if not m:
-        raise SystemExit(f"{script}: no 'relative RMS mismatch of f*cos X' in its header")
+        raise SystemExit(f"{script}: no 'relative RMS mismatch X of the sphere's pictures' in its header")
     return float(m.group(1))
+
+
+def export_scale(script):
+    """The export's SCALE: its reflectances were divided by it (1 when absent)."""
+    m = re.search(r"^SCALE = ([0-9.eE+-]+)", open(script).read(), re.M)
+    return float(m.group(1)) if m else 1.0
 
 
 def normal_incidence_args(truth):
@@ -162,7 +168,7 @@ def check_exports(h):
     rows, failed = [], 0
     for name, ref, script, out, ni in cases:
         stated = stated_mismatch(script)
-        measured, with_edge, ratio = compare.compare(out, ref)
+        measured, with_edge, ratio = compare.compare(out, ref, scale=export_scale(script))
         ni_measured = compare.compare(ni, ref)[0]
         ok = measured <= stated + 0.02
         failed += not ok

@@ -37,9 +37,11 @@ def rel_rms(t, c, mask):
     return float(np.sqrt(num / den)) if den > 0 else float("nan")
 
 
-def compare(test_path, ref_path, circle=None):
-    """(interior rel RMS, all-inside rel RMS, per-channel mean ratio test/ref over the interior)."""
-    t, c = read_rgb(test_path), read_rgb(ref_path)
+def compare(test_path, ref_path, circle=None, scale=1.0):
+    """(interior rel RMS, all-inside rel RMS, per-channel mean ratio test/ref over the interior).
+    scale: the test image times this (an export's SCALE: its light `scale` times as bright;
+    Cycles is linear in the sun's strength)."""
+    t, c = read_rgb(test_path) * scale, read_rgb(ref_path)
     if t.shape != c.shape:
         raise SystemExit(f"compare.py: sizes differ {t.shape} vs {c.shape}")
     interior, inside = sphere_masks(t.shape, circle)

@@ -21,7 +21,8 @@ ctfit_test(render_test render/render_sphere_test.cc)
 ctfit_test(fit_test fit/pixel_block_residual_test.cc fit/initialize_test.cc fit/round_trip_test.cc
   fit/peer_oracle_test.cc fit/covariance_test.cc fit/robust_loss_test.cc fit/light_fit_test.cc
   fit/coverage_test.cc fit/aggregation_test.cc fit/colored_specular_test.cc fit/footprint_test.cc
-  fit/verdict_coverage_test.cc fit/verdicts_test.cc fit/gltf_fit_test.cc)
+  fit/verdict_coverage_test.cc fit/verdicts_test.cc fit/gltf_fit_test.cc
+  fit/model_choice_test.cc)
 ctfit_test(material_test material/material_json_test.cc)
 ctfit_test(capture_test capture/capture_test.cc)
 ctfit_test(cli_test cli/cli_test.cc cli/bad_input_test.cc cli/command_line_test.cc)

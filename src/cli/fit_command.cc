@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <cstdio>
 #include <memory>
+#include <optional>
 
 #include "cli_common.h"
 #include "ctfit/capture/capture.h"
@@ -12,6 +13,7 @@
 #include "ctfit/fit/fit_material.h"
 #include "ctfit/fit/fit_result_json.h"
 #include "ctfit/fit/fit_summary.h"
+#include "ctfit/fit/model_choice.h"
 #include "ctfit/image/image_io.h"
 #include "ctfit/material/conventions.h"
 #include "ctfit/report/fit_report.h"
@@ -120,7 +122,7 @@ std::string LightsSummary(const std::vector<Observation>& observations, const Fi
 // Options first: a usage error must not wait for image decoding.
 FitOptions FitOptionsFromArgs(const FitArgs& a) {
   FitOptions options;
-  options.model = ParseModelKind(a.model);
+  options.model = a.model == "auto" ? ModelKind::kCookTorrance : ParseModelKind(a.model);
   options.fresnel_angle = ParseFresnelAngle(a.fresnel_angle);
   // glTF's Fresnel takes v.h (gltf_pbr.h); the JSON says so.
   if (options.model == ModelKind::kGltfPbr) options.fresnel_angle = FresnelAngle::kHalf;
@@ -187,7 +189,8 @@ FitResult FitOrFail(const std::vector<Observation>& observations,
 void Publish(const FitArgs& a,
              const std::vector<Observation>& observations,
              const FitOptions& options,
-             const FitResult& result) {
+             const FitResult& result,
+             const ModelChoice* choice) {
   const std::string& label = observations.front().label;
   if (a.fit_light) LogResult("fit", LightsSummary(observations, result));
   std::string text;
@@ -197,7 +200,7 @@ void Publish(const FitArgs& a,
     for (const Observation& o : ObservationsWithLights(observations, result.lights))
       conversion.lights.push_back(o.light);
     text = FitResultJson(
-        result, observations, options, ConvertForExports(result.material, conversion));
+        result, observations, options, ConvertForExports(result.material, conversion), choice);
   } catch (const std::runtime_error& e) {
     throw FitFailure(label + ": " + e.what());
   }
@@ -237,13 +240,27 @@ int Run(const FitArgs& a) {
                     a.detect_each);
   const std::vector<Observation> observations =
       CaptureObservations(capture, circles, {a.circle_sigma_px, a.fit_light});
-  const FitResult result = FitOrFail(observations, options, capture.labels.front());
-  Publish(a, observations, options, result);
+  // --model auto: each model scored, the best fitted on every image.
+  FitOptions chosen = options;
+  std::optional<ModelChoice> choice;
+  if (a.model == "auto") {
+    try {
+      choice = ChooseModel(observations, options);
+    } catch (const std::invalid_argument& e) {
+      throw FitFailure(capture.labels.front() + ": " + e.what());
+    }
+    for (const std::string& row : ModelChoiceTable(*choice)) Log("fit", row);
+    Log("fit", "model: " + choice->reason);
+    chosen.model = choice->chosen;
+    if (chosen.model == ModelKind::kGltfPbr) chosen.fresnel_angle = FresnelAngle::kHalf;
+  }
+  const FitResult result = FitOrFail(observations, chosen, capture.labels.front());
+  Publish(a, observations, chosen, result, choice ? &*choice : nullptr);
   if (!result.converged) {
     // The JSON is written whole, marked "converged": false, for diagnosis;
     // the exit code says there is no fit.
     throw FitFailure(capture.labels.front() + ": the fit did not converge within " +
-                     std::to_string(options.max_iterations) + " iterations (" + result.termination +
+                     std::to_string(chosen.max_iterations) + " iterations (" + result.termination +
                      "); its JSON says \"converged\": false");
   }
   return kExitOk;
@@ -302,11 +319,12 @@ void AddCaptureOptions(CLI::App* sub, FitArgs* args) {
 void AddModelOptions(CLI::App* sub, FitArgs* args) {
   sub->add_option("--model",
                   args->model,
-                  "cook-torrance (the lecture's, default) or gltf-pbr (glTF 2.0's dielectric: "
+                  "cook-torrance (the lecture's, default), gltf-pbr (glTF 2.0's dielectric: "
                   "roughness, ior, base color; what three.js, Blender's glTF importer and Filament "
-                  "render)")
+                  "render), or auto (fit both, keep the one that predicts held-out images best, "
+                  "or by BIC with fewer than four images)")
       ->capture_default_str()
-      ->transform(CLI::IsMember({"cook-torrance", "gltf-pbr"}, CLI::ignore_case));
+      ->transform(CLI::IsMember({"cook-torrance", "gltf-pbr", "auto"}, CLI::ignore_case));
   sub->add_option("--fresnel-angle", args->fresnel_angle, "incidence (c = n.l) or half (c = v.h)")
       ->capture_default_str()
       ->check(CLI::IsMember({"incidence", "half"}));

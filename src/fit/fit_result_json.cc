@@ -42,7 +42,8 @@ json ExportsBlock(const Material& m, const ExportConversions& exports) {
   const std::tuple<const char*, TargetModel, const TargetParameters&> targets[] = {
       {"gltf", TargetModel::kGltf, exports.gltf},
       {"standard_surface", TargetModel::kStandardSurface, exports.standard_surface},
-      {"mitsuba_roughplastic", TargetModel::kRoughPlastic, exports.rough_plastic}};
+      {"mitsuba_roughplastic", TargetModel::kRoughPlastic, exports.rough_plastic},
+      {"blender_principled", TargetModel::kBlenderPrincipled, exports.blender}};
   for (const auto& [key, target, p] : targets) {
     out[key] = {{"model", TargetModelName(target)},
                 {"alpha", p.alpha},
@@ -60,6 +61,32 @@ json ExportsBlock(const Material& m, const ExportConversions& exports) {
                  "relative RMS of the sphere's pictures under the fit's lights"}};
   }
   return out;
+}
+
+// How --model auto chose (model_choice.h).
+json ModelChoiceJson(const ModelChoice& c) {
+  json scores = json::array();
+  for (const ModelScore& s : c.scores) {
+    json row = {{"model", ModelKindName(s.model)}, {"usable", s.usable}};
+    if (!s.usable) {
+      row["failure"] = s.failure;
+    } else {
+      row["train_relative_rmse"] = s.train_relative_rmse;
+      row["free_parameters"] = s.free_parameters;
+      if (c.cross_validated) {
+        row["held_out_relative_rmse"] = s.held_out_relative_rmse;
+      } else {
+        row["bic"] = s.bic;
+      }
+    }
+    scores.push_back(row);
+  }
+  return {{"chosen", ModelKindName(c.chosen)},
+          {"method",
+           c.cross_validated ? "cross-validation: fit the odd-numbered images, predict the even"
+                             : "BIC = n ln(RSS/n) + k ln(n) over every image"},
+          {"reason", c.reason},
+          {"scores", scores}};
 }
 
 // Parameter names grouped as the JSON writes them (kd and ambient as RGB).
@@ -268,7 +295,8 @@ json Input(const FitResult& r, const FitOptions& options, const Observation& o, 
 std::string FitResultJson(const FitResult& r,
                           const std::vector<Observation>& observations,
                           const FitOptions& options,
-                          const ExportConversions& exports) {
+                          const ExportConversions& exports,
+                          const ModelChoice* choice) {
   const bool colored = r.material.colored_specular;
   json j = MaterialDocument(r.material);
   j["exports"] = ExportsBlock(r.material, exports);
@@ -280,6 +308,7 @@ std::string FitResultJson(const FitResult& r,
   j["correlation"] = r.covariance_ok ? Correlation(r, colored) : json(nullptr);
   j["determined"] = Determined(r, colored);
   j["fit"] = FitBlock(r, options, colored);
+  if (choice) j["fit"]["model_choice"] = ModelChoiceJson(*choice);
   j["warnings"] = r.warnings;
   json inputs = json::array();
   for (size_t k = 0; k < observations.size(); ++k)

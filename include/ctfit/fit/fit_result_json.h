@@ -10,6 +10,7 @@
 
 #include "ctfit/export/export_conversions.h"
 #include "ctfit/fit/fit_material.h"
+#include "ctfit/fit/model_choice.h"
 #include "ctfit/fit/observation.h"
 #include "ctfit/geometry/sphere.h"
 
@@ -18,10 +19,12 @@ namespace ctfit {
 // The fit's document; `exports` is ConvertForExports(result.material),
 // listed under "exports". Throws std::runtime_error if any number in it
 // would be NaN or Inf (such a fit is a failure, not a result).
+// `choice`: how --model auto chose the model (fit.model_choice), if it did.
 std::string FitResultJson(const FitResult& result,
                           const std::vector<Observation>& observations,
                           const FitOptions& options,
-                          const ExportConversions& exports);
+                          const ExportConversions& exports,
+                          const ModelChoice* choice = nullptr);
 
 // Where the first picture of a fit saw its sphere, and its light.
 struct FitInputView {

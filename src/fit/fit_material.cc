@@ -151,11 +151,22 @@ void RecordCircles(const Round& round, const std::vector<Observation>& current, 
 
 // Eta looked determined at the start, but the solution says otherwise (or
 // the solve crawled along the eta-ks valley without converging).
+// Eta trades with the specular weight (a highlight fixes ks F, glTF's
+// light_scale F): where the fitted eta leaves ks undetermined, its sigma
+// above this fraction of its value, eta is not determined either, whatever
+// the range test said (an estimate at one end of the range passes that test
+// by excluding the other end alone).
+constexpr double kMaxSpecularRelativeSigma = 0.5;
+
 bool EtaFailedAtSolution(const FitResult& result) {
   const bool eta_fitted = result.status[kParamEta] == ParameterStatus::kFitted ||
                           result.status[kParamEta] == ParameterStatus::kAmbiguous;
+  const double ks = result.material.ks.maxCoeff();
+  const bool ks_lost = result.covariance_ok && ks > 0 &&
+                       result.sigma[kParamKs] > kMaxSpecularRelativeSigma * ks;
   return eta_fitted && result.eta_decision.tested &&
-         ((result.eta_check.tested && !result.eta_check.determined) || !result.converged);
+         ((result.eta_check.tested && !result.eta_check.determined) || !result.converged ||
+          ks_lost);
 }
 
 }  // namespace

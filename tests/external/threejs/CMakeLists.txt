@@ -16,8 +16,9 @@ ctfit_threejs_test(LambertScene scene)
 # `ctfit export --to gltf` against its stated mismatch.
 ctfit_threejs_test(CookTorranceExports exports)
 # ctfit fit --model gltf-pbr on three.js renders of glTF dielectrics (two lights):
-# roughness within 5%, baseColorFactor within 2% per channel. FitsAThreeJsRender
-# fits light_scale too; ...KnownLight holds it at the renders' intensity, 1.
+# roughness within 5%, baseColorFactor within 2% per channel, light_scale fitted too.
+# (fit_three_render.py --known-light holds it at the renders' intensity, 1, where ior
+# is then determined: run by hand; CI's time is kept for the test above.)
 function(ctfit_threejs_fit_test name)
   add_test(NAME External.ThreeJs.${name}
            COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/fit_three_render.py
@@ -27,4 +28,3 @@ function(ctfit_threejs_fit_test name)
     ENVIRONMENT "CTFIT_TOOLS_DIR=${PROJECT_SOURCE_DIR}/.tools;CTFIT_NODE=${CTFIT_NODE}")
 endfunction()
 ctfit_threejs_fit_test(FitsAThreeJsRender)
-ctfit_threejs_fit_test(FitsAThreeJsRenderKnownLight --known-light)

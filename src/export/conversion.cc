@@ -79,6 +79,11 @@ Eigen::Vector3d CtfitPixel(const Material& material, const Pixel& pixel) {
   return material.kd * basis[0] + material.ks * basis[1];
 }
 
+// Normalize's least automatic scale for a material.
+double NaturalScale(const Material& material) {
+  return material.model == ModelKind::kGltfPbr && material.ks.x() > 0 ? material.ks.x() : 1.0;
+}
+
 // The exact constant factors of a material, x = (alpha, k, b): Cook-Torrance
 // alpha = m, k = 4 pi ks, b = 1 (albedo pi kd); a gltf-pbr material alpha =
 // roughness^2, k = its light scale E, b = 1 (albedo pi kd = E baseColor), which
@@ -152,10 +157,14 @@ double PeakInput(const TargetParameters& p) {
 // 0), else the automatic one (the largest input, if above 1). While fitting
 // a by-hand scale too small is raised to the peak, so the target's formulas
 // stay those of in-range inputs; ConvertMaterial refuses it afterwards.
-void Normalize(double hand_scale, TargetParameters* p) {
+// The automatic scale is at least `natural`: 1 for Cook-Torrance (values in
+// range are written as fitted), the light scale E for gltf-pbr (whose
+// specularFactor is 1 by construction: under a light E its file is the
+// material itself).
+void Normalize(double hand_scale, double natural, TargetParameters* p) {
   const double peak = PeakInput(*p);
   p->scale_by_hand = hand_scale > 0;
-  p->scale = p->scale_by_hand ? std::max(hand_scale, peak) : std::max(1.0, peak);
+  p->scale = p->scale_by_hand ? std::max(hand_scale, peak) : std::max(natural, peak);
   p->albedo /= p->scale;
   p->specular /= p->scale;
 }
@@ -190,7 +199,7 @@ struct PictureResidual {
 
   bool operator()(const double* x, double* residuals) const {
     TargetParameters p = Parameters(x);
-    Normalize(hand_scale, &p);
+    Normalize(hand_scale, NaturalScale(*material), &p);
     for (size_t i = 0; i < pixels.size(); ++i) {
       const Eigen::Vector3d d = TargetPixel(p, pixels[i]) * p.scale - reference[i];
       for (int c = 0; c < 3; ++c) residuals[3 * i + c] = d[c] * scale;
@@ -313,7 +322,7 @@ TargetParameters ConvertMaterial(const Material& colored,
     if (colored.colored_specular && material.ks.x() > 0)
       p.specular_tint = colored.ks / material.ks.x();
     CheckHandScale(options.scale, p);
-    Normalize(options.scale, &p);
+    Normalize(options.scale, NaturalScale(material), &p);
     p.mismatch = MeasureMismatch(colored, p, lights, kMismatchRadius);
     p.mismatch_lights = int(lights.size());
     p.exact_albedo_factor = M_PI;

@@ -220,10 +220,17 @@ struct PictureResidual {
 };
 
 // The fit's pictures: at most 8 lights, 20-pixel spheres (about 1,000
-// pixels each). The stated mismatch: every light, 64-pixel spheres.
+// pixels each). The stated mismatch: every light, 64-pixel spheres, smaller
+// beyond five lights so that all of them hold about 64,000 pixels (24
+// lights: 29-pixel spheres; bench/export_bench).
 constexpr size_t kFitLights = 8;
 constexpr double kFitRadius = 20.0;
 constexpr double kMismatchRadius = 64.0;
+constexpr double kMismatchPixels = 5 * M_PI * kMismatchRadius * kMismatchRadius;
+
+double MismatchRadius(size_t lights) {
+  return std::min(kMismatchRadius, std::sqrt(kMismatchPixels / (M_PI * double(lights))));
+}
 
 // x = (alpha, k, b) fitted to the pictures, from the exact factors.
 void FitPictures(const Material& material,
@@ -323,7 +330,7 @@ TargetParameters ConvertMaterial(const Material& colored,
       p.specular_tint = colored.ks / material.ks.x();
     CheckHandScale(options.scale, p);
     Normalize(options.scale, NaturalScale(material), &p);
-    p.mismatch = MeasureMismatch(colored, p, lights, kMismatchRadius);
+    p.mismatch = MeasureMismatch(colored, p, lights, MismatchRadius(lights.size()));
     p.mismatch_lights = int(lights.size());
     p.exact_albedo_factor = M_PI;
     p.exact_specular_factor = material.model == ModelKind::kGltfPbr ? 1.0 : 4.0 * M_PI;

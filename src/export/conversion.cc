@@ -99,11 +99,12 @@ Eigen::Vector3d TargetPixel(const TargetParameters& p, const Pixel& pixel) {
     // Blender 3.4's own formulas (blender_principled.h); the specular weight
     // k scales F0: Specular = k F0 / 0.08.
     BlenderPrincipledInputs in;
-    in.base_color = p.albedo;
+    in.base_color = p.metallic ? Eigen::Vector3d(p.specular * p.f0 * p.specular_tint) : p.albedo;
     in.roughness = std::sqrt(p.alpha);
-    in.specular = p.specular * p.f0 / 0.08;
-    in.metallic = 0.0;
+    in.specular = (p.metallic ? 1.0 : p.specular) * p.f0 / 0.08;
+    in.metallic = p.metallic ? 1.0 : 0.0;
     in.specular_tint = 0.0;
+    if (p.metallic) return BlenderPrincipledSpecular(in, pixel.n, pixel.l, pixel.v);
     return BlenderPrincipledDiffuse(in, pixel.n, pixel.l, pixel.v) +
            BlenderPrincipledSpecular(in, pixel.n, pixel.l, pixel.v).cwiseProduct(p.specular_tint);
   }
@@ -150,7 +151,8 @@ Eigen::Vector3d TargetPixel(const TargetParameters& p, const Pixel& pixel) {
 double PeakInput(const TargetParameters& p) {
   const double specular =
       p.model == TargetModel::kBlenderPrincipled ? p.specular * p.f0 : p.specular;
-  return std::max(p.albedo.maxCoeff(), (specular * p.specular_tint).maxCoeff());
+  const double layer = (specular * p.specular_tint).maxCoeff();
+  return p.metallic ? layer : std::max(p.albedo.maxCoeff(), layer);  // a metal has no albedo input
 }
 
 // Divides albedo and specular weight by one scale: the user's (hand_scale >
@@ -193,6 +195,7 @@ struct PictureResidual {
   const Material* material;
   TargetModel model;
   double hand_scale;
+  bool metal;  // per-channel ks: Blender's Metallic path (TargetParameters::metallic)
   std::vector<Pixel> pixels;
   std::vector<Eigen::Vector3d> reference;  // ctfit's value per pixel
   double scale = 1.0;                      // 1 / RMS of the reference
@@ -215,6 +218,7 @@ struct PictureResidual {
     p.alpha = model == TargetModel::kRoughPlastic ? ExactFactors(*material)[0] : x[0];
     p.specular = x[1];
     p.albedo = x[2] * M_PI * material->kd;
+    p.metallic = model == TargetModel::kBlenderPrincipled && metal;
     return p;
   }
 };
@@ -237,8 +241,9 @@ void FitPictures(const Material& material,
                  TargetModel target,
                  const ConversionOptions& options,
                  const std::vector<Eigen::Vector3d>& lights,
+                 bool metal,
                  double x[3]) {
-  auto* functor = new PictureResidual{&material, target, options.scale, {}, {}, 1.0};
+  auto* functor = new PictureResidual{&material, target, options.scale, metal, {}, {}, 1.0};
   functor->pixels = SpherePixels(SpreadLights(lights, kFitLights), kFitRadius);
   double sum2 = 0.0;
   for (const Pixel& c : functor->pixels) {
@@ -262,6 +267,9 @@ void FitPictures(const Material& material,
   problem.SetParameterLowerBound(x, 2, 0.0);
   if (target == TargetModel::kRoughPlastic)
     problem.SetManifold(x, new ceres::SubsetManifold(3, {0}));
+  // Blender's Metallic path has no albedo: hold its factor.
+  if (target == TargetModel::kBlenderPrincipled && metal)
+    problem.SetManifold(x, new ceres::SubsetManifold(3, {2}));
   ceres::Solver::Options solver;
   solver.linear_solver_type = ceres::DENSE_QR;
   solver.max_num_iterations = 100;
@@ -315,13 +323,14 @@ TargetParameters ConvertMaterial(const Material& colored,
   // ks at its luminance, then tint each channel (TargetParameters).
   Material material = colored;
   if (colored.colored_specular) material.SetScalarKs(colored.ks_luminance());
-  const PictureResidual parameters{&material, target, options.scale, {}, {}, 1.0};
+  const PictureResidual parameters{
+      &material, target, options.scale, colored.colored_specular, {}, {}, 1.0};
   // The exact constant factors: the start, and the floor. A gltf-pbr
   // material is the glTF target's own: nothing to fit.
   const std::array<double, 3> exact = ExactFactors(material);
   double x[3] = {exact[0], exact[1], exact[2]};
   if (!(material.model == ModelKind::kGltfPbr && target == TargetModel::kGltf))
-    FitPictures(material, target, options, lights, x);
+    FitPictures(material, target, options, lights, colored.colored_specular, x);
 
   auto finish = [&](const double* values) {
     TargetParameters p = parameters.Parameters(values);

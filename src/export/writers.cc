@@ -333,7 +333,9 @@ std::string MaterialXDocument(const ExportSubject& subject) {
 
 std::string BlenderScript(const ExportSubject& subject) {
   const auto& [material, p, name] = subject;
-  const Eigen::Vector3d& base = p.albedo;
+  // A metal's coloured F0 is its Base Color under Metallic 1 (conversion.h).
+  const Eigen::Vector3d base =
+      p.metallic ? Eigen::Vector3d(p.specular * p.f0 * p.specular_tint) : p.albedo;
   std::ostringstream s;
   s << "# Creates the ctfit material '" << name
     << "' (Principled BSDF). Run: blender -b --python THIS.py\n"
@@ -344,7 +346,9 @@ std::string BlenderScript(const ExportSubject& subject) {
     << "ROUGHNESS = " << Num(ClampedRoughness(p))
     << "  # GGX alpha = roughness^2 = " << Num(p.alpha) << "\n"
     << "IOR = " << Num(p.ior) << "\n"
-    << "SPECULAR_SCALE = " << Num(p.specular)
+    << "METALLIC = " << (p.metallic ? "1.0  # a metal: Base Color is its coloured F0" : "0.0")
+    << "\n"
+    << "SPECULAR_SCALE = " << Num(p.metallic ? 1.0 : p.specular)
     << "  # F0's factor: 3.x Specular = F0 x this / 0.08 (Cycles 3.4: F0 = 0.08 Specular)\n"
     << "F0 = " << Num(p.f0) << "\n"
     << "SCALE = " << Num(p.scale) << "  # " << ScaleNote(p) << "\n"
@@ -354,7 +358,7 @@ std::string BlenderScript(const ExportSubject& subject) {
     << "material.use_nodes = True\n"
     << "bsdf = material.node_tree.nodes.get(\"Principled BSDF\")\n"
     << "bsdf.inputs[\"Base Color\"].default_value = BASE_COLOR\n"
-    << "bsdf.inputs[\"Metallic\"].default_value = 0.0\n"
+    << "bsdf.inputs[\"Metallic\"].default_value = METALLIC\n"
     << "bsdf.inputs[\"Roughness\"].default_value = ROUGHNESS\n"
     << "bsdf.inputs[\"IOR\"].default_value = IOR\n"
     << "if bpy.app.version >= (4, 0, 0):\n"

@@ -106,6 +106,25 @@ TEST(Conversion, ColoredKsIsTintedLuminance) {
   }
 }
 
+// A metal (per-channel ks) goes to Blender through Metallic 1: its Base
+// Color is the highlight's coloured F0, k F0 x tint, with ks's hue, and no
+// input above 1.
+TEST(Conversion, BlenderTakesAMetalThroughMetallic) {
+  Material gold = testing::MakeMaterial(0.15, 4.0, 0.5, {0.05, 0.04, 0.02}, {0, 0, 0});
+  gold.ks = {0.9, 0.6, 0.25};
+  gold.colored_specular = true;
+  const TargetParameters p = ConvertMaterial(gold, TargetModel::kBlenderPrincipled);
+  EXPECT_TRUE(p.metallic);
+  const Eigen::Vector3d base = p.specular * p.f0 * p.specular_tint;
+  EXPECT_LE(base.maxCoeff(), 1.0 + 1e-12);
+  for (int c = 1; c < 3; ++c) EXPECT_NEAR(base[c] / base[0], gold.ks[c] / gold.ks[0], 1e-12);
+  EXPECT_LT(p.mismatch, 0.25);
+  // A dielectric stays one.
+  EXPECT_FALSE(ConvertMaterial(testing::MakeMaterial(0.2, 1.5, 0.3, {0.5, 0.3, 0.2}),
+                               TargetModel::kBlenderPrincipled)
+                   .metallic);
+}
+
 // The specular lobe: with the same distribution (Mitsuba's Beckmann,
 // alpha = m) and the Fresnel cosine ctfit's half variant uses, only Smith
 // against Blinn's G differs: the fitted specular scale is near 4 pi ks.

@@ -64,6 +64,11 @@ struct TargetParameters {
   // scalar parameters above are fitted to the luminance material; the tint
   // then scales each channel's layer, as ks_c does in ctfit's model.
   Eigen::Vector3d specular_tint{1.0, 1.0, 1.0};
+  // Blender: a material with per-channel ks (a metal) goes through Metallic
+  // 1 with Base Color = k F0 x tint, the coloured F0 of its highlight, and
+  // Specular setting the Fresnel's rise at eta (Specular = F0 / 0.08); its
+  // diffuse, which Metallic 1 leaves out, is what that costs (in mismatch).
+  bool metallic = false;
   // The file's values are the converted material's divided by `scale` (1:
   // already in range); the file under a light `scale` times as bright
   // renders ctfit's picture.

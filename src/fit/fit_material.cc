@@ -162,8 +162,8 @@ bool EtaFailedAtSolution(const FitResult& result) {
   const bool eta_fitted = result.status[kParamEta] == ParameterStatus::kFitted ||
                           result.status[kParamEta] == ParameterStatus::kAmbiguous;
   const double ks = result.material.ks.maxCoeff();
-  const bool ks_lost = result.covariance_ok && ks > 0 &&
-                       result.sigma[kParamKs] > kMaxSpecularRelativeSigma * ks;
+  const bool ks_lost =
+      result.covariance_ok && ks > 0 && result.sigma[kParamKs] > kMaxSpecularRelativeSigma * ks;
   return eta_fitted && result.eta_decision.tested &&
          ((result.eta_check.tested && !result.eta_check.determined) || !result.converged ||
           ks_lost);

@@ -13,7 +13,8 @@ endfunction()
 # The harness itself (no exporter): ctfit's Lambert sphere, and three's shader
 # against its transcription (three_model.py).
 ctfit_threejs_test(LambertScene scene)
-# `ctfit export --to gltf` against its stated mismatch.
+# `ctfit export --to gltf` against its stated mismatch (Cook-Torrance materials, and one of
+# the gltf-pbr model, whose export is exact).
 ctfit_threejs_test(CookTorranceExports exports)
 # ctfit fit --model gltf-pbr on three.js renders of glTF dielectrics (two lights):
 # roughness within 5%, baseColorFactor within 2% per channel, light_scale fitted too.

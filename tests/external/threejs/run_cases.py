@@ -50,6 +50,10 @@ EXPORT_CASES = [
     ("m .1 eta 1.5 ks .4 kd .5,.3,.2", ["--m", "0.1", "--eta", "1.5", "--ks", "0.4", "--kd", "0.5,0.3,0.2"]),
     ("m .4 eta 1.5 ks .3 kd .2", ["--m", "0.4", "--eta", "1.5", "--ks", "0.3", "--kd", "0.2,0.2,0.2"]),
     ("data/example_material.json", os.path.join(SOURCE, "data/example_material.json")),
+    # A material of ctfit's gltf-pbr model: its export is the material itself
+    # (stated mismatch 0); what remains is three's own approximations.
+    ("gltf-pbr r .4 (exact export)",
+     os.path.join(SOURCE, "tests/external/threejs/gltf_pbr_material.json")),
 ]
 
 

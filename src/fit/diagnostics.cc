@@ -1,9 +1,12 @@
 // What the fitted material says about the pixels (fit_state.h): the specular
 // term's share of the light sent to the camera, and the highlight's core, for
 // the warnings on its resolution and exposure.
+#include <Eigen/Dense>
 #include <algorithm>
+#include <array>
 #include <cmath>
 
+#include "ctfit/fit/initialize.h"
 #include "ctfit/geometry/sphere.h"
 #include "ctfit/image/color.h"
 #include "fit_state.h"
@@ -39,6 +42,51 @@ void DiagnoseHighlight(FitState* st) {
     }
   }
   result.specular_fraction = specular + diffuse > 0 ? specular / (specular + diffuse) : 0.0;
+}
+
+// An image decoded with the wrong transfer function (a linear file read as
+// sRGB, or an sRGB one read as linear) is the true values through a power
+// of about 2.2 or 1/2.2, which no material reproduces: the fit bends its
+// parameters and keeps a residual that follows the brightness. So run the
+// start's grid scan (every (m, eta) cell with its best linear weights,
+// initialize.h) twice: on the pixels as decoded, and on the same file values
+// decoded the other way. The ratio of the two best relative RMS residuals
+// says which decoding the model explains. Only integer files carry an
+// encoding to swap; float files are linear.
+void DiagnoseToneCurve(FitState* st) {
+  FitResult& result = st->result;
+  std::vector<PixelSamples> other = st->samples;
+  double vv = 0.0, vv_other = 0.0;
+  size_t n = 0;
+  for (PixelSamples& s : other) {
+    const Observation& o = st->observations[size_t(s.observation)];
+    if (!o.image || o.image->source_format == PixelFormat::kFloat ||
+        o.image->source_format == PixelFormat::kHalf)
+      return;
+    const bool srgb = o.image->decoded_as == Colorspace::kSrgb;
+    for (size_t i = 0; i < s.size(); ++i) {
+      for (int ch = 0; ch < 3; ++ch) {
+        // The file's value (before the light's intensity was divided out),
+        // decoded the other way.
+        double& v = s.value[3 * i + size_t(ch)];
+        const double intensity = o.intensity[ch], file = v * intensity;
+        vv += v * v;
+        v = (srgb ? LinearToSrgb(file) : SrgbToLinear(file)) / intensity;
+        vv_other += v * v;
+      }
+      n += !s.censored[i];
+    }
+  }
+  constexpr size_t kMinTonePixels = 200;
+  if (n < kMinTonePixels || !(vv > 0 && vv_other > 0)) return;
+  const GridScanResult as_decoded = InitializeByGridScan(
+      st->samples, st->fixed, st->options.fresnel_angle, st->colored, st->options.model);
+  const GridScanResult swapped = InitializeByGridScan(
+      other, st->fixed, st->options.fresnel_angle, st->colored, st->options.model);
+  if (!(swapped.sse > 0)) return;
+  // The scans subsample alike (the same pixels): their sums compare.
+  result.tone_ratio = std::sqrt((as_decoded.sse / vv) / (swapped.sse / vv_other));
+  result.tone_pixels = n;
 }
 
 }  // namespace ctfit::fit_internal

@@ -92,6 +92,7 @@ FitResult FitRound(const std::vector<Observation>& observations,
   for (Eigen::Vector3d& l : state.lights) l.normalize();
   result.lights = state.lights;
   fit_internal::DiagnoseHighlight(&state);
+  fit_internal::DiagnoseToneCurve(&state);
   if (options.fit_light && result.light_sigma_deg.size() != state.lights.size()) {
     result.light_sigma_deg.assign(state.lights.size(), 0.0);
   }

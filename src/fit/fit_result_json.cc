@@ -228,6 +228,13 @@ json FitBlock(const FitResult& r, const FitOptions& options, bool colored) {
           {"pixels", r.pixels},
           {"saturated_pixels", r.saturated_pixels},
           {"specular_fraction", r.specular_fraction},
+          {"tone",
+           {{"other_decoding_ratio", r.tone_ratio},
+            {"pixels", r.tone_pixels},
+            {"rule",
+             "relative RMS of the grid scan's best cell (m, eta, linear weights), pixels as "
+             "decoded over decoded the other way (sRGB <-> linear); warned at 1.25 or more; 0: not "
+             "tried (float input)"}}},
           {"aggregation", Aggregation(r)},
           {"highlight", Highlight(r)},
           {"iterations", r.iterations},

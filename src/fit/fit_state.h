@@ -118,6 +118,7 @@ void DecideEtaAtStart(FitState* state);    // eta_stage.cc: hold eta at its prio
 void SolveActiveSet(FitState* state);      // solve.cc: the solve with non-negative weights
 void ComputeUncertainty(FitState* state);  // uncertainty.cc: sigmas, correlations, checks
 void DiagnoseHighlight(FitState* state);   // diagnostics.cc: highlight and specular share
+void DiagnoseToneCurve(FitState* state);   // diagnostics.cc: the pixels' tone against the fit's
 
 // Each parameter's verdict (verdicts.cc): user_fixed the --fix'ed values,
 // held those and eta where held at its prior, at_bound the weights held at 0.

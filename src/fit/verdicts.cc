@@ -145,6 +145,24 @@ void WarnCorrelations(const WarningContext& context) {
 }  // namespace
 
 // The verdict per parameter (docs/conventions.md, "Verdicts").
+// The other decoding explains the pixels much better (DiagnoseToneCurve):
+// the tone curve is likely wrong, and the option that swaps it is named.
+void WarnToneCurve(const WarningContext& context) {
+  const auto& [observations, options, is_fixed, p, result] = context;
+  constexpr double kMinToneRatio = 1.25;
+  if (result->tone_pixels == 0 || result->tone_ratio < kMinToneRatio) return;
+  const bool srgb =
+      observations.front().image && observations.front().image->decoded_as == Colorspace::kSrgb;
+  std::ostringstream s;
+  s.precision(3);
+  s << "the tone curve looks wrong: these pixels were decoded as " << (srgb ? "sRGB" : "linear")
+    << ", and decoded as " << (srgb ? "linear" : "sRGB") << " the model explains them "
+    << result->tone_ratio << "x better (relative RMS); if the file holds "
+    << (srgb ? "linear values" : "sRGB-encoded values (most 8-bit photos)") << ", fit it with "
+    << (srgb ? "--colorspace linear" : "--colorspace srgb");
+  result->warnings.push_back(s.str());
+}
+
 void AssignStatus(const FixedParameters& user_fixed,
                   const FixedParameters& held,
                   const std::vector<int>& at_bound,
@@ -185,7 +203,8 @@ void AddWarnings(const std::vector<Observation>& observations,
   const MaterialVector p = result->material.ToVector();
   const IsFixed is_fixed = [&](int i) { return fixed[i].has_value(); };
   const WarningContext context{observations, options, is_fixed, p, result};
-  for (auto* part : {WarnEta, WarnAtLimit, WarnHighlight, WarnSolve, WarnCorrelations})
+  for (auto* part :
+       {WarnEta, WarnAtLimit, WarnHighlight, WarnSolve, WarnCorrelations, WarnToneCurve})
     part(context);
 }
 

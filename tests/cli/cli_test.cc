@@ -526,4 +526,36 @@ TEST(Cli, PerChannelKsFixNeedsColoredSpecular) {
   EXPECT_EQ(rgb.code, 2) << rgb.output;
 }
 
+// A file decoded with the wrong transfer function gets a hint naming the
+// option that swaps it: a 16-bit linear PNG read as sRGB, an 8-bit sRGB PNG
+// read as linear; the right decodings get none.
+TEST(Cli, AWrongToneCurveIsNamedWithTheOptionThatSwapsIt) {
+  const fs::path d = Dir();
+  const std::string material =
+      " --m 0.3 --eta 1.5 --ks 0.3 --kd 0.5,0.3,0.2 --light 0.3,0.4,1 "
+      "--size 200 --noise 0.003 -q -o ";
+  const std::string linear16 = (d / "tone16.png").string(), srgb8 = (d / "tone8.png").string();
+  ASSERT_EQ(Ctfit("render --bit-depth 16" + material + linear16).code, 0);
+  ASSERT_EQ(Ctfit("render" + material + srgb8).code, 0);
+  struct Case {
+    std::string image, colorspace, hint;
+  };
+  const Case cases[] = {{linear16, "srgb", "--colorspace linear"},
+                        {srgb8, "linear", "--colorspace srgb"},
+                        {linear16, "auto", ""},
+                        {srgb8, "auto", ""}};
+  for (const Case& c : cases) {
+    const RunResult r = Ctfit("fit " + c.image + " --light 0.3,0.4,1 --colorspace " + c.colorspace +
+                              " --max-iterations 60 -o " + (d / "tone.json").string());
+    SCOPED_TRACE(c.image + " --colorspace " + c.colorspace);
+    if (c.hint.empty()) {
+      EXPECT_EQ(r.code, 0) << r.output;
+      EXPECT_EQ(r.output.find("tone curve"), std::string::npos) << r.output;
+    } else {
+      EXPECT_NE(r.output.find("the tone curve looks wrong"), std::string::npos) << r.output;
+      EXPECT_NE(r.output.find(c.hint), std::string::npos) << r.output;
+    }
+  }
+}
+
 }  // namespace

@@ -142,6 +142,13 @@ struct FitResult {
   // Of the light the fitted model sends to the camera over the used pixels
   // (luminance), the specular term's share: sum ks S / sum (ks S + kd max(n.l, 0)).
   double specular_fraction = 0.0;
+  // The other transfer function (DiagnoseToneCurve): the relative RMS of
+  // the start's best grid cell with the pixels decoded as they were, over
+  // the same with the other decoding (sRGB for linear, linear for sRGB).
+  // Above 1 the other decoding explains them better; 0 where it was not
+  // tried (float input, or too few pixels).
+  double tone_ratio = 0.0;
+  size_t tone_pixels = 0;
   size_t highlight_pixels = 0;
   size_t highlight_saturated = 0;
   double highlight_width_px = 0.0;

@@ -5,6 +5,7 @@
 #include <cmath>
 #include <fstream>
 #include <nlohmann/json.hpp>
+#include <optional>
 #include <sstream>
 #include <stdexcept>
 
@@ -106,13 +107,24 @@ json DerivedBlock(const Material& m) {
   return derived;
 }
 
-bool AllFinite(const json& j) {
-  if (j.is_number_float()) return std::isfinite(j.get<double>());
-  if (j.is_array() || j.is_object()) {
-    for (const auto& e : j)
-      if (!AllFinite(e)) return false;
+// The first key path ("exports.gltf.mismatch", "x[2]") holding NaN or Inf,
+// or nothing if every number is finite.
+std::optional<std::string> NonFinite(const json& j, const std::string& path) {
+  if (j.is_number_float()) {
+    if (std::isfinite(j.get<double>())) return std::nullopt;
+    return path;
   }
-  return true;
+  if (j.is_object()) {
+    for (auto it = j.begin(); it != j.end(); ++it) {
+      if (auto bad = NonFinite(it.value(), path.empty() ? it.key() : path + "." + it.key()))
+        return bad;
+    }
+  } else if (j.is_array()) {
+    for (size_t i = 0; i < j.size(); ++i) {
+      if (auto bad = NonFinite(j[i], path + "[" + std::to_string(i) + "]")) return bad;
+    }
+  }
+  return std::nullopt;
 }
 
 double Number(const json& j, const std::string& key, const std::string& label) {
@@ -152,7 +164,8 @@ json MaterialDocument(const Material& material) {
 }
 
 std::string DumpFiniteJson(const json& document) {
-  if (!AllFinite(document)) throw std::runtime_error("the result contains NaN or Inf");
+  if (const auto bad = NonFinite(document, ""))
+    throw std::runtime_error("the result contains NaN or Inf (at " + *bad + ")");
   return document.dump(2) + "\n";
 }
 

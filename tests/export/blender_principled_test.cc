@@ -35,6 +35,24 @@ TEST(BlenderPrincipled, SpecularInputIsF0Over0_08) {
   EXPECT_NEAR(BlenderFresnelDielectric(0.0, 1.5), 1.0, 1e-12);  // grazing
 }
 
+// Specular 12.5 and above (F0 = 0.08 Specular >= 1, the README's old 51.1)
+// has no index: Blender renders F = 1 at every angle, a white GGX lobe, and
+// the formula must stay finite there (it was 0/0).
+TEST(BlenderPrincipled, SpecularAtOrAboveTwelveAndAHalfIsAWhiteLobe) {
+  const Eigen::Vector3d l = Direction(40, 0), v(0, 0, 1);
+  const BlenderPrincipledInputs at = Inputs({0.2, 0.2, 0.2}, 0, 12.5, 0, 0.4);
+  const BlenderPrincipledInputs above = Inputs({0.2, 0.2, 0.2}, 0, 51.1, 0, 0.4);
+  const Eigen::Vector3d a = BlenderPrincipledSpecular(at, kN, l, v);
+  const Eigen::Vector3d b = BlenderPrincipledSpecular(above, kN, l, v);
+  ASSERT_TRUE(a.allFinite() && b.allFinite());
+  EXPECT_GT(a.x(), 0.0);
+  // F = 1 for both: the same lobe, white.
+  for (int c = 0; c < 3; ++c) {
+    EXPECT_NEAR(a[c], b[c], 1e-12 * b[c]);
+    EXPECT_NEAR(a[c], a[0], 1e-15);
+  }
+}
+
 // Light and view along n: FL = FV = 0, so the diffuse is base/pi whatever the roughness;
 // h = n, G = 1, l.h = 1 so F = cspec0 = 0.08 Specular, D = 1/(pi alpha^2):
 // specular = 0.04 / (4 pi 0.0625) for Specular 0.5, roughness 0.5.

@@ -128,9 +128,14 @@ inline Eigen::Vector3d BlenderPrincipledSpecular(const BlenderPrincipledInputs& 
   const double t = nh * nh * (a2 - 1.0) + 1.0;
   const double d = a2 / (M_PI * t * t);
   auto g1 = [a2](double c) { return 2.0 / (1.0 + std::sqrt(1.0 + a2 * (1.0 - c * c) / (c * c))); };
+  // Specular >= 12.5 (F0 = 0.08 Specular >= 1) has no index: Blender 3.4.1
+  // renders F = 1 at every angle there (a render checked it), which fh = 1
+  // gives. Just below, F0 within 1e-12 of 1, the ratio below is 0/0 in
+  // doubles (the index is ~1e16): fh = 1 there too.
   const double ior = BlenderSpecularIor(p.specular);
-  const double f0 = BlenderFresnelDielectric(1.0, ior);
-  const double fh = (BlenderFresnelDielectric(l.dot(h), ior) - f0) / (1.0 - f0);
+  const double f0 = ior > 1.0 && std::isfinite(ior) ? BlenderFresnelDielectric(1.0, ior) : 1.0;
+  const double fh =
+      1.0 - f0 > 1e-12 ? (BlenderFresnelDielectric(l.dot(h), ior) - f0) / (1.0 - f0) : 1.0;
   const Eigen::Vector3d f = BlenderSpecularColor0(p) * (1.0 - fh) + Eigen::Vector3d::Constant(fh);
   return f * (g1(nv) * g1(nl) * d * 0.25 / nv);
 }

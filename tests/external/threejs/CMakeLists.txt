@@ -1,6 +1,11 @@
 # ctfit's renders against the real three.js (headless Chromium, SwiftShader
 # WebGL2): docs/external-renderers.md. scripts/setup installs chromium and, under
 # .tools/, three and puppeteer-core; without them the tests skip (77).
+# Not in sanitizer builds: these check an external renderer's arithmetic, not
+# ctfit's memory (as tests/external/blender).
+if(CTFIT_SANITIZE OR CTFIT_FUZZ)
+  return()
+endif()
 find_program(CTFIT_NODE node)
 function(ctfit_threejs_test name mode)
   add_test(NAME External.ThreeJs.${name}

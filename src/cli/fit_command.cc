@@ -123,9 +123,7 @@ std::string LightsSummary(const std::vector<Observation>& observations, const Fi
 FitOptions FitOptionsFromArgs(const FitArgs& a) {
   FitOptions options;
   options.model = a.model == "auto" ? ModelKind::kCookTorrance : ParseModelKind(a.model);
-  options.fresnel_angle = ParseFresnelAngle(a.fresnel_angle);
-  // glTF's Fresnel takes v.h (gltf_pbr.h); the JSON says so.
-  if (options.model == ModelKind::kGltfPbr) options.fresnel_angle = FresnelAngle::kHalf;
+  options.fresnel_angle = ModelFresnelAngle(options.model, ParseFresnelAngle(a.fresnel_angle));
   options.max_iterations = a.max_iterations;
   options.num_threads = a.threads;
   options.colored_specular = a.colored_specular;
@@ -252,7 +250,7 @@ int Run(const FitArgs& a) {
     for (const std::string& row : ModelChoiceTable(*choice)) Log("fit", row);
     Log("fit", "model: " + choice->reason);
     chosen.model = choice->chosen;
-    if (chosen.model == ModelKind::kGltfPbr) chosen.fresnel_angle = FresnelAngle::kHalf;
+    chosen.fresnel_angle = ModelFresnelAngle(chosen.model, options.fresnel_angle);
   }
   const FitResult result = FitOrFail(observations, chosen, capture.labels.front());
   Publish(a, observations, chosen, result, choice ? &*choice : nullptr);

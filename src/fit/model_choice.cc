@@ -18,8 +18,7 @@ constexpr size_t kMinImagesToHoldOut = 4;
 FitOptions OptionsFor(const FitOptions& options, ModelKind model) {
   FitOptions o = options;
   o.model = model;
-  // glTF's Fresnel takes v.h (gltf_pbr.h).
-  if (model == ModelKind::kGltfPbr) o.fresnel_angle = FresnelAngle::kHalf;
+  o.fresnel_angle = ModelFresnelAngle(model, options.fresnel_angle);
   o.progress = nullptr;
   return o;
 }

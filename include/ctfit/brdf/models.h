@@ -44,6 +44,12 @@ T ModelFresnel(ModelKind kind, const T& cosine, const T& eta) {
                                      : CookTorranceModel::Fresnel(cosine, eta);
 }
 
+// The Fresnel cosine a model's fit uses: the one asked for (Cook-Torrance
+// offers both), or v.h for glTF, whose Fresnel has no other (gltf_pbr.h).
+inline FresnelAngle ModelFresnelAngle(ModelKind kind, FresnelAngle requested) {
+  return kind == ModelKind::kGltfPbr ? FresnelAngle::kHalf : requested;
+}
+
 inline ParameterInfo ModelParameter(ModelKind kind, int slot) {
   return VisitModel(kind, [slot](auto model) { return decltype(model)::Parameter(slot); });
 }

@@ -13,7 +13,7 @@ endfunction()
 
 ctfit_test(brdf_test brdf/fresnel_test.cc brdf/beckmann_test.cc brdf/geometry_term_test.cc
   brdf/cook_torrance_test.cc brdf/model_test.cc brdf/ggx_test.cc brdf/smith_test.cc
-  brdf/schlick_test.cc brdf/gltf_pbr_test.cc)
+  brdf/schlick_test.cc brdf/gltf_pbr_test.cc brdf/cook_torrance_2_test.cc)
 ctfit_test(geometry_test geometry/sphere_test.cc)
 ctfit_test(util_test util/parse_test.cc util/atomic_file_test.cc)
 ctfit_test(image_test image/image_io_test.cc)
@@ -21,7 +21,7 @@ ctfit_test(render_test render/render_sphere_test.cc)
 ctfit_test(fit_test fit/pixel_block_residual_test.cc fit/initialize_test.cc fit/round_trip_test.cc
   fit/peer_oracle_test.cc fit/covariance_test.cc fit/robust_loss_test.cc fit/light_fit_test.cc
   fit/coverage_test.cc fit/aggregation_test.cc fit/colored_specular_test.cc fit/footprint_test.cc
-  fit/verdict_coverage_test.cc fit/verdicts_test.cc fit/gltf_fit_test.cc
+  fit/verdict_coverage_test.cc fit/verdicts_test.cc fit/gltf_fit_test.cc fit/two_lobe_fit_test.cc
   fit/model_choice_test.cc)
 ctfit_test(material_test material/material_json_test.cc)
 ctfit_test(capture_test capture/capture_test.cc)

@@ -317,12 +317,14 @@ void AddCaptureOptions(CLI::App* sub, FitArgs* args) {
 void AddModelOptions(CLI::App* sub, FitArgs* args) {
   sub->add_option("--model",
                   args->model,
-                  "cook-torrance (the lecture's, default), gltf-pbr (glTF 2.0's dielectric: "
-                  "roughness, ior, base color; what three.js, Blender's glTF importer and Filament "
-                  "render), or auto (fit both, keep the one that predicts held-out images best, "
-                  "or by BIC with fewer than four images)")
+                  "cook-torrance (the lecture's, default), cook-torrance-2 (two Beckmann "
+                  "lobes, a sharp core m1 and a haze m2, Cook & Torrance 1982), gltf-pbr (glTF "
+                  "2.0's dielectric: roughness, ior, base color; what three.js, Blender's glTF "
+                  "importer and Filament render), or auto (fit each, keep the one that predicts "
+                  "held-out images best, or by BIC with fewer than four images)")
       ->capture_default_str()
-      ->transform(CLI::IsMember({"cook-torrance", "gltf-pbr", "auto"}, CLI::ignore_case));
+      ->transform(CLI::IsMember({"cook-torrance", "cook-torrance-2", "gltf-pbr", "auto"},
+                                CLI::ignore_case));
   sub->add_option("--fresnel-angle", args->fresnel_angle, "incidence (c = n.l) or half (c = v.h)")
       ->capture_default_str()
       ->check(CLI::IsMember({"incidence", "half"}));

@@ -75,8 +75,8 @@ Eigen::Vector3d CtfitPixel(const Material& material, const Pixel& pixel) {
   const ShadingCosines<double>& c = pixel.c;
   // I = kd b_diffuse + ks b_specular for unit light (Cook-Torrance: kd (n.l)
   // + ks S): that is f (n.l) already.
-  const std::array<double, 2> basis = MaterialBasis(material, c);
-  return material.kd * basis[0] + material.ks * basis[1];
+  const ShadingTerms terms = MaterialTerms(material, c);
+  return material.kd * terms.diffuse + terms.specular;
 }
 
 // Normalize's least automatic scale for a material.
@@ -91,7 +91,9 @@ double NaturalScale(const Material& material) {
 std::array<double, 3> ExactFactors(const Material& material) {
   if (material.model == ModelKind::kGltfPbr)
     return {std::clamp(GltfAlpha(material.m), kMinAlpha, 1.0), material.ks.x(), 1.0};
-  return {std::clamp(material.m, kMinAlpha, 1.0), 4.0 * M_PI * material.ks.x(), 1.0};
+  // cook-torrance-2: its core's alpha with the whole ks (no single lobe is
+  // exact; the fitted conversion does better wherever it can).
+  return {std::clamp(material.m, kMinAlpha, 1.0), 4.0 * M_PI * material.ks_luminance(), 1.0};
 }
 
 Eigen::Vector3d TargetPixel(const TargetParameters& p, const Pixel& pixel) {
@@ -276,7 +278,7 @@ void FitPictures(const Material& material,
   solver.logging_type = ceres::SILENT;
   solver.num_threads = 1;
   ceres::Solver::Summary summary;
-  if (material.ks.x() > 0 || target != TargetModel::kRoughPlastic)
+  if (material.ks_luminance() > 0 || target != TargetModel::kRoughPlastic)
     ceres::Solve(solver, &problem, &summary);
 }
 

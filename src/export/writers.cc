@@ -47,6 +47,11 @@ std::string Provenance(const Material& m, const TargetParameters& p) {
   if (m.model == ModelKind::kGltfPbr) {
     s << "ctfit " << kCtfitVersion << ": gltf-pbr roughness=" << Num(m.m) << " ior=" << Num(m.eta)
       << " light_scale=" << Num(m.ks.x()) << " diffuse=(" << Rgb(m.kd) << "); target ";
+  } else if (m.model == ModelKind::kCookTorrance2) {
+    s << "ctfit " << kCtfitVersion << ": Cook-Torrance two lobes m1=" << Num(m.m)
+      << " m2=" << Num(m.m2) << " eta=" << Num(m.eta) << " ks1=" << Num(m.ks.x())
+      << " ks2=" << Num(m.ks2) << " kd=(" << Rgb(m.kd)
+      << ") fresnel_angle=" << FresnelAngleName(m.fresnel_angle) << "; target ";
   } else {
     s << "ctfit " << kCtfitVersion << ": Cook-Torrance m=" << Num(m.m) << " eta=" << Num(m.eta)
       << " ks=" << FormatKs(m, 6) << " kd=(" << Rgb(m.kd)

@@ -43,13 +43,14 @@ class BlockRule {
             const Eigen::Vector3d& h,
             double tolerance)
       : material_(material),
-        ks_(material.ks.maxCoeff()),
         l_(l),
         h_(h),
         tolerance_(tolerance),
-        // Beckmann's tail only; GGX's falls as a power and is never skipped.
-        far_tan2_(material.model == ModelKind::kCookTorrance
-                      ? 50.0 * material.m * material.m
+        // Beckmann's tail only (the broader lobe's, with two); GGX's falls as
+        // a power and is never skipped.
+        far_tan2_(material.model == ModelKind::kCookTorrance ? 50.0 * material.m * material.m
+                  : material.model == ModelKind::kCookTorrance2
+                      ? 50.0 * std::max(material.m, material.m2) * std::max(material.m, material.m2)
                       : std::numeric_limits<double>::infinity()) {}
 
   // Appends the block's sample to `out` and returns true if the rule takes
@@ -93,15 +94,14 @@ class BlockRule {
   }
 
  private:
-  // ks S at a unit normal (the largest channel's ks: the strictest test);
-  // the model's specular term, whichever the model.
+  // The specular part at a unit normal (its largest channel: the strictest
+  // test), whichever the model.
   double SpecularAt(const Eigen::Vector3d& n) const {
     const ShadingCosines<double> c = ComputeShadingCosines<double>(n, l_, kViewDirection);
-    return ks_ * MaterialBasis(material_, c)[1];
+    return MaterialTerms(material_, c).specular.maxCoeff();
   }
 
   const Material& material_;
-  double ks_;
   Eigen::Vector3d l_, h_;
   double tolerance_;
   double far_tan2_;

@@ -17,7 +17,6 @@ void DiagnoseHighlight(FitState* st) {
   FitResult& result = st->result;
   const Material& fitted = result.material;
   const double kd_luminance = Rec709Luminance(fitted.kd.x(), fitted.kd.y(), fitted.kd.z());
-  const double ks_luminance = fitted.ks_luminance();
   const double tan_core = fitted.m;
   double specular = 0.0, diffuse = 0.0;
   for (const PixelSamples& s : st->samples) {
@@ -31,9 +30,9 @@ void DiagnoseHighlight(FitState* st) {
       const Eigen::Vector3d n(s.nx[i], s.ny[i], s.nz[i]);
       const ShadingCosines<double> c{n.dot(l), n.z(), n.dot(h), h.z()};
       const double w = s.Weight(i);
-      const std::array<double, 2> basis = MaterialBasis(fitted, c);
-      specular += w * ks_luminance * basis[1];
-      diffuse += w * kd_luminance * basis[0];
+      const ShadingTerms terms = MaterialTerms(fitted, c);
+      specular += w * Rec709Luminance(terms.specular.x(), terms.specular.y(), terms.specular.z());
+      diffuse += w * kd_luminance * terms.diffuse;
       if (c.n_dot_h <= 0 ||
           std::sqrt(std::max(0.0, 1 - c.n_dot_h * c.n_dot_h)) >= tan_core * c.n_dot_h)
         continue;

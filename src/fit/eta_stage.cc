@@ -19,6 +19,7 @@ void HoldEtaAtPrior(FitState* st) {
                        st->parameterization.ReferenceFresnel(eta_prior);
   if (st->ks_free) {
     for (int c = 0; c < 3; ++c) start[KsParameter(c)] *= ratio;
+    start[kParamKs2] *= ratio;
   }
   start[kParamEta] = eta_prior;
   st->fixed[kParamEta] = eta_prior;

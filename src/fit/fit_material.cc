@@ -30,14 +30,18 @@ void FitOptions::Check() const {
   if (!(selection.rim_fraction > 0.0 && selection.rim_fraction <= 1.0)) {
     throw std::invalid_argument("rim fraction must be in (0, 1]");
   }
-  if (model == ModelKind::kGltfPbr && colored_specular) {
-    throw std::invalid_argument(
-        "--colored-specular: the gltf-pbr model's dielectric highlight is white (fit a colored "
-        "highlight with --model cook-torrance)");
+  if (colored_specular && !ModelAllowsColoredSpecular(model)) {
+    throw std::invalid_argument(std::string("--colored-specular: the ") + ModelKindName(model) +
+                                " model's highlight is white (fit a colored highlight with "
+                                "--model cook-torrance)");
   }
   for (int i = 0; i < kNumMaterialParameters; ++i) {
     if (!fixed[i]) continue;
-    if (IsTiedParameter(i, colored_specular)) {
+    if (!ModelUsesSlot(model, i)) {
+      throw std::invalid_argument(std::string("--fix: the ") + ModelKindName(model) +
+                                  " model has no such parameter");
+    }
+    if (IsNotAParameter(i, colored_specular, model)) {
       throw std::invalid_argument(std::string("--fix ") + MaterialParameterName(i, true, model) +
                                   " needs --colored-specular (with scalar ks, fix ks)");
     }

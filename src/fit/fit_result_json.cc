@@ -105,11 +105,13 @@ json PerParameter(const MaterialVector& v, bool colored_specular, ModelKind mode
 }
 
 json Correlation(const FitResult& r, bool colored) {
-  // In reading order, m, eta, ks (r, g, b), kd, ambient; with scalar ks
-  // the tied ks_g, ks_b slots are left out (copies of ks's row).
+  // In reading order, m, eta, ks (r, g, b), kd, ambient (then m2, ks2 for
+  // cook-torrance-2); with scalar ks the tied ks_g, ks_b slots are left out
+  // (copies of ks's row).
   std::vector<int> order = {kParamM, kParamEta, kParamKs};
   if (colored) order.insert(order.end(), {kParamKsG, kParamKsB});
   for (int i = kParamKdR; i <= kParamAmbientB; ++i) order.push_back(i);
+  if (ModelUsesSlot(r.material.model, kParamM2)) order.insert(order.end(), {kParamM2, kParamKs2});
   json corr;
   corr["order"] = json::array();
   for (int i : order) corr["order"].push_back(MaterialParameterName(i, colored, r.material.model));
@@ -122,18 +124,41 @@ json Correlation(const FitResult& r, bool colored) {
   return corr;
 }
 
+// cook-torrance-2's ks = ks1 + ks2 and haze weight w2 = ks2 / ks, with sigmas
+// from the fitted weights' covariance (first order).
+json Mixture(const FitResult& r) {
+  const double ks1 = r.material.ks.x(), ks2 = r.material.ks2, ks = ks1 + ks2;
+  const auto cov = [&](int i, int j) { return r.correlation(i, j) * r.sigma[i] * r.sigma[j]; };
+  const double var_ks =
+      cov(kParamKs, kParamKs) + cov(kParamKs2, kParamKs2) + 2 * cov(kParamKs, kParamKs2);
+  // dw2/dks1 = -ks2/ks^2, dw2/dks2 = ks1/ks^2.
+  const double a = ks > 0 ? -ks2 / (ks * ks) : 0.0, b = ks > 0 ? ks1 / (ks * ks) : 0.0;
+  const double var_w2 = a * a * cov(kParamKs, kParamKs) + b * b * cov(kParamKs2, kParamKs2) +
+                        2 * a * b * cov(kParamKs, kParamKs2);
+  const auto sigma = [&](double var) {
+    return r.covariance_ok && var >= 0 ? json(std::sqrt(var)) : json(nullptr);
+  };
+  return {{"ks", {{"value", ks}, {"sigma", sigma(var_ks)}}},
+          {"w2", {{"value", ks > 0 ? ks2 / ks : 0.0}, {"sigma", sigma(var_w2)}}},
+          {"meaning",
+           "Cook and Torrance's ks = ks1 + ks2 and the haze lobe's weight w2 = ks2/ks (w1 = 1 - "
+           "w2), from the fitted ks1, ks2 and their covariance"}};
+}
+
 json Determined(const FitResult& r, bool colored) {
   const json specular =
       colored ? JsonVector(r.specular_reflectance) : json(r.specular_reflectance[0]);
   const json specular_sigma =
       colored ? JsonVector(r.specular_reflectance_sigma) : json(r.specular_reflectance_sigma[0]);
-  return {{"specular_reflectance",
-           {{"value", specular},
-            {"sigma", r.covariance_ok ? specular_sigma : json(nullptr)},
-            {"fresnel_cosine", r.reference_cosine},
-            {"meaning",
-             "ks F(c, eta) at the highlight's peak of the first image (c = v.h, where n = h): the "
-             "specular reflectance the pixels determine even where eta is not"}}}};
+  json out = {{"specular_reflectance",
+               {{"value", specular},
+                {"sigma", r.covariance_ok ? specular_sigma : json(nullptr)},
+                {"fresnel_cosine", r.reference_cosine},
+                {"meaning",
+                 "ks F(c, eta) at the highlight's peak of the first image (c = v.h, where n = h): "
+                 "the specular reflectance the pixels determine even where eta is not"}}}};
+  if (r.material.model == ModelKind::kCookTorrance2) out["mixture"] = Mixture(r);
+  return out;
 }
 
 // The verdicts keyed like `parameters`: a string per parameter, or per
@@ -244,8 +269,14 @@ json FitBlock(const FitResult& r, const FitOptions& options, bool colored) {
           {"final_cost", r.final_cost},
           {"start", PerParameter(r.start, colored, r.material.model)},
           {"initialization",
-           options.initial ? "given"
-                           : "grid scan of (m, eta), linear least squares for ks, kd, ambient"},
+           options.initial
+               ? (options.model == ModelKind::kCookTorrance2
+                      ? "given, polished beside the grid scan's candidates (two lobes)"
+                      : "given")
+               : (options.model == ModelKind::kCookTorrance2
+                      ? "grid scan of (m, eta), then of (m1, m2) at each eta basin, linear least "
+                        "squares for ks1, ks2, kd, ambient"
+                      : "grid scan of (m, eta), linear least squares for ks, kd, ambient")},
           {"grid_cells", r.grid_cells},
           {"rim_fraction", options.selection.rim_fraction},
           {"footprint", Footprint(r, options.selection)},

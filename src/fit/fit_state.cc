@@ -35,7 +35,7 @@ FitState::FitState(const std::vector<Observation>& observations_in,
   colored = options.colored_specular;
   for (int i = 0; i < kNumMaterialParameters; ++i) {
     if (fixed[i]) result.fixed.push_back(i);
-    if (fixed[i] || IsTiedParameter(i, colored)) held_always.push_back(i);
+    if (fixed[i] || IsNotAParameter(i, colored, options.model)) held_always.push_back(i);
   }
   ks_free = !fixed[kParamKs] && (!colored || (!fixed[kParamKsG] && !fixed[kParamKsB]));
   threads = options.num_threads > 0 ? options.num_threads

@@ -65,10 +65,13 @@ std::string Describe(const FitResult& r, const std::string& name, const std::vec
     const Eigen::Vector3d& s = r.specular_reflectance_sigma;
     const bool per_channel = slots.size() == 3;
     const bool gltf = r.material.model == ModelKind::kGltfPbr;
-    std::string measured = std::string(gltf ? "conditional on ior's prior; measured: light_scale·F("
-                                            : "conditional on eta's prior; measured: ks·F(") +
-                           Number(r.reference_cosine) +
-                           ") = " + (per_channel ? Group({a[0], a[1], a[2]}) : Number(a[0]));
+    const bool two_lobes = r.material.model == ModelKind::kCookTorrance2;
+    std::string measured =
+        std::string(gltf        ? "conditional on ior's prior; measured: light_scale·F("
+                    : two_lobes ? "conditional on eta's prior; measured: (ks1+ks2)·F("
+                                : "conditional on eta's prior; measured: ks·F(") +
+        Number(r.reference_cosine) +
+        ") = " + (per_channel ? Group({a[0], a[1], a[2]}) : Number(a[0]));
     if (r.covariance_ok)
       measured += " ± " + (per_channel ? Group({s[0], s[1], s[2]}) : Number(s[0]));
     notes.push_back(measured);

@@ -9,6 +9,7 @@
 #include <stdexcept>
 
 #include "ctfit/brdf/cook_torrance.h"
+#include "scan_internal.h"
 
 namespace ctfit {
 namespace {
@@ -53,50 +54,12 @@ void NormalEquations(const Moments& mo, bool colored_specular, Matrix9* a, Vecto
   }
 }
 
-// min x'Ax - 2b'x + ii with x >= 0 and held entries, by an active set: solve
-// the free entries, clamp the most negative to 0, repeat.
 double SolveNonNegative(const Matrix9& a,
                         const Vector9& b,
                         double ii,
                         const std::array<std::optional<double>, kNumLinear>& held,
                         Vector9* x) {
-  std::array<bool, kNumLinear> is_free;
-  for (int j = 0; j < kNumLinear; ++j) {
-    is_free[j] = !held[j].has_value();
-    (*x)(j) = held[j].value_or(0.0);
-  }
-  for (int round = 0; round <= kNumLinear; ++round) {
-    std::vector<int> f;
-    for (int j = 0; j < kNumLinear; ++j)
-      if (is_free[j]) f.push_back(j);
-    if (f.empty()) break;
-    Eigen::MatrixXd af(f.size(), f.size());
-    Eigen::VectorXd bf(f.size());
-    for (size_t p = 0; p < f.size(); ++p) {
-      bf(p) = b(f[p]);
-      for (int k = 0; k < kNumLinear; ++k)
-        if (!is_free[k]) bf(p) -= a(f[p], k) * (*x)(k);
-      for (size_t q = 0; q < f.size(); ++q) af(p, q) = a(f[p], f[q]);
-    }
-    // A tiny ridge keeps the solve defined when a column vanishes (e.g. no
-    // specular anywhere for this cell).
-    const double ridge = 1e-12 * std::max(1.0, af.diagonal().cwiseAbs().maxCoeff());
-    af.diagonal().array() += ridge;
-    const Eigen::VectorXd xf = af.ldlt().solve(bf);
-    int worst = -1;
-    double worst_value = 0.0;
-    for (size_t p = 0; p < f.size(); ++p) {
-      (*x)(f[p]) = xf(p);
-      if (!(xf(p) >= worst_value)) {
-        worst = f[p];
-        worst_value = std::isfinite(xf(p)) ? xf(p) : -std::numeric_limits<double>::infinity();
-      }
-    }
-    if (worst < 0) break;
-    is_free[worst] = false;
-    (*x)(worst) = 0.0;
-  }
-  return std::max(0.0, ii - 2.0 * b.dot(*x) + x->dot(a * (*x)));
+  return fit_internal::SolveNonNegative<kNumLinear>(a, b, ii, held, x);
 }
 
 std::array<std::optional<double>, kNumLinear> HeldLinear(const FixedParameters& fixed,
@@ -186,11 +149,7 @@ namespace {
 // (ScanLobe); its diffuse term depends on eta at most (ScanDiffuse). So
 // tabulating the parts per eta and per m makes each (m, eta) cell a product
 // per pixel. The factors are the model's Basis terms, with its guards.
-struct ScanTables {
-  std::vector<ShadingCosines<double>> cosines;
-  std::vector<double> value;
-  size_t size() const { return cosines.size(); }
-};
+using fit_internal::ScanTables;
 
 ScanTables Tabulate(const std::vector<PixelSamples>& scanned) {
   ScanTables t;
@@ -304,15 +263,20 @@ std::vector<std::pair<double, MaterialVector>> EtaProfile(Solver* solver,
 // over the range real materials take within its domain; eta from nearly
 // index-matched to metal-like.
 template <typename Model>
-GridScanResult ScanModel(const ScanTables& tables,
-                         const FixedParameters& fixed,
-                         FresnelAngle angle,
-                         bool colored_specular) {
+std::vector<double> RoughnessGrid() {
   const double lowest = std::max(0.01, Model::Parameter(kParamM).lower);
   const double highest = std::min(1.5, Model::Parameter(kParamM).upper);
   std::vector<double> m_grid;
   for (int j = 0; j < 45; ++j) m_grid.push_back(lowest * std::pow(highest / lowest, j / 44.0));
-  const std::vector<double> ms = Grid(fixed[kParamM], m_grid);
+  return m_grid;
+}
+
+template <typename Model>
+GridScanResult ScanModel(const ScanTables& tables,
+                         const FixedParameters& fixed,
+                         FresnelAngle angle,
+                         bool colored_specular) {
+  const std::vector<double> ms = Grid(fixed[kParamM], RoughnessGrid<Model>());
   const std::vector<double> etas =
       Grid(fixed[kParamEta],
            {1.05, 1.15, 1.3, 1.45, 1.6, 1.8, 2.0, 2.4, 3.0, 4.0, 5.5, 8.0, 12.0, 20.0, 40.0});
@@ -352,6 +316,21 @@ GridScanResult InitializeByGridScan(const std::vector<PixelSamples>& samples,
   constexpr size_t kScanPixels = 40000;
   const ScanTables tables = Tabulate(Subsample(samples, kScanPixels));
   if (tables.size() == 0) throw std::invalid_argument("every usable pixel is saturated");
+  if (model == ModelKind::kCookTorrance2) {
+    // One lobe first, for eta's basins; then both lobes at each basin's eta.
+    GridScanResult result = ScanModel<CookTorranceModel>(tables, fixed, angle, false);
+    constexpr size_t kMaxBasins = 3;
+    result.candidates.resize(std::min(kMaxBasins, result.candidates.size()));
+    result.candidates = fit_internal::ScanSecondLobe(tables,
+                                                     fixed,
+                                                     angle,
+                                                     RoughnessGrid<CookTorrance2Model>(),
+                                                     result.candidates,
+                                                     &result.cells);
+    result.sse = result.candidates.front().first;
+    result.start = result.candidates.front().second;
+    return result;
+  }
   return VisitModel(model, [&](auto m) {
     return ScanModel<decltype(m)>(tables, fixed, angle, colored_specular);
   });

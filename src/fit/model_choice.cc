@@ -11,9 +11,13 @@
 namespace ctfit {
 namespace {
 
-constexpr ModelKind kCandidates[] = {ModelKind::kCookTorrance, ModelKind::kGltfPbr};
+constexpr ModelKind kCandidates[] = {
+    ModelKind::kCookTorrance, ModelKind::kCookTorrance2, ModelKind::kGltfPbr};
 // Cross-validation needs images to spare: two to fit, two to predict.
 constexpr size_t kMinImagesToHoldOut = 4;
+// How much better (relative) a model with more free parameters must predict
+// the held-out images to be chosen over a simpler one.
+constexpr double kParsimony = 0.02;
 
 FitOptions OptionsFor(const FitOptions& options, ModelKind model) {
   FitOptions o = options;
@@ -27,7 +31,7 @@ FitOptions OptionsFor(const FitOptions& options, ModelKind model) {
 int FreeParameters(const FitResult& r) {
   int k = 0;
   for (int i = 0; i < kNumMaterialParameters; ++i) {
-    if (IsTiedParameter(i, r.material.colored_specular)) continue;
+    if (IsNotAParameter(i, r.material.colored_specular, r.material.model)) continue;
     const ParameterStatus s = r.status[size_t(i)];
     k += s == ParameterStatus::kFitted || s == ParameterStatus::kConditional ||
          s == ParameterStatus::kAmbiguous;
@@ -94,27 +98,41 @@ ModelChoice ChooseModel(const std::vector<Observation>& observations, const FitO
     const double b = best ? (choice.cross_validated ? best->held_out_relative_rmse : best->bic) : 0;
     if (!best || v < b) best = &s;
   }
+  // A model with more parameters contains the simpler one's predictions
+  // (cook-torrance-2 with one lobe is cook-torrance): held-out errors that
+  // differ by round-off are no reason for it. The fewest free parameters
+  // among those within kParsimony of the best is kept (BIC charges for
+  // parameters already).
+  if (best && choice.cross_validated) {
+    const ModelScore* simplest = best;
+    for (const ModelScore& s : choice.scores) {
+      if (s.usable && s.free_parameters < simplest->free_parameters &&
+          s.held_out_relative_rmse <= (1 + kParsimony) * best->held_out_relative_rmse)
+        simplest = &s;
+    }
+    best = simplest;
+  }
   if (!best) throw std::invalid_argument("no model gave a usable fit: " + choice.scores[0].failure);
   choice.chosen = best->model;
-  const ModelScore* other = nullptr;
+  std::vector<const ModelScore*> others;
   for (const ModelScore& s : choice.scores)
-    if (&s != best && s.usable) other = &s;
+    if (&s != best && s.usable) others.push_back(&s);
   std::string reason = std::string(ModelKindName(best->model));
   if (choice.cross_validated) {
     reason += " predicts the " + std::to_string(held_out.size()) + " held-out images with " +
               Percent(best->held_out_relative_rmse) + " relative RMS";
-    if (other)
+    for (const ModelScore* other : others)
       reason += ", " + std::string(ModelKindName(other->model)) + " with " +
                 Percent(other->held_out_relative_rmse);
   } else {
     char text[160];
     std::snprintf(text,
                   sizeof(text),
-                  " has the lower BIC over %zu image%s",
+                  " has the lowest BIC over %zu image%s",
                   train.size(),
                   train.size() == 1 ? "" : "s");
     reason += text;
-    if (other) {
+    for (const ModelScore* other : others) {
       std::snprintf(text,
                     sizeof(text),
                     " (%.1f lower than %s's; %d and %d free parameters)",
@@ -133,17 +151,17 @@ ModelChoice ChooseModel(const std::vector<Observation>& observations, const FitO
 std::vector<std::string> ModelChoiceTable(const ModelChoice& choice) {
   std::vector<std::string> rows;
   rows.push_back(choice.cross_validated
-                     ? "model           train rel. RMS  held-out rel. RMS  free parameters"
-                     : "model           rel. RMS        BIC                free parameters");
+                     ? "model            train rel. RMS  held-out rel. RMS  free parameters"
+                     : "model            rel. RMS        BIC                free parameters");
   for (const ModelScore& s : choice.scores) {
     char line[200];
     if (!s.usable) {
       std::snprintf(
-          line, sizeof(line), "%-15s no usable fit: %s", ModelKindName(s.model), s.failure.c_str());
+          line, sizeof(line), "%-16s no usable fit: %s", ModelKindName(s.model), s.failure.c_str());
     } else {
       std::snprintf(line,
                     sizeof(line),
-                    "%-15s %-15s %-18s %d%s",
+                    "%-16s %-15s %-18s %d%s",
                     ModelKindName(s.model),
                     Percent(s.train_relative_rmse).c_str(),
                     choice.cross_validated ? Percent(s.held_out_relative_rmse).c_str()

@@ -18,6 +18,7 @@ MaterialVector Parameterization::FromMaterial(const MaterialVector& p) const {
   if (ks_as_amplitude_) {
     const double f = ReferenceFresnel(p[kParamEta]);
     for (int c = 0; c < 3; ++c) x[KsParameter(c)] = p[KsParameter(c)] * f;
+    if (two_lobes()) x[kParamKs2] = p[kParamKs2] * f;
   }
   return x;
 }

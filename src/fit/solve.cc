@@ -72,6 +72,22 @@ void WarnHeldAtZero(FitState* st) {
   }
 }
 
+// Two lobes are symmetric under exchange: the optimiser may end with the
+// broader one in the core's slots. Names them so that m1 <= m2 (the core is
+// the narrower), exchanging the variables themselves so that the covariance,
+// taken at them, is in the same order. Not where the user held one lobe's
+// slots, or one is held at its bound: then the slots say which lobe is which.
+void OrderLobes(FitState* st) {
+  if (!st->parameterization.two_lobes()) return;
+  MaterialVector& x = st->variables;
+  if (!(x[kParamM] > x[kParamM2])) return;
+  for (int i : {int(kParamM), int(kParamM2), int(kParamKs), int(kParamKs2)})
+    if (std::find(st->held.begin(), st->held.end(), i) != st->held.end()) return;
+  std::swap(x[kParamM], x[kParamM2]);
+  std::swap(x[kParamKs], x[kParamKs2]);
+  x[kParamKsG] = x[kParamKsB] = x[kParamKs];
+}
+
 // The solution's material and the solve's record.
 void RecordSolution(FitState* st) {
   FitResult& result = st->result;
@@ -113,7 +129,7 @@ void SolveActiveSet(FitState* st) {
   // gradient is negative); then the problem is solved again.
   const MaterialVector& start = st->starts[st->best_start];
   for (int i = kParamKs; i < kNumMaterialParameters; ++i) {
-    if (!st->fixed[i] && !IsTiedParameter(i, st->colored) &&
+    if (!st->fixed[i] && !IsNotAParameter(i, st->colored, st->options.model) &&
         start[i] <= MaterialLowerBound(i, st->options.model)) {
       st->at_bound.push_back(i);
     }
@@ -155,6 +171,7 @@ void SolveActiveSet(FitState* st) {
   st->residual_variance =
       2.0 * st->summary.final_cost / std::max(1.0, st->residual_count - st->free_count);
   WarnHeldAtZero(st);
+  OrderLobes(st);
   RecordSolution(st);
 }
 

@@ -12,12 +12,16 @@ namespace ctfit::fit_internal {
 namespace {
 
 // The candidates: the given start, or the scan's best basins; held values
-// set and every slot within its bounds.
+// set and every slot within its bounds. Two lobes from a start of the user's
+// (not a previous round's) are polished beside the scan's candidates: from
+// lobes of like weight the descent can merge them into one (a saddle of the
+// mixture, where the two lobes' parameters are undetermined), which a local
+// solve does not leave.
 void CandidateStarts(FitState* st, const std::optional<Material>& initial) {
   st->starts.clear();
-  if (initial) {
-    st->starts.push_back(initial->ToVector());
-  } else {
+  if (initial) st->starts.push_back(initial->ToVector());
+  const bool users_start = initial && !st->round.start;
+  if (!initial || (users_start && st->parameterization.two_lobes())) {
     const GridScanResult scan = InitializeByGridScan(
         st->samples, st->fixed, st->options.fresnel_angle, st->colored, st->options.model);
     st->result.grid_cells += scan.cells;

@@ -25,12 +25,19 @@ void SpecularReflectance(const MaterialVector& p,
   const double f = fresnel(p[kParamEta]);
   const double step = 1e-6 * p[kParamEta];
   const double df = (fresnel(p[kParamEta] + step) - fresnel(p[kParamEta] - step)) / (2 * step);
+  // With a second lobe the specular weight is ks1 + ks2 (Cook-Torrance's ks).
+  const bool two_lobes = ModelUsesSlot(model, kParamKs2);
   for (int c = 0; c < 3; ++c) {
     const int ks = colored ? KsParameter(c) : kParamKs;
-    result->specular_reflectance[c] = p[ks] * f;
+    const double weight = p[ks] + (two_lobes ? p[kParamKs2] : 0.0);
+    result->specular_reflectance[c] = weight * f;
     // d(ks F) = F dks + ks F' deta.
-    const double var = f * f * cp(ks, ks) + 2 * f * p[ks] * df * cp(ks, kParamEta) +
-                       p[ks] * p[ks] * df * df * cp(kParamEta, kParamEta);
+    Eigen::Matrix<double, kNumMaterialParameters, 1> g =
+        Eigen::Matrix<double, kNumMaterialParameters, 1>::Zero();
+    g[ks] = f;
+    if (two_lobes) g[kParamKs2] = f;
+    g[kParamEta] = weight * df;
+    const double var = g.dot(cp * g);
     result->specular_reflectance_sigma[c] = var > 0 ? std::sqrt(var) : 0.0;
   }
 }

@@ -49,7 +49,7 @@ void WarnAtLimit(const WarningContext& context) {
   const bool colored = options.colored_specular;
   std::vector<int> at_limit;
   for (int i = 0; i < kNumMaterialParameters; ++i) {
-    if (is_fixed(i) || IsTiedParameter(i, colored)) continue;
+    if (is_fixed(i) || IsNotAParameter(i, colored, options.model)) continue;
     const double lo = MaterialLowerBound(i, options.model),
                  hi = MaterialUpperBound(i, options.model);
     const double span = std::isfinite(hi) ? hi - lo : 1.0;
@@ -125,9 +125,9 @@ void WarnCorrelations(const WarningContext& context) {
       return p[i] != 0 && result->sigma_noise[i] > kRelativeSigmaLimit * std::abs(p[i]);
     };
     for (int i = 0; i < kNumMaterialParameters; ++i) {
-      if (IsTiedParameter(i, colored) || is_fixed(i)) continue;
+      if (IsNotAParameter(i, colored, options.model) || is_fixed(i)) continue;
       for (int j = i + 1; j < kNumMaterialParameters; ++j) {
-        if (IsTiedParameter(j, colored) || is_fixed(j)) continue;
+        if (IsNotAParameter(j, colored, options.model) || is_fixed(j)) continue;
         if (std::abs(result->noise_correlation(i, j)) > kCorrelationLimit &&
             (loose(i) || loose(j))) {
           std::ostringstream s;
@@ -176,15 +176,18 @@ void AssignStatus(const FixedParameters& user_fixed,
   }
   result->eta_roots = roots;
   const bool eta_prior = held[kParamEta] && !user_fixed[kParamEta];
+  const ModelKind model = result->material.model;
   for (int i = 0; i < kNumMaterialParameters; ++i) {
-    const bool is_ks = i == kParamKs || i == kParamKsG || i == kParamKsB;
+    const bool is_ks = i == kParamKs || i == kParamKsG || i == kParamKsB || i == kParamKs2;
     ParameterStatus s = ParameterStatus::kFitted;
-    if (user_fixed[i] || (IsTiedParameter(i, colored) && user_fixed[kParamKs])) {
+    if (!ModelUsesSlot(model, i)) {
+      s = ParameterStatus::kFixed;  // not a parameter: never reported
+    } else if (user_fixed[i] || (IsNotAParameter(i, colored, model) && user_fixed[kParamKs])) {
       s = ParameterStatus::kFixed;
     } else if (i == kParamEta && eta_prior) {
       s = ParameterStatus::kPrior;
     } else if (std::find(at_bound.begin(), at_bound.end(), i) != at_bound.end() ||
-               (IsTiedParameter(i, colored) &&
+               (IsNotAParameter(i, colored, model) &&
                 std::find(at_bound.begin(), at_bound.end(), int(kParamKs)) != at_bound.end())) {
       s = ParameterStatus::kBound;
     } else if (is_ks && eta_prior) {

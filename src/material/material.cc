@@ -15,20 +15,31 @@
 
 namespace ctfit {
 namespace {
-constexpr EnumName<ModelKind> kModelKinds[] = {{ModelKind::kCookTorrance, CookTorranceModel::kName},
-                                               {ModelKind::kGltfPbr, GltfPbrModel::kName}};
+constexpr EnumName<ModelKind> kModelKinds[] = {
+    {ModelKind::kCookTorrance, CookTorranceModel::kName},
+    {ModelKind::kGltfPbr, GltfPbrModel::kName},
+    {ModelKind::kCookTorrance2, CookTorrance2Model::kName}};
 }  // namespace
 
 const char* ModelKindName(ModelKind kind) { return NameOf(kind, kModelKinds); }
 
 ModelKind ParseModelKind(const std::string& name) {
   if (const std::optional<ModelKind> k = ValueOf(name, kModelKinds)) return *k;
-  throw std::invalid_argument("unknown model '" + name + "' (cook-torrance, gltf-pbr)");
+  throw std::invalid_argument("unknown model '" + name +
+                              "' (cook-torrance, cook-torrance-2, gltf-pbr)");
 }
 
-// The name of the scalar specular weight's slot: "ks", or glTF's "light_scale".
+// The name of the scalar specular weight's slot: "ks", glTF's "light_scale",
+// or the core lobe's "ks1".
 static const char* ScalarSpecularName(ModelKind model) {
-  return model == ModelKind::kGltfPbr ? "light_scale" : "ks";
+  switch (model) {
+    case ModelKind::kGltfPbr:
+      return "light_scale";
+    case ModelKind::kCookTorrance2:
+      return "ks1";
+    default:
+      return "ks";
+  }
 }
 
 const char* MaterialParameterName(int index, bool colored_specular, ModelKind model) {
@@ -39,19 +50,25 @@ const char* MaterialParameterName(int index, bool colored_specular, ModelKind mo
 
 std::vector<ParameterGroup> ParameterGroups(bool colored_specular, ModelKind model) {
   const bool gltf = model == ModelKind::kGltfPbr;
-  return {{gltf ? "roughness" : "m", {kParamM}},
-          {gltf ? "ior" : "eta", {kParamEta}},
-          {ScalarSpecularName(model),
-           colored_specular ? std::vector<int>{kParamKs, kParamKsG, kParamKsB}
-                            : std::vector<int>{kParamKs}},
-          {gltf ? "diffuse" : "kd", {kParamKdR, kParamKdG, kParamKdB}},
-          {"ambient", {kParamAmbientR, kParamAmbientG, kParamAmbientB}}};
+  std::vector<ParameterGroup> groups = {
+      {ModelParameter(model, kParamM).name, {kParamM}},
+      {gltf ? "ior" : "eta", {kParamEta}},
+      {ScalarSpecularName(model),
+       colored_specular ? std::vector<int>{kParamKs, kParamKsG, kParamKsB}
+                        : std::vector<int>{kParamKs}},
+      {gltf ? "diffuse" : "kd", {kParamKdR, kParamKdG, kParamKdB}},
+      {"ambient", {kParamAmbientR, kParamAmbientG, kParamAmbientB}}};
+  if (ModelUsesSlot(model, kParamM2)) {
+    groups.push_back({ModelParameter(model, kParamM2).name, {kParamM2}});
+    groups.push_back({ModelParameter(model, kParamKs2).name, {kParamKs2}});
+  }
+  return groups;
 }
 
 std::optional<int> MaterialParameterFromName(const std::string& name, ModelKind model) {
   if (name == ScalarSpecularName(model)) return int(kParamKs);
   for (int i = 0; i < kNumMaterialParameters; ++i) {
-    if (name == ModelParameter(model, i).name) return i;
+    if (ModelUsesSlot(model, i) && name == ModelParameter(model, i).name) return i;
   }
   return std::nullopt;
 }
@@ -71,7 +88,9 @@ MaterialVector Material::ToVector() const {
           ambient.y(),
           ambient.z(),
           ks.y(),
-          ks.z()};
+          ks.z(),
+          m2,
+          ks2};
 }
 
 Material Material::FromVector(const MaterialVector& p,
@@ -87,6 +106,8 @@ Material Material::FromVector(const MaterialVector& p,
                             : Eigen::Vector3d::Constant(p[kParamKs]);
   mat.kd = {p[kParamKdR], p[kParamKdG], p[kParamKdB]};
   mat.ambient = {p[kParamAmbientR], p[kParamAmbientG], p[kParamAmbientB]};
+  mat.m2 = p[kParamM2];
+  mat.ks2 = p[kParamKs2];
   mat.fresnel_angle = angle;
   return mat;
 }
@@ -104,6 +125,7 @@ Material Material::Plastic(
 
 double Material::ks_luminance() const {
   // Exactly ks for scalar ks (the weights' sum rounds to 1 - 1e-16).
+  if (model == ModelKind::kCookTorrance2) return ks.x() + ks2;
   return colored_specular ? Rec709Luminance(ks.x(), ks.y(), ks.z()) : ks.x();
 }
 
@@ -113,12 +135,13 @@ void Material::Check() const {
     throw std::invalid_argument(
         "ks differs between channels but the material is not colored_specular");
   }
-  if (model == ModelKind::kGltfPbr && colored_specular) {
-    throw std::invalid_argument(
-        "the gltf-pbr model's dielectric highlight is white: no per-channel specular "
-        "(fit a colored highlight with cook-torrance --colored-specular)");
+  if (colored_specular && !ModelAllowsColoredSpecular(model)) {
+    throw std::invalid_argument(std::string("the ") + ModelKindName(model) +
+                                " model's highlight is white: no per-channel specular "
+                                "(fit a colored highlight with cook-torrance --colored-specular)");
   }
   for (int i = 0; i < kNumMaterialParameters; ++i) {
+    if (!ModelUsesSlot(model, i)) continue;
     const double lower = MaterialLowerBound(i, model), upper = MaterialUpperBound(i, model);
     if (!std::isfinite(p[i]) || p[i] < lower || p[i] > upper) {
       std::ostringstream s;
@@ -147,12 +170,20 @@ std::string FormatKs(const Material& m, int digits) {
   return text;
 }
 
-std::array<double, 2> MaterialBasis(const Material& material, const ShadingCosines<double>& c) {
+ShadingTerms MaterialTerms(const Material& material, const ShadingCosines<double>& c) {
   const MaterialVector p = material.ToVector();
-  return VisitModel(material.model, [&](auto model) -> std::array<double, 2> {
+  return VisitModel(material.model, [&](auto model) {
     using Model = decltype(model);
-    static_assert(Model::kNumBasis == 2 && Model::kDiffuseTerm == 0 && Model::kSpecularTerm == 1);
-    return Model::Basis(c, p.data(), material.fresnel_angle);
+    const std::array<double, Model::kNumBasis> basis =
+        Model::Basis(c, p.data(), material.fresnel_angle);
+    ShadingTerms out;
+    out.diffuse = basis[Model::kDiffuseTerm];
+    for (int k = 0; k < Model::kNumBasis; ++k) {
+      if (!Model::IsSpecularTerm(k)) continue;
+      for (int ch = 0; ch < 3; ++ch)
+        out.specular[ch] += p[Model::BasisSlot(k, ch, true)] * basis[k];
+    }
+    return out;
   });
 }
 
@@ -162,15 +193,18 @@ Eigen::Vector3d ShadeMaterial(const Material& material,
                               const Eigen::Vector3d& light_intensity) {
   const ShadingCosines<double> c = ComputeShadingCosines<double>(n, l, kViewDirection);
   const MaterialVector p = material.ToVector();
-  // The light's intensity scales the specular term: ks Is S.
-  MaterialVector lit = p;
-  for (int ch = 0; ch < 3; ++ch) lit[KsParameter(ch)] = material.ks[ch] * light_intensity[ch];
   return VisitModel(material.model, [&](auto model) {
     using Model = decltype(model);
     const std::array<double, Model::kNumBasis> basis =
         Model::Basis(c, p.data(), material.fresnel_angle);
+    // The light's intensity scales the specular terms: ks Is S.
     Eigen::Vector3d out;
-    for (int ch = 0; ch < 3; ++ch) out[ch] = ModelChannel<Model>(basis, lit.data(), ch, true);
+    for (int ch = 0; ch < 3; ++ch) {
+      std::array<double, Model::kNumBasis> lit = basis;
+      for (int k = 0; k < Model::kNumBasis; ++k)
+        if (Model::IsSpecularTerm(k)) lit[k] *= light_intensity[ch];
+      out[ch] = ModelChannel<Model>(lit, p.data(), ch, true);
+    }
     return out;
   });
 }

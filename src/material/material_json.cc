@@ -36,15 +36,16 @@ json CookTorranceModelBlock(const Material& material) {
   conventions["specular_denominator"] = "n.v only (no pi, no 4)";
   conventions["diffuse"] = "kd*max(n.l,0), no 1/pi";
   conventions["light_intensity"] = "pixel values divided by each light's RGB intensity, so Is = 1";
-  return {{"name", CookTorranceModel::kName},
-          {"distribution", kDistributionName},
+  const bool two_lobes = material.model == ModelKind::kCookTorrance2;
+  return {{"name", ModelKindName(material.model)},
+          {"distribution", two_lobes ? kTwoLobeDistributionName : kDistributionName},
           {"geometry_term", kGeometryTermName},
           {"fresnel", kFresnelName},
           {"fresnel_angle", FresnelAngleName(material.fresnel_angle)},
           {"specular_color", material.colored_specular ? kPerChannelSpecular : kScalarSpecular},
           // An alias, for readers that look for the key in British spelling.
           {"specular_colour", material.colored_specular ? kPerChannelSpecular : kScalarSpecular},
-          {"formula", kModelFormula},
+          {"formula", two_lobes ? kTwoLobeModelFormula : kModelFormula},
           {"conventions", conventions}};
 }
 
@@ -78,6 +79,15 @@ json ParametersBlock(const Material& m) {
             {"diffuse", JsonVector(m.kd)},
             {"ambient", JsonVector(m.ambient)}};
   }
+  if (m.model == ModelKind::kCookTorrance2) {
+    return {{"m1", m.m},
+            {"m2", m.m2},
+            {"eta", m.eta},
+            {"ks1", m.ks.x()},
+            {"ks2", m.ks2},
+            {"kd", JsonVector(m.kd)},
+            {"ambient", JsonVector(m.ambient)}};
+  }
   return {{"m", m.m},
           {"eta", m.eta},
           {"ks", KsJson(m.ks, m.colored_specular)},
@@ -101,6 +111,17 @@ json DerivedBlock(const Material& m) {
     derived["note"] =
         "F0 = ((ior-1)/(ior+1))^2; baseColorFactor = pi*diffuse/light_scale (pi*diffuse when "
         "light_scale is 0, which leaves it undetermined)";
+    return derived;
+  }
+  if (m.model == ModelKind::kCookTorrance2) {
+    // Cook and Torrance's own parameters of the mixture.
+    const double ks = m.ks.x() + m.ks2;
+    derived["ks"] = ks;
+    derived["w1"] = ks > 0 ? m.ks.x() / ks : 1.0;
+    derived["w2"] = ks > 0 ? m.ks2 / ks : 0.0;
+    derived["note"] =
+        "F0 = ((eta-1)/(eta+1))^2; ks = ks1 + ks2, w1 = ks1/ks, w2 = ks2/ks (w1 = 1 when ks is "
+        "0, which leaves them undetermined)";
     return derived;
   }
   derived["note"] = "F0 = ((eta-1)/(eta+1))^2, the reflectance at normal incidence";
@@ -200,6 +221,14 @@ Material ParseMaterialJson(const std::string& text, const std::string& label) {
     m.SetScalarKs(Number(p, "light_scale", label));
     m.kd = Rgb(p, "diffuse", label);
     m.fresnel_angle = FresnelAngle::kHalf;
+  } else if (m.model == ModelKind::kCookTorrance2) {
+    m.m = Number(p, "m1", label);
+    m.m2 = Number(p, "m2", label);
+    m.eta = Number(p, "eta", label);
+    m.SetScalarKs(Number(p, "ks1", label));
+    m.ks2 = Number(p, "ks2", label);
+    m.kd = Rgb(p, "kd", label);
+    m.fresnel_angle = FresnelAngle::kIncidence;
   } else {
     m.m = Number(p, "m", label);
     m.eta = Number(p, "eta", label);
@@ -209,7 +238,7 @@ Material ParseMaterialJson(const std::string& text, const std::string& label) {
     m.fresnel_angle = FresnelAngle::kIncidence;
   }
   m.ambient = p.contains("ambient") ? Rgb(p, "ambient", label) : Eigen::Vector3d::Zero();
-  if (m.model == ModelKind::kCookTorrance && j.contains("model") && j["model"].is_object() &&
+  if (m.model != ModelKind::kGltfPbr && j.contains("model") && j["model"].is_object() &&
       j["model"].contains("fresnel_angle")) {
     const json& a = j["model"]["fresnel_angle"];
     if (!a.is_string()) throw std::runtime_error(label + ": model.fresnel_angle is not a string");

@@ -207,6 +207,57 @@ TEST(Export, GltfPbrFitExportsToGltfExactly) {
             2);
 }
 
+// cook-torrance-2 end to end through the binary: render a two-lobe material
+// (read from its JSON) under two lights, fit it with --model cook-torrance-2,
+// and export and preview the fit.
+TEST(Export, TwoLobeFitRendersFitsAndExports) {
+  const fs::path d = Dir();
+  const fs::path truth = d / "hazy.json";
+  {
+    std::ofstream out(truth);
+    out << R"({"schema": "ctfit.material/1", "model": {"name": "cook-torrance-2"},
+      "parameters": {"m1": 0.08, "m2": 0.35, "eta": 1.5, "ks1": 0.3, "ks2": 0.15,
+                     "kd": [0.4, 0.3, 0.2], "ambient": [0, 0, 0]}})";
+  }
+  std::string images, lights;
+  for (const std::string light : {"0.3,0.4,1", "-1,0.2,0.6"}) {
+    const fs::path image = d / ("hazy" + std::to_string(images.size()) + ".exr");
+    ASSERT_EQ(Ctfit("render -q --material " + truth.string() + " --light " + light +
+                    " --size 200 -o " + image.string())
+                  .code,
+              0);
+    images += " " + image.string();
+    lights += " --light " + light;
+  }
+  const fs::path fitted = d / "hazy.fit.json";
+  const RunResult fit =
+      Ctfit("fit" + images + lights + " --model cook-torrance-2 -q -o " + fitted.string());
+  ASSERT_EQ(fit.code, 0) << fit.output;
+  std::ifstream in(fitted);
+  const auto j = nlohmann::json::parse(in);
+  EXPECT_EQ(j["model"]["name"], "cook-torrance-2");
+  const auto& p = j["parameters"];
+  EXPECT_NEAR(p["m1"].get<double>(), 0.08, 2e-3);
+  EXPECT_NEAR(p["m2"].get<double>(), 0.35, 1e-2);
+  EXPECT_NEAR(p["ks1"].get<double>(), 0.3, 1e-2);
+  EXPECT_NEAR(p["ks2"].get<double>(), 0.15, 1e-2);
+  EXPECT_NEAR(j["derived"]["w2"].get<double>(), 1.0 / 3.0, 2e-2);
+  EXPECT_EQ(j["fit"]["status"]["m2"], "fitted");
+  const auto& mixture = j["determined"]["mixture"];
+  EXPECT_NEAR(mixture["ks"]["value"].get<double>(), 0.45, 1e-2);
+  EXPECT_GT(mixture["w2"]["sigma"].get<double>(), 0.0);
+  EXPECT_TRUE(std::isfinite(j["exports"]["gltf"]["mismatch"].get<double>()));
+  const RunResult e = Ctfit("export " + fitted.string() + " -o " + (d / "hazy.gltf").string());
+  ASSERT_EQ(e.code, 0) << e.output;
+  const RunResult v = Ctfit("preview " + fitted.string() + " --light 0.3,0.4,1 -o " +
+                            (d / "hazy.preview.png").string());
+  ASSERT_EQ(v.code, 0) << v.output;
+  EXPECT_TRUE(fs::exists(d / "hazy.preview.png"));
+  // The two-lobe highlight is white: a per-channel one is refused.
+  EXPECT_EQ(Ctfit("fit" + images + lights + " --model cook-torrance-2 --colored-specular -q").code,
+            2);
+}
+
 TEST(Export, PreviewAloneAndBesideAPhoto) {
   const fs::path d = Dir();
   ASSERT_EQ(

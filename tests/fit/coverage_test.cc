@@ -38,7 +38,7 @@ void ExpectHonestSigmas(const Material& truth, bool colored_specular) {
     // fitted (eta at times with a second, distant root that fits alike, which
     // the fit reports as ambiguous; the sigma is of the root it gives).
     for (int i = 0; i < kNumMaterialParameters; ++i) {
-      if (!IsTiedParameter(i, colored_specular)) {
+      if (!IsNotAParameter(i, colored_specular)) {
         ASSERT_TRUE(r.status[i] == ParameterStatus::kFitted ||
                     r.status[i] == ParameterStatus::kAmbiguous)
             << "trial " << trial << " " << MaterialParameterName(i) << ": "
@@ -53,7 +53,7 @@ void ExpectHonestSigmas(const Material& truth, bool colored_specular) {
     }
   }
   for (int i = 0; i < kNumMaterialParameters; ++i) {
-    if (IsTiedParameter(i, colored_specular)) continue;  // copies of ks
+    if (IsNotAParameter(i, colored_specular)) continue;  // copies of ks
     std::printf("%-10s covered %2d / %d, mean sigma %.3g\n",
                 MaterialParameterName(i, colored_specular),
                 covered[i],

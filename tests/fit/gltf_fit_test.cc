@@ -29,18 +29,9 @@ Material Gltf(double roughness,
   return m;
 }
 
-PixelSamples Samples(const Material& truth, const Eigen::Vector3d& light) {
-  RenderOptions o;
-  o.supersamples = 1;
-  o.width = o.height = 48;
-  o.circle = {24, 24, 20};
-  o.light = light;
-  return SelectPixels(testing::RenderObservation(truth, o), 0, {});
-}
-
 TEST(GltfPbrResidual, AutodiffJacobianMatchesNumeric) {
   const Material truth = Gltf(0.4, 1.6, 2.0, {0.6, 0.4, 0.3}, {0.01, 0.01, 0.01});
-  const PixelSamples samples = Samples(truth, {0.4, 0.3, 1.0});
+  const PixelSamples samples = testing::SmallSphereSamples(truth, {0.4, 0.3, 1.0});
   ASSERT_GT(samples.size(), 300u);
   for (const bool reparameterize : {false, true}) {
     SCOPED_TRACE(reparameterize ? "r and amplitude variables" : "plain variables");
@@ -73,7 +64,7 @@ TEST(GltfPbrResidual, AutodiffJacobianMatchesNumeric) {
 
 TEST(GltfPbrResidual, FastEqualsAutodiff) {
   const Material truth = Gltf(0.3, 1.5, 3.0, {0.5, 0.3, 0.2});
-  const PixelSamples s = Samples(truth, {-0.3, 0.2, 1.0});
+  const PixelSamples s = testing::SmallSphereSamples(truth, {-0.3, 0.2, 1.0});
   for (const bool reparameterize : {false, true}) {
     const Parameterization param(0.9, reparameterize, reparameterize, false, ModelKind::kGltfPbr);
     std::unique_ptr<ceres::CostFunction> reference(

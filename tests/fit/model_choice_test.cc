@@ -39,15 +39,24 @@ const ModelScore& ScoreOf(const ModelChoice& c, ModelKind model) {
 }
 
 TEST(ModelChoice, HeldOutImagesPickTheModelThatMadeThem) {
-  for (const bool gltf : {true, false}) {
-    const Material truth =
-        gltf ? GltfMaterial() : testing::MakeMaterial(0.12, 1.6, 0.4, {0.5, 0.3, 0.2});
+  Material two_lobes = testing::MakeMaterial(0.08, 1.5, 0.3, {0.5, 0.3, 0.2});
+  two_lobes.model = ModelKind::kCookTorrance2;
+  two_lobes.m2 = 0.35;
+  two_lobes.ks2 = 0.15;
+  // Each truth, and a model that cannot make its pictures.
+  const std::pair<Material, ModelKind> cases[] = {
+      {GltfMaterial(), ModelKind::kCookTorrance},
+      {testing::MakeMaterial(0.12, 1.6, 0.4, {0.5, 0.3, 0.2}), ModelKind::kGltfPbr},
+      {two_lobes, ModelKind::kCookTorrance}};
+  for (const auto& [truth, wrong_model] : cases) {
     const ModelChoice c = ChooseModel(Capture(truth, 4), Options());
     SCOPED_TRACE(c.reason);
     EXPECT_TRUE(c.cross_validated);
+    // One lobe is chosen over two that predict it alike (the second lobe
+    // adds nothing a held-out image can see).
     EXPECT_EQ(c.chosen, truth.model);
     const ModelScore& right = ScoreOf(c, truth.model);
-    const ModelScore& wrong = ScoreOf(c, gltf ? ModelKind::kCookTorrance : ModelKind::kGltfPbr);
+    const ModelScore& wrong = ScoreOf(c, wrong_model);
     ASSERT_TRUE(right.usable && wrong.usable);
     // Its own model predicts the unseen lights to the render's precision; the
     // other cannot.
@@ -62,7 +71,7 @@ TEST(ModelChoice, OneImageIsDecidedByBic) {
   EXPECT_FALSE(c.cross_validated);
   EXPECT_EQ(c.chosen, ModelKind::kGltfPbr) << c.reason;
   EXPECT_NE(c.reason.find("BIC"), std::string::npos);
-  EXPECT_EQ(ModelChoiceTable(c).size(), 3u);
+  EXPECT_EQ(ModelChoiceTable(c).size(), 4u);  // a header and each model
 }
 
 }  // namespace

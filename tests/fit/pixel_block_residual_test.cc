@@ -10,24 +10,10 @@
 namespace ctfit {
 namespace {
 
-PixelSamples SamplesFor(const Material& truth, const Eigen::Vector3d& light) {
-  RenderOptions o;
-  o.supersamples = 1;
-  o.width = o.height = 48;
-  o.circle = {24, 24, 20};
-  o.light = light;
-  Observation obs;
-  obs.image = std::make_shared<Image>(RenderSphere(truth, o));
-  obs.sphere = o.circle;
-  obs.light = light;
-  obs.label = "memory";
-  return SelectPixels(obs, 0, {});
-}
-
 void CheckJacobian(FresnelAngle angle, const MaterialVector& at) {
   const Material truth =
       testing::MakeMaterial(0.25, 1.6, 0.5, {0.4, 0.3, 0.2}, {0.01, 0.01, 0.01}, angle);
-  const PixelSamples samples = SamplesFor(truth, {0.4, 0.3, 1.0});
+  const PixelSamples samples = testing::SmallSphereSamples(truth, {0.4, 0.3, 1.0});
   ASSERT_GT(samples.size(), 300u);
   for (const bool colored : {false, true}) {
     for (const bool reparameterize : {false, true}) {
@@ -85,7 +71,7 @@ TEST(PixelBlockResidual, AutodiffJacobianMatchesNumericForHalfFresnel) {
 
 TEST(PixelBlockResidual, IsZeroAtTheTruth) {
   const Material truth = testing::MakeMaterial(0.25, 1.6, 0.5, {0.4, 0.3, 0.2});
-  const PixelSamples samples = SamplesFor(truth, {-0.5, 0.2, 1.0});
+  const PixelSamples samples = testing::SmallSphereSamples(truth, {-0.5, 0.2, 1.0});
   std::unique_ptr<ceres::CostFunction> cost(
       PixelBlockResidual::Create({&samples,
                                   0,
@@ -109,7 +95,7 @@ namespace {
 // check, on both parameter blocks, with the light off the sampled one.
 TEST(PixelBlockResidual, AutodiffJacobianMatchesNumericWithTheLightAndARobustLoss) {
   const Material truth = testing::MakeMaterial(0.25, 1.6, 0.5, {0.4, 0.3, 0.2});
-  const PixelSamples samples = SamplesFor(truth, {0.4, 0.3, 1.0});
+  const PixelSamples samples = testing::SmallSphereSamples(truth, {0.4, 0.3, 1.0});
   for (const LossKind kind : {LossKind::kNone, LossKind::kHuber, LossKind::kCauchy}) {
     SCOPED_TRACE(LossKindName(kind));
     const Parameterization parameterization(0.93, true, true);
@@ -152,7 +138,7 @@ TEST(PixelBlockResidual, AutodiffJacobianMatchesNumericWithTheLightAndARobustLos
 TEST(PixelBlockResidual, LightBlockAgreesWithPrecomputedCosines) {
   const Material truth = testing::MakeMaterial(0.15, 1.6, 0.5, {0.4, 0.3, 0.2});
   const Eigen::Vector3d light(-0.5, 0.2, 1.0);
-  const PixelSamples samples = SamplesFor(truth, light);
+  const PixelSamples samples = testing::SmallSphereSamples(truth, light);
   const Parameterization parameterization(samples.v_dot_h, true, true);
   std::unique_ptr<ceres::CostFunction> given(PixelBlockResidual::Create(
       {&samples, 0, samples.size(), FresnelAngle::kIncidence, parameterization}));

@@ -59,7 +59,7 @@ void ExpectCoverage(const Material& truth, const Eigen::Vector3d& light, const s
         << ::testing::PrintToString(r.warnings);
     const MaterialVector got = r.material.ToVector();
     for (int i = 0; i < kNumMaterialParameters; ++i) {
-      if (IsTiedParameter(i, false)) continue;
+      if (IsNotAParameter(i, false)) continue;
       if (r.status[i] != ParameterStatus::kFitted) continue;
       fitted[i].Add(got[i] - want[i], r.sigma[i]);
       if (i == kParamEta && std::abs(got[i] - want[i]) > 2 * r.sigma[i]) {
@@ -96,7 +96,7 @@ void ExpectCoverage(const Material& truth, const Eigen::Vector3d& light, const s
     EXPECT_GE(t.covered, 0.9 * t.trials) << name << ": " << what;
   };
   for (int i = 0; i < kNumMaterialParameters; ++i) {
-    if (!IsTiedParameter(i, false)) check(MaterialParameterName(i, false), fitted[i]);
+    if (!IsNotAParameter(i, false)) check(MaterialParameterName(i, false), fitted[i]);
   }
   check("ks F(c) (eta at prior)", reflectance);
 }

@@ -8,6 +8,7 @@
 #include <string>
 
 #include "ctfit/fit/observation.h"
+#include "ctfit/fit/pixel_samples.h"
 #include "ctfit/image/image_io.h"
 #include "ctfit/render/render_sphere.h"
 
@@ -51,6 +52,17 @@ inline Observation RenderObservation(const Material& material, const RenderOptio
   o.light = options.light;
   o.label = "render";
   return o;
+}
+
+// The selected pixels of a small render (48 px, sphere radius 20, one sample
+// per pixel centre) under `light`: the residual tests' input.
+inline PixelSamples SmallSphereSamples(const Material& truth, const Eigen::Vector3d& light) {
+  RenderOptions o;
+  o.supersamples = 1;
+  o.width = o.height = 48;
+  o.circle = {24, 24, 20};
+  o.light = light;
+  return SelectPixels(RenderObservation(truth, o), 0, {});
 }
 
 // Renders, writes through `path` (so the file format is part of the trip),

@@ -90,6 +90,18 @@ T CookTorranceS(const ShadingCosines<T>& c, const T& m, const T& eta, FresnelAng
   return f * d * g / c.n_dot_v;
 }
 
+// S's factors other than D: F G / (n.v), 0 where S is 0 (as above). For
+// models whose lobes share F and G (cook_torrance_2_model.h): S = this x D.
+template <typename T>
+T CookTorranceFresnelGeometry(const ShadingCosines<T>& c, const T& eta, FresnelAngle angle) {
+  if (c.n_dot_l <= T(0.0) || c.n_dot_v <= T(0.0) || c.n_dot_h <= T(0.0)) {
+    return T(0.0);
+  }
+  const T fresnel_cosine = angle == FresnelAngle::kIncidence ? c.n_dot_l : c.v_dot_h;
+  return FresnelDielectric(fresnel_cosine, eta) *
+         BlinnG(c.n_dot_h, c.n_dot_l, c.n_dot_v, c.v_dot_h) / c.n_dot_v;
+}
+
 // The lambertian factor max(n.l, 0) (0 for a NaN n.l, as fmax gives). A
 // branch, not fmax: for ceres::Jet, fmax also tests both sides for NaN, and
 // this runs once per pixel and sub-sample in every residual evaluation.

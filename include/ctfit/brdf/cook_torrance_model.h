@@ -30,9 +30,19 @@ enum MaterialParameter : int {
   // (the default), whose ks_g and ks_b are copies of ks_r (parameterization.h).
   kParamKsG,
   kParamKsB,
+  // The second lobe of cook-torrance-2 (cook_torrance_2_model.h): its RMS
+  // slope and its weight. Last, so the first kNumScalarKsVariables or
+  // kNumSingleLobeSlots slots are the whole problem of a one-lobe model, which
+  // leaves these unused.
+  kParamM2,
+  kParamKs2,
   kNumMaterialParameters,
 };
 inline constexpr int kNumScalarKsVariables = kParamKsG;
+inline constexpr int kNumSingleLobeSlots = kParamM2;
+
+// The entry Parameter(slot) gives a slot its model does not use.
+inline constexpr ParameterInfo kUnusedSlot = {"", 0.0, 0.0};
 
 // The slot of channel c's ks (0 red, 1 green, 2 blue).
 inline constexpr int KsParameter(int channel) {
@@ -48,13 +58,13 @@ inline constexpr double kMaxEta = 100.0;
 
 struct CookTorranceModel {
   static constexpr const char* kName = "cook-torrance";
-  static constexpr int kNumParameters = kNumMaterialParameters;
+  static constexpr int kNumParameters = kNumSingleLobeSlots;
 
   // The names the JSON and --fix use. With scalar ks the three ks slots are
   // one parameter, "ks" (the ks_r slot).
   static constexpr ParameterInfo Parameter(int slot) {
     constexpr double kInf = std::numeric_limits<double>::infinity();
-    constexpr ParameterInfo kSlots[kNumMaterialParameters] = {
+    constexpr ParameterInfo kSlots[kNumSingleLobeSlots] = {
         {"m", kMinRoughness, kMaxRoughness},
         {"eta", kMinEta, kMaxEta},
         {"ks_r", 0.0, kInf},
@@ -67,7 +77,7 @@ struct CookTorranceModel {
         {"ks_g", 0.0, kInf},
         {"ks_b", 0.0, kInf},
     };
-    return kSlots[slot];
+    return slot < kNumParameters ? kSlots[slot] : kUnusedSlot;
   }
 
   // Which cosine the Fresnel term takes (cook_torrance.h).
@@ -90,6 +100,12 @@ struct CookTorranceModel {
   }
   // Only S depends on the nonlinear slots (m, eta).
   static constexpr bool DependsOnNonlinear(int term) { return term == kSpecularTerm; }
+  // The nonlinear slots, which the fast residual differentiates.
+  static constexpr int kNumNonlinear = 2;
+  static constexpr int NonlinearSlot(int j) { return j == 0 ? kParamM : kParamEta; }
+  // The specular terms: what a ks slot weights, the light's intensity scales
+  // (ks Is S) and the amplitude parameterization divides by F(c_ref).
+  static constexpr bool IsSpecularTerm(int term) { return term == kSpecularTerm; }
   // max(n.l, 0) is linear in n where n.l > 0; S is not.
   static constexpr bool LinearInNormal(int term) { return term == kDiffuseTerm; }
 

@@ -90,14 +90,14 @@ inline Eigen::Vector3d GltfPbrReflectance(const GltfPbrInputs& in,
 // loss), so ctfit's start, bounds and sigmas serve both models.
 struct GltfPbrModel {
   static constexpr const char* kName = "gltf-pbr";
-  static constexpr int kNumParameters = kNumMaterialParameters;
+  static constexpr int kNumParameters = kNumSingleLobeSlots;
 
   static constexpr double kMinRoughness = 0.03;  // alpha 9e-4
   static constexpr double kMaxRoughness = 1.0;   // glTF's range
 
   static constexpr ParameterInfo Parameter(int slot) {
     constexpr double kInf = std::numeric_limits<double>::infinity();
-    constexpr ParameterInfo kSlots[kNumMaterialParameters] = {
+    constexpr ParameterInfo kSlots[kNumSingleLobeSlots] = {
         {"roughness", kMinRoughness, kMaxRoughness},
         {"ior", kMinEta, kMaxEta},
         {"light_scale", 0.0, kInf},
@@ -112,7 +112,7 @@ struct GltfPbrModel {
         {"light_scale_g", 0.0, kInf},
         {"light_scale_b", 0.0, kInf},
     };
-    return kSlots[slot];
+    return slot < kNumParameters ? kSlots[slot] : kUnusedSlot;
   }
 
   // glTF's Fresnel always takes v.h; the setting is Cook-Torrance's and is
@@ -142,6 +142,10 @@ struct GltfPbrModel {
   }
   // Both terms carry F(ior); the specular one roughness too.
   static constexpr bool DependsOnNonlinear(int) { return true; }
+  static constexpr int kNumNonlinear = 2;
+  static constexpr int NonlinearSlot(int j) { return j == 0 ? kParamM : kParamEta; }
+  // What the light scale weights (the amplitude parameterization's term).
+  static constexpr bool IsSpecularTerm(int term) { return term == kSpecularTerm; }
   // (1 - F(v.h)) n.l is linear in n under one light (v.h is the same at
   // every pixel of an orthographic view); F D V n.l is not.
   static constexpr bool LinearInNormal(int term) { return term == kDiffuseTerm; }

@@ -1,13 +1,15 @@
 #pragma once
 // The reflectance models ctfit renders and fits (model.h), by name: the one
-// place a model is chosen at run time. Both share the slot layout of
+// place a model is chosen at run time. All share the slot layout of
 // MaterialParameter (cook_torrance_model.h), so one parameter vector, start,
-// covariance and JSON serve either; what a slot means is the model's.
+// covariance and JSON serve each; what a slot means is the model's, and a
+// one-lobe model leaves the second lobe's slots unused.
 
 #include <optional>
 #include <string>
 #include <utility>
 
+#include "ctfit/brdf/cook_torrance_2_model.h"
 #include "ctfit/brdf/cook_torrance_model.h"
 #include "ctfit/brdf/gltf_pbr.h"
 #include "ctfit/brdf/model.h"
@@ -15,22 +17,25 @@
 namespace ctfit {
 
 enum class ModelKind {
-  kCookTorrance,  // the lecture's (cook_torrance_model.h), the default
-  kGltfPbr,       // glTF 2.0's dielectric (gltf_pbr.h)
+  kCookTorrance,   // the lecture's (cook_torrance_model.h), the default
+  kGltfPbr,        // glTF 2.0's dielectric (gltf_pbr.h)
+  kCookTorrance2,  // two Beckmann lobes, a core and a haze (cook_torrance_2_model.h)
 };
 
-// "cook-torrance", "gltf-pbr".
+// "cook-torrance", "gltf-pbr", "cook-torrance-2".
 const char* ModelKindName(ModelKind kind);
 // Throws std::invalid_argument naming the known models.
 ModelKind ParseModelKind(const std::string& name);
 
-// Calls f with the model's type tag (CookTorranceModel{} or GltfPbrModel{}),
-// for code templated on the model.
+// Calls f with the model's type tag (CookTorranceModel{}, GltfPbrModel{} or
+// CookTorrance2Model{}), for code templated on the model.
 template <typename F>
 decltype(auto) VisitModel(ModelKind kind, F&& f) {
   switch (kind) {
     case ModelKind::kGltfPbr:
       return std::forward<F>(f)(GltfPbrModel{});
+    case ModelKind::kCookTorrance2:
+      return std::forward<F>(f)(CookTorrance2Model{});
     case ModelKind::kCookTorrance:
     default:
       return std::forward<F>(f)(CookTorranceModel{});
@@ -53,5 +58,14 @@ inline FresnelAngle ModelFresnelAngle(ModelKind kind, FresnelAngle requested) {
 inline ParameterInfo ModelParameter(ModelKind kind, int slot) {
   return VisitModel(kind, [slot](auto model) { return decltype(model)::Parameter(slot); });
 }
+
+// Whether the model has a parameter in this slot (one-lobe models leave the
+// second lobe's slots unused).
+inline bool ModelUsesSlot(ModelKind kind, int slot) {
+  return VisitModel(kind, [slot](auto model) { return slot < decltype(model)::kNumParameters; });
+}
+
+// Whether the model's highlight may differ per channel (--colored-specular).
+inline bool ModelAllowsColoredSpecular(ModelKind kind) { return kind == ModelKind::kCookTorrance; }
 
 }  // namespace ctfit

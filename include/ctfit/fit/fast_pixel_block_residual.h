@@ -9,7 +9,8 @@
 //   r_c = ambient_c + kd_c max(n.l, 0) + A_c Q(m, eta) - I_c,
 // (A_c = A for scalar ks) so dr_c/dA_c = Q, dr_c/dkd_c = max(n.l, 0) and
 // dr_c/dambient_c = 1 need no differentiation; only the basis is evaluated
-// with dual numbers, of dimension 2 (m and the eta slot) instead of 9. The
+// with dual numbers, of the model's nonlinear slots' dimension (m and the eta
+// slot; with a second lobe m2 too) instead of 9-13. The
 // per-pixel terms are pixel_terms.h's, shared with the autodiff functor, which
 // stays the reference (tests hold the two equal) and serves fitted lights.
 
@@ -25,10 +26,17 @@
 
 namespace ctfit {
 
-// Model: a reflectance model (brdf/model.h) with a basis term kSpecularTerm
-// that the Parameterization's SpecularScale scales.
+// Model: a reflectance model (brdf/model.h); the Parameterization's
+// SpecularScale scales its specular terms (IsSpecularTerm).
 template <typename Model>
 class FastPixelBlockResidualT final : public ceres::CostFunction {
+  // One dual part per nonlinear slot of the model, padded to an even count:
+  // Eigen keeps a Jet of 2 or 4 duals in whole vector registers and inlines
+  // its arithmetic, but calls out of line for 3 (several times slower per
+  // pixel, bench/fit_bench).
+  static constexpr int kDuals = (Model::kNumNonlinear + 1) / 2 * 2;
+  using Jet = ceres::Jet<double, kDuals>;
+
  public:
   explicit FastPixelBlockResidualT(const PixelBlockSpan<Model>& span) : span_(span) {
     set_num_residuals(span.num_residuals());
@@ -38,14 +46,16 @@ class FastPixelBlockResidualT final : public ceres::CostFunction {
   bool Evaluate(double const* const* parameters,
                 double* residuals,
                 double** jacobians) const override {
-    using Jet = ceres::Jet<double, 2>;
     const double* x = parameters[0];
     const PixelSamples& s = *span_.samples;
-    // The two nonlinear variables as dual numbers: m, and the eta slot
+    // The nonlinear variables as dual numbers: m (and m2), and the eta slot
     // (r = (eta-1)/(eta+1), or eta itself where held).
     Jet p[kNumMaterialParameters];
-    p[kParamM] = Jet(x[kParamM], 0);
-    p[kParamEta] = span_.parameterization.EtaFromSlot(Jet(x[kParamEta], 1));
+    for (int j = 0; j < Model::kNumNonlinear; ++j) {
+      const int slot = Model::NonlinearSlot(j);
+      p[slot] = Jet(x[slot], j);
+    }
+    p[kParamEta] = span_.parameterization.EtaFromSlot(p[kParamEta]);
     const Jet specular_scale = span_.parameterization.SpecularScale(p[kParamEta]);
     const Jet v_dot_h(s.v_dot_h);
     const auto sub = [&](uint32_t j) { return GivenLightSubCosines(s, j, v_dot_h); };
@@ -59,7 +69,8 @@ class FastPixelBlockResidualT final : public ceres::CostFunction {
       // ks / A where the ks slots carry the amplitude A (parameterization.h).
       std::array<Jet, Model::kNumBasis> basis =
           AveragedBasis<Model>(s, i, p, span_.settings, sub, pixel, false);
-      basis[Model::kSpecularTerm] *= specular_scale;
+      for (int k = 0; k < Model::kNumBasis; ++k)
+        if (Model::IsSpecularTerm(k)) basis[k] *= specular_scale;
       std::array<double, Model::kNumBasis> value;
       for (int k = 0; k < Model::kNumBasis; ++k) value[k] = basis[k].a;
       const double scale = ResidualScale(s, i);
@@ -85,7 +96,7 @@ class FastPixelBlockResidualT final : public ceres::CostFunction {
   // offset and the weights, so their columns are the basis values; m and the
   // eta slot enter through the basis' dual parts. slope: d(residual) /
   // d(prediction) after censoring, loss and weight.
-  void WriteRow(const std::array<ceres::Jet<double, 2>, Model::kNumBasis>& basis,
+  void WriteRow(const std::array<Jet, Model::kNumBasis>& basis,
                 const std::array<double, Model::kNumBasis>& value,
                 const double* x,
                 int c,
@@ -93,17 +104,15 @@ class FastPixelBlockResidualT final : public ceres::CostFunction {
                 double slope,
                 double* row) const {
     for (int k = 0; k < span_.parameterization.NumVariables(); ++k) row[k] = 0.0;
-    double d_m = 0.0, d_eta = 0.0;
+    std::array<double, Model::kNumNonlinear> d{};
     for (int k = 0; k < Model::kNumBasis; ++k) {
       const int slot = Model::BasisSlot(k, c, per_channel);
-      row[slot] = slope * value[k];
+      row[slot] += slope * value[k];
       if (!Model::DependsOnNonlinear(k)) continue;
       const double weight = slope * x[slot];
-      d_m += weight * basis[k].v[0];
-      d_eta += weight * basis[k].v[1];
+      for (int j = 0; j < Model::kNumNonlinear; ++j) d[size_t(j)] += weight * basis[k].v[j];
     }
-    row[kParamM] = d_m;
-    row[kParamEta] = d_eta;
+    for (int j = 0; j < Model::kNumNonlinear; ++j) row[Model::NonlinearSlot(j)] = d[size_t(j)];
     row[Model::OffsetSlot(c)] = slope;
   }
 

@@ -14,10 +14,14 @@
 //     too). The data fix A directly; eta only shapes F over the sphere. In
 //     (ks, eta) the optimiser crawls along the valley ks F = const.
 //     With colored specular (--colored-specular) each channel's ks slot is
-//     its channel's amplitude A_c = ks_c F(c_ref, eta).
+//     its channel's amplitude A_c = ks_c F(c_ref, eta); with a second lobe
+//     (cook-torrance-2) its weight's slot is its amplitude ks2 F(c_ref, eta).
 // A held (--fix) parameter keeps its own slot, unchanged, so it is held exactly.
 // With scalar ks (the default) the ks_g and ks_b slots are not variables: the
 // material's ks_g and ks_b are copies of ks_r (and the fit holds those slots).
+// The variables are the first NumVariables() slots: 9 with scalar ks, 11 with
+// ks per channel, all 13 for cook-torrance-2 (whose ks_g and ks_b slots are
+// held copies).
 
 #include <Eigen/Core>
 #include <optional>
@@ -50,13 +54,17 @@ class Parameterization {
   // Optimiser variables x -> material parameters p (any scalar type).
   template <typename T>
   void ToMaterial(const T* x, T* p) const {
-    // With scalar ks, x has kNumScalarKsVariables entries only.
-    for (int i = 0; i < NumVariables(); ++i) p[i] = x[i];
+    // With scalar ks, x has kNumScalarKsVariables entries only; the slots
+    // past NumVariables() that are no copies are unused by the model.
+    const int n = NumVariables();
+    for (int i = 0; i < n; ++i) p[i] = x[i];
+    for (int i = n; i < kNumMaterialParameters; ++i) p[i] = T(0.0);
     p[kParamEta] = EtaFromSlot(x[kParamEta]);
     const T scale = SpecularScale(p[kParamEta]);
     if (ks_as_amplitude_) {
       for (int c = 0; c < (colored_specular_ ? 3 : 1); ++c)
         p[KsParameter(c)] = x[KsParameter(c)] * scale;
+      if (two_lobes()) p[kParamKs2] = x[kParamKs2] * scale;
     }
     if (!colored_specular_) p[kParamKsG] = p[kParamKsB] = p[kParamKs];
   }
@@ -84,10 +92,14 @@ class Parameterization {
   // ks_g and ks_b slots only with per-channel ks).
   // The two sizes of the variable block, for the cost functions' templates.
   static constexpr int kScalarKsVariables = kNumScalarKsVariables;
-  static constexpr int kPerChannelKsVariables = kNumMaterialParameters;
+  static constexpr int kPerChannelKsVariables = kNumSingleLobeSlots;
+  static constexpr int kTwoLobeVariables = kNumMaterialParameters;
   int NumVariables() const {
-    return colored_specular_ ? kPerChannelKsVariables : kScalarKsVariables;
+    return two_lobes() ? kTwoLobeVariables
+                       : (colored_specular_ ? kPerChannelKsVariables : kScalarKsVariables);
   }
+  // Whether the model has the second lobe's slots (cook-torrance-2).
+  bool two_lobes() const { return ModelUsesSlot(model_, kParamKs2); }
 
   MaterialVector ToMaterial(const MaterialVector& x) const;
   MaterialVector FromMaterial(const MaterialVector& p) const;

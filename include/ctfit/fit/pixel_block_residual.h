@@ -54,20 +54,26 @@ class PixelBlockResidualT {
   // function takes a second parameter block, the light direction.
   static ceres::CostFunction* Create(const PixelBlockSpan<Model>& span, bool fit_light = false) {
     auto* functor = new PixelBlockResidualT(span);
-    // The material block: kNumScalarKsVariables slots with scalar ks, all
-    // kNumMaterialParameters with ks per channel (parameterization.h).
+    // The material block: kScalarKsVariables slots with scalar ks,
+    // kPerChannelKsVariables with ks per channel, kTwoLobeVariables with a
+    // second lobe (parameterization.h).
     constexpr int kScalar = Parameterization::kScalarKsVariables;
     constexpr int kColored = Parameterization::kPerChannelKsVariables;
-    const bool colored = span.parameterization.colored_specular();
+    constexpr int kTwoLobe = Parameterization::kTwoLobeVariables;
+    const int variables = span.parameterization.NumVariables();
     const int rows = functor->num_residuals();
     using ceres::AutoDiffCostFunction;
     using ceres::DYNAMIC;
     if (fit_light) {
-      if (colored)
+      if (variables == kTwoLobe)
+        return new AutoDiffCostFunction<PixelBlockResidualT, DYNAMIC, kTwoLobe, 3>(functor, rows);
+      if (variables == kColored)
         return new AutoDiffCostFunction<PixelBlockResidualT, DYNAMIC, kColored, 3>(functor, rows);
       return new AutoDiffCostFunction<PixelBlockResidualT, DYNAMIC, kScalar, 3>(functor, rows);
     }
-    if (colored)
+    if (variables == kTwoLobe)
+      return new AutoDiffCostFunction<PixelBlockResidualT, DYNAMIC, kTwoLobe>(functor, rows);
+    if (variables == kColored)
       return new AutoDiffCostFunction<PixelBlockResidualT, DYNAMIC, kColored>(functor, rows);
     return new AutoDiffCostFunction<PixelBlockResidualT, DYNAMIC, kScalar>(functor, rows);
   }

@@ -18,6 +18,15 @@ inline constexpr const char* kModelFormula =
     "G = min(1, 2(n.h)(n.l)/(h.l), 2(n.h)(n.v)/(h.l)) (Blinn); "
     "F = exact unpolarized dielectric Fresnel of eta at c (c = n.l for fresnel_angle "
     "'incidence', c = v.h for 'half'); Is = 1 (pixels divided by the light's intensity)";
+// The cook-torrance-2 model's (brdf/cook_torrance_2_model.h): the lecture's
+// terms with two Beckmann lobes.
+inline constexpr const char* kTwoLobeDistributionName =
+    "beckmann mixture w1 D(m1) + w2 D(m2), w1 + w2 = 1 (Cook & Torrance 1982, sec. 4.1)";
+inline constexpr const char* kTwoLobeModelFormula =
+    "I = ambient + kd*max(n.l,0) + Is*(ks1*S(m1) + ks2*S(m2)); S(m) = F*D(m)*G/(n.v) as in "
+    "cook-torrance (no 1/pi, no 4, Beckmann without 1/pi, Blinn G, exact dielectric F at c); "
+    "the paper's ks = ks1 + ks2 and weights w1 = ks1/ks, w2 = ks2/ks; the core m1 is the "
+    "narrower lobe; Is = 1 (pixels divided by the light's intensity)";
 // The gltf-pbr model's terms (brdf/gltf_pbr.h).
 inline constexpr const char* kGltfDistributionName = "ggx (trowbridge-reitz), alpha = roughness^2";
 inline constexpr const char* kGltfGeometryTermName = "smith, height-correlated (glTF Appendix B)";

@@ -20,22 +20,28 @@ using MaterialVector = std::array<double, kNumMaterialParameters>;
 // Names used in JSON and on the command line: m, eta, ks_r, kd_r, kd_g, kd_b,
 // ambient_r, ambient_g, ambient_b, ks_g, ks_b. With scalar ks (the default)
 // the three ks slots are one parameter, named "ks" (the ks_r slot).
-// gltf-pbr's: roughness, ior, light_scale, diffuse_r, ... (gltf_pbr.h).
+// gltf-pbr's: roughness, ior, light_scale, diffuse_r, ... (gltf_pbr.h);
+// cook-torrance-2's: m1, eta, ks1, kd_r, ..., m2, ks2 (cook_torrance_2_model.h).
+// "" for a slot the model does not use.
 const char* MaterialParameterName(int index,
                                   bool colored_specular = true,
                                   ModelKind model = ModelKind::kCookTorrance);
-// "ks" (gltf-pbr: "light_scale") names the ks_r slot.
+// "ks" (gltf-pbr: "light_scale", cook-torrance-2: "ks1") names the ks_r slot.
 std::optional<int> MaterialParameterFromName(const std::string& name,
                                              ModelKind model = ModelKind::kCookTorrance);
-// True for the ks_g and ks_b slots of a scalar-ks material: copies of ks_r,
-// not parameters of their own.
-inline bool IsTiedParameter(int index, bool colored_specular) {
-  return !colored_specular && (index == kParamKsG || index == kParamKsB);
+// True for a slot that is not a parameter of its own: the ks_g and ks_b slots
+// of a scalar-ks material (copies of ks_r), and the slots its model does not
+// use (a one-lobe model's second lobe).
+inline bool IsNotAParameter(int index,
+                            bool colored_specular,
+                            ModelKind model = ModelKind::kCookTorrance) {
+  return (!colored_specular && (index == kParamKsG || index == kParamKsB)) ||
+         !ModelUsesSlot(model, index);
 }
 
 // The parameters as the JSON's `parameters` and the summaries name them: m,
 // eta, ks (the ks_r slot, or ks_r, ks_g, ks_b with per-channel ks), kd and
-// ambient (three slots each, r, g, b).
+// ambient (three slots each, r, g, b); cook-torrance-2 adds m2 and ks2.
 struct ParameterGroup {
   const char* name;
   std::vector<int> slots;
@@ -61,6 +67,11 @@ struct Material {
   bool colored_specular = false;
   Eigen::Vector3d kd{0.5, 0.5, 0.5};
   Eigen::Vector3d ambient{0.0, 0.0, 0.0};
+  // cook-torrance-2's haze lobe: its RMS slope and its weight ks2 (ks above
+  // is then the core's weight ks1; Cook and Torrance's ks = ks1 + ks2 and
+  // w2 = ks2 / ks). Unused by the one-lobe models.
+  double m2 = 0.3;
+  double ks2 = 0.0;
   FresnelAngle fresnel_angle = FresnelAngle::kIncidence;
 
   MaterialVector ToVector() const;
@@ -72,7 +83,8 @@ struct Material {
                              ModelKind model = ModelKind::kCookTorrance);
   // One number for ks where a single one is wanted (summaries, exports'
   // scalar fits): the Rec. 709 luminance of the per-channel weights, which is
-  // ks itself when they are equal.
+  // ks itself when they are equal; for cook-torrance-2, Cook and Torrance's
+  // ks = ks1 + ks2.
   double ks_luminance() const;
   void SetScalarKs(double value) {
     ks.setConstant(value);
@@ -93,10 +105,15 @@ struct Material {
 // and provenance strings, to `digits` significant digits.
 std::string FormatKs(const Material& material, int digits = 4);
 
-// The material's two basis terms at one surface point (both models have a
-// diffuse and a specular term, brdf/models.h): [0] what kd weights, [1] what
-// ks (gltf-pbr: the light scale) weights.
-std::array<double, 2> MaterialBasis(const Material& material, const ShadingCosines<double>& c);
+// The material's terms at one surface point under a unit light, for code
+// that treats every model alike: what kd weights (diffuse, per unit kd), and
+// the whole specular part per channel, weights included (ks S for
+// Cook-Torrance, ks1 S(m1) + ks2 S(m2) for cook-torrance-2).
+struct ShadingTerms {
+  double diffuse = 0.0;
+  Eigen::Vector3d specular = Eigen::Vector3d::Zero();
+};
+ShadingTerms MaterialTerms(const Material& material, const ShadingCosines<double>& c);
 
 // Evaluates the model with doubles at one surface point: RGB linear value.
 Eigen::Vector3d ShadeMaterial(const Material& material,

@@ -206,10 +206,7 @@ void Publish(const FitArgs& a,
   if (!a.report.empty()) {
     // The report shows the fit: with the lights it found.
     for (const std::string& page :
-         WriteFitReportPages(a.report,
-                             ObservationsWithLights(observations, result.lights),
-                             result,
-                             options.selection))
+         WriteFitReportPages(a.report, ObservationsWithLights(observations, result.lights), result))
       Log("fit", "report: " + page);
   }
   LogResult("fit", FitSummary(result));

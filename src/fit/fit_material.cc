@@ -93,6 +93,10 @@ FitResult FitRound(const std::vector<Observation>& observations,
   result.lights = state.lights;
   fit_internal::DiagnoseHighlight(&state);
   fit_internal::DiagnoseToneCurve(&state);
+  for (size_t k = 0; k < state.samples.size(); ++k) {
+    result.pixel_use.push_back(
+        RecordPixelUse(observations[k], state.selection, state.samples[k], result.aggregation));
+  }
   if (options.fit_light && result.light_sigma_deg.size() != state.lights.size()) {
     result.light_sigma_deg.assign(state.lights.size(), 0.0);
   }

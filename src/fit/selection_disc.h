@@ -57,10 +57,17 @@ class SelectionDisc {
     bool saturated;
   };
 
+  // Whether the pixel's centre lies within the disc (rim_fraction, and the
+  // whole square inside the circle); the other tests come after.
+  bool InDisc(int col, int row) const {
+    const double dx = col + 0.5 - circle_.cx_px, dy = row + 0.5 - circle_.cy_px;
+    return dx * dx + dy * dy < limit_ * limit_;
+  }
+
   // The pixel, if the selection takes it.
   bool Take(int col, int row, Pixel* p) const {
+    if (!InDisc(col, row)) return false;
     const double dx = col + 0.5 - circle_.cx_px, dy = row + 0.5 - circle_.cy_px;
-    if (!(dx * dx + dy * dy < limit_ * limit_)) return false;
     if (col < 0 || row < 0 || col >= image_.width || row >= image_.height) return false;
     if (o_.mask && !(*o_.mask)[image_.PixelIndex(col, row)]) return false;
     p->saturated = image_.IsSaturated(col, row);

@@ -1,5 +1,6 @@
-// The fit report picture (fit_report.h): a header of the fit's summary, then
-// one row of panels per image, drawn with OpenCV.
+// The fit report picture (fit_report.h): a header of the fit's summary,
+// verdicts, warnings and legend, then one row of panels per image, drawn with
+// OpenCV.
 #include "ctfit/report/fit_report.h"
 
 #include <algorithm>
@@ -15,18 +16,22 @@
 #include "ctfit/fit/fit_summary.h"
 #include "ctfit/image/color.h"
 #include "ctfit/image/image_io.h"
+#include "report_drawing.h"
 
 namespace ctfit {
 namespace {
 
-constexpr int kPanels = 5;   // input, fitted, residual, pixels used, profile
+using report_internal::kBackground;
+using report_internal::TextWidth;
+using report_internal::WrapToWidth;
+
+constexpr int kPanels = 6;   // input, fitted, residual, pixels used, profile, light
 constexpr int kPanel = 240;  // panel side, px
 constexpr int kGap = 8;
-constexpr int kHeaderLine = 20;  // px per header line
-constexpr int kRowExtra = 44;    // title above, color scale and labels below a panel row
-
-const cv::Scalar kText(230, 230, 230);
-const cv::Scalar kBackground(32, 32, 32);
+constexpr int kWidth = kPanels * kPanel + (kPanels + 1) * kGap;  // canvas, px
+constexpr int kHeaderLine = 20;                                  // px per header line
+constexpr double kHeaderScale = 0.5;
+constexpr int kRowExtra = 44;  // title above, color scale and labels below a panel row
 
 double Luma(const float* p) { return Rec709Luminance(p); }
 double Luma(const Eigen::Vector3d& p) { return Rec709Luminance(p[0], p[1], p[2]); }
@@ -41,33 +46,48 @@ std::string Ascii(std::string text) {
   return text;
 }
 
-// The header: the fit's summary with every parameter's verdict (as the CLI
-// prints it), wrapped to the report's width, then its warnings.
+// Each parameter group's verdict: "fitted", "prior", ... (per channel where
+// its channels differ).
+std::string GroupVerdict(const FitResult& r, const std::vector<int>& slots) {
+  std::string out = ParameterStatusName(r.status[slots[0]]);
+  for (int i : slots) {
+    if (r.status[i] != r.status[slots[0]]) {
+      out.clear();
+      for (size_t c = 0; c < slots.size(); ++c)
+        out += std::string(c ? " " : "") + "rgb"[c] + ":" + ParameterStatusName(r.status[slots[c]]);
+      break;
+    }
+  }
+  return out;
+}
+
+// The header: the fit's outcome, each parameter with its verdict and value
+// (+- sigma, as the CLI prints it), the warnings, each wrapped to the
+// report's width.
 std::vector<std::string> HeaderLines(const FitResult& result, const std::string& note) {
-  constexpr size_t kChars = 130;
-  std::vector<std::string> parts = ParameterSummaries(result);
-  char tail[160];
-  std::snprintf(tail,
-                sizeof(tail),
-                "rmse %.3g, %zu px, %d iterations (%s)%s",
+  const int width = kWidth - 2 * kGap;
+  char outcome[200];
+  std::snprintf(outcome,
+                sizeof(outcome),
+                "ctfit fit: rmse %.3g, %zu px (%zu saturated, as lower bounds), %d iterations (%s)",
                 result.rmse,
                 result.pixels,
+                result.saturated_pixels,
                 result.iterations,
-                result.converged ? "converged" : result.termination.c_str(),
-                note.c_str());
-  parts.push_back(tail);
-  std::vector<std::string> lines = {"ctfit fit:"};
-  for (const std::string& part : parts) {
-    const std::string p = Ascii(part);
-    if (lines.back().size() + p.size() + 2 > kChars && lines.back() != "ctfit fit:")
-      lines.push_back("  ");
-    lines.back() += (lines.back().size() > 2 && lines.back().back() != ':' ? ", " : " ") + p;
-  }
-  for (const std::string& w : result.warnings) {
-    std::string text = "warning: " + Ascii(w);
-    if (text.size() > kChars + 20) text = text.substr(0, kChars + 17) + "...";
-    lines.push_back(text);
-  }
+                result.converged ? "converged" : result.termination.c_str());
+  std::vector<std::string> lines = WrapToWidth({outcome + note}, "", kHeaderScale, width);
+  const std::vector<std::string> summaries = ParameterSummaries(result);
+  const std::vector<ParameterGroup> groups =
+      ParameterGroups(result.material.colored_specular, result.material.model);
+  std::vector<std::string> verdicts;
+  for (size_t g = 0; g < summaries.size() && g < groups.size(); ++g)
+    verdicts.push_back("[" + GroupVerdict(result, groups[g].slots) + "] " + Ascii(summaries[g]));
+  for (const std::string& line : WrapToWidth(verdicts, "    ", kHeaderScale, width))
+    lines.push_back(line);
+  if (result.warnings.empty()) lines.push_back("no warnings");
+  for (const std::string& w : result.warnings)
+    for (const std::string& line : WrapToWidth({"warning: " + Ascii(w)}, "", kHeaderScale, width))
+      lines.push_back(line);
   return lines;
 }
 
@@ -86,8 +106,9 @@ cv::Vec3b Diverging(double t) {
   return t < 0 ? cv::Vec3b(255, fade, fade) : cv::Vec3b(fade, fade, 255);  // BGR
 }
 
+// A label no wider than a panel.
 void Label(cv::Mat& m, const std::string& text, cv::Point at, double scale = 0.45) {
-  cv::putText(m, text, at, cv::FONT_HERSHEY_SIMPLEX, scale, kText, 1, cv::LINE_AA);
+  report_internal::Label(m, text, at, scale, kPanel - 4);
 }
 
 // Left edge of panel p (0 = input ... kPanels - 1 = profile), canvas px.
@@ -149,12 +170,14 @@ std::optional<double> Exposure(const ReportRow& row) {
   return std::max(1e-6, lum[size_t(0.995 * (lum.size() - 1))]);
 }
 
-// The image panels: input, fitted, residual (on +-`scale`) and pixels used.
+// The image panels: input, fitted, residual (on +-`scale`) and pixels used,
+// the last two from the fit's record of the pixels it used (`use`; without
+// one, the residual over the whole disc and the pixels-used panel blank).
 // Returns the panel row where the fitted luminance peaks, and that peak.
 std::pair<int, double> DrawImagePanels(cv::Mat& canvas,
                                        const ReportRow& row,
                                        const Material& m,
-                                       const PixelSelection& selection,
+                                       const PixelUseMap* use,
                                        double scale) {
   double best = -1;
   int highlight_row = kPanel / 2;
@@ -165,6 +188,8 @@ std::pair<int, double> DrawImagePanels(cv::Mat& canvas,
       const Eigen::Vector3d measured = in_image ? row.Measured(p) : Eigen::Vector3d::Zero();
       canvas.at<cv::Vec3b>(row.top + v, PanelLeft(0) + u) =
           in_image ? Srgb(measured, row.white) : cv::Vec3b(0, 0, 0);
+      const PixelUse how = use ? use->At(p.x, p.y) : PixelUse::kBackground;
+      canvas.at<cv::Vec3b>(row.top + v, PanelLeft(3) + u) = report_internal::PixelUseColor(how);
       const auto n = SphereNormalAt(row.c, p.x + 0.5, p.y + 0.5);
       if (!n || !in_image) continue;
       const Eigen::Vector3d fitted = ShadeMaterial(m, *n, row.l, Eigen::Vector3d::Ones());
@@ -173,41 +198,51 @@ std::pair<int, double> DrawImagePanels(cv::Mat& canvas,
         best = Luma(fitted);
         highlight_row = v;
       }
-      const bool used = NormalizedRadius(row.c, p.x + 0.5, p.y + 0.5) < selection.rim_fraction &&
-                        PixelInsideCircle(row.c, p.x, p.y);
-      const bool saturated = row.img.IsSaturated(p.x, p.y);
+      const bool used = use ? (how == PixelUse::kUsed || how == PixelUse::kCensored) : true;
       const double residual = Luma(measured) - Luma(fitted);
-      // A saturated pixel the fit predicts brighter than its clipped value
+      // A lower bound the fit predicts brighter than its clipped value
       // agrees with it (a censored residual of 0): neutral, not blue.
-      const bool agrees = saturated && residual < 0;
+      const bool agrees = how == PixelUse::kCensored && residual < 0;
       canvas.at<cv::Vec3b>(row.top + v, PanelLeft(2) + u) =
           !used ? cv::Vec3b(70, 70, 70)
                 : (agrees ? cv::Vec3b(255, 255, 255) : Diverging(residual / scale));
-      canvas.at<cv::Vec3b>(row.top + v, PanelLeft(3) + u) =
-          !used ? cv::Vec3b(50, 50, 50)
-                : (saturated ? cv::Vec3b(40, 40, 230) : cv::Vec3b(60, 170, 60));
     }
   }
   return {highlight_row, best};
 }
 
-// The residual's color scale under its panel, and the used-pixels legend.
-void DrawColorScale(cv::Mat& canvas, int top, double scale) {
+// The residual's color scale under its panel, its end labels measured so
+// that neither runs into the other or the next panel, and the pixels-used
+// counts under that panel.
+void DrawScaleAndCounts(cv::Mat& canvas, int top, double scale, const PixelUseMap* use) {
   const int bar_y = top + kPanel + 3;
   for (int u = 0; u < kPanel; ++u) {
     const cv::Vec3b color = Diverging(2.0 * (u + 0.5) / kPanel - 1.0);
     cv::line(canvas, {PanelLeft(2) + u, bar_y}, {PanelLeft(2) + u, bar_y + 5}, cv::Scalar(color));
   }
-  char line[32];
-  std::snprintf(line, sizeof(line), "-%.2g", scale);
-  Label(canvas, line, {PanelLeft(2), bar_y + 16}, 0.38);
-  std::snprintf(line, sizeof(line), "+%.2g", scale);
-  // Right-aligned to the bar's end: a fixed offset ran into the next panel's
-  // legend for wide numbers ("+0.0033green used").
-  int baseline = 0;
-  const cv::Size size = cv::getTextSize(line, cv::FONT_HERSHEY_SIMPLEX, 0.38, 1, &baseline);
-  Label(canvas, line, {PanelLeft(2) + kPanel - size.width, bar_y + 16}, 0.38);
-  Label(canvas, "green used, red saturated", {PanelLeft(3), bar_y + 14}, 0.38);
+  constexpr double kSmall = 0.38;
+  char low[32], high[32];
+  std::snprintf(low, sizeof(low), "-%.2g", scale);
+  std::snprintf(high, sizeof(high), "+%.2g", scale);
+  const std::string middle = "linear, per unit light";
+  Label(canvas, low, {PanelLeft(2), bar_y + 16}, kSmall);
+  Label(canvas, high, {PanelLeft(2) + kPanel - TextWidth(high, kSmall), bar_y + 16}, kSmall);
+  const int free_px = kPanel - TextWidth(low, kSmall) - TextWidth(high, kSmall) - 16;
+  if (TextWidth(middle, kSmall) <= free_px)
+    Label(canvas,
+          middle,
+          {PanelLeft(2) + (kPanel - TextWidth(middle, kSmall)) / 2, bar_y + 16},
+          kSmall);
+  std::string counts = "selection not recorded";
+  if (use) {
+    const size_t left_out = use->Count(PixelUse::kSaturated) + use->Count(PixelUse::kMasked) +
+                            use->Count(PixelUse::kNonFinite) + use->Count(PixelUse::kRim) +
+                            use->Count(PixelUse::kUnsampled);
+    counts = std::to_string(use->Count(PixelUse::kUsed)) + " used, " +
+             std::to_string(use->Count(PixelUse::kCensored)) + " bounds, " +
+             std::to_string(left_out) + " left out";
+  }
+  Label(canvas, counts, {PanelLeft(3), bar_y + 12}, kSmall);
 }
 
 // The profile along the highlight's row: measured dots, fitted line, and the
@@ -242,73 +277,99 @@ void DrawProfile(
   Label(canvas, "dots measured, line fitted", {plot_x + 4, top + 14}, 0.38);
 }
 
-// One observation's row of five panels, titled, with the image's name.
-void DrawRow(cv::Mat& canvas,
-             const Observation& o,
-             const FitResult& result,
-             const PixelSelection& selection,
-             int top) {
-  const char* titles[] = {
-      "input", "fitted", "residual (input - fit)", "pixels used", "row through highlight"};
+// What a page draws: every observation (for the light plot's context), the
+// fit, and which of the observations are its rows.
+struct Page {
+  const std::vector<Observation>& observations;
+  const FitResult& result;
+  int first = 0, last = 0;  // rows: observations [first, last)
+  bool fit_light = false;
+};
+
+// Observation k's light panel: its light among all the fit's lights.
+void DrawLight(cv::Mat& canvas, const Page& page, int k, int top) {
+  const Observation& o = page.observations[size_t(k)];
+  std::vector<Eigen::Vector3d> others;
+  for (size_t j = 0; j < page.observations.size(); ++j)
+    if (int(j) != k) others.push_back(page.observations[j].light.normalized());
+  const std::optional<Eigen::Vector3d> fitted =
+      page.fit_light ? std::optional<Eigen::Vector3d>(o.light.normalized()) : std::nullopt;
+  const std::optional<Eigen::Vector3d> given =
+      page.fit_light ? o.given_light : std::optional<Eigen::Vector3d>(o.light.normalized());
+  const cv::Rect box(PanelLeft(5), top, kPanel, kPanel);
+  cv::rectangle(canvas, box, cv::Scalar(60, 60, 60));
+  report_internal::DrawLightPlot(canvas, box, others, fitted, given);
+}
+
+// Observation k's row of panels, titled, with the image's name.
+void DrawRow(cv::Mat& canvas, const Page& page, int k, int top) {
+  const char* titles[] = {"input",
+                          "fitted",
+                          "residual (input - fit)",
+                          "pixels used (legend above)",
+                          "row through highlight",
+                          page.fit_light ? "light: fitted vs given" : "light: given"};
   for (int p = 0; p < kPanels; ++p) Label(canvas, titles[p], {PanelLeft(p), top - 3}, 0.42);
+  const Observation& o = page.observations[size_t(k)];
+  DrawLight(canvas, page, k, top);
   ReportRow row(o, top);
   const std::optional<double> white = Exposure(row);
   if (!white) return;
   row.white = *white;
+  const FitResult& result = page.result;
+  const PixelUseMap* use =
+      size_t(k) < result.pixel_use.size() ? &result.pixel_use[size_t(k)] : nullptr;
   const double scale = 3.0 * std::max(result.rmse, 1e-9);  // residual color scale: +-3 rmse
-  const auto [highlight_row, best] =
-      DrawImagePanels(canvas, row, result.material, selection, scale);
-  DrawColorScale(canvas, top, scale);
+  const auto [highlight_row, best] = DrawImagePanels(canvas, row, result.material, use, scale);
+  DrawScaleAndCounts(canvas, top, scale, use);
   DrawProfile(canvas, row, result.material, highlight_row, best);
   const std::string name = o.label.substr(o.label.find_last_of('/') + 1);
   Label(canvas, name, {kGap + 3, top + kPanel - 6}, 0.4);
 }
 
-// One picture: the header (with `note` after the summary), then a row per
-// observation.
-void WritePage(const std::string& path,
-               const std::vector<Observation>& observations,
-               const FitResult& result,
-               const PixelSelection& selection,
-               const std::string& note) {
-  const int rows = int(observations.size());
-  const int width = kPanels * kPanel + (kPanels + 1) * kGap;
-  const std::vector<std::string> header = HeaderLines(result, note);
-  const int header_height = 8 + kHeaderLine * int(header.size());
+// One picture: the header (with `note` after the outcome), the legend, then
+// a row per observation of the page.
+void WritePage(const std::string& path, const Page& page, const std::string& note) {
+  const int rows = page.last - page.first;
+  const std::vector<std::string> header = HeaderLines(page.result, note);
+  constexpr double kLegendScale = 0.42;
+  const int legend_top = 8 + kHeaderLine * int(header.size());
+  const int legend_left = kGap + TextWidth("pixels used:", kLegendScale) + 8;
+  const int legend_height =
+      report_internal::PixelUseLegendHeight(kWidth - legend_left - kGap, kLegendScale);
+  const int header_height = legend_top + legend_height + 8;
   const int height = header_height + rows * (kPanel + kRowExtra) + kGap;
-  cv::Mat canvas(height, width, CV_8UC3, kBackground);
-  for (size_t k = 0; k < header.size(); ++k)
-    Label(canvas, header[k], {kGap, 19 + kHeaderLine * int(k)}, 0.5);
-  for (int k = 0; k < rows; ++k)
-    DrawRow(
-        canvas, observations[k], result, selection, header_height + k * (kPanel + kRowExtra) + 16);
+  cv::Mat canvas(height, kWidth, CV_8UC3, kBackground);
+  for (size_t k = 0; k < header.size(); ++k) {
+    report_internal::Label(
+        canvas, header[k], {kGap, 19 + kHeaderLine * int(k)}, kHeaderScale, kWidth - 2 * kGap);
+  }
+  report_internal::Label(
+      canvas, "pixels used:", {kGap, legend_top + 12}, kLegendScale, legend_left - kGap);
+  report_internal::DrawPixelUseLegend(
+      canvas, {legend_left, legend_top}, kWidth - legend_left - kGap, kLegendScale);
+  for (int k = page.first; k < page.last; ++k)
+    DrawRow(canvas, page, k, header_height + (k - page.first) * (kPanel + kRowExtra) + 16);
   // OpenCV draws BGR; the writer takes RGB.
   cv::Mat rgb;
   cv::cvtColor(canvas, rgb, cv::COLOR_BGR2RGB);
   std::vector<uint8_t> bytes(rgb.data, rgb.data + rgb.total() * 3);
-  WriteDisplayImage(path, width, height, bytes);
+  WriteDisplayImage(path, kWidth, height, bytes);
 }
 
 }  // namespace
 
-void WriteFitReport(const std::string& path,
-                    const std::vector<Observation>& observations,
-                    const FitResult& result,
-                    const PixelSelection& selection,
-                    int max_rows) {
-  const int rows = std::min<int>(max_rows, int(observations.size()));
-  WritePage(path,
-            {observations.begin(), observations.begin() + rows},
-            result,
-            selection,
-            rows < int(observations.size()) ? ", first images only" : "");
+std::vector<std::string> FitReportHeader(const FitResult& result) {
+  return HeaderLines(result, "");
 }
 
 std::vector<std::string> WriteFitReportPages(const std::string& path,
                                              const std::vector<Observation>& observations,
                                              const FitResult& result,
-                                             const PixelSelection& selection,
                                              int rows_per_page) {
+  if (rows_per_page < 1)
+    throw std::invalid_argument("a report page needs at least one row, not " +
+                                std::to_string(rows_per_page));
   const int count = int(observations.size());
   const int pages = std::max(1, (count + rows_per_page - 1) / rows_per_page);
   std::vector<std::string> written;
@@ -319,14 +380,12 @@ std::vector<std::string> WriteFitReportPages(const std::string& path,
         last - first == 1 ? "image " + std::to_string(last)
                           : "images " + std::to_string(first + 1) + "-" + std::to_string(last);
     const std::string note = pages == 1 ? ""
-                                        : ", page " + std::to_string(page + 1) + " of " +
-                                              std::to_string(pages) + ": " + shown;
+                                        : "; page " + std::to_string(page + 1) + " of " +
+                                              std::to_string(pages) + ": " + shown + " of " +
+                                              std::to_string(count);
     written.push_back(ReportPagePath(path, page + 1));
-    WritePage(written.back(),
-              {observations.begin() + first, observations.begin() + last},
-              result,
-              selection,
-              note);
+    WritePage(
+        written.back(), {observations, result, first, last, !result.light_sigma_deg.empty()}, note);
   }
   return written;
 }

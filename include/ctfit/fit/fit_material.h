@@ -18,6 +18,7 @@
 #include "ctfit/fit/initialize.h"
 #include "ctfit/fit/observation.h"
 #include "ctfit/fit/pixel_samples.h"
+#include "ctfit/fit/pixel_use.h"
 #include "ctfit/fit/robust_loss.h"
 #include "ctfit/material/material.h"
 
@@ -173,6 +174,9 @@ struct FitResult {
   // 0 if the covariance failed).
   std::vector<Eigen::Vector3d> lights;
   std::vector<double> light_sigma_deg;
+  // Per observation: the pixels the final solve used, and why the others
+  // near the sphere were left out (for the report).
+  std::vector<PixelUseMap> pixel_use;
 };
 
 // Thrown where the sphere's pixels carry nothing to fit: none usable, or

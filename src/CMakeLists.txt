@@ -20,7 +20,7 @@ endfunction()
 
 ctfit_library(util SOURCES util/atomic_file.cc util/parse.cc util/vectors_file.cc PUBLIC Eigen3::Eigen)
 ctfit_library(geometry SOURCES geometry/sphere.cc PUBLIC Eigen3::Eigen)
-ctfit_library(image SOURCES image/image_io.cc image/tone_map.cc PUBLIC ctfit_util PRIVATE OpenImageIO::OpenImageIO)
+ctfit_library(image SOURCES image/image_io.cc image/primaries.cc image/tone_map.cc PUBLIC ctfit_util PRIVATE OpenImageIO::OpenImageIO)
 ctfit_library(material SOURCES material/material.cc PUBLIC ctfit_brdf ctfit_geometry)
 ctfit_library(render SOURCES render/render_sphere.cc PUBLIC ctfit_material ctfit_image)
 ctfit_library(fit

@@ -274,6 +274,15 @@ json Input(const FitResult& r, const FitOptions& options, const Observation& o, 
                 {"intensity", JsonVector(o.intensity)},
                 {"colorspace", o.image ? ColorspaceName(o.image->decoded_as) : "unknown"},
                 {"format", o.image ? PixelFormatName(o.image->source_format) : "unknown"}};
+  if (o.image) {
+    // What the file said of its colour space, and what the reader did.
+    input["declared_colorspace"] = {
+        {"oiio_colorspace", o.image->declared_colorspace},
+        {"chromaticities",
+         o.image->declared_chromaticities.empty() ? json(nullptr)
+                                                  : json(o.image->declared_chromaticities)}};
+    input["primaries"] = o.image->primaries;
+  }
   if (k < r.circles.size() && !o.sphere_covariance.isZero(0.0)) {
     input["sphere_measured"] = input["sphere"];
     input["sphere"] = CircleJson(r.circles[k]);

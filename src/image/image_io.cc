@@ -10,15 +10,18 @@
 #include <array>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <limits>
 #include <memory>
+#include <optional>
 #include <stdexcept>
 #include <type_traits>
 #include <utility>
 
 #include "ctfit/image/color.h"
+#include "ctfit/image/primaries.h"
 #include "ctfit/util/atomic_file.h"
 #include "ctfit/util/parse.h"
 
@@ -181,36 +184,65 @@ void CheckDimensions(const std::string& path, const OIIO::ImageSpec& spec, int64
   }
 }
 
-// ctfit's working space is linear Rec.709 (sRGB's primaries, D65 white). A
-// file whose header states other primaries (an EXR's chromaticities, as
-// ACEScg's AP1) would be fitted in the wrong space without a word, so it is
-// refused; converting needs an OpenColorIO configuration this build does not
-// carry.
-void CheckPrimaries(const std::string& path, const OIIO::ImageSpec& spec) {
-  constexpr float kRec709[8] = {0.64f, 0.33f, 0.30f, 0.60f, 0.15f, 0.06f, 0.3127f, 0.3290f};
-  constexpr float kTolerance = 2e-3f;  // headers round the CIE xy to 3-4 digits
+// What the header says of the colour space (Image::declared_colorspace and
+// declared_chromaticities), and the primaries that follow: the
+// chromaticities where given, else those of a colour space named by
+// oiio:ColorSpace (ACEScg, ...), else none (taken as Rec.709's).
+struct Declaration {
+  std::string colorspace;
+  std::vector<double> chromaticities;
+  std::optional<Chromaticities> primaries;
+  std::string source;  // "chromaticities" or "oiio:ColorSpace NAME"
+};
+
+Declaration ReadDeclaration(const OIIO::ImageSpec& spec) {
+  Declaration d;
+  d.colorspace = spec.get_string_attribute("oiio:ColorSpace");
   const OIIO::ParamValue* p = spec.find_attribute("chromaticities");
-  if (p == nullptr || p->type() != OIIO::TypeDesc(OIIO::TypeDesc::FLOAT, 8)) return;
-  const float* xy = static_cast<const float*>(p->data());
-  bool rec709 = true;
-  for (int k = 0; k < 8; ++k) rec709 = rec709 && std::abs(xy[k] - kRec709[k]) <= kTolerance;
-  if (rec709) return;
-  char line[400];
-  std::snprintf(line,
-                sizeof(line),
-                ": its primaries are not Rec.709/sRGB's (chromaticities R %.4g,%.4g G %.4g,%.4g "
-                "B %.4g,%.4g white %.4g,%.4g; ACEScg's AP1 has R 0.713,0.293); convert it to "
-                "linear Rec.709 first (with an OpenColorIO config: oiiotool IN --colorconvert "
-                "ACEScg lin_rec709 -o OUT)",
-                xy[0],
-                xy[1],
-                xy[2],
-                xy[3],
-                xy[4],
-                xy[5],
-                xy[6],
-                xy[7]);
-  throw std::runtime_error(path + line);
+  if (p != nullptr && p->type() == OIIO::TypeDesc(OIIO::TypeDesc::FLOAT, 8)) {
+    const float* xy = static_cast<const float*>(p->data());
+    Chromaticities c;
+    for (int k = 0; k < 8; ++k) {
+      // As written: a float's 7 digits, not its binary expansion.
+      char digits[32];
+      std::snprintf(digits, sizeof(digits), "%.7g", double(xy[k]));
+      c.xy[size_t(k)] = std::strtod(digits, nullptr);
+      d.chromaticities.push_back(c.xy[size_t(k)]);
+    }
+    d.primaries = c;
+    d.source = "chromaticities";
+  } else if ((d.primaries = NamedPrimaries(d.colorspace))) {
+    d.source = "oiio:ColorSpace " + d.colorspace;
+  }
+  return d;
+}
+
+// ctfit's working space is linear Rec.709 (sRGB's primaries, D65 white):
+// pixels in other declared primaries (ACEScg's AP1, ...) are taken there by
+// the 3x3 of primaries.h, applied to the decoded linear values. Without an
+// OpenColorIO config OpenImageIO's colorconvert knows no such space; the
+// file's own chromaticities define the conversion exactly. Out-of-gamut
+// colours keep their negative components (clipping them would bias the fit).
+void ConvertPrimaries(const Declaration& d, Image* image) {
+  if (!d.primaries) return;
+  if (d.primaries->Near(kRec709Primaries)) {
+    image->primaries = "rec709";
+    return;
+  }
+  Eigen::Matrix3f m;
+  try {
+    m = ToRec709(*d.primaries).cast<float>();
+  } catch (const std::invalid_argument& e) {
+    throw std::runtime_error(image->path + ": its " + d.source + " cannot be converted (" +
+                             e.what() + ")");
+  }
+  const size_t count = size_t(image->width) * image->height;
+  for (size_t i = 0; i < count; ++i) {
+    Eigen::Map<Eigen::Vector3f> rgb(&image->rgb[3 * i]);
+    rgb = m * Eigen::Vector3f(rgb);
+  }
+  image->primaries =
+      "converted from the file's " + d.source + " to linear Rec.709 (Bradford adaptation to D65)";
 }
 
 [[noreturn]] void ThrowDecodeError(OIIO::ImageInput& in, const std::string& path) {
@@ -283,7 +315,7 @@ Image ReadImageQuietly(const std::string& path, const ReadOptions& options) {
   const std::unique_ptr<OIIO::ImageInput> in = OpenInput(path);
   const OIIO::ImageSpec spec = in->spec();
   CheckDimensions(path, spec, options.max_pixels);
-  CheckPrimaries(path, spec);
+  const Declaration declaration = ReadDeclaration(spec);
   Image image(spec.width, spec.height);
   image.path = path;
   image.source_format = FormatOf(spec.format);
@@ -301,6 +333,9 @@ Image ReadImageQuietly(const std::string& path, const ReadOptions& options) {
     DecodeCodes<uint16_t>(*in, OIIO::TypeDesc::UINT16, cs, options, &image);
   }
   in->close();
+  image.declared_colorspace = declaration.colorspace;
+  image.declared_chromaticities = declaration.chromaticities;
+  if (options.convert_primaries) ConvertPrimaries(declaration, &image);
   return image;
 }
 
@@ -309,6 +344,7 @@ Image ReadImageQuietly(const std::string& path, const ReadOptions& options) {
 Image ReadMaskImage(const std::string& path) {
   ReadOptions linear;
   linear.colorspace = Colorspace::kLinear;
+  linear.convert_primaries = false;
   return ReadImage(path, linear);
 }
 

@@ -231,34 +231,6 @@ TEST(CommandLine, ProgressOnATerminalIsOneUpdatingLine) {
   EXPECT_TRUE(Has(r, "\nctfit fit: m 0.")) << r.output;
 }
 
-// An EXR whose header gives other primaries than Rec.709's (ACEScg's AP1)
-// is refused by name, not fitted in the wrong space; Rec.709's own pass.
-TEST(CommandLine, AnExrInAnotherColourSpaceIsRefused) {
-  if (ctfit::testing::RunShell("command -v oiiotool").code != 0)
-    GTEST_SKIP() << "oiiotool is not installed: no way to tag an EXR's chromaticities";
-  const fs::path d = Dir();
-  Render(d / "plain.exr", "0.3,0.4,1");
-  auto tagged = [&](const std::string& name, const std::string& xy) {
-    const RunResult r = ctfit::testing::RunShell("oiiotool " + (d / "plain.exr").string() +
-                                                 " --attrib:type=float[8] chromaticities " + xy +
-                                                 " -o " + (d / name).string());
-    EXPECT_EQ(r.code, 0) << r.output;
-    return (d / name).string();
-  };
-  const std::string aces =
-      tagged("aces.exr", "0.713,0.293,0.165,0.830,0.128,0.044,0.32168,0.33767");
-  const std::string rec709 = tagged("rec709.exr", "0.64,0.33,0.30,0.60,0.15,0.06,0.3127,0.3290");
-  const RunResult refused = Ctfit("fit " + aces + " --light 0.3,0.4,1 --circle 48,48,38.4 -o " +
-                                  (d / "aces.json").string());
-  EXPECT_EQ(refused.code, 3) << refused.output;
-  EXPECT_TRUE(Has(refused, "aces.exr: its primaries are not Rec.709/sRGB's")) << refused.output;
-  EXPECT_FALSE(fs::exists(d / "aces.json"));
-  const RunResult accepted =
-      Ctfit("fit -q " + rec709 + " --light 0.3,0.4,1 --circle 48,48,38.4 -o " +
-            (d / "rec709.json").string());
-  EXPECT_EQ(accepted.code, 0) << accepted.output;
-}
-
 // A report shows every image: eight to a page, the rest on report.2.png.
 TEST(CommandLine, ReportShowsEveryImageOnPages) {
   const fs::path d = Dir() / "pages";

@@ -6,7 +6,9 @@
 #include <filesystem>
 #include <fstream>
 
+#include "../support/run_command.h"
 #include "ctfit/image/color.h"
+#include "ctfit/image/primaries.h"
 
 namespace ctfit {
 namespace {
@@ -111,6 +113,44 @@ TEST(ImageIo, RefusesImagesAboveThePixelLimitBeforeDecoding) {
 
 TEST(ImageIo, RejectsUnknownOutputTypes) {
   EXPECT_THROW(WriteImage(TempPath("x.bmpx"), Ramp(2, 2)), std::invalid_argument);
+}
+
+// An EXR whose header gives ACEScg's AP1 primaries is read into linear
+// Rec.709 by the 3x3 of those primaries, and the image keeps what the file
+// said; a mask read from it keeps its code values; Rec.709's own
+// chromaticities change nothing.
+TEST(ImageIo, ConvertsDeclaredAp1PrimariesToRec709AndRecordsThem) {
+  if (ctfit::testing::RunShell("command -v oiiotool").code != 0)
+    GTEST_SKIP() << "oiiotool is not installed: no way to tag an EXR's chromaticities";
+  const Image img = Ramp(5, 4);
+  const std::string plain = TempPath("plain.exr");
+  WriteImage(plain, img);
+  auto tagged = [&](const std::string& name, const std::string& xy) {
+    const std::string out = TempPath(name);
+    const auto r = ctfit::testing::RunShell(
+        "oiiotool " + plain + " --attrib:type=float[8] chromaticities " + xy + " -o " + out);
+    EXPECT_EQ(r.code, 0) << r.output;
+    return out;
+  };
+  const Image aces =
+      ReadImage(tagged("ap1.exr", "0.713,0.293,0.165,0.830,0.128,0.044,0.32168,0.33767"));
+  EXPECT_EQ(aces.declared_chromaticities,
+            (std::vector<double>{0.713, 0.293, 0.165, 0.830, 0.128, 0.044, 0.32168, 0.33767}));
+  EXPECT_NE(aces.primaries.find("converted from the file's chromaticities"), std::string::npos)
+      << aces.primaries;
+  const Eigen::Matrix3d m = ToRec709(kAp1Primaries);
+  for (size_t i = 0; i < img.rgb.size() / 3; ++i) {
+    const Eigen::Vector3d in(img.rgb[3 * i], img.rgb[3 * i + 1], img.rgb[3 * i + 2]);
+    const Eigen::Vector3d want = m * in;
+    for (int c = 0; c < 3; ++c) EXPECT_NEAR(aces.rgb[3 * i + c], want[c], 1e-6) << i << "," << c;
+  }
+  const Image mask = ReadMaskImage(TempPath("ap1.exr"));
+  for (size_t i = 0; i < img.rgb.size(); ++i) EXPECT_EQ(mask.rgb[i], img.rgb[i]);
+  const Image rec709 =
+      ReadImage(tagged("rec709.exr", "0.64,0.33,0.30,0.60,0.15,0.06,0.3127,0.3290"));
+  EXPECT_EQ(rec709.primaries, "rec709");
+  for (size_t i = 0; i < img.rgb.size(); ++i) EXPECT_EQ(rec709.rgb[i], img.rgb[i]);
+  EXPECT_EQ(ReadImage(plain).primaries, "undeclared");
 }
 
 }  // namespace

@@ -38,6 +38,15 @@ struct Image {
   PixelFormat source_format = PixelFormat::kFloat;
   int source_channels = 3;
   Colorspace decoded_as = Colorspace::kLinear;  // never kAuto once read
+  // What the file's header said of its colour space, as OpenImageIO reports
+  // it: oiio:ColorSpace ("" if none) and the chromaticities, CIE xy of R, G,
+  // B and white in OpenEXR's order (empty if none).
+  std::string declared_colorspace;
+  std::vector<double> declared_chromaticities;
+  // What the reader did about the primaries: "rec709" (declared as
+  // Rec.709's), "undeclared" (taken as Rec.709's), or "converted from ... to
+  // linear Rec.709" (docs/conventions.md, "Colour").
+  std::string primaries = "undeclared";
 
   Image() = default;
   Image(int w, int h) : width(w), height(h) {

@@ -20,6 +20,10 @@ struct ReadOptions {
   // channel reaches it.
   double integer_saturation = 0.999;
   double float_saturation = 0.0;
+  // Take pixels in other declared primaries (an EXR's chromaticities, an
+  // oiio:ColorSpace such as ACEScg) to linear Rec.709 (primaries.h); masks
+  // keep their code values.
+  bool convert_primaries = true;
 };
 
 // Reads any format OpenImageIO knows (EXR, HDR, PNG, TIFF, JPEG, TGA, ...).

@@ -16,16 +16,18 @@ ctfit_test(brdf_test brdf/fresnel_test.cc brdf/beckmann_test.cc brdf/geometry_te
   brdf/schlick_test.cc brdf/gltf_pbr_test.cc)
 ctfit_test(geometry_test geometry/sphere_test.cc)
 ctfit_test(util_test util/parse_test.cc util/atomic_file_test.cc)
-ctfit_test(image_test image/image_io_test.cc)
+ctfit_test(image_test image/image_io_test.cc image/primaries_test.cc)
 ctfit_test(render_test render/render_sphere_test.cc)
 ctfit_test(fit_test fit/pixel_block_residual_test.cc fit/initialize_test.cc fit/round_trip_test.cc
   fit/peer_oracle_test.cc fit/covariance_test.cc fit/robust_loss_test.cc fit/light_fit_test.cc
   fit/coverage_test.cc fit/aggregation_test.cc fit/colored_specular_test.cc fit/footprint_test.cc
   fit/verdict_coverage_test.cc fit/verdicts_test.cc fit/gltf_fit_test.cc
-  fit/model_choice_test.cc)
+  fit/model_choice_test.cc fit/pixel_use_test.cc)
+ctfit_test(report_test report/fit_report_test.cc)
 ctfit_test(material_test material/material_json_test.cc)
 ctfit_test(capture_test capture/capture_test.cc)
-ctfit_test(cli_test cli/cli_test.cc cli/bad_input_test.cc cli/command_line_test.cc)
+ctfit_test(cli_test cli/cli_test.cc cli/bad_input_test.cc cli/command_line_test.cc
+  cli/colour_space_test.cc cli/report_test.cc)
 add_dependencies(cli_test ctfit_cli)
 ctfit_test(detect_test detect/sphere_detector_test.cc detect/highlight_test.cc
   detect/ordinary_photos_test.cc detect/sphere_evidence_test.cc)

@@ -10,7 +10,7 @@ namespace {
 
 // XYZ of chromaticity (x, y) at Y = 1.
 Eigen::Vector3d XyzOf(double x, double y) {
-  if (!(y > 0) || !std::isfinite(x)) {
+  if (!(y > 0) || !std::isfinite(x) || !std::isfinite(y)) {
     throw std::invalid_argument("chromaticity (" + std::to_string(x) + ", " + std::to_string(y) +
                                 ") has no luminance: y must be positive");
   }
@@ -57,7 +57,12 @@ Eigen::Matrix3d BradfordAdaptation(const Eigen::Vector2d& from, const Eigen::Vec
 Eigen::Matrix3d ToRec709(const Chromaticities& c) {
   const Eigen::Vector2d white(c.xy[6], c.xy[7]);
   const Eigen::Vector2d d65(kRec709Primaries.xy[6], kRec709Primaries.xy[7]);
-  return RgbToXyz(kRec709Primaries).inverse() * BradfordAdaptation(white, d65) * RgbToXyz(c);
+  const Eigen::Matrix3d m =
+      RgbToXyz(kRec709Primaries).inverse() * BradfordAdaptation(white, d65) * RgbToXyz(c);
+  // A header can state anything: infinite or huge coordinates pass the
+  // checks above and still give no usable matrix.
+  if (!m.allFinite()) throw std::invalid_argument("the chromaticities give no finite conversion");
+  return m;
 }
 
 }  // namespace ctfit

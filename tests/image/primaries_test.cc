@@ -57,6 +57,8 @@ TEST(Primaries, RefusesPrimariesThatSpanNoVolume) {
   EXPECT_THROW(RgbToXyz(collinear), std::invalid_argument);
   const Chromaticities no_luminance{{0.64, 0.0, 0.30, 0.60, 0.15, 0.06, 0.3127, 0.3290}};
   EXPECT_THROW(RgbToXyz(no_luminance), std::invalid_argument);
+  const Chromaticities infinite{{0.64, 0.33, 0.30, 0.60, 0.15, 0.06, 0.3127, HUGE_VAL}};
+  EXPECT_THROW(ToRec709(infinite), std::invalid_argument);
 }
 
 }  // namespace

@@ -32,7 +32,7 @@ ctfit_library(detect
     detect/highlight.cc detect/light_estimate.cc detect/sphere_evidence.cc
   PUBLIC ctfit_geometry ctfit_image Ceres::ceres PRIVATE opencv_core opencv_imgproc)
 ctfit_library(report
-  SOURCES report/fit_report.cc report/report_drawing.cc
+  SOURCES report/fit_report.cc report/report_drawing.cc report/report_header.cc
   PUBLIC ctfit_fit PRIVATE opencv_core opencv_imgproc)
 ctfit_library(export
   SOURCES export/conversion.cc export/writers.cc

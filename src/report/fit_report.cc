@@ -13,83 +13,28 @@
 #include <utility>
 #include <vector>
 
-#include "ctfit/fit/fit_summary.h"
 #include "ctfit/image/color.h"
 #include "ctfit/image/image_io.h"
 #include "report_drawing.h"
+#include "report_header.h"
 
 namespace ctfit {
 namespace {
 
+using report_internal::HeaderLines;
 using report_internal::kBackground;
 using report_internal::TextWidth;
-using report_internal::WrapToWidth;
 
 constexpr int kPanels = 6;   // input, fitted, residual, pixels used, profile, light
 constexpr int kPanel = 240;  // panel side, px
 constexpr int kGap = 8;
 constexpr int kWidth = kPanels * kPanel + (kPanels + 1) * kGap;  // canvas, px
 constexpr int kHeaderLine = 20;                                  // px per header line
-constexpr double kHeaderScale = 0.5;
+constexpr double kHeaderScale = report_internal::kHeaderScale;
 constexpr int kRowExtra = 44;  // title above, color scale and labels below a panel row
 
 double Luma(const float* p) { return Rec709Luminance(p); }
 double Luma(const Eigen::Vector3d& p) { return Rec709Luminance(p[0], p[1], p[2]); }
-
-// OpenCV's Hershey fonts draw ASCII only.
-std::string Ascii(std::string text) {
-  const std::pair<std::string, std::string> swaps[] = {{"\u00b1", "+-"}, {"\u00b7", "*"}};
-  for (const auto& [from, to] : swaps) {
-    for (size_t at = text.find(from); at != std::string::npos; at = text.find(from, at))
-      text.replace(at, from.size(), to);
-  }
-  return text;
-}
-
-// Each parameter group's verdict: "fitted", "prior", ... (per channel where
-// its channels differ).
-std::string GroupVerdict(const FitResult& r, const std::vector<int>& slots) {
-  std::string out = ParameterStatusName(r.status[slots[0]]);
-  for (int i : slots) {
-    if (r.status[i] != r.status[slots[0]]) {
-      out.clear();
-      for (size_t c = 0; c < slots.size(); ++c)
-        out += std::string(c ? " " : "") + "rgb"[c] + ":" + ParameterStatusName(r.status[slots[c]]);
-      break;
-    }
-  }
-  return out;
-}
-
-// The header: the fit's outcome, each parameter with its verdict and value
-// (+- sigma, as the CLI prints it), the warnings, each wrapped to the
-// report's width.
-std::vector<std::string> HeaderLines(const FitResult& result, const std::string& note) {
-  const int width = kWidth - 2 * kGap;
-  char outcome[200];
-  std::snprintf(outcome,
-                sizeof(outcome),
-                "ctfit fit: rmse %.3g, %zu px (%zu saturated, as lower bounds), %d iterations (%s)",
-                result.rmse,
-                result.pixels,
-                result.saturated_pixels,
-                result.iterations,
-                result.converged ? "converged" : result.termination.c_str());
-  std::vector<std::string> lines = WrapToWidth({outcome + note}, "", kHeaderScale, width);
-  const std::vector<std::string> summaries = ParameterSummaries(result);
-  const std::vector<ParameterGroup> groups =
-      ParameterGroups(result.material.colored_specular, result.material.model);
-  std::vector<std::string> verdicts;
-  for (size_t g = 0; g < summaries.size() && g < groups.size(); ++g)
-    verdicts.push_back("[" + GroupVerdict(result, groups[g].slots) + "] " + Ascii(summaries[g]));
-  for (const std::string& line : WrapToWidth(verdicts, "    ", kHeaderScale, width))
-    lines.push_back(line);
-  if (result.warnings.empty()) lines.push_back("no warnings");
-  for (const std::string& w : result.warnings)
-    for (const std::string& line : WrapToWidth({"warning: " + Ascii(w)}, "", kHeaderScale, width))
-      lines.push_back(line);
-  return lines;
-}
 
 cv::Vec3b Srgb(const Eigen::Vector3d& linear, double white) {
   cv::Vec3b out;
@@ -331,7 +276,7 @@ void DrawRow(cv::Mat& canvas, const Page& page, int k, int top) {
 // a row per observation of the page.
 void WritePage(const std::string& path, const Page& page, const std::string& note) {
   const int rows = page.last - page.first;
-  const std::vector<std::string> header = HeaderLines(page.result, note);
+  const std::vector<std::string> header = HeaderLines(page.result, note, kWidth - 2 * kGap);
   constexpr double kLegendScale = 0.42;
   const int legend_top = 8 + kHeaderLine * int(header.size());
   const int legend_left = kGap + TextWidth("pixels used:", kLegendScale) + 8;
@@ -360,7 +305,7 @@ void WritePage(const std::string& path, const Page& page, const std::string& not
 }  // namespace
 
 std::vector<std::string> FitReportHeader(const FitResult& result) {
-  return HeaderLines(result, "");
+  return HeaderLines(result, "", kWidth - 2 * kGap);
 }
 
 std::vector<std::string> WriteFitReportPages(const std::string& path,

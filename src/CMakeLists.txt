@@ -33,6 +33,7 @@ ctfit_library(detect
   PUBLIC ctfit_geometry ctfit_image Ceres::ceres PRIVATE opencv_core opencv_imgproc)
 ctfit_library(report
   SOURCES report/fit_report.cc report/report_drawing.cc report/report_header.cc
+    report/report_residuals.cc
   PUBLIC ctfit_fit PRIVATE opencv_core opencv_imgproc)
 ctfit_library(export
   SOURCES export/conversion.cc export/writers.cc

@@ -17,6 +17,7 @@
 #include "ctfit/image/image_io.h"
 #include "report_drawing.h"
 #include "report_header.h"
+#include "report_residuals.h"
 
 namespace ctfit {
 namespace {
@@ -115,14 +116,16 @@ std::optional<double> Exposure(const ReportRow& row) {
   return std::max(1e-6, lum[size_t(0.995 * (lum.size() - 1))]);
 }
 
-// The image panels: input, fitted, residual (on +-`scale`) and pixels used,
-// the last two from the fit's record of the pixels it used (`use`; without
-// one, the residual over the whole disc and the pixels-used panel blank).
-// Returns the panel row where the fitted luminance peaks, and that peak.
+// The image panels: input, fitted, residual (on +-`scale`) and pixels used.
+// The residual is the fit's own (`residuals`) over the pixels its record
+// (`use`) says it used; without a record, over the whole disc, and the
+// pixels-used panel blank. Returns the panel row where the fitted luminance
+// peaks, and that peak.
 std::pair<int, double> DrawImagePanels(cv::Mat& canvas,
                                        const ReportRow& row,
                                        const Material& m,
                                        const PixelUseMap* use,
+                                       const report_internal::ResidualMap& residuals,
                                        double scale) {
   double best = -1;
   int highlight_row = kPanel / 2;
@@ -144,13 +147,11 @@ std::pair<int, double> DrawImagePanels(cv::Mat& canvas,
         highlight_row = v;
       }
       const bool used = use ? (how == PixelUse::kUsed || how == PixelUse::kCensored) : true;
-      const double residual = Luma(measured) - Luma(fitted);
       // A lower bound the fit predicts brighter than its clipped value
-      // agrees with it (a censored residual of 0): neutral, not blue.
-      const bool agrees = how == PixelUse::kCensored && residual < 0;
+      // agrees with it: its residual is 0 (pixel_block_residual.h).
+      const double residual = residuals.At(p.x, p.y);
       canvas.at<cv::Vec3b>(row.top + v, PanelLeft(2) + u) =
-          !used ? cv::Vec3b(70, 70, 70)
-                : (agrees ? cv::Vec3b(255, 255, 255) : Diverging(residual / scale));
+          !used || !std::isfinite(residual) ? cv::Vec3b(70, 70, 70) : Diverging(residual / scale);
     }
   }
   return {highlight_row, best};
@@ -265,7 +266,8 @@ void DrawRow(cv::Mat& canvas, const Page& page, int k, int top) {
   const PixelUseMap* use =
       size_t(k) < result.pixel_use.size() ? &result.pixel_use[size_t(k)] : nullptr;
   const double scale = 3.0 * std::max(result.rmse, 1e-9);  // residual color scale: +-3 rmse
-  const auto [highlight_row, best] = DrawImagePanels(canvas, row, result.material, use, scale);
+  const auto [highlight_row, best] = DrawImagePanels(
+      canvas, row, result.material, use, report_internal::FitResiduals(o, result.material), scale);
   DrawScaleAndCounts(canvas, top, scale, use);
   DrawProfile(canvas, row, result.material, highlight_row, best);
   const std::string name = o.label.substr(o.label.find_last_of('/') + 1);

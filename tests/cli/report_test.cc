@@ -122,7 +122,8 @@ TEST(Report, ShowsEveryImageTheFitsSelectionAndTheGivenLights) {
   EXPECT_EQ(in_panel(5, kFittedDot), 0);
 }
 
-// With --fit-light each plot shows the fitted direction against the given one.
+// With --fit-light each plot shows the fitted direction against the given
+// one; the residuals are the fit's.
 TEST(Report, WithFitLightThePlotShowsFittedAgainstGivenLights) {
   const fs::path d = Dir() / "fitted";
   fs::create_directories(d);
@@ -138,6 +139,17 @@ TEST(Report, WithFitLightThePlotShowsFittedAgainstGivenLights) {
   const int top = LastRowTop(page);
   EXPECT_GT(Count(page, PanelLeft(5), PanelLeft(5) + kPanel, top, top + kPanel, kGivenRing), 10);
   EXPECT_GT(Count(page, PanelLeft(5), PanelLeft(5) + kPanel, top, top + kPanel, kFittedDot), 10);
+  // The residual panel shows the fit's own residuals, pixel areas included:
+  // the sharp highlight's shoulders are not a ring of strong red (input
+  // above fit), as centre samples of the fitted model would make them.
+  int strong = 0;
+  for (int y = top; y < top + kPanel; ++y) {
+    for (int x = PanelLeft(2); x < PanelLeft(2) + kPanel; ++x) {
+      const Rgb c = At(page, x, y);
+      strong += (c[0] == 255 && c[1] < 80 && c[2] < 80) || (c[2] == 255 && c[1] < 80 && c[0] < 80);
+    }
+  }
+  EXPECT_LT(strong, 600);
 }
 
 }  // namespace

@@ -2,12 +2,12 @@
 // A picture of a fit for a person to judge it by: a header with the fit's
 // outcome, each parameter's verdict (fitted, fixed, prior, ...) with its value
 // and sigma, the warnings and a legend; then one row per image with the
-// input, the fitted render at the same exposure, the signed residual with its
-// color scale, the pixels the fit used (from its own record,
-// FitResult::pixel_use: used, lower bounds, and why the others were left
-// out), measured against fitted luminance along the row through the
-// highlight, and a polar plot of its light (fitted against given with
-// --fit-light). OpenCV draws it (privately).
+// input, the fitted render at the same exposure, the signed residual as the
+// fit computes it (pixel areas, censoring) with its color scale, the pixels
+// the fit used (from its own record, FitResult::pixel_use: used, lower
+// bounds, and why the others were left out), measured against fitted
+// luminance along the row through the highlight, and a polar plot of its
+// light (fitted against given with --fit-light). OpenCV draws it (privately).
 
 #include <string>
 #include <vector>

@@ -30,12 +30,15 @@ double Seconds(Clock::time_point t0) {
   return std::chrono::duration<double>(Clock::now() - t0).count();
 }
 
-// One evaluation of residuals and Jacobian over every used pixel, single thread.
-double JacobianPassSeconds(const ctfit::Observation& obs) {
+// One evaluation of residuals and Jacobian over every used pixel (or sample
+// of `s`), single thread, for the model's fast residual.
+double JacobianPassSeconds(const ctfit::PixelSamples& s,
+                           ctfit::ModelKind model = ctfit::ModelKind::kCookTorrance) {
   using namespace ctfit;
-  const PixelSamples s = SelectPixels(obs, 0, {});
-  const Parameterization param(s.v_dot_h, true, true);
+  const Parameterization param(s.v_dot_h, true, true, false, model);
   Material guess;
+  guess.model = model;
+  guess.ks2 = 0.1;
   MaterialVector x = param.FromMaterial(guess.ToVector());
   const double* blocks[] = {x.data()};
   std::vector<double> residuals(3 * 256), jac(3 * 256 * kNumMaterialParameters);
@@ -43,12 +46,55 @@ double JacobianPassSeconds(const ctfit::Observation& obs) {
   // The residual the fit uses with given lights (fast_pixel_block_residual.h).
   std::vector<std::unique_ptr<ceres::CostFunction>> costs;
   for (size_t b = 0; b < s.size(); b += 256) {
-    costs.emplace_back(new FastPixelBlockResidual(
-        {&s, b, std::min(s.size(), b + 256), FresnelAngle::kIncidence, param}));
+    VisitModel(model, [&](auto m) {
+      using Model = decltype(m);
+      costs.emplace_back(new FastPixelBlockResidualT<Model>(
+          {&s, b, std::min(s.size(), b + 256), FresnelAngle::kIncidence, param}));
+    });
   }
   const Clock::time_point t0 = Clock::now();
   for (auto& c : costs) c->Evaluate(blocks, residuals.data(), jacobians);
   return Seconds(t0);
+}
+double JacobianPassSeconds(const ctfit::Observation& obs) {
+  return JacobianPassSeconds(ctfit::SelectPixels(obs, 0, {}));
+}
+
+// The models' fast residuals on the same pixels: one pass each, with and
+// without pixel footprints (the sub-samples a sharp highlight's pixels
+// average), as a ratio to Cook-Torrance's.
+void ModelTable() {
+  using namespace ctfit;
+  const Material truth = Material::Plastic(0.1, 1.6, 0.4, {0.5, 0.3, 0.2}, {0.02, 0.02, 0.02});
+  RenderOptions o;
+  o.width = o.height = 512;
+  o.circle = {256, 256, 0.4 * 512};
+  o.light = {-0.4, 0.5, 1.0};
+  o.noise_sigma = 0.004;
+  const Observation obs = testing::RenderObservation(truth, o);
+  PixelSamples point = SelectPixels(obs, 0, {});
+  PixelSamples area = point;
+  AddPixelFootprints(obs, truth, PixelSelection{}, &area);
+  std::printf("\n%-16s %14s %10s %14s %10s\n", "model", "centres ns/px", "ratio", "areas ns/px",
+              "ratio");
+  double base_point = 0, base_area = 0;
+  for (const ModelKind model :
+       {ModelKind::kCookTorrance, ModelKind::kGltfPbr, ModelKind::kCookTorrance2}) {
+    double best_point = 1e30, best_area = 1e30;
+    for (int rep = 0; rep < 5; ++rep) {
+      best_point = std::min(best_point, JacobianPassSeconds(point, model));
+      best_area = std::min(best_area, JacobianPassSeconds(area, model));
+    }
+    const double np = 1e9 * best_point / double(point.size()),
+                 na = 1e9 * best_area / double(area.size());
+    if (model == ModelKind::kCookTorrance) base_point = np, base_area = na;
+    std::printf("%-16s %14.1f %10.2f %14.1f %10.2f\n",
+                ModelKindName(model),
+                np,
+                np / base_point,
+                na,
+                na / base_area);
+  }
 }
 }  // namespace
 
@@ -101,5 +147,6 @@ int main(int argc, char** argv) {
                 iters * pass);
     std::fflush(stdout);
   }
+  ModelTable();
   return 0;
 }

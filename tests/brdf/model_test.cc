@@ -48,7 +48,7 @@ TEST(CookTorranceModel, SlotsCarryTheJsonNamesAndDomains) {
   EXPECT_EQ(Model::Parameter(kParamM).lower, 0.005);
   EXPECT_EQ(Model::Parameter(kParamEta).upper, 100.0);
   EXPECT_TRUE(std::isinf(Model::Parameter(kParamKdG).upper));
-  for (int i = 0; i < kNumMaterialParameters; ++i) {
+  for (int i = 0; i < Model::kNumParameters; ++i) {
     EXPECT_EQ(MaterialParameterFromName(Model::Parameter(i).name), i);
     EXPECT_EQ(MaterialLowerBound(i), Model::Parameter(i).lower);
   }

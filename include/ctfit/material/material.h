@@ -69,8 +69,8 @@ struct Material {
   Eigen::Vector3d ambient{0.0, 0.0, 0.0};
   // cook-torrance-2's haze lobe: its RMS slope and its weight ks2 (ks above
   // is then the core's weight ks1; Cook and Torrance's ks = ks1 + ks2 and
-  // w2 = ks2 / ks). Unused by the one-lobe models.
-  double m2 = 0.3;
+  // w2 = ks2 / ks). 0 (unused) for the one-lobe models.
+  double m2 = 0.0;
   double ks2 = 0.0;
   FresnelAngle fresnel_angle = FresnelAngle::kIncidence;
 

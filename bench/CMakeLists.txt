@@ -1,7 +1,7 @@
 add_executable(fit_bench fit_bench.cc)
 target_link_libraries(fit_bench PRIVATE ctfit ctfit_warnings)
 add_executable(detect_bench detect_bench.cc)
-target_link_libraries(detect_bench PRIVATE ctfit ctfit_warnings)
+target_link_libraries(detect_bench PRIVATE ctfit ctfit_warnings opencv_core opencv_imgproc)
 add_executable(startup_floor startup_floor.cc)
 target_link_libraries(startup_floor PRIVATE OpenImageIO::OpenImageIO)
 add_executable(export_bench export_bench.cc)

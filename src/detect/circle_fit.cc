@@ -2,8 +2,6 @@
 // the robust geometric fit with its covariance.
 #include "ctfit/detect/circle_fit.h"
 
-#include <ceres/ceres.h>
-
 #include <Eigen/Dense>
 #include <algorithm>
 #include <cmath>
@@ -12,25 +10,42 @@
 namespace ctfit {
 namespace {
 
-// Signed distance of a point from the circle (cx, cy, r), in pixels.
-struct CircleDistanceResidual {
-  CircleDistanceResidual(double x, double y) : x_(x), y_(y) {}
-  template <typename T>
-  bool operator()(const T* const circle, T* residual) const {
-    using std::sqrt;
-    const T dx = T(x_) - circle[0];
-    const T dy = T(y_) - circle[1];
-    // The radius is a free parameter (not r^2): the residual is then exactly
-    // the geometric distance. The guard keeps the derivative finite at the centre.
-    residual[0] = sqrt(dx * dx + dy * dy + T(1e-18)) - circle[2];
-    return true;
-  }
-  static ceres::CostFunction* Create(double x, double y) {
-    return new ceres::AutoDiffCostFunction<CircleDistanceResidual, 1, 3>(
-        new CircleDistanceResidual(x, y));
-  }
-  double x_, y_;
+// The geometric fit's objective, sum_i rho(d_i^2) with d_i = |p_i - c| - r
+// the signed distance in pixels and rho Huber's loss at scale delta (as
+// Ceres's HuberLoss: rho(s) = s for s <= delta^2, 2 delta sqrt(s) - delta^2
+// beyond), and its IRLS normal equations: weights w_i = rho'(d_i^2) (1, or
+// delta / |d_i| beyond delta) make J^T W d half the objective's gradient, so
+// a step that solves them moves toward the same minimum a general solver
+// finds. The radius is a free parameter (not r^2): d_i is then exactly the
+// geometric distance.
+struct HuberCircleCost {
+  double cost = 0.0;
+  Eigen::Matrix3d jtj = Eigen::Matrix3d::Zero();
+  Eigen::Vector3d jtd = Eigen::Vector3d::Zero();
 };
+
+HuberCircleCost EvaluateHuberCircle(const std::vector<Eigen::Vector2d>& points,
+                                    const std::vector<uint8_t>& use,
+                                    double delta,
+                                    const Eigen::Vector3d& circle,
+                                    bool with_jacobian) {
+  HuberCircleCost out;
+  for (size_t i = 0; i < points.size(); ++i) {
+    if (!use[i]) continue;
+    const double dx = points[i].x() - circle[0], dy = points[i].y() - circle[1];
+    // The guard keeps the derivative finite at the centre.
+    const double len = std::sqrt(dx * dx + dy * dy + 1e-18);
+    const double d = len - circle[2];
+    const double ad = std::abs(d);
+    out.cost += ad <= delta ? d * d : 2 * delta * ad - delta * delta;
+    if (!with_jacobian) continue;
+    const double w = ad <= delta ? 1.0 : delta / ad;
+    const Eigen::Vector3d j(-dx / len, -dy / len, -1.0);
+    out.jtj.noalias() += w * j * j.transpose();
+    out.jtd += w * d * j;
+  }
+  return out;
+}
 
 double Median(std::vector<double> v) {
   if (v.empty()) return 0.0;
@@ -39,26 +54,38 @@ double Median(std::vector<double> v) {
   return v[mid];
 }
 
+// Levenberg-Marquardt on the Huber objective (HuberCircleCost), radius kept
+// >= 1e-3 px; stops when a step changes the cost or the circle by less than
+// 1e-12 relative, or after 50 iterations. Written out rather than handed to
+// Ceres: three parameters and a few hundred points, where building a
+// problem of one residual block per point cost more than solving it.
 void GeometricFit(const std::vector<Eigen::Vector2d>& points,
                   const std::vector<uint8_t>& use,
                   double huber_px,
-                  double* circle) {
-  ceres::Problem problem;
-  for (size_t i = 0; i < points.size(); ++i) {
-    if (!use[i]) continue;
-    problem.AddResidualBlock(CircleDistanceResidual::Create(points[i].x(), points[i].y()),
-                             new ceres::HuberLoss(huber_px),
-                             circle);
+                  double* circle_out) {
+  Eigen::Vector3d circle(circle_out[0], circle_out[1], circle_out[2]);
+  HuberCircleCost current = EvaluateHuberCircle(points, use, huber_px, circle, true);
+  double lambda = 1e-4;
+  for (int iteration = 0; iteration < 50 && lambda < 1e16; ++iteration) {
+    Eigen::Matrix3d damped = current.jtj;
+    damped.diagonal() += lambda * current.jtj.diagonal().cwiseMax(1e-12);
+    const Eigen::Vector3d step = damped.ldlt().solve(-current.jtd);
+    if (!step.allFinite()) break;
+    Eigen::Vector3d next = circle + step;
+    next[2] = std::max(next[2], 1e-3);
+    const HuberCircleCost trial = EvaluateHuberCircle(points, use, huber_px, next, false);
+    if (!(trial.cost < current.cost)) {
+      lambda *= 4;
+      continue;
+    }
+    const double decrease = current.cost - trial.cost;
+    const double moved = (next - circle).norm();
+    circle = next;
+    lambda = std::max(1e-12, lambda / 3);
+    if (decrease <= 1e-12 * current.cost || moved <= 1e-12 * (circle.norm() + 1e-12)) break;
+    current = EvaluateHuberCircle(points, use, huber_px, circle, true);
   }
-  problem.SetParameterLowerBound(circle, 2, 1e-3);
-  ceres::Solver::Options options;
-  options.linear_solver_type = ceres::DENSE_QR;
-  options.max_num_iterations = 50;
-  options.logging_type = ceres::SILENT;
-  options.function_tolerance = 1e-12;
-  options.parameter_tolerance = 1e-12;
-  ceres::Solver::Summary summary;
-  ceres::Solve(options, &problem, &summary);
+  for (int k = 0; k < 3; ++k) circle_out[k] = circle[k];
 }
 
 }  // namespace

@@ -3,6 +3,7 @@
 #include "ctfit/detect/sphere_detector.h"
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <opencv2/imgproc.hpp>
 #include <stdexcept>
@@ -10,60 +11,24 @@
 #include "ctfit/detect/circle_fit.h"
 #include "ctfit/detect/edge_model.h"
 #include "luminance_maps.h"
+#include "proposals.h"
 #include "radial_refine.h"
 
 namespace ctfit {
 using namespace detect_internal;
 namespace {
-// Candidates from segmentation, which Hough's radius estimate cannot match on
-// noisy images: Otsu's threshold of the display copy, both polarities (a lit
-// sphere on a dark backdrop, a dark one on a bright backdrop), each region's
-// equal-area circle and its enclosing circle (for a lit crescent).
-std::vector<Circle> BlobCandidates(const cv::Mat1b& display, double min_r, double max_r) {
-  std::vector<Circle> out;
-  cv::Mat1b binary;
-  cv::threshold(display, binary, 0, 255, cv::THRESH_BINARY | cv::THRESH_OTSU);
-  for (int polarity = 0; polarity < 2; ++polarity) {
-    cv::Mat1b region = polarity == 0 ? binary : cv::Mat1b(255 - binary);
-    cv::morphologyEx(region,
-                     region,
-                     cv::MORPH_OPEN,
-                     cv::getStructuringElement(cv::MORPH_ELLIPSE, cv::Size(3, 3)));
-    std::vector<std::vector<cv::Point>> contours;
-    cv::findContours(region, contours, cv::RETR_EXTERNAL, cv::CHAIN_APPROX_NONE);
-    for (const auto& contour : contours) {
-      const double area = cv::contourArea(contour);
-      if (area < M_PI * min_r * min_r * 0.3) continue;
-      cv::Point2f centre;
-      float enclosing = 0;
-      cv::minEnclosingCircle(contour, centre, enclosing);
-      if (enclosing > 1.3 * max_r || area < 0.3 * M_PI * enclosing * enclosing) continue;
-      // Contour points are pixel indices; ctfit's centres are at +0.5.
-      out.push_back({centre.x + 0.5, centre.y + 0.5, enclosing});
-      const cv::Moments mo = cv::moments(contour);
-      if (mo.m00 > 0)
-        out.push_back({mo.m10 / mo.m00 + 0.5, mo.m01 / mo.m00 + 0.5, std::sqrt(area / M_PI)});
-    }
+// Adds the wall-clock time since the previous lap to a phase's total.
+class Stopwatch {
+ public:
+  void Lap(double* seconds) {
+    const auto now = std::chrono::steady_clock::now();
+    *seconds += std::chrono::duration<double>(now - last_).count();
+    last_ = now;
   }
-  return out;
-}
 
-// Hough's circles in vote order, in ctfit's pixel convention.
-std::vector<Circle> HoughProposals(const cv::Mat1b& image, double min_r, double max_r) {
-  std::vector<cv::Vec3f> found;
-  const int lo = int(std::floor(min_r)), hi = int(std::ceil(max_r));
-  // Accumulator threshold proportional to the smallest circumference sought:
-  // a quarter of its edge pixels must vote.
-  const double votes = std::max(10.0, 0.25 * 2 * M_PI * lo);
-  cv::HoughCircles(image, found, cv::HOUGH_GRADIENT, 1, std::max(4, lo), 60, votes, lo, hi);
-  // An empty result may only mean the threshold was high for this image.
-  if (found.empty())
-    cv::HoughCircles(image, found, cv::HOUGH_GRADIENT, 1, std::max(4, lo), 30, 0.5 * votes, lo, hi);
-  std::vector<Circle> out;
-  // OpenCV puts pixel i's centre at i, ctfit at i + 0.5.
-  for (const cv::Vec3f& f : found) out.push_back({f[0] + 0.5, f[1] + 0.5, f[2]});
-  return out;
-}
+ private:
+  std::chrono::steady_clock::time_point last_ = std::chrono::steady_clock::now();
+};
 
 // Ranking: the amount of edge evidence (points on the circle, discounted by
 // their scatter), not the share of rays: a small highlight or blob is a
@@ -92,7 +57,9 @@ std::vector<DetectedSphere> RefineCandidates(const Image& image,
                                              double min_r,
                                              double max_r,
                                              const DetectOptions& options,
-                                             int first_peaks) {
+                                             int first_peaks,
+                                             DetectTimings* timings) {
+  Stopwatch clock;
   std::vector<DetectedSphere> coarse;
   for (const Circle& guess : candidates) {
     auto s = Refine(
@@ -115,6 +82,7 @@ std::vector<DetectedSphere> RefineCandidates(const Image& image,
     if (int(survivors.size()) >= options.max_spheres) break;
   }
 
+  clock.Lap(&timings->coarse_s);
   const EdgeModel& model = ProfileEdgeModel();
   std::vector<DetectedSphere> accepted;
   for (const DetectedSphere& s : survivors) {
@@ -139,6 +107,7 @@ std::vector<DetectedSphere> RefineCandidates(const Image& image,
     for (const DetectedSphere& a : accepted) keep = keep && !Duplicates(refined->circle, a.circle);
     if (keep) accepted.push_back(*refined);
   }
+  clock.Lap(&timings->refine_s);
   return accepted;
 }
 
@@ -154,69 +123,6 @@ RadiusRange RadiusRangeFor(const Image& image, const DetectOptions& options) {
       options.min_radius_px > 0 ? options.min_radius_px : std::max(8.0, 0.02 * shorter);
   const double max_r = options.max_radius_px > 0 ? options.max_radius_px : 0.6 * shorter;
   return {min_r, max_r};
-}
-
-// Hough on a coarse copy of `display` (longer side about kCoarseSide px),
-// where background texture averages out: the proposals for large spheres, in
-// `display`'s pixels.
-std::vector<Circle> CoarseHoughProposals(const cv::Mat1b& display, double min_r, double max_r) {
-  constexpr int kCoarseSide = 160;
-  std::vector<Circle> out;
-  if (std::max(display.cols, display.rows) <= 1.5 * kCoarseSide) return out;
-  const double f = double(std::max(display.cols, display.rows)) / kCoarseSide;
-  cv::Mat1b tiny;
-  cv::resize(display,
-             tiny,
-             cv::Size(int(std::round(display.cols / f)), int(std::round(display.rows / f))),
-             0,
-             0,
-             cv::INTER_AREA);
-  cv::GaussianBlur(tiny, tiny, cv::Size(0, 0), 1.0);
-  const double lo = std::max(8.0, min_r / f);
-  if (lo >= max_r / f) return out;
-  for (const Circle& c : HoughProposals(tiny, lo, max_r / f)) {
-    out.push_back({c.cx_px * f, c.cy_px * f, c.radius_px * f});
-  }
-  return out;
-}
-
-// Proposals on the tone-mapped copy from three sources, each in its own
-// order of merit and with its own quota: segmentation (largest regions
-// first), Hough on a coarse copy (large spheres), Hough on the copy.
-std::vector<Circle> Proposals(const cv::Mat1b& display, double min_r, double max_r) {
-  cv::Mat1b blurred;
-  cv::GaussianBlur(display, blurred, cv::Size(0, 0), 1.0);
-  std::vector<Circle> blobs = BlobCandidates(blurred, min_r, max_r);
-  std::sort(blobs.begin(), blobs.end(), [](const Circle& a, const Circle& b) {
-    return a.radius_px > b.radius_px;
-  });
-  const std::vector<Circle> coarse_hough = CoarseHoughProposals(display, min_r, max_r);
-  const std::vector<Circle> fine_hough = HoughProposals(blurred, min_r, max_r);
-  std::vector<Circle> proposals;
-  const std::vector<Circle>* sources[] = {&blobs, &coarse_hough, &fine_hough};
-  const size_t quota[] = {6, 6, 16};
-  for (int k = 0; k < 3; ++k) {
-    for (size_t i = 0; i < std::min(quota[k], sources[k]->size()); ++i)
-      proposals.push_back((*sources[k])[i]);
-  }
-  return proposals;
-}
-
-// The proposals in order, without near-repeats (centre and radius within 8%
-// of the radius), at most 24.
-std::vector<Circle> DistinctCandidates(const std::vector<Circle>& proposals) {
-  std::vector<Circle> candidates;
-  constexpr size_t max_candidates = 24;
-  for (const Circle& c : proposals) {
-    bool fresh = true;
-    for (const Circle& k : candidates) {
-      fresh = fresh && !(std::hypot(c.cx_px - k.cx_px, c.cy_px - k.cy_px) < 0.08 * k.radius_px &&
-                         std::abs(c.radius_px - k.radius_px) < 0.08 * k.radius_px);
-    }
-    if (fresh) candidates.push_back(c);
-    if (candidates.size() >= max_candidates) break;
-  }
-  return candidates;
 }
 
 // The best circle is what the user photographed; a further one must look
@@ -239,12 +145,15 @@ std::vector<DetectedSphere> BestAndConvincing(const std::vector<DetectedSphere>&
 // between saturated certainties, by edge evidence).
 std::vector<DetectedSphere> Confident(const Image& image,
                                       std::vector<DetectedSphere> circles,
-                                      double min_confidence) {
+                                      double min_confidence,
+                                      DetectTimings* timings) {
+  Stopwatch clock;
   std::vector<DetectedSphere> out;
   for (DetectedSphere& s : circles) {
     s.confidence = SphereShadingEvidence(image, s.circle).confidence;
     if (s.confidence >= min_confidence) out.push_back(s);
   }
+  clock.Lap(&timings->shading_s);
   std::stable_sort(out.begin(), out.end(), MoreEvidence);
   std::stable_sort(out.begin(), out.end(), [](const DetectedSphere& a, const DetectedSphere& b) {
     return a.confidence > b.confidence;
@@ -282,8 +191,16 @@ std::optional<DetectedSphere> RefineSphere(const Image& image, const Circle& gue
   return refined;
 }
 
-std::vector<DetectedSphere> DetectSpheres(const Image& image, const DetectOptions& options) {
+std::vector<DetectedSphere> DetectSpheres(const Image& image,
+                                          const DetectOptions& options,
+                                          DetectTimings* timings) {
   options.Check();
+  DetectTimings unused;
+  DetectTimings* t = timings ? timings : &unused;
+  *t = {};
+  Stopwatch clock;
+  ProfileEdgeModel();
+  clock.Lap(&t->tables_s);
   // The copy Hough and the first refinement run on: whole-pixel blocks, so
   // copy coordinates map to the image by one factor.
   const int factor = std::max(
@@ -297,8 +214,8 @@ std::vector<DetectedSphere> DetectSpheres(const Image& image, const DetectOption
   const double max_r_small = std::max(min_r_small + 1, radii.max_r / scale);
   const std::vector<Circle> candidates =
       DistinctCandidates(Proposals(ToneMapForHough(small_lum, white), min_r_small, max_r_small));
-
   const cv::Mat1f small_search = Smooth(LogLuminance(small_lum, white));
+  clock.Lap(&t->proposals_s);
   auto refine = [&](int first_peaks) {
     return RefineCandidates(image,
                             candidates,
@@ -308,14 +225,15 @@ std::vector<DetectedSphere> DetectSpheres(const Image& image, const DetectOption
                             radii.min_r,
                             radii.max_r,
                             options,
-                            first_peaks);
+                            first_peaks,
+                            t);
   };
-  std::vector<DetectedSphere> accepted = Confident(image, refine(1), options.min_confidence);
+  std::vector<DetectedSphere> accepted = Confident(image, refine(1), options.min_confidence, t);
   // Nothing survived: a mirror ball's reflections can outshine the little
   // rim it shows on most rays. Try again, offering the consensus fits the
   // three strongest edges per ray (only here: where the strongest edge is
   // the rim, the extra ones can only add wrong consensus).
-  if (accepted.empty()) accepted = Confident(image, refine(3), options.min_confidence);
+  if (accepted.empty()) accepted = Confident(image, refine(3), options.min_confidence, t);
   return BestAndConvincing(accepted, options);
 }
 

@@ -3,7 +3,7 @@
 //
 // Algebraic first (Kasa 1976: least squares on x^2 + y^2 + D x + E y + F = 0,
 // linear, no start needed), then geometric: minimise sum rho(|p_i - c| - r)
-// with Ceres and a Huber loss, drop points whose distance residual exceeds
+// by Levenberg-Marquardt with a Huber loss, drop points whose distance residual exceeds
 // max(3 sigma_MAD, 0.3 px) and refit. The geometric residual is the distance
 // in pixels, so the fit is unbiased for arcs (the algebraic one is not).
 

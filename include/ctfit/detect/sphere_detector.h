@@ -2,8 +2,10 @@
 // Finding spheres in an image, to sub-pixel accuracy.
 //
 // Candidates: segmentation (Otsu) and cv::HoughCircles on an 8-bit tone-mapped
-// copy, downscaled so its longer side is at most DetectOptions::hough_max_side
-// (Hough alone is good to about a pixel of that copy). Refinement: along rays
+// working copy, downscaled so its longer side is at most
+// DetectOptions::hough_max_side, Hough one octave of radius at a time on
+// copies shrunk further for the larger octaves (src/detect/proposals.h).
+// Refinement: along rays
 // from the candidate centre, the sub-pixel peak of the radial derivative of the
 // (lightly smoothed) log luminance marks the silhouette, and at full resolution
 // a fit of the edge model (edge_model.h) to the linear luminance places it;
@@ -79,9 +81,22 @@ struct DetectedSphere {
 // circle well.
 inline constexpr double kDetectionFloorPx = 0.1;
 
+// Where detection's time went, seconds of wall clock per phase (printed by
+// bench/detect_bench).
+struct DetectTimings {
+  double tables_s = 0.0;     // the edge model's tables (built at a process's first use)
+  double proposals_s = 0.0;  // working copy, segmentation and Hough
+  double coarse_s = 0.0;     // refining the proposals on the working copy
+  double refine_s = 0.0;     // refining the survivors at full resolution
+  double shading_s = 0.0;    // the shading test (sphere_evidence.h)
+};
+
 // Every sphere found whose confidence reaches options.min_confidence, most
-// confident first; empty if none.
-std::vector<DetectedSphere> DetectSpheres(const Image& image, const DetectOptions& options = {});
+// confident first; empty if none. `timings`, if given, receives the phases'
+// times (summed over the second pass, where there is one).
+std::vector<DetectedSphere> DetectSpheres(const Image& image,
+                                          const DetectOptions& options = {},
+                                          DetectTimings* timings = nullptr);
 
 // Refines a rough circle (within ~15% of the radius) against `image`; the
 // result carries its confidence, whatever its value.

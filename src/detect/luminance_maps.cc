@@ -47,6 +47,38 @@ cv::Mat1f BlockLuminance(const Image& image, cv::Rect roi, int f) {
   return cv::Mat1f(sum / cv::max(count, 1.0f));
 }
 
+Image BlockAverage(const Image& image, int f) {
+  const int w = (image.width + f - 1) / f, h = (image.height + f - 1) / f;
+  Image out(w, h);
+  std::vector<float> count(size_t(w) * h, 0.0f);
+  for (int row = 0; row < image.height; ++row) {
+    float* sum = out.At(0, row / f);
+    float* n = &count[size_t(row / f) * w];
+    for (int col = 0; col < image.width; ++col) {
+      const float* p = image.At(col, row);
+      if (!std::isfinite(Rec709Luminance(p))) continue;
+      float* s = sum + 3 * (col / f);
+      s[0] += p[0];
+      s[1] += p[1];
+      s[2] += p[2];
+      n[col / f] += 1.0f;
+    }
+  }
+  for (size_t k = 0; k < count.size(); ++k)
+    for (int c = 0; c < 3; ++c) out.rgb[3 * k + c] /= std::max(count[k], 1.0f);
+  out.path = image.path;
+  out.source_format = image.source_format;
+  out.decoded_as = image.decoded_as;
+  return out;
+}
+
+cv::Mat1f Luminance(const Image& image) {
+  cv::Mat1f out(image.height, image.width);
+  for (int row = 0; row < image.height; ++row)
+    for (int col = 0; col < image.width; ++col) out(row, col) = Rec709Luminance(image.At(col, row));
+  return out;
+}
+
 // 8-bit display copy for Hough: exposure to `white`, gamma 2.2.
 cv::Mat1b ToneMapForHough(const cv::Mat1f& small, double white) {
   cv::Mat1b out(small.rows, small.cols);

@@ -16,6 +16,11 @@ inline constexpr double kSmoothingSigma = 1.0;
 double Percentile(const cv::Mat1f& m, double q);
 // Luminance averaged over f x f pixel blocks of `roi` (f = 1: per pixel).
 cv::Mat1f BlockLuminance(const Image& image, cv::Rect roi, int f);
+// The image averaged over f x f blocks (linear RGB; non-finite pixels left
+// out, as BlockLuminance does): the working copy the shading test sees.
+Image BlockAverage(const Image& image, int f);
+// Rec. 709 luminance per pixel of an image.
+cv::Mat1f Luminance(const Image& image);
 cv::Mat1b ToneMapForHough(const cv::Mat1f& small, double white);
 cv::Mat1f Smooth(const cv::Mat1f& m);
 double NoiseSigma(const cv::Mat1f& m);

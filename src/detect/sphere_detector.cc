@@ -45,11 +45,16 @@ bool Duplicates(const Circle& s, const Circle& a) {
   return d + 0.5 * small <= big || d < 0.5 * big;
 }
 
+// Share of DetectOptions::min_confidence a candidate must reach on the
+// working copy to be refined at full resolution.
+constexpr double kPrefilterShare = 0.5;
+
 // Stage 1, on the copy: refine every candidate, keep the supported ones,
 // drop duplicates. Cheap, since the copy is small. Stage 2, at full
 // resolution: a copy pixel covers [i s, (i + 1) s) there, so coordinates
 // scale directly; narrow searches, the last with the model.
 std::vector<DetectedSphere> RefineCandidates(const Image& image,
+                                             const Image& working,
                                              const std::vector<Circle>& candidates,
                                              const cv::Mat1f& small_search,
                                              double white,
@@ -83,6 +88,19 @@ std::vector<DetectedSphere> RefineCandidates(const Image& image,
   }
 
   clock.Lap(&timings->coarse_s);
+  // The shading test on the working copy first: in a photograph without a
+  // sphere most candidates fail it by far, and each would cost a refinement
+  // at full resolution. Against half the threshold, since the copy's circle
+  // is only good to about a copy pixel; the refined circle is judged on the
+  // image itself (Confident).
+  if (options.min_confidence > 0) {
+    const auto hopeless = [&](const DetectedSphere& s) {
+      return SphereShadingEvidence(working, s.circle).confidence <
+             kPrefilterShare * options.min_confidence;
+    };
+    survivors.erase(std::remove_if(survivors.begin(), survivors.end(), hopeless), survivors.end());
+  }
+  clock.Lap(&timings->shading_s);
   const EdgeModel& model = ProfileEdgeModel();
   std::vector<DetectedSphere> accepted;
   for (const DetectedSphere& s : survivors) {
@@ -206,8 +224,10 @@ std::vector<DetectedSphere> DetectSpheres(const Image& image,
   const int factor = std::max(
       1, int(std::floor(double(std::max(image.width, image.height)) / options.hough_max_side)));
   const double scale = factor;
-  const cv::Mat1f small_lum =
-      BlockLuminance(image, cv::Rect(0, 0, image.width, image.height), factor);
+  // At factor 1 the image itself is the working copy.
+  const Image averaged = factor > 1 ? BlockAverage(image, factor) : Image();
+  const Image& working = factor > 1 ? averaged : image;
+  const cv::Mat1f small_lum = Luminance(working);
   const double white = std::max(1e-6, Percentile(small_lum, 0.995));
   const RadiusRange radii = RadiusRangeFor(image, options);
   const double min_r_small = std::max(3.0, radii.min_r / scale);
@@ -218,6 +238,7 @@ std::vector<DetectedSphere> DetectSpheres(const Image& image,
   clock.Lap(&t->proposals_s);
   auto refine = [&](int first_peaks) {
     return RefineCandidates(image,
+                            working,
                             candidates,
                             small_search,
                             white,

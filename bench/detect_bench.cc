@@ -1,7 +1,7 @@
 // Sphere detection time against image size, for photographs with and without
 // spheres. Prints one table row per image: its size, the spheres found, the
-// median of three detections' wall-clock seconds (decoding excluded) and the
-// phases of the median run; for renders also the error of the circle found.
+// median of three detections' wall-clock seconds (decoding excluded), the
+// CPU seconds and the phases of the median run; for renders also the error of the circle found.
 //
 // Images: renders of a photo-like sphere (noise, gradient backdrop, written
 // and read back as JPEG) at 0.3-24 MP; the ordinary photographs of Debian's
@@ -14,12 +14,15 @@
 //   --out   folder for the temporary JPEGs (default /tmp)
 //   --data  the shared data folder (default ../shared/data)
 //   --quick one run per image and no enlarged copies
+//   --runs N  N runs per image (default 3), enlarged copies included
 //   --only S  only the images whose row name contains S
 #include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <cstring>
+#include <ctime>
 #include <filesystem>
 #include <opencv2/imgproc.hpp>
 #include <string>
@@ -59,6 +62,7 @@ const char* const kEnlarged[] = {"astronaut.png", "motorcycle_left.png", "coins.
 
 struct Run {
   double seconds = 0;
+  double cpu_seconds = 0;  // all threads'; about the wall time an idle machine would show
   DetectTimings phases;
   std::vector<DetectedSphere> found;
 };
@@ -68,7 +72,9 @@ Run MedianRun(const Image& image, int runs) {
   std::vector<Run> all(runs);
   for (Run& r : all) {
     const Clock::time_point t0 = Clock::now();
+    const std::clock_t c0 = std::clock();
     r.found = DetectSpheres(image, {}, &r.phases);
+    r.cpu_seconds = double(std::clock() - c0) / CLOCKS_PER_SEC;
     r.seconds = std::chrono::duration<double>(Clock::now() - t0).count();
   }
   std::sort(
@@ -78,11 +84,12 @@ Run MedianRun(const Image& image, int runs) {
 
 void PrintHeader(const char* title) {
   std::printf("\n%s\n", title);
-  std::printf("%-28s %6s %6s %9s | %7s %7s %7s %7s %7s | %10s %10s\n",
+  std::printf("%-28s %6s %6s %9s %6s | %7s %7s %7s %7s %7s | %10s %10s\n",
               "image",
               "MP",
               "found",
               "detect_s",
+              "cpu_s",
               "tables",
               "propose",
               "coarse",
@@ -104,11 +111,12 @@ void PrintRow(const std::string& name,
     er = std::abs(c.radius_px - truth->radius_px);
   }
   const DetectTimings& p = run.phases;
-  std::printf("%-28s %6.2f %6zu %9.3f | %7.3f %7.3f %7.3f %7.3f %7.3f | %10.4f %10.4f\n",
+  std::printf("%-28s %6.2f %6zu %9.3f %6.3f | %7.3f %7.3f %7.3f %7.3f %7.3f | %10.4f %10.4f\n",
               name.c_str(),
               image.width * double(image.height) / 1e6,
               run.found.size(),
               run.seconds,
+              run.cpu_seconds,
               p.tables_s,
               p.proposals_s,
               p.coarse_s,
@@ -147,6 +155,7 @@ std::string Base(const std::string& path) { return std::filesystem::path(path).f
 int main(int argc, char** argv) {
   std::string dir = "/tmp", data = "../shared/data";
   bool quick = false;
+  int runs = 3;
 
   for (int i = 1; i < argc; ++i) {
     if (!std::strcmp(argv[i], "--out") && i + 1 < argc)
@@ -158,7 +167,7 @@ int main(int argc, char** argv) {
     else if (!std::strcmp(argv[i], "--only") && i + 1 < argc)
       g_only = argv[++i];
   }
-  const int runs = quick ? 1 : 3;
+  if (quick) runs = 1;
 
   PrintHeader("Renders with one sphere (JPEG, gradient backdrop)");
   struct Size {

@@ -136,15 +136,16 @@ std::vector<uint8_t> ConsensusSet(const std::vector<Eigen::Vector2d>& points, do
   for (int trial = 0; trial < 300; ++trial) {
     const auto c = CircleThrough(points[pick(rng)], points[pick(rng)], points[pick(rng)]);
     if (!c || !(c->radius_px > 2)) continue;
+    // Distances by sqrt, not std::hypot: pixel coordinates cannot overflow,
+    // and hypot's care costs a large share of the search.
+    const Eigen::Vector2d centre(c->cx_px, c->cy_px);
     size_t count = 0;
     for (const auto& p : points)
-      count +=
-          std::abs(std::hypot(p.x() - c->cx_px, p.y() - c->cy_px) - c->radius_px) <= tolerance_px;
+      count += std::abs((p - centre).norm() - c->radius_px) <= tolerance_px;
     if (count > best_count) {
       best_count = count;
       for (size_t i = 0; i < points.size(); ++i) {
-        best[i] = std::abs(std::hypot(points[i].x() - c->cx_px, points[i].y() - c->cy_px) -
-                           c->radius_px) <= tolerance_px;
+        best[i] = std::abs((points[i] - centre).norm() - c->radius_px) <= tolerance_px;
       }
     }
   }
@@ -178,7 +179,7 @@ std::optional<CircleFit> FitCircleRobust(const std::vector<Eigen::Vector2d>& poi
   auto measure = [&] {
     for (size_t i = 0; i < points.size(); ++i) {
       distance[i] =
-          std::abs(std::hypot(points[i].x() - circle[0], points[i].y() - circle[1]) - circle[2]);
+          std::abs((points[i] - Eigen::Vector2d(circle[0], circle[1])).norm() - circle[2]);
     }
   };
   for (int round = 0; round < 4; ++round) {

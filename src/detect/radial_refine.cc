@@ -224,13 +224,16 @@ EdgeScan RadialEdges(const cv::Mat1f& smooth, const Circle& c, const RadialSearc
 // dark backdrop outweighs the shading's falloff from a bright face to the dim
 // rim, which in linear values is the stronger edge and drags the circle
 // inward on the unlit side. first_peaks > 1 offers
-// the first search's consensus fit that many edges per ray.
+// the first search's consensus fit that many edges per ray. A first fit
+// with fewer inliers than min_first_support of the rays ends the search
+// (a circle on texture rarely gains them in the narrower searches).
 std::optional<DetectedSphere> Refine(const cv::Mat1f& search,
                                      const cv::Mat1f& smooth,
                                      const Circle& guess,
                                      std::vector<double> bands,
                                      const EdgeModel* model,
-                                     int first_peaks) {
+                                     int first_peaks,
+                                     double min_first_support) {
   Circle c = guess;
   std::optional<CircleFit> fit;
   int rays = 0;
@@ -249,6 +252,7 @@ std::optional<DetectedSphere> Refine(const cv::Mat1f& search,
       return std::nullopt;
     if (std::hypot(next->circle.cx_px - c.cx_px, next->circle.cy_px - c.cy_px) > 0.5 * c.radius_px)
       return std::nullopt;
+    if (i == 0 && next->inliers < min_first_support * scan.rays) return std::nullopt;
     fit = next;
     c = fit->circle;
   }

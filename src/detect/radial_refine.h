@@ -52,7 +52,8 @@ std::optional<DetectedSphere> Refine(const cv::Mat1f& search,
                                      const Circle& guess,
                                      std::vector<double> bands,
                                      const EdgeModel* model,
-                                     int first_peaks = 1);
+                                     int first_peaks = 1,
+                                     double min_first_support = 0.0);
 std::vector<double> CoarseBands(double radius);
 const EdgeModel& ProfileEdgeModel();
 

@@ -49,6 +49,10 @@ bool Duplicates(const Circle& s, const Circle& a) {
 // working copy to be refined at full resolution.
 constexpr double kPrefilterShare = 0.5;
 
+// Share of DetectOptions::min_support the copy's first, widest search must
+// reach for its narrower ones to run.
+constexpr double kFirstSupportShare = 0.5;
+
 // Stage 1, on the copy: refine every candidate, keep the supported ones,
 // drop duplicates. Cheap, since the copy is small. Stage 2, at full
 // resolution: a copy pixel covers [i s, (i + 1) s) there, so coordinates
@@ -67,8 +71,13 @@ std::vector<DetectedSphere> RefineCandidates(const Image& image,
   Stopwatch clock;
   std::vector<DetectedSphere> coarse;
   for (const Circle& guess : candidates) {
-    auto s = Refine(
-        small_search, small_search, guess, CoarseBands(guess.radius_px), nullptr, first_peaks);
+    auto s = Refine(small_search,
+                    small_search,
+                    guess,
+                    CoarseBands(guess.radius_px),
+                    nullptr,
+                    first_peaks,
+                    kFirstSupportShare * options.min_support);
     if (!s) continue;
     const double support = double(s->edge_points) / s->rays;
     // Loose here: the copy only has to bring the search within reach of
@@ -236,7 +245,7 @@ std::vector<DetectedSphere> DetectSpheres(const Image& image,
       DistinctCandidates(Proposals(ToneMapForHough(small_lum, white), min_r_small, max_r_small));
   const cv::Mat1f small_search = Smooth(LogLuminance(small_lum, white));
   clock.Lap(&t->proposals_s);
-  auto refine = [&](int first_peaks) {
+  auto refine = [&](const std::vector<Circle>& candidates, int first_peaks) {
     return RefineCandidates(image,
                             working,
                             candidates,
@@ -249,12 +258,28 @@ std::vector<DetectedSphere> DetectSpheres(const Image& image,
                             first_peaks,
                             t);
   };
-  std::vector<DetectedSphere> accepted = Confident(image, refine(1), options.min_confidence, t);
+  std::vector<DetectedSphere> accepted =
+      Confident(image, refine(candidates, 1), options.min_confidence, t);
   // Nothing survived: a mirror ball's reflections can outshine the little
   // rim it shows on most rays. Try again, offering the consensus fits the
   // three strongest edges per ray (only here: where the strongest edge is
-  // the rim, the extra ones can only add wrong consensus).
-  if (accepted.empty()) accepted = Confident(image, refine(3), options.min_confidence, t);
+  // the rim, the extra ones can only add wrong consensus), for the
+  // candidates whose disc already passes half the shading test on the
+  // working copy (a mirror ball's dark disc and compact highlight do; the
+  // many circles of a textured photograph do not, and would cost a second
+  // round of refinements).
+  if (accepted.empty()) {
+    Stopwatch retry_clock;
+    std::vector<Circle> retry;
+    for (const Circle& c : candidates) {
+      if (options.min_confidence <= 0 || SphereShadingEvidence(working, c).confidence >=
+                                             kPrefilterShare * options.min_confidence) {
+        retry.push_back(c);
+      }
+    }
+    retry_clock.Lap(&t->shading_s);
+    if (!retry.empty()) accepted = Confident(image, refine(retry, 3), options.min_confidence, t);
+  }
   return BestAndConvincing(accepted, options);
 }
 

@@ -73,13 +73,20 @@ Samples SampleDisc(const Image& image, const Circle& c) {
 
 // Weighted least squares on the first `terms` features: the residuals.
 std::vector<double> Residuals(const Samples& s, const std::vector<double>& w, int terms) {
-  Eigen::MatrixXd ata = Eigen::MatrixXd::Zero(terms, terms);
-  Eigen::VectorXd atb = Eigen::VectorXd::Zero(terms);
+  // Fixed-size sums (the unused terms' rows stay zero): no allocation per
+  // sample.
+  using Vector = Eigen::Matrix<double, kSphereTerms, 1>;
+  Eigen::Matrix<double, kSphereTerms, kSphereTerms> full =
+      Eigen::Matrix<double, kSphereTerms, kSphereTerms>::Zero();
+  Vector full_b = Vector::Zero();
   for (size_t i = 0; i < s.lum.size(); ++i) {
-    const Eigen::VectorXd f = s.features[i].head(terms);
-    ata.noalias() += w[i] * f * f.transpose();
-    atb += w[i] * s.lum[i] * f;
+    Vector f = s.features[i];
+    f.tail(kSphereTerms - terms).setZero();
+    full.noalias() += w[i] * f * f.transpose();
+    full_b += w[i] * s.lum[i] * f;
   }
+  Eigen::MatrixXd ata = full.topLeftCorner(terms, terms);
+  const Eigen::VectorXd atb = full_b.head(terms);
   // A tiny ridge: a disc cut by the image border can make terms collinear.
   ata.diagonal().array() += 1e-9 * (ata.trace() / terms + 1e-30);
   const Eigen::VectorXd a = ata.ldlt().solve(atb);

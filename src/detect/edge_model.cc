@@ -2,8 +2,10 @@
 #include "ctfit/detect/edge_model.h"
 
 #include <Eigen/Dense>
+#include <algorithm>
 #include <cmath>
 #include <limits>
+#include <vector>
 
 namespace ctfit {
 namespace {
@@ -13,18 +15,27 @@ double GaussianPdf(double z) { return std::exp(-0.5 * z * z) / std::sqrt(2.0 * M
 
 EdgeModel::EdgeModel(double sigma_px) : sigma_(sigma_px), table_x0_(-12.0), table_step_(0.01) {
   // g(x) = int_0^inf sqrt(u) N(x + u; sigma) du by the midpoint rule on a
-  // fine grid: smooth and finite, unlike the kink it blurs.
+  // fine grid u_j = (j + 1/2) du: smooth and finite, unlike the kink it
+  // blurs. With du half the table's step, x_i + u_j = x0 + (2 i + j + 1/2) du
+  // falls on one grid for every entry, so the Gaussian is evaluated once per
+  // grid point rather than once per term (which took most of a first
+  // detection's time).
   const int n = int(24.0 / table_step_) + 1;
   sqrt_table_.resize(n);
-  const double du = 0.005;
+  const double du = 0.5 * table_step_;
+  // The Gaussian is negligible beyond 8 sigma of u = -x.
+  const int reach = int(std::ceil(8 * sigma_ / du));
+  const int max_j = 2 * (n - 1) + reach + 1;  // u_j <= -x0 + 8 sigma
+  std::vector<double> root(size_t(max_j) + 1), gauss(size_t(2 * (n - 1) + max_j) + 1);
+  for (int j = 0; j <= max_j; ++j) root[j] = std::sqrt((j + 0.5) * du);
+  for (size_t k = 0; k < gauss.size(); ++k)
+    gauss[k] = GaussianPdf((table_x0_ + (double(k) + 0.5) * du) / sigma_) / sigma_ * du;
   for (int i = 0; i < n; ++i) {
-    const double x = table_x0_ + i * table_step_;
-    // The Gaussian is negligible beyond 8 sigma of u = -x.
-    const double u0 = std::max(0.0, -x - 8 * sigma_), u1 = std::max(0.0, -x + 8 * sigma_);
+    // x_i + u_j within 8 sigma of 0: j from -2 i - x0 / du - reach on.
+    const int centre = int(std::lround(-table_x0_ / du)) - 2 * i;
+    const int j0 = std::max(0, centre - reach), j1 = std::min(max_j, centre + reach);
     double sum = 0.0;
-    for (double u = u0 + 0.5 * du; u < u1; u += du) {
-      sum += std::sqrt(u) * GaussianPdf((x + u) / sigma_) / sigma_ * du;
-    }
+    for (int j = j0; j <= j1; ++j) sum += root[j] * gauss[size_t(2 * i + j)];
     sqrt_table_[i] = sum;
   }
   // Tabulate all basis functions: LocateEdge evaluates them for every sample

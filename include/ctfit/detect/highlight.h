@@ -24,6 +24,8 @@ struct Highlight {
 // its radius): pixels above the midpoint between the disc's 99th-percentile
 // and peak luminance, connected to the peak, weighted by their excess over
 // that level (saturated pixels count fully). Nothing if the disc is dark.
+// On discs of more than 2^18 pixels the percentile is that of every k-th
+// pixel (about 2^18 of them).
 std::optional<Highlight> FindHighlight(const Image& image, const Circle& circle);
 
 // l = 2 (n.v) n - v for the normal at the highlight.

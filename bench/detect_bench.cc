@@ -8,7 +8,8 @@
 // python3-skimage (no sphere in any) and copies of three of them enlarged
 // with cv::resize to 2, 12 and 24 MP; the DiLiGenT and UW captures in
 // ../shared/data where present. The first detection of a process builds the
-// edge model's tables: the "tables" column shows that cost where it falls.
+// edge model's tables: the "tables" column shows that cost in the first
+// image's first run, which a median of three leaves out (--runs 1 shows it).
 //
 // Usage: detect_bench [--out DIR] [--data DIR] [--quick]
 //   --out   folder for the temporary JPEGs (default /tmp)

@@ -57,16 +57,21 @@ ctfit_library(render_json
 ctfit_library(capture
   SOURCES capture/resolve_capture.cc capture/load_capture.cc capture/capture_observations.cc
   PUBLIC ctfit_util ctfit_image ctfit_geometry ctfit_fit ctfit_detect)
+# A fit from start to end (options, capture, sphere, fit, JSON) and batches
+# of them: what the CLI, `ctfit batch` and the Python module all run.
+ctfit_library(app
+  SOURCES app/sphere_choice.cc app/fix_parameters.cc app/fit_job.cc
+  PUBLIC ctfit_capture ctfit_fit_json ctfit_report nlohmann_json::nlohmann_json)
 
 # Everything, for applications.
 add_library(ctfit INTERFACE)
 target_link_libraries(ctfit INTERFACE ctfit_brdf ctfit_util ctfit_geometry ctfit_image
   ctfit_material ctfit_render ctfit_fit ctfit_detect ctfit_report ctfit_export ctfit_material_json
-  ctfit_fit_json ctfit_render_json ctfit_capture)
+  ctfit_fit_json ctfit_render_json ctfit_capture ctfit_app)
 add_library(ctfit::ctfit ALIAS ctfit)
 
 add_executable(ctfit_cli cli/main.cc cli/cli_common.cc cli/render_command.cc cli/fit_command.cc
-  cli/detect_command.cc cli/lights_command.cc cli/sphere_choice.cc cli/export_command.cc
+  cli/detect_command.cc cli/lights_command.cc cli/export_command.cc
   cli/preview_command.cc cli/command_line.cc)
 set_target_properties(ctfit_cli PROPERTIES OUTPUT_NAME ctfit RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)
 target_link_libraries(ctfit_cli PRIVATE ctfit ctfit_warnings CLI11::CLI11 glog::glog nlohmann_json::nlohmann_json)
@@ -78,7 +83,7 @@ include(GNUInstallDirs)
 include(CMakePackageConfigHelpers)
 set(CTFIT_INSTALLED_TARGETS ctfit_brdf ctfit_util ctfit_geometry ctfit_image ctfit_material ctfit_render ctfit_fit
   ctfit_detect ctfit_report ctfit_export ctfit_material_json ctfit_fit_json ctfit_render_json
-  ctfit_capture ctfit ctfit_warnings)
+  ctfit_capture ctfit_app ctfit ctfit_warnings)
 foreach(t ${CTFIT_INSTALLED_TARGETS})
   string(REPLACE "ctfit_" "" short ${t})
   if(NOT t STREQUAL "ctfit")

@@ -72,6 +72,10 @@ void Progress(const std::string& command, const std::string& message) {
   progress_open = true;
 }
 
+std::function<void(const std::string&)> LogFor(const std::string& command) {
+  return [command](const std::string& line) { Log(command, line); };
+}
+
 void LogResult(const std::string& command, const std::string& message) {
   EndProgressLine();
   std::cerr << "ctfit " << command << ": " << message << std::endl;

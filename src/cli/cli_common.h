@@ -10,6 +10,8 @@
 #include <string>
 #include <vector>
 
+#include "ctfit/app/errors.h"
+
 namespace ctfit::cli {
 
 enum ExitCode : int {
@@ -19,14 +21,10 @@ enum ExitCode : int {
   kExitFitFailed = 4,  // no sphere found, or no usable fit
 };
 
-// Thrown for a bad option value (exit 2).
-struct UsageError : std::invalid_argument {
-  using std::invalid_argument::invalid_argument;
-};
-// Thrown when a fit does not give a usable result (exit 4).
-struct FitFailure : std::runtime_error {
-  using std::runtime_error::runtime_error;
-};
+// The library's typed errors (ctfit/app/errors.h): a bad option value
+// (exit 2), and a fit that gives no usable result (exit 4).
+using ctfit::FitFailure;
+using ctfit::UsageError;
 
 // Runs `body`, mapping exceptions to exit codes and printing one error line:
 // UsageError and std::invalid_argument -> 2, FitFailure -> 4, other -> 3.
@@ -38,6 +36,9 @@ void Log(const std::string& command, const std::string& message);
 // A progress line: on a terminal it replaces the previous one in place, on
 // a pipe or file it is a line of its own; none with -q.
 void Progress(const std::string& command, const std::string& message);
+
+// Log(command, line) as a function, for library calls that report as they go.
+std::function<void(const std::string&)> LogFor(const std::string& command);
 
 // Prints "ctfit <command>: <message>" on stderr even with -q: a result's
 // summary (the fit's one line), which -q does not hide.

@@ -9,12 +9,12 @@
 #include <filesystem>
 
 #include "cli_common.h"
+#include "ctfit/app/sphere_choice.h"
 #include "ctfit/capture/capture.h"
 #include "ctfit/detect/highlight.h"
 #include "ctfit/image/image.h"
 #include "ctfit/util/parse.h"
 #include "ctfit/util/vectors_file.h"
-#include "sphere_choice.h"
 
 namespace ctfit::cli {
 namespace {
@@ -90,7 +90,7 @@ int Run(const LightsArgs& a) {
   spec.lights_optional = true;  // they are what this command finds
   spec.read.colorspace = ParseColorspace(a.colorspace);
   const std::vector<std::shared_ptr<Image>> images = LoadCapture(spec).images;
-  const Circle circle = ChooseSphere(a.sphere, pictures, images, "lights").circle;
+  const Circle circle = ChooseSphere(a.sphere, pictures, images, LogFor("lights")).circle;
   std::string text;
   std::vector<double> angles;
   for (size_t k = 0; k < images.size(); ++k) {

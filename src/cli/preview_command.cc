@@ -9,6 +9,7 @@
 #include <tuple>
 
 #include "cli_common.h"
+#include "ctfit/app/sphere_choice.h"
 #include "ctfit/fit/fit_result_json.h"
 #include "ctfit/image/image_io.h"
 #include "ctfit/image/tone_map.h"
@@ -17,7 +18,6 @@
 #include "ctfit/render/render_sphere.h"
 #include "ctfit/util/atomic_file.h"
 #include "ctfit/util/parse.h"
-#include "sphere_choice.h"
 
 namespace ctfit::cli {
 namespace {
@@ -74,7 +74,7 @@ DisplayImage BesidePhoto(const PreviewArgs& a, const Material& material, RenderO
     if (a.light.empty()) options.light = first->light;
   } else {
     options.circle =
-        ChooseSphere({}, {a.beside}, {std::make_shared<Image>(photo)}, "preview").circle;
+        ChooseSphere({}, {a.beside}, {std::make_shared<Image>(photo)}, LogFor("preview")).circle;
   }
   // Like for like: the render under the photograph's light intensity.
   Image render = RenderSphere(material, options);

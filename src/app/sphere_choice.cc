@@ -1,16 +1,16 @@
 // The circle a command works on: given, from a mask's boundary, or detected
 // (one circle for all images, or each image's own).
-#include "sphere_choice.h"
+#include "ctfit/app/sphere_choice.h"
 
 #include <algorithm>
 #include <cstdio>
 
-#include "cli_common.h"
+#include "ctfit/app/errors.h"
 #include "ctfit/detect/sphere_detector.h"
 #include "ctfit/image/image_io.h"
 #include "ctfit/util/parse.h"
 
-namespace ctfit::cli {
+namespace ctfit {
 
 namespace {
 
@@ -38,6 +38,12 @@ namespace {
   throw FitFailure(why + "; give the circle with --circle CX,CY,R or a --mask");
 }
 
+// The middle value (the upper one of an even count).
+double Median(std::vector<double> values) {
+  std::nth_element(values.begin(), values.begin() + values.size() / 2, values.end());
+  return values[values.size() / 2];
+}
+
 std::string ConfidenceText(double confidence) {
   char text[48];
   std::snprintf(text, sizeof(text), ", confidence %.2f", confidence);
@@ -55,7 +61,7 @@ std::string CircleText(const Circle& c) {
 DetectedSphere ChooseSphere(const SphereChoice& choice,
                             const std::vector<std::string>& labels,
                             const std::vector<std::shared_ptr<Image>>& images,
-                            const std::string& command) {
+                            const ChoiceLog& log) {
   if (!choice.circle.empty()) {
     const auto v = ParseNumbers(choice.circle, 3, "--circle");
     DetectedSphere given;
@@ -72,9 +78,9 @@ DetectedSphere ChooseSphere(const SphereChoice& choice,
         SphereFromMask(choice.mask_image ? *choice.mask_image : ReadMaskImage(choice.mask));
     // Reported, not enforced: the user drew the mask.
     if (!images.empty()) s.confidence = SphereShadingEvidence(*images[0], s.circle).confidence;
-    Log(command,
-        "sphere from mask " + choice.mask + ": " + CircleText(s.circle) +
-            ConfidenceText(s.confidence));
+    if (log)
+      log("sphere from mask " + choice.mask + ": " + CircleText(s.circle) +
+          ConfidenceText(s.confidence));
     return s;
   }
   DetectOptions options;
@@ -112,18 +118,17 @@ DetectedSphere ChooseSphere(const SphereChoice& choice,
     line += "; " + std::to_string(most) +
             " spheres in view, using the best (choose with --sphere K, see ctfit detect)";
   }
-  Log(command, line);
+  if (log) log(line);
   return chosen;
 }
 
 std::vector<DetectedSphere> ChooseSpheres(const SphereChoice& choice,
                                           const std::vector<std::string>& labels,
                                           const std::vector<std::shared_ptr<Image>>& images,
-                                          const std::string& command,
+                                          const ChoiceLog& log,
                                           bool detect_each) {
   if (!detect_each || !choice.circle.empty() || !choice.mask.empty()) {
-    return std::vector<DetectedSphere>(images.size(),
-                                       ChooseSphere(choice, labels, images, command));
+    return std::vector<DetectedSphere>(images.size(), ChooseSphere(choice, labels, images, log));
   }
   DetectOptions options;
   options.min_confidence = choice.min_confidence;
@@ -140,10 +145,10 @@ std::vector<DetectedSphere> ChooseSpheres(const SphereChoice& choice,
     }
     circles.push_back(found[want - 1]);
   }
-  Log(command,
-      "sphere detected in each of " + std::to_string(images.size()) + " images; first " +
-          CircleText(circles.front().circle) + ConfidenceText(circles.front().confidence));
+  if (log)
+    log("sphere detected in each of " + std::to_string(images.size()) + " images; first " +
+        CircleText(circles.front().circle) + ConfidenceText(circles.front().confidence));
   return circles;
 }
 
-}  // namespace ctfit::cli
+}  // namespace ctfit

@@ -1,6 +1,7 @@
 #pragma once
 // Which circle a command works on: --circle, a --mask, or detection.
 
+#include <functional>
 #include <memory>
 #include <string>
 #include <vector>
@@ -9,7 +10,11 @@
 #include "ctfit/geometry/sphere.h"
 #include "ctfit/image/image.h"
 
-namespace ctfit::cli {
+namespace ctfit {
+
+// Where the choice says what it found ("sphere detected in 3 of 3 images:
+// ..."); may be empty.
+using ChoiceLog = std::function<void(const std::string&)>;
 
 struct SphereChoice {
   std::string circle;  // "CX,CY,R" or empty
@@ -26,13 +31,13 @@ struct SphereChoice {
 // (one camera, one sphere: the median circle of the images where it was
 // found), logged with how many images showed it and its confidence (the
 // median over those images; for a mask, the first image's). Throws
-// UsageError or FitFailure (no sphere found, or none confident enough) with a
+// UsageError or FitFailure (ctfit/app/errors.h) (no sphere found, or none confident enough) with a
 // hint. The result's circle_covariance is the detection's or the mask's (the
 // mean over the images that showed it), zero for a given circle.
 DetectedSphere ChooseSphere(const SphereChoice& choice,
                             const std::vector<std::string>& labels,
                             const std::vector<std::shared_ptr<Image>>& images,
-                            const std::string& command);
+                            const ChoiceLog& log);
 
 // With detect_each (and no --circle or --mask): each image's own best (or
 // K-th) detection, for captures where the camera or the sphere moved; else
@@ -40,9 +45,9 @@ DetectedSphere ChooseSphere(const SphereChoice& choice,
 std::vector<DetectedSphere> ChooseSpheres(const SphereChoice& choice,
                                           const std::vector<std::string>& labels,
                                           const std::vector<std::shared_ptr<Image>>& images,
-                                          const std::string& command,
+                                          const ChoiceLog& log,
                                           bool detect_each);
 
 std::string CircleText(const Circle& c);
 
-}  // namespace ctfit::cli
+}  // namespace ctfit

@@ -60,7 +60,8 @@ ctfit_library(capture
 # A fit from start to end (options, capture, sphere, fit, JSON) and batches
 # of them: what the CLI, `ctfit batch` and the Python module all run.
 ctfit_library(app
-  SOURCES app/sphere_choice.cc app/fix_parameters.cc app/fit_job.cc
+  SOURCES app/sphere_choice.cc app/fix_parameters.cc app/fit_job.cc app/batch_manifest.cc
+    app/batch.cc app/batch_summary.cc
   PUBLIC ctfit_capture ctfit_fit_json ctfit_report nlohmann_json::nlohmann_json)
 
 # Everything, for applications.
@@ -72,7 +73,7 @@ add_library(ctfit::ctfit ALIAS ctfit)
 
 add_executable(ctfit_cli cli/main.cc cli/cli_common.cc cli/render_command.cc cli/fit_command.cc
   cli/detect_command.cc cli/lights_command.cc cli/export_command.cc
-  cli/preview_command.cc cli/command_line.cc)
+  cli/preview_command.cc cli/command_line.cc cli/batch_command.cc)
 set_target_properties(ctfit_cli PROPERTIES OUTPUT_NAME ctfit RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)
 target_link_libraries(ctfit_cli PRIVATE ctfit ctfit_warnings CLI11::CLI11 glog::glog nlohmann_json::nlohmann_json)
 

@@ -27,6 +27,8 @@ ctfit_test(material_test material/material_json_test.cc)
 ctfit_test(capture_test capture/capture_test.cc)
 ctfit_test(cli_test cli/cli_test.cc cli/bad_input_test.cc cli/command_line_test.cc)
 add_dependencies(cli_test ctfit_cli)
+ctfit_test(batch_test cli/batch_test.cc)
+add_dependencies(batch_test ctfit_cli)
 ctfit_test(detect_test detect/sphere_detector_test.cc detect/highlight_test.cc
   detect/ordinary_photos_test.cc detect/sphere_evidence_test.cc)
 ctfit_test(real_photos_test data/real_photos_test.cc data/diligent_fit_test.cc)

@@ -118,6 +118,7 @@ void AddExamples(CLI::App& app) {
       {"render",
        "ctfit render -o sphere.exr --m 0.3 --eta 1.5 --ks 0.4 --kd 0.5,0.3,0.2 --light 0.3,0.4,1"},
       {"fit", "ctfit fit sphere.exr --light 0.3,0.4,1 -o material.json --report report.png"},
+      {"batch", "ctfit batch captures.jsonl -o materials/"},
       {"detect", "ctfit detect photo.jpg --overlay circles.png"},
       {"lights", "ctfit lights chrome/chrome.*.tga -o lights.txt"},
       {"export", "ctfit export material.json -o material.gltf"},

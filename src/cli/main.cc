@@ -6,6 +6,7 @@
 #include <CLI/CLI.hpp>
 #include <climits>
 
+#include "batch_command.h"
 #include "cli_common.h"
 #include "command_line.h"
 #include "ctfit/version.h"
@@ -36,6 +37,7 @@ int main(int argc, char** argv) {
   const std::vector<std::pair<std::string, std::function<int()>>> commands = {
       {"render", ctfit::cli::SetupRenderCommand(app)},
       {"fit", ctfit::cli::SetupFitCommand(app)},
+      {"batch", ctfit::cli::SetupBatchCommand(app)},
       {"detect", ctfit::cli::SetupDetectCommand(app)},
       {"lights", ctfit::cli::SetupLightsCommand(app)},
       {"export", ctfit::cli::SetupExportCommand(app)},

@@ -6,6 +6,7 @@
 #include <string>
 #include <vector>
 
+#include "ctfit/image/pixel_allocator.h"
 #include "ctfit/util/huge_pages.h"
 
 namespace ctfit {
@@ -25,11 +26,15 @@ const char* ColorspaceName(Colorspace c);
 Colorspace ParseColorspace(const std::string& name);
 const char* PixelFormatName(PixelFormat f);
 
+// An image's pixel values; its allocator can adopt a caller's buffer
+// (pixel_allocator.h).
+using PixelVector = std::vector<float, PixelAllocator<float>>;
+
 struct Image {
   int width = 0;
   int height = 0;
   // Row-major, row 0 at the top, 3 floats (R, G, B) per pixel, linear light.
-  std::vector<float> rgb;
+  PixelVector rgb;
   // 1 where any channel of the source pixel reached the saturation threshold
   // (a clipped highlight); such pixels carry no usable value.
   std::vector<uint8_t> saturated;

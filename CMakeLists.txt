@@ -42,6 +42,25 @@ find_package(OpenImageIO REQUIRED CONFIG)
 find_package(nlohmann_json 3 REQUIRED)
 find_package(CLI11 REQUIRED)
 
+# The Python module ctfit (src/python, python/ctfit), on where pybind11 is
+# found; not in sanitizer or fuzz builds (a module would need the sanitizer
+# runtime preloaded into Python). Debian's numpy and dask belong to the
+# system interpreter, so it is the default over whatever python3 PATH finds.
+if(NOT DEFINED PYTHON_EXECUTABLE AND EXISTS /usr/bin/python3)
+  set(PYTHON_EXECUTABLE /usr/bin/python3)
+endif()
+set(CTFIT_PYTHON_DEFAULT OFF)
+if(NOT CTFIT_SANITIZE AND NOT CTFIT_FUZZ)
+  find_package(pybind11 2.6 CONFIG QUIET)
+  if(pybind11_FOUND)
+    set(CTFIT_PYTHON_DEFAULT ON)
+  endif()
+endif()
+option(CTFIT_PYTHON "Build the Python module ctfit (pybind11)" ${CTFIT_PYTHON_DEFAULT})
+if(CTFIT_PYTHON AND NOT pybind11_FOUND)
+  find_package(pybind11 2.6 CONFIG REQUIRED)
+endif()
+
 # Warnings live in one INTERFACE target every ctfit target links.
 add_library(ctfit_warnings INTERFACE)
 target_compile_options(ctfit_warnings INTERFACE -Wall -Wextra -Wpedantic -Wno-unused-parameter)

@@ -77,6 +77,25 @@ add_executable(ctfit_cli cli/main.cc cli/cli_common.cc cli/render_command.cc cli
 set_target_properties(ctfit_cli PROPERTIES OUTPUT_NAME ctfit RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)
 target_link_libraries(ctfit_cli PRIVATE ctfit ctfit_warnings CLI11::CLI11 glog::glog nlohmann_json::nlohmann_json)
 
+# The Python module: build/python/ctfit is the package (PYTHONPATH=build/python).
+if(CTFIT_PYTHON)
+  pybind11_add_module(ctfit_python MODULE NO_EXTRAS
+    python/module.cc python/numpy_image.cc python/capture_from_arrays.cc)
+  set_target_properties(ctfit_python PROPERTIES OUTPUT_NAME _ctfit CXX_VISIBILITY_PRESET hidden
+    LIBRARY_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/python/ctfit)
+  target_link_libraries(ctfit_python PRIVATE ctfit ctfit_warnings)
+  file(GLOB CTFIT_PYTHON_FILES CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/python/ctfit/*.py)
+  set(copies)
+  foreach(f ${CTFIT_PYTHON_FILES})
+    get_filename_component(name ${f} NAME)
+    set(copy ${PROJECT_BINARY_DIR}/python/ctfit/${name})
+    add_custom_command(OUTPUT ${copy} COMMAND ${CMAKE_COMMAND} -E copy ${f} ${copy} DEPENDS ${f})
+    list(APPEND copies ${copy})
+  endforeach()
+  add_custom_target(ctfit_python_files ALL DEPENDS ${copies})
+  add_dependencies(ctfit_python ctfit_python_files)
+endif()
+
 # Installation: libraries, headers, the ctfit binary and a CMake package, so
 # another project writes find_package(ctfit) and links ctfit::ctfit
 # (tests/install builds such a consumer against a temporary prefix).

@@ -29,6 +29,16 @@ ctfit_test(cli_test cli/cli_test.cc cli/bad_input_test.cc cli/command_line_test.
 add_dependencies(cli_test ctfit_cli)
 ctfit_test(batch_test cli/batch_test.cc)
 add_dependencies(batch_test ctfit_cli)
+# The Python module (tests/python, unittest): Python.Bindings, Python.Dask.
+if(CTFIT_PYTHON)
+  foreach(suite Bindings Dask)
+    string(TOLOWER ${suite} file)
+    add_test(NAME Python.${suite} COMMAND ${PYTHON_EXECUTABLE} -m unittest -v test_${file}
+      WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}/python)
+    set_tests_properties(Python.${suite} PROPERTIES TIMEOUT 900 SKIP_REGULAR_EXPRESSION "skipped '"
+      ENVIRONMENT "PYTHONPATH=${PROJECT_BINARY_DIR}/python;CTFIT_BINARY=$<TARGET_FILE:ctfit_cli>")
+  endforeach()
+endif()
 ctfit_test(detect_test detect/sphere_detector_test.cc detect/highlight_test.cc
   detect/ordinary_photos_test.cc detect/sphere_evidence_test.cc)
 ctfit_test(real_photos_test data/real_photos_test.cc data/diligent_fit_test.cc)

@@ -5,6 +5,7 @@
 
 #include <algorithm>
 #include <cstdio>
+#include <filesystem>
 #include <optional>
 
 #include "ctfit/app/errors.h"
@@ -222,8 +223,10 @@ std::vector<std::string> FitJobInputs(const FitJobOptions& job) {
       if (!f.empty()) inputs.push_back(f);
     if (!spec.dataset.empty()) {
       // The folder's lists say which images and lights there are.
-      for (const char* list : {"filenames.txt", "light_directions.txt", "light_intensities.txt"})
-        inputs.push_back(spec.dataset + "/" + list);
+      for (const char* list : {"filenames.txt", "light_directions.txt", "light_intensities.txt"}) {
+        const std::string path = spec.dataset + "/" + list;
+        if (std::filesystem::exists(path)) inputs.push_back(path);
+      }
     }
   });
   return inputs;

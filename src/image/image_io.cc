@@ -14,6 +14,7 @@
 #include <fstream>
 #include <limits>
 #include <memory>
+#include <mutex>
 #include <stdexcept>
 #include <type_traits>
 #include <utility>
@@ -84,27 +85,47 @@ namespace {
 // stderr before OpenImageIO reports the same problem), which would break
 // ctfit's one-line error contract. While a file is decoded, stderr goes to
 // /dev/null; the reader's error still comes back as the exception's text.
+// stderr is one per process and batches decode on several threads at once:
+// the first decode in silences it and the last one out restores it (each
+// saving and restoring on its own would let one thread "restore" the other's
+// /dev/null for good).
 class SilencedStderr {
  public:
   SilencedStderr() {
+    const std::lock_guard<std::mutex> lock(Mutex());
+    if (Depth()++ > 0) return;
     std::fflush(stderr);
-    saved_ = ::dup(2);
+    Saved() = ::dup(2);
     const int null = ::open("/dev/null", O_WRONLY);
-    if (saved_ >= 0 && null >= 0) ::dup2(null, 2);
+    if (Saved() >= 0 && null >= 0) ::dup2(null, 2);
     if (null >= 0) ::close(null);
   }
   ~SilencedStderr() {
+    const std::lock_guard<std::mutex> lock(Mutex());
+    if (--Depth() > 0) return;
     std::fflush(stderr);
-    if (saved_ >= 0) {
-      ::dup2(saved_, 2);
-      ::close(saved_);
+    if (Saved() >= 0) {
+      ::dup2(Saved(), 2);
+      ::close(Saved());
+      Saved() = -1;
     }
   }
   SilencedStderr(const SilencedStderr&) = delete;
   SilencedStderr& operator=(const SilencedStderr&) = delete;
 
  private:
-  int saved_ = -1;
+  static std::mutex& Mutex() {
+    static std::mutex mutex;
+    return mutex;
+  }
+  static int& Depth() {
+    static int depth = 0;  // decodes in progress
+    return depth;
+  }
+  static int& Saved() {
+    static int saved = -1;  // the real stderr while silenced
+    return saved;
+  }
 };
 
 // A PNG's chunks declare their own lengths, and libpng allocates (and

@@ -58,19 +58,44 @@ ctfit_library(render_json
 ctfit_library(capture
   SOURCES capture/resolve_capture.cc capture/load_capture.cc capture/capture_observations.cc
   PUBLIC ctfit_util ctfit_image ctfit_geometry ctfit_fit ctfit_detect)
+# A fit from start to end (options, capture, sphere, fit, JSON) and batches
+# of them: what the CLI, `ctfit batch` and the Python module all run.
+ctfit_library(app
+  SOURCES app/sphere_choice.cc app/fix_parameters.cc app/fit_job.cc app/batch_manifest.cc
+    app/batch.cc app/batch_summary.cc
+  PUBLIC ctfit_capture ctfit_fit_json ctfit_report nlohmann_json::nlohmann_json)
 
 # Everything, for applications.
 add_library(ctfit INTERFACE)
 target_link_libraries(ctfit INTERFACE ctfit_brdf ctfit_util ctfit_geometry ctfit_image
   ctfit_material ctfit_render ctfit_fit ctfit_detect ctfit_report ctfit_export ctfit_material_json
-  ctfit_fit_json ctfit_render_json ctfit_capture)
+  ctfit_fit_json ctfit_render_json ctfit_capture ctfit_app)
 add_library(ctfit::ctfit ALIAS ctfit)
 
 add_executable(ctfit_cli cli/main.cc cli/cli_common.cc cli/render_command.cc cli/fit_command.cc
-  cli/detect_command.cc cli/lights_command.cc cli/sphere_choice.cc cli/export_command.cc
-  cli/preview_command.cc cli/command_line.cc)
+  cli/detect_command.cc cli/lights_command.cc cli/export_command.cc
+  cli/preview_command.cc cli/command_line.cc cli/batch_command.cc)
 set_target_properties(ctfit_cli PROPERTIES OUTPUT_NAME ctfit RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)
 target_link_libraries(ctfit_cli PRIVATE ctfit ctfit_warnings CLI11::CLI11 glog::glog nlohmann_json::nlohmann_json)
+
+# The Python module: build/python/ctfit is the package (PYTHONPATH=build/python).
+if(CTFIT_PYTHON)
+  pybind11_add_module(ctfit_python MODULE NO_EXTRAS
+    python/module.cc python/numpy_image.cc python/capture_from_arrays.cc)
+  set_target_properties(ctfit_python PROPERTIES OUTPUT_NAME _ctfit CXX_VISIBILITY_PRESET hidden
+    LIBRARY_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/python/ctfit)
+  target_link_libraries(ctfit_python PRIVATE ctfit ctfit_warnings)
+  file(GLOB CTFIT_PYTHON_FILES CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/python/ctfit/*.py)
+  set(copies)
+  foreach(f ${CTFIT_PYTHON_FILES})
+    get_filename_component(name ${f} NAME)
+    set(copy ${PROJECT_BINARY_DIR}/python/ctfit/${name})
+    add_custom_command(OUTPUT ${copy} COMMAND ${CMAKE_COMMAND} -E copy ${f} ${copy} DEPENDS ${f})
+    list(APPEND copies ${copy})
+  endforeach()
+  add_custom_target(ctfit_python_files ALL DEPENDS ${copies})
+  add_dependencies(ctfit_python ctfit_python_files)
+endif()
 
 # Installation: libraries, headers, the ctfit binary and a CMake package, so
 # another project writes find_package(ctfit) and links ctfit::ctfit
@@ -79,7 +104,7 @@ include(GNUInstallDirs)
 include(CMakePackageConfigHelpers)
 set(CTFIT_INSTALLED_TARGETS ctfit_brdf ctfit_util ctfit_geometry ctfit_image ctfit_material ctfit_render ctfit_fit
   ctfit_detect ctfit_report ctfit_export ctfit_material_json ctfit_fit_json ctfit_render_json
-  ctfit_capture ctfit ctfit_warnings)
+  ctfit_capture ctfit_app ctfit ctfit_warnings)
 foreach(t ${CTFIT_INSTALLED_TARGETS})
   string(REPLACE "ctfit_" "" short ${t})
   if(NOT t STREQUAL "ctfit")

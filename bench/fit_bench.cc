@@ -75,8 +75,8 @@ void ModelTable() {
   PixelSamples point = SelectPixels(obs, 0, {});
   PixelSamples area = point;
   AddPixelFootprints(obs, truth, PixelSelection{}, &area);
-  std::printf("\n%-16s %14s %10s %14s %10s\n", "model", "centres ns/px", "ratio", "areas ns/px",
-              "ratio");
+  std::printf(
+      "\n%-16s %14s %10s %14s %10s\n", "model", "centres ns/px", "ratio", "areas ns/px", "ratio");
   double base_point = 0, base_area = 0;
   for (const ModelKind model :
        {ModelKind::kCookTorrance, ModelKind::kGltfPbr, ModelKind::kCookTorrance2}) {

@@ -122,8 +122,7 @@ FitJobResult Publish(const FitJobOptions& job,
   out.json = nlohmann::json::parse(out.text);
   if (!job.report.empty()) {
     // The report shows the fit: with the lights it found.
-    for (const std::string& page :
-         WriteFitReportPages(
+    for (const std::string& page : WriteFitReportPages(
              job.report, ObservationsWithLights(observations, result.lights), result))
       Say(log.info, "report: " + page);
   }

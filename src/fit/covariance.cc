@@ -223,15 +223,18 @@ struct Information {
   }
 };
 
+// Free: the material block's slots that are not held (the slots past the
+// block, a model's unused or tied ones, never are), and the lights' tangents.
 Information FreeInformation(const Eigen::MatrixXd& h,
                             const double* variables,
+                            int block_size,
                             const std::vector<int>& fixed,
                             int tangent) {
   Information info;
   info.h = h;
   info.tangent = tangent;
   for (int i = 0; i < kNumMaterialParameters; ++i) {
-    if (std::find(fixed.begin(), fixed.end(), i) == fixed.end()) {
+    if (i < block_size && std::find(fixed.begin(), fixed.end(), i) == fixed.end()) {
       info.free.push_back(i);
       info.magnitude.push_back(std::max(std::abs(variables[i]), 1e-3));
     }
@@ -392,7 +395,8 @@ VariableCovariance ComputeVariableCovariance(
   NormalEquations(problem, variables, lights, threads, &jtj, &jtr, geometry, &jtg, &gtr);
   const Eigen::MatrixXd p = TangentBasis(problem, lights, int(jtj.rows()));
   const int tangent = kNumMaterialParameters + 2 * int(lights.size());
-  const Information info = FreeInformation(p.transpose() * jtj * p, variables, fixed, tangent);
+  const Information info = FreeInformation(
+      p.transpose() * jtj * p, variables, problem.ParameterBlockSize(variables), fixed, tangent);
   VariableCovariance out;
   const int n = info.n();
   if (n == 0) return out;

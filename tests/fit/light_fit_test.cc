@@ -123,14 +123,14 @@ TEST(LightFit, CovarianceWithLightsMatchesCeres) {
   std::vector<std::pair<const double*, const double*>> blocks = {{x.data(), x.data()}};
   for (const Eigen::Vector3d& l : lights) blocks.push_back({l.data(), l.data()});
   ASSERT_TRUE(reference.Compute(blocks, &problem));
-  double c[kNumMaterialParameters * kNumMaterialParameters];
-  reference.GetCovarianceBlockInTangentSpace(x.data(), x.data(), c);
-  for (int i = 0; i < kNumMaterialParameters; ++i) {
-    for (int j = 0; j < kNumMaterialParameters; ++j) {
-      const double scale =
-          std::sqrt(c[i * kNumMaterialParameters + i] * c[j * kNumMaterialParameters + j]);
-      EXPECT_NEAR(ours.covariance(i, j), c[i * kNumMaterialParameters + j], 1e-7 * scale)
-          << i << "," << j;
+  // The material block's slots: the first NumVariables() of the vector.
+  const int n = param.NumVariables();
+  std::vector<double> c(size_t(n * n));
+  reference.GetCovarianceBlockInTangentSpace(x.data(), x.data(), c.data());
+  for (int i = 0; i < n; ++i) {
+    for (int j = 0; j < n; ++j) {
+      const double scale = std::sqrt(c[size_t(i * n + i)] * c[size_t(j * n + j)]);
+      EXPECT_NEAR(ours.covariance(i, j), c[size_t(i * n + j)], 1e-7 * scale) << i << "," << j;
     }
   }
   for (size_t k = 0; k < lights.size(); ++k) {

@@ -43,6 +43,7 @@ class BlockRule {
             const Eigen::Vector3d& h,
             double tolerance)
       : material_(material),
+        slots_(material.ToVector()),
         l_(l),
         h_(h),
         tolerance_(tolerance),
@@ -98,10 +99,11 @@ class BlockRule {
   // test), whichever the model.
   double SpecularAt(const Eigen::Vector3d& n) const {
     const ShadingCosines<double> c = ComputeShadingCosines<double>(n, l_, kViewDirection);
-    return MaterialTerms(material_, c).specular.maxCoeff();
+    return MaterialTerms(material_, slots_, c).specular.maxCoeff();
   }
 
   const Material& material_;
+  MaterialVector slots_;  // material_.ToVector(), once
   Eigen::Vector3d l_, h_;
   double tolerance_;
   double far_tan2_;

@@ -17,6 +17,7 @@ void DiagnoseHighlight(FitState* st) {
   FitResult& result = st->result;
   const Material& fitted = result.material;
   const double kd_luminance = Rec709Luminance(fitted.kd.x(), fitted.kd.y(), fitted.kd.z());
+  const MaterialVector slots = fitted.ToVector();
   const double tan_core = fitted.m;
   double specular = 0.0, diffuse = 0.0;
   for (const PixelSamples& s : st->samples) {
@@ -30,7 +31,7 @@ void DiagnoseHighlight(FitState* st) {
       const Eigen::Vector3d n(s.nx[i], s.ny[i], s.nz[i]);
       const ShadingCosines<double> c{n.dot(l), n.z(), n.dot(h), h.z()};
       const double w = s.Weight(i);
-      const ShadingTerms terms = MaterialTerms(fitted, c);
+      const ShadingTerms terms = MaterialTerms(fitted, slots, c);
       specular += w * Rec709Luminance(terms.specular.x(), terms.specular.y(), terms.specular.z());
       diffuse += w * kd_luminance * terms.diffuse;
       if (c.n_dot_h <= 0 ||

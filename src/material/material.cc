@@ -171,7 +171,12 @@ std::string FormatKs(const Material& m, int digits) {
 }
 
 ShadingTerms MaterialTerms(const Material& material, const ShadingCosines<double>& c) {
-  const MaterialVector p = material.ToVector();
+  return MaterialTerms(material, material.ToVector(), c);
+}
+
+ShadingTerms MaterialTerms(const Material& material,
+                           const MaterialVector& p,
+                           const ShadingCosines<double>& c) {
   return VisitModel(material.model, [&](auto model) {
     using Model = decltype(model);
     const std::array<double, Model::kNumBasis> basis =

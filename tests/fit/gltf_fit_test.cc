@@ -4,6 +4,7 @@
 #include <ceres/gradient_checker.h>
 #include <gtest/gtest.h>
 
+#include "../support/residual_checks.h"
 #include "../support/test_scenes.h"
 #include "ctfit/fit/fast_pixel_block_residual.h"
 #include "ctfit/fit/fit_material.h"
@@ -72,16 +73,7 @@ TEST(GltfPbrResidual, FastEqualsAutodiff) {
     const FastGltfResidual fast({&s, 0, s.size(), FresnelAngle::kHalf, param});
     MaterialVector x =
         param.FromMaterial({0.25, 1.7, 2.0, 0.4, 0.2, 0.3, 0.02, 0.0, 0.01, 2.0, 2.0});
-    const double* blocks[] = {x.data()};
-    const size_t n = size_t(fast.num_residuals()), columns = size_t(param.NumVariables());
-    std::vector<double> ra(n), rb(n), ja(n * columns), jb(n * columns);
-    double* jacobians_a[] = {ja.data()};
-    double* jacobians_b[] = {jb.data()};
-    ASSERT_TRUE(reference->Evaluate(blocks, ra.data(), jacobians_a));
-    ASSERT_TRUE(fast.Evaluate(blocks, rb.data(), jacobians_b));
-    for (size_t i = 0; i < n; ++i) ASSERT_NEAR(ra[i], rb[i], 1e-12) << "residual " << i;
-    for (size_t i = 0; i < ja.size(); ++i)
-      ASSERT_NEAR(ja[i], jb[i], 1e-10 * std::max(1.0, std::abs(ja[i]))) << "entry " << i;
+    testing::ExpectSameResidualsAndJacobians(*reference, fast, x.data());
   }
 }
 

@@ -5,6 +5,7 @@
 #include <ceres/gradient_checker.h>
 #include <gtest/gtest.h>
 
+#include "../support/residual_checks.h"
 #include "../support/test_scenes.h"
 
 namespace ctfit {
@@ -202,23 +203,14 @@ TEST(FastPixelBlockResidual, EqualsTheAutodiffResidualAndJacobian) {
                                                  0.01,
                                                  colored ? 0.3 : 0.4,
                                                  colored ? 0.2 : 0.4});
-          const double* blocks[] = {x.data()};
-          const size_t n = size_t(fast.num_residuals());
-          const size_t columns = size_t(param.NumVariables());
-          ASSERT_EQ(fast.parameter_block_sizes()[0], int(columns));
-          ASSERT_EQ(reference->parameter_block_sizes()[0], int(columns));
-          std::vector<double> ra(n), rb(n), ja(n * columns), jb(n * columns);
-          double* jacobians_a[] = {ja.data()};
-          double* jacobians_b[] = {jb.data()};
-          ASSERT_TRUE(reference->Evaluate(blocks, ra.data(), jacobians_a));
-          ASSERT_TRUE(fast.Evaluate(blocks, rb.data(), jacobians_b));
-          for (size_t i = 0; i < n; ++i) ASSERT_NEAR(ra[i], rb[i], 1e-12) << "residual " << i;
-          for (size_t i = 0; i < ja.size(); ++i) {
-            ASSERT_NEAR(ja[i], jb[i], 1e-10 * std::max(1.0, std::abs(ja[i])))
-                << "row " << i / columns << " d/d " << MaterialParameterName(int(i % columns))
-                << " " << FresnelAngleName(angle) << " " << LossKindName(kind)
-                << " reparameterized " << reparameterize << " colored " << colored;
-          }
+          ASSERT_EQ(fast.parameter_block_sizes()[0], param.NumVariables());
+          testing::ExpectSameResidualsAndJacobians(
+              *reference,
+              fast,
+              x.data(),
+              std::string(" ") + FresnelAngleName(angle) + " " + LossKindName(kind) +
+                  " reparameterized " + std::to_string(reparameterize) + " colored " +
+                  std::to_string(colored));
         }
       }
     }

@@ -4,6 +4,7 @@
 #include <ceres/gradient_checker.h>
 #include <gtest/gtest.h>
 
+#include "../support/residual_checks.h"
 #include "../support/test_scenes.h"
 #include "ctfit/fit/fast_pixel_block_residual.h"
 #include "ctfit/fit/fit_material.h"
@@ -77,16 +78,7 @@ TEST(TwoLobeResidual, FastEqualsAutodiff) {
       const FastTwoLobeResidual fast({&s, 0, s.size(), angle, param});
       MaterialVector x =
           param.FromMaterial(Vector(TwoLobes(0.15, 0.3, 1.7, 0.2, 0.25, {0.4, 0.2, 0.3})));
-      const double* blocks[] = {x.data()};
-      const size_t n = size_t(fast.num_residuals()), columns = size_t(param.NumVariables());
-      std::vector<double> ra(n), rb(n), ja(n * columns), jb(n * columns);
-      double* jacobians_a[] = {ja.data()};
-      double* jacobians_b[] = {jb.data()};
-      ASSERT_TRUE(reference->Evaluate(blocks, ra.data(), jacobians_a));
-      ASSERT_TRUE(fast.Evaluate(blocks, rb.data(), jacobians_b));
-      for (size_t i = 0; i < n; ++i) ASSERT_NEAR(ra[i], rb[i], 1e-12) << "residual " << i;
-      for (size_t i = 0; i < ja.size(); ++i)
-        ASSERT_NEAR(ja[i], jb[i], 1e-10 * std::max(1.0, std::abs(ja[i]))) << "entry " << i;
+      testing::ExpectSameResidualsAndJacobians(*reference, fast, x.data());
     }
   }
 }

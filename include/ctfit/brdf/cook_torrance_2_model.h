@@ -41,25 +41,26 @@ struct CookTorrance2Model {
   static constexpr int kNumParameters = kNumMaterialParameters;
 
   // The names the JSON and --fix use: m1 and ks1 are the core's, m2 and ks2
-  // the haze's. ks_g and ks_b are held equal to ks1 (the highlight is white).
+  // the haze's; the other slots and every domain are Cook-Torrance's (ks_g
+  // and ks_b are held equal to ks1: the highlight is white).
   static constexpr ParameterInfo Parameter(int slot) {
     constexpr double kInf = std::numeric_limits<double>::infinity();
-    constexpr ParameterInfo kSlots[kNumMaterialParameters] = {
-        {"m1", kMinRoughness, kMaxRoughness},
-        {"eta", kMinEta, kMaxEta},
-        {"ks1", 0.0, kInf},
-        {"kd_r", 0.0, kInf},
-        {"kd_g", 0.0, kInf},
-        {"kd_b", 0.0, kInf},
-        {"ambient_r", 0.0, kInf},
-        {"ambient_g", 0.0, kInf},
-        {"ambient_b", 0.0, kInf},
-        {"ks1_g", 0.0, kInf},
-        {"ks1_b", 0.0, kInf},
-        {"m2", kMinRoughness, kMaxRoughness},
-        {"ks2", 0.0, kInf},
-    };
-    return kSlots[slot];
+    switch (slot) {
+      case kParamM:
+        return {"m1", kMinRoughness, kMaxRoughness};
+      case kParamKs:
+        return {"ks1", 0.0, kInf};
+      case kParamKsG:
+        return {"ks1_g", 0.0, kInf};
+      case kParamKsB:
+        return {"ks1_b", 0.0, kInf};
+      case kParamM2:
+        return {"m2", kMinRoughness, kMaxRoughness};
+      case kParamKs2:
+        return {"ks2", 0.0, kInf};
+      default:
+        return CookTorranceModel::Parameter(slot);
+    }
   }
 
   using Settings = FresnelAngle;

@@ -114,6 +114,11 @@ struct ShadingTerms {
   Eigen::Vector3d specular = Eigen::Vector3d::Zero();
 };
 ShadingTerms MaterialTerms(const Material& material, const ShadingCosines<double>& c);
+// The same with the material's slots (material.ToVector()) built once by the
+// caller, for loops over pixels.
+ShadingTerms MaterialTerms(const Material& material,
+                           const MaterialVector& slots,
+                           const ShadingCosines<double>& c);
 
 // Evaluates the model with doubles at one surface point: RGB linear value.
 Eigen::Vector3d ShadeMaterial(const Material& material,

@@ -61,7 +61,7 @@ ctfit_library(capture
 # A fit from start to end (options, capture, sphere, fit, JSON) and batches
 # of them: what the CLI, `ctfit batch` and the Python module all run.
 ctfit_library(app
-  SOURCES app/sphere_choice.cc app/fix_parameters.cc app/fit_job.cc app/batch_manifest.cc
+  SOURCES app/sphere_choice.cc app/fix_parameters.cc app/fit_job.cc app/reference.cc app/batch_manifest.cc
     app/batch.cc app/batch_summary.cc
   PUBLIC ctfit_capture ctfit_fit_json ctfit_report nlohmann_json::nlohmann_json)
 

@@ -26,8 +26,9 @@ ctfit_test(fit_test fit/pixel_block_residual_test.cc fit/initialize_test.cc fit/
 ctfit_test(report_test report/fit_report_test.cc)
 ctfit_test(material_test material/material_json_test.cc)
 ctfit_test(capture_test capture/capture_test.cc)
+ctfit_test(app_test app/reference_test.cc)
 ctfit_test(cli_test cli/cli_test.cc cli/bad_input_test.cc cli/command_line_test.cc
-  cli/colour_space_test.cc cli/report_test.cc)
+  cli/colour_space_test.cc cli/report_test.cc cli/reference_cli_test.cc)
 add_dependencies(cli_test ctfit_cli)
 ctfit_test(batch_test cli/batch_test.cc)
 add_dependencies(batch_test ctfit_cli)

@@ -116,7 +116,8 @@ bool ReadOption(const std::string& key, const json& v, FitJobOptions* job) {
       {"fresnel_angle", &FitJobOptions::fresnel_angle},
       {"colorspace", &FitJobOptions::colorspace},
       {"loss", &FitJobOptions::loss},
-      {"pixel_footprint", &FitJobOptions::pixel_footprint}};
+      {"pixel_footprint", &FitJobOptions::pixel_footprint},
+      {"reference", &FitJobOptions::reference}};
   static const std::map<std::string, double FitJobOptions::*> kNumbers = {
       {"min_confidence", &FitJobOptions::min_confidence},
       {"saturation", &FitJobOptions::saturation},

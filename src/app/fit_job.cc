@@ -4,12 +4,14 @@
 #include "ctfit/app/fit_job.h"
 
 #include <algorithm>
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <optional>
 
 #include "ctfit/app/errors.h"
 #include "ctfit/app/fix_parameters.h"
+#include "ctfit/app/reference.h"
 #include "ctfit/app/sphere_choice.h"
 #include "ctfit/capture/capture_observations.h"
 #include "ctfit/export/export_conversions.h"
@@ -18,8 +20,10 @@
 #include "ctfit/fit/model_choice.h"
 #include "ctfit/image/image_io.h"
 #include "ctfit/material/conventions.h"
+#include "ctfit/material/material_json_blocks.h"
 #include "ctfit/report/fit_report.h"
 #include "ctfit/util/atomic_file.h"
+#include "ctfit/util/median.h"
 #include "ctfit/util/parse.h"
 
 namespace ctfit {
@@ -27,12 +31,6 @@ namespace {
 
 void Say(const std::function<void(const std::string&)>& sink, const std::string& line) {
   if (sink) sink(line);
-}
-
-double MedianOf(std::vector<double> values) {
-  if (values.empty()) return 0.0;
-  std::nth_element(values.begin(), values.begin() + values.size() / 2, values.end());
-  return values[values.size() / 2];
 }
 
 // One line on the fitted lights: their uncertainty and, where directions
@@ -48,13 +46,13 @@ std::string LightsSummary(const std::vector<Observation>& observations, const Fi
                 sizeof(line),
                 "%zu lights fitted, median sigma %.3g deg",
                 observations.size(),
-                MedianOf(r.light_sigma_deg));
+                Median(r.light_sigma_deg));
   std::string out = line;
   if (!angles.empty()) {
     std::snprintf(line,
                   sizeof(line),
                   "; to the given directions: median %.3g deg, max %.3g deg",
-                  MedianOf(angles),
+                  Median(angles),
                   *std::max_element(angles.begin(), angles.end()));
     out += line;
   }
@@ -105,6 +103,8 @@ FitJobResult Publish(const FitJobOptions& job,
                      const FitOptions& options,
                      const FitResult& result,
                      const ModelChoice* choice,
+                     const ReferenceMeasurement* reference,
+                     const MaterialVector& reference_part,
                      const FitJobLog& log) {
   const std::string& label = observations.front().label;
   if (job.fit_light) Say(log.result, LightsSummary(observations, result));
@@ -116,6 +116,11 @@ FitJobResult Publish(const FitJobOptions& job,
       conversion.lights.push_back(o.light);
     out.text = FitResultJson(
         result, observations, options, ConvertForExports(result.material, conversion), choice);
+    if (reference) {
+      nlohmann::ordered_json document = nlohmann::ordered_json::parse(out.text);
+      AddReferenceToDocument(*reference, reference_part, result.material, &document);
+      out.text = DumpFiniteJson(document);
+    }
   } catch (const std::runtime_error& e) {
     throw FitFailure(label + ": " + e.what());
   }
@@ -130,6 +135,47 @@ FitJobResult Publish(const FitJobOptions& job,
   for (const std::string& w : result.warnings) Say(log.warning, w);
   out.warnings = result.warnings;
   return out;
+}
+
+// Whether two circles are one sphere: centres closer than the larger radius.
+bool SameSphere(const Circle& a, const Circle& b) {
+  return std::hypot(a.cx_px - b.cx_px, a.cy_px - b.cy_px) < std::max(a.radius_px, b.radius_px);
+}
+
+// The measured sphere's circles: the user's choice, or the best detected
+// sphere, which with a reference is the best one that is not the reference.
+std::vector<DetectedSphere> TargetCircles(const FitJobOptions& job,
+                                          const Capture& capture,
+                                          const ReferenceMeasurement* reference,
+                                          const FitJobLog& log) {
+  SphereChoice choice{
+      job.circle, capture.mask_path, job.sphere, capture.mask_image, job.min_confidence};
+  const auto choose = [&] {
+    return ChooseSpheres(choice, capture.labels, capture.images, log.info, job.detect_each);
+  };
+  const bool automatic = job.circle.empty() && capture.mask_path.empty() && job.sphere == 0;
+  if (!reference) return choose();
+  std::vector<DetectedSphere> circles;
+  try {
+    if (automatic && reference->spec.sphere == 1) choice.sphere = 2;
+    circles = choose();
+    if (automatic && choice.sphere == 0 && SameSphere(circles.front().circle, reference->circle)) {
+      choice.sphere = 2;
+      circles = choose();
+    }
+  } catch (const UsageError&) {
+    if (!automatic) throw;
+    throw UsageError(
+        "--reference: only one sphere found, the reference; give the measured one with "
+        "--circle, --mask or --sphere K");
+  }
+  for (const DetectedSphere& c : circles) {
+    if (SameSphere(c.circle, reference->circle))
+      throw UsageError("--reference: the reference sphere " + CircleText(reference->circle) +
+                       " is the measured one " + CircleText(c.circle) +
+                       "; choose the measured sphere with --sphere K, --circle or --mask");
+  }
+  return circles;
 }
 
 }  // namespace
@@ -153,6 +199,7 @@ FitOptions FitOptionsFromJob(const FitJobOptions& job) {
   options.light_sigma_deg = job.light_sigma_deg;
   if (job.free_eta && options.fixed[kParamEta])
     throw UsageError("--free-eta and --fix eta: give one of them");
+  if (!job.reference.empty()) ParseReference(job.reference);
   options.Check();
   return options;
 }
@@ -183,21 +230,31 @@ FitJobResult FitCapture(const FitJobOptions& job, const Capture& capture, const 
           "; at most " + std::to_string(options.max_iterations) + " iterations";
       options.progress = [most, &log](const std::string& line) { log.progress(line + most); };
     }
+    // The reference first: it sets the light the measured sphere is seen in.
+    std::optional<ReferenceMeasurement> reference;
+    if (!job.reference.empty()) {
+      reference = MeasureReference(ParseReference(job.reference), job, capture, log);
+      Say(log.info, ReferenceSummary(*reference));
+    }
+    const ReferenceMeasurement* ref = reference ? &*reference : nullptr;
     // A mask gives the circle (unless a circle is given) and keeps its zero
     // area out of the fit (labels, supports, dust).
-    const std::vector<DetectedSphere> circles = ChooseSpheres(
-        {job.circle, capture.mask_path, job.sphere, capture.mask_image, job.min_confidence},
-        capture.labels,
-        capture.images,
-        log.info,
-        job.detect_each);
+    const std::vector<DetectedSphere> circles = TargetCircles(job, capture, ref, log);
     const std::vector<Observation> observations =
-        CaptureObservations(capture, circles, {job.circle_sigma_px, job.fit_light});
+        CaptureObservations(ref ? WithReferenceLight(capture, *ref) : capture,
+                            circles,
+                            {job.circle_sigma_px, job.fit_light});
     std::optional<ModelChoice> choice;
     const FitOptions chosen =
         job.model == "auto" ? ChosenModel(observations, options, log, &choice) : options;
-    const FitResult result = FitOrFail(observations, chosen, capture.labels.front());
-    out = Publish(job, observations, chosen, result, choice ? &*choice : nullptr, log);
+    FitResult result = FitOrFail(observations, chosen, capture.labels.front());
+    MaterialVector reference_part{};
+    if (ref) {
+      reference_part = AddReferenceUncertainty(*ref, &result);
+      for (const std::string& w : ReferenceWarnings(*ref)) result.warnings.push_back(w);
+    }
+    out = Publish(
+        job, observations, chosen, result, choice ? &*choice : nullptr, ref, reference_part, log);
     if (!result.converged) {
       // The JSON is made whole, marked "converged": false, for diagnosis;
       // the error says there is no fit.

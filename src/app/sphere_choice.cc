@@ -8,6 +8,7 @@
 #include "ctfit/app/errors.h"
 #include "ctfit/detect/sphere_detector.h"
 #include "ctfit/image/image_io.h"
+#include "ctfit/util/median.h"
 #include "ctfit/util/parse.h"
 
 namespace ctfit {
@@ -36,12 +37,6 @@ namespace {
     why += text;
   }
   throw FitFailure(why + "; give the circle with --circle CX,CY,R or a --mask");
-}
-
-// The middle value (the upper one of an even count).
-double Median(std::vector<double> values) {
-  std::nth_element(values.begin(), values.begin() + values.size() / 2, values.end());
-  return values[values.size() / 2];
 }
 
 std::string ConfidenceText(double confidence) {

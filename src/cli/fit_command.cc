@@ -49,6 +49,12 @@ void AddCaptureOptions(CLI::App* sub, FitArgs* args) {
       "--mask",
       args->mask,
       "Mask image: the sphere's circle from its boundary, and only pixels > 0.5 in it are used");
+  sub->add_option("--reference",
+                  args->reference,
+                  "K=ALBEDO: a second sphere in the same pictures with known diffuse albedo (a "
+                  "grey or white ball; K its number in ctfit detect, or its circle CX,CY,R; "
+                  "ALBEDO one value or R,G,B, e.g. 2=0.18): it measures the light, so kd, ks "
+                  "and ambient come out absolute (albedo = pi kd)");
   sub->add_option(
          "--sphere", args->sphere, "Fit the K-th detected sphere (1 = best; see ctfit detect)")
       ->check(CLI::PositiveNumber);

@@ -174,6 +174,20 @@ json KsJson(const Eigen::Vector3d& ks, bool colored_specular) {
   return colored_specular ? JsonVector(ks) : json(ks.x());
 }
 
+json ParameterValuesJson(const MaterialVector& values, bool colored_specular, ModelKind model) {
+  json out;
+  for (const ParameterGroup& g : ParameterGroups(colored_specular, model)) {
+    if (g.slots.size() == 1) {
+      out[g.name] = values[size_t(g.slots[0])];
+    } else {
+      json channels = json::array();
+      for (int slot : g.slots) channels.push_back(values[size_t(slot)]);
+      out[g.name] = channels;
+    }
+  }
+  return out;
+}
+
 json MaterialDocument(const Material& material) {
   json j;
   j["schema"] = kMaterialSchema;

@@ -26,6 +26,9 @@ struct FitJobOptions {
   std::string dataset;
   std::string circle;  // "CX,CY,R" in pixels, or empty: from the mask or detected
   std::string mask;
+  // "K=ALBEDO": a second sphere of known diffuse albedo in the same pictures
+  // (app/reference.h) that makes the material absolute; empty: none.
+  std::string reference;
   int sphere = 0;  // 1-based choice among detected spheres; 0 = the best
   double min_confidence = kDefaultMinConfidence;  // a detected sphere's, to be used
   bool detect_each = false;

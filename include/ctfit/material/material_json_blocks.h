@@ -22,6 +22,13 @@ nlohmann::ordered_json JsonVector(const Eigen::Vector3d& v);
 // material with colored specular.
 nlohmann::ordered_json KsJson(const Eigen::Vector3d& ks, bool colored_specular);
 
+// One value per parameter of the material's model, grouped as the JSON
+// writes them (kd and ambient as [r, g, b]; ks a number or [r, g, b]); slots
+// the model does not report are left out.
+nlohmann::ordered_json ParameterValuesJson(const MaterialVector& values,
+                                           bool colored_specular,
+                                           ModelKind model);
+
 // The document's text, two-space indented with a final newline. Throws
 // std::runtime_error if any number in it is NaN or Inf (such a document
 // would not read back).

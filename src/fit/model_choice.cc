@@ -124,6 +124,19 @@ ModelChoice ChooseModel(const std::vector<Observation>& observations, const FitO
     for (const ModelScore* other : others)
       reason += ", " + std::string(ModelKindName(other->model)) + " with " +
                 Percent(other->held_out_relative_rmse);
+    for (const ModelScore* other : others) {
+      if (other->held_out_relative_rmse >= best->held_out_relative_rmse) continue;
+      char text[200];
+      std::snprintf(text,
+                    sizeof(text),
+                    "; %s predicts better by less than %.0f%% with %d free parameters against "
+                    "%d, so the simpler model is kept",
+                    ModelKindName(other->model),
+                    100 * kParsimony,
+                    other->free_parameters,
+                    best->free_parameters);
+      reason += text;
+    }
   } else {
     char text[160];
     std::snprintf(text,

@@ -63,6 +63,12 @@ TEST(ModelChoice, HeldOutImagesPickTheModelThatMadeThem) {
     EXPECT_LT(right.held_out_relative_rmse, 1e-3);
     EXPECT_GT(wrong.held_out_relative_rmse, 3 * right.held_out_relative_rmse);
     EXPECT_NE(c.reason.find("held-out"), std::string::npos);
+    // Where a model with more parameters scored lower, the reason says why
+    // it was not taken.
+    for (const ModelScore& s : c.scores)
+      if (s.usable && s.held_out_relative_rmse < right.held_out_relative_rmse)
+        EXPECT_NE(c.reason.find(std::string(ModelKindName(s.model)) + " predicts better by less"),
+                  std::string::npos);
   }
 }
 

@@ -19,13 +19,6 @@ namespace fs = std::filesystem;
 using nlohmann::json;
 using Clock = std::chrono::steady_clock;
 
-// The error as one line, as the CLI prints it.
-std::string OneLine(std::string line) {
-  while (!line.empty() && (line.back() == '\n' || line.back() == ' ')) line.pop_back();
-  for (size_t at; (at = line.find('\n')) != std::string::npos;) line.replace(at, 1, "; ");
-  return line;
-}
-
 // Whether `output` exists, is newer than every input, and holds a converged
 // fit (one that did not converge is written for diagnosis only).
 bool UpToDate(const std::string& output, const std::vector<std::string>& inputs) {

@@ -24,12 +24,6 @@ using nlohmann::json;
 namespace ctfit::python {
 namespace {
 
-std::string OneLine(std::string line) {
-  while (!line.empty() && (line.back() == '\n' || line.back() == ' ')) line.pop_back();
-  for (size_t at; (at = line.find('\n')) != std::string::npos;) line.replace(at, 1, "; ");
-  return line;
-}
-
 FitJobOptions Job(const std::string& options_json) {
   FitJobOptions job;
   TranslateErrors([&] { job = JobFromManifestObject(json::parse(options_json), ""); });
@@ -210,11 +204,11 @@ PYBIND11_MODULE(_ctfit, m) {
     try {
       if (p) std::rethrow_exception(p);
     } catch (const ctfit::FitFailure& e) {
-      PyErr_SetString(fit_error.ptr(), OneLine(e.what()).c_str());
+      PyErr_SetString(fit_error.ptr(), ctfit::OneLine(e.what()).c_str());
     } catch (const std::invalid_argument& e) {
-      PyErr_SetString(PyExc_ValueError, OneLine(e.what()).c_str());
+      PyErr_SetString(PyExc_ValueError, ctfit::OneLine(e.what()).c_str());
     } catch (const ctfit::FileError& e) {
-      PyErr_SetString(PyExc_OSError, OneLine(e.what()).c_str());
+      PyErr_SetString(PyExc_OSError, ctfit::OneLine(e.what()).c_str());
     }
   });
   m.def("fit_files", &FitFiles, py::arg("options_json"));

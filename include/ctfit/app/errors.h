@@ -29,4 +29,12 @@ struct FitFailure : std::runtime_error {
   std::string document;
 };
 
+// An error's text as the one line the CLI prints: trailing newlines and
+// spaces dropped, inner line breaks turned into "; ".
+inline std::string OneLine(std::string line) {
+  while (!line.empty() && (line.back() == '\n' || line.back() == ' ')) line.pop_back();
+  for (size_t at; (at = line.find('\n')) != std::string::npos;) line.replace(at, 1, "; ");
+  return line;
+}
+
 }  // namespace ctfit

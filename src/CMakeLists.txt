@@ -95,6 +95,13 @@ if(CTFIT_PYTHON)
   endforeach()
   add_custom_target(ctfit_python_files ALL DEPENDS ${copies})
   add_dependencies(ctfit_python ctfit_python_files)
+  # Installed where Debian's python3 looks under the prefix
+  # (/usr/local/lib/python3.11/dist-packages for the default prefix).
+  set(CTFIT_PYTHON_INSTALL_DIR
+    "lib/python${PYTHON_VERSION_MAJOR}.${PYTHON_VERSION_MINOR}/dist-packages"
+    CACHE STRING "Where `cmake --install` puts the Python package ctfit, under the prefix")
+  install(TARGETS ctfit_python LIBRARY DESTINATION ${CTFIT_PYTHON_INSTALL_DIR}/ctfit)
+  install(FILES ${CTFIT_PYTHON_FILES} DESTINATION ${CTFIT_PYTHON_INSTALL_DIR}/ctfit)
 endif()
 
 # Installation: libraries, headers, the ctfit binary and a CMake package, so

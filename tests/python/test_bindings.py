@@ -164,21 +164,32 @@ class Gil(Fixture):
         # Held, the GIL would let this loop run only before and after the fit.
         self.assertGreater(ticks, 20)
 
-    def test_two_threads_fitting_at_once_take_less_than_twice_one_fit(self):
+    def test_two_threads_fit_at_once(self):
+        # With the GIL held the second fit could only run after the first, so
+        # they would end a whole fit apart; released, they run side by side
+        # (on two cores, or time-sliced on one under load) and end together.
+        # The end gap, not a wall-clock ratio, is what a loaded machine keeps.
         self.fit_once()  # warm
         start = time.perf_counter()
         self.fit_once()
         one = time.perf_counter() - start
-        threads = [threading.Thread(target=self.fit_once) for _ in range(2)]
+        ends = []
+
+        def timed():
+            self.fit_once()
+            ends.append(time.perf_counter())
+
+        threads = [threading.Thread(target=timed) for _ in range(2)]
         start = time.perf_counter()
         for t in threads:
             t.start()
         for t in threads:
             t.join()
         two = time.perf_counter() - start
-        print(f"\none fit {one:.3f} s, two at once {two:.3f} s, ratio {two / one:.2f}")
-        self.assertLess(two, 2.0 * one)
-
+        gap = abs(ends[0] - ends[1])
+        print(f"\none fit {one:.3f} s, two at once {two:.3f} s (ratio {two / one:.2f}), "
+              f"their ends {gap:.3f} s apart")
+        self.assertLess(gap, 0.5 * (two - gap))
 
 if __name__ == "__main__":
     unittest.main()

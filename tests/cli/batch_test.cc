@@ -94,6 +94,33 @@ TEST(CliBatch, SkipsUpToDateCapturesAndRefitsOneWhoseImageChanged) {
   EXPECT_EQ(rows[1]["status"], "fitted");
 }
 
+// A DiLiGenT-layout folder: its lists are inputs too, so a changed light
+// list refits the capture and an untouched folder is skipped.
+TEST(CliBatch, ResumesADatasetFolderByItsImagesAndLists) {
+  const fs::path d = Dir("dataset");
+  const fs::path ds = d / "ball";
+  fs::create_directories(ds);
+  Render(ds, "a", "-0.4,0.3,1", 0.3);
+  Render(ds, "b", "0.3,0.2,1", 0.3);
+  Write(ds / "filenames.txt", "a.exr\nb.exr\n");
+  Write(ds / "light_directions.txt", "-0.4 0.3 1\n0.3 0.2 1\n");
+  Write(d / "m.jsonl",
+        json{{"dataset", "ball"}, {"circle", "48,48,40"}, {"output", "ball"}}.dump() + "\n");
+  const fs::path out = d / "out";
+  const std::string batch = "batch -q " + (d / "m.jsonl").string() + " -o " + out.string();
+  const auto first = RunCtfit(batch);
+  ASSERT_EQ(first.code, 0) << first.output;
+  ASSERT_EQ(Summary(out).size(), 1u);
+  EXPECT_EQ(Summary(out)[0]["status"], "fitted") << Summary(out)[0].dump();
+  EXPECT_NEAR(Summary(out)[0]["parameters"]["m"].get<double>(), 0.3, 0.01);
+  ASSERT_EQ(RunCtfit(batch).code, 0);
+  EXPECT_EQ(Summary(out)[0]["status"], "skipped");
+  fs::last_write_time(ds / "light_directions.txt",
+                      fs::last_write_time(out / "ball.json") + std::chrono::seconds(1));
+  ASSERT_EQ(RunCtfit(batch).code, 0);
+  EXPECT_EQ(Summary(out)[0]["status"], "fitted");
+}
+
 TEST(CliBatch, RecordsABrokenLineAndAMissingFileAndFitsTheRest) {
   const fs::path d = Dir("failures");
   const fs::path a = Render(d, "a", "-0.4,0.3,1", 0.25);

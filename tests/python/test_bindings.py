@@ -47,6 +47,19 @@ class RoundTrip(Fixture):
         for c in range(3):
             self.assertAlmostEqual(p["kd"][c], TRUTH["kd"][c], delta=2e-3)
 
+    def test_a_reference_ball_makes_the_material_absolute(self):
+        # The rendered sphere beside a matte ball of albedo 0.5, both under a light
+        # of intensity 2: with reference= the fit divides the light out again.
+        grey = {"schema": "ctfit.material/1",
+                "parameters": {"m": 0.3, "eta": 1.5, "ks": 0.0, "kd": [2 * 0.5 / np.pi] * 3}}
+        both = np.concatenate([2 * self.image,
+                               ctfit.render(grey, LIGHT, size=128, circle=CIRCLE)], axis=1)
+        got = ctfit.fit(np.ascontiguousarray(both), lights=LIGHT, circle=CIRCLE,
+                        reference="192,64,52=0.5", pixel_footprint="area")
+        self.assertAlmostEqual(got["reference"]["light_intensity"][1], 2.0, delta=2e-3)
+        for c in range(3):
+            self.assertAlmostEqual(got["parameters"]["kd"][c], TRUTH["kd"][c], delta=2e-3)
+
     def test_array_and_file_give_the_same_fit(self):
         import OpenImageIO as oiio
 

@@ -97,8 +97,12 @@ if(CTFIT_PYTHON)
   add_dependencies(ctfit_python ctfit_python_files)
   # Installed where Debian's python3 looks under the prefix
   # (/usr/local/lib/python3.11/dist-packages for the default prefix).
-  set(CTFIT_PYTHON_INSTALL_DIR
-    "lib/python${PYTHON_VERSION_MAJOR}.${PYTHON_VERSION_MINOR}/dist-packages"
+  if(PYTHON_VERSION_MAJOR)
+    set(ctfit_site "lib/python${PYTHON_VERSION_MAJOR}.${PYTHON_VERSION_MINOR}/dist-packages")
+  else()  # pybind11 found Python through FindPython: its version variables
+    set(ctfit_site "lib/python${Python_VERSION_MAJOR}.${Python_VERSION_MINOR}/dist-packages")
+  endif()
+  set(CTFIT_PYTHON_INSTALL_DIR "${ctfit_site}"
     CACHE STRING "Where `cmake --install` puts the Python package ctfit, under the prefix")
   install(TARGETS ctfit_python LIBRARY DESTINATION ${CTFIT_PYTHON_INSTALL_DIR}/ctfit)
   install(FILES ${CTFIT_PYTHON_FILES} DESTINATION ${CTFIT_PYTHON_INSTALL_DIR}/ctfit)

@@ -137,47 +137,6 @@ FitJobResult Publish(const FitJobOptions& job,
   return out;
 }
 
-// Whether two circles are one sphere: centres closer than the larger radius.
-bool SameSphere(const Circle& a, const Circle& b) {
-  return std::hypot(a.cx_px - b.cx_px, a.cy_px - b.cy_px) < std::max(a.radius_px, b.radius_px);
-}
-
-// The measured sphere's circles: the user's choice, or the best detected
-// sphere, which with a reference is the best one that is not the reference.
-std::vector<DetectedSphere> TargetCircles(const FitJobOptions& job,
-                                          const Capture& capture,
-                                          const ReferenceMeasurement* reference,
-                                          const FitJobLog& log) {
-  SphereChoice choice{
-      job.circle, capture.mask_path, job.sphere, capture.mask_image, job.min_confidence};
-  const auto choose = [&] {
-    return ChooseSpheres(choice, capture.labels, capture.images, log.info, job.detect_each);
-  };
-  const bool automatic = job.circle.empty() && capture.mask_path.empty() && job.sphere == 0;
-  if (!reference) return choose();
-  std::vector<DetectedSphere> circles;
-  try {
-    if (automatic && reference->spec.sphere == 1) choice.sphere = 2;
-    circles = choose();
-    if (automatic && choice.sphere == 0 && SameSphere(circles.front().circle, reference->circle)) {
-      choice.sphere = 2;
-      circles = choose();
-    }
-  } catch (const UsageError&) {
-    if (!automatic) throw;
-    throw UsageError(
-        "--reference: only one sphere found, the reference; give the measured one with "
-        "--circle, --mask or --sphere K");
-  }
-  for (const DetectedSphere& c : circles) {
-    if (SameSphere(c.circle, reference->circle))
-      throw UsageError("--reference: the reference sphere " + CircleText(reference->circle) +
-                       " is the measured one " + CircleText(c.circle) +
-                       "; choose the measured sphere with --sphere K, --circle or --mask");
-  }
-  return circles;
-}
-
 }  // namespace
 
 FitOptions FitOptionsFromJob(const FitJobOptions& job) {
@@ -199,7 +158,7 @@ FitOptions FitOptionsFromJob(const FitJobOptions& job) {
   options.light_sigma_deg = job.light_sigma_deg;
   if (job.free_eta && options.fixed[kParamEta])
     throw UsageError("--free-eta and --fix eta: give one of them");
-  if (!job.reference.empty()) ParseReference(job.reference);
+  if (!job.reference.empty()) CheckReferenceIsNotTheSphere(job);
   options.Check();
   return options;
 }
@@ -239,7 +198,17 @@ FitJobResult FitCapture(const FitJobOptions& job, const Capture& capture, const 
     const ReferenceMeasurement* ref = reference ? &*reference : nullptr;
     // A mask gives the circle (unless a circle is given) and keeps its zero
     // area out of the fit (labels, supports, dust).
-    const std::vector<DetectedSphere> circles = TargetCircles(job, capture, ref, log);
+    const std::vector<DetectedSphere> circles =
+        ref ? ChooseMeasuredSpheres(job, capture, *ref, log.info)
+            : ChooseSpheres({job.circle,
+                             capture.mask_path,
+                             job.sphere,
+                             capture.mask_image,
+                             job.min_confidence},
+                            capture.labels,
+                            capture.images,
+                            log.info,
+                            job.detect_each);
     const std::vector<Observation> observations =
         CaptureObservations(ref ? WithReferenceLight(capture, *ref) : capture,
                             circles,
@@ -251,7 +220,7 @@ FitJobResult FitCapture(const FitJobOptions& job, const Capture& capture, const 
     MaterialVector reference_part{};
     if (ref) {
       reference_part = AddReferenceUncertainty(*ref, &result);
-      for (const std::string& w : ReferenceWarnings(*ref)) result.warnings.push_back(w);
+      for (const std::string& w : ReferenceWarnings(*ref, result)) result.warnings.push_back(w);
     }
     out = Publish(
         job, observations, chosen, result, choice ? &*choice : nullptr, ref, reference_part, log);

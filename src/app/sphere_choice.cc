@@ -39,6 +39,26 @@ namespace {
   throw FitFailure(why + "; give the circle with --circle CX,CY,R or a --mask");
 }
 
+// Image k's detections without those overlapping the excluded circle.
+std::vector<DetectedSphere> Detect(const Image& image,
+                                   const DetectOptions& options,
+                                   const SphereChoice& choice,
+                                   size_t k) {
+  std::vector<DetectedSphere> found = DetectSpheres(image, options);
+  if (choice.exclude.empty()) return found;
+  const Circle& away = choice.exclude[choice.exclude.size() == 1 ? 0 : k];
+  found.erase(
+      std::remove_if(found.begin(),
+                     found.end(),
+                     [&](const DetectedSphere& s) { return CirclesOverlap(s.circle, away); }),
+      found.end());
+  return found;
+}
+
+std::string Spheres(size_t count) {
+  return std::to_string(count) + (count == 1 ? " sphere" : " spheres");
+}
+
 std::string ConfidenceText(double confidence) {
   char text[48];
   std::snprintf(text, sizeof(text), ", confidence %.2f", confidence);
@@ -84,7 +104,7 @@ DetectedSphere ChooseSphere(const SphereChoice& choice,
   Eigen::Matrix3d covariance = Eigen::Matrix3d::Zero();
   size_t most = 0;
   for (size_t k = 0; k < images.size(); ++k) {
-    const auto found = DetectSpheres(*images[k], options);
+    const auto found = Detect(*images[k], options, choice, k);
     most = std::max(most, found.size());
     if (found.empty() || (choice.sphere > 0 && int(found.size()) < choice.sphere)) continue;
     const Circle& s = found[choice.sphere > 0 ? choice.sphere - 1 : 0].circle;
@@ -96,8 +116,8 @@ DetectedSphere ChooseSphere(const SphereChoice& choice,
   }
   if (r.empty()) {
     if (choice.sphere > 0 && most > 0) {
-      throw UsageError("--sphere " + std::to_string(choice.sphere) + ": only " +
-                       std::to_string(most) + " spheres found");
+      throw UsageError("--sphere " + std::to_string(choice.sphere) + ": only " + Spheres(most) +
+                       " found");
     }
     ThrowNoSphere(labels.front(), *images.front(), choice.min_confidence);
   }
@@ -129,12 +149,12 @@ std::vector<DetectedSphere> ChooseSpheres(const SphereChoice& choice,
   options.min_confidence = choice.min_confidence;
   std::vector<DetectedSphere> circles;
   for (size_t k = 0; k < images.size(); ++k) {
-    const auto found = DetectSpheres(*images[k], options);
+    const auto found = Detect(*images[k], options, choice, k);
     const size_t want = choice.sphere > 0 ? size_t(choice.sphere) : 1;
     if (found.size() < want) {
       if (!found.empty()) {
         throw UsageError(labels[k] + ": --sphere " + std::to_string(choice.sphere) + ": only " +
-                         std::to_string(found.size()) + " spheres found");
+                         Spheres(found.size()) + " found");
       }
       ThrowNoSphere(labels[k], *images[k], choice.min_confidence);
     }

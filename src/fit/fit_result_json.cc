@@ -89,21 +89,6 @@ json ModelChoiceJson(const ModelChoice& c) {
           {"scores", scores}};
 }
 
-// Parameter names grouped as the JSON writes them (kd and ambient as RGB).
-json PerParameter(const MaterialVector& v, bool colored_specular, ModelKind model) {
-  json out;
-  for (const ParameterGroup& g : ParameterGroups(colored_specular, model)) {
-    if (g.slots.size() == 1) {
-      out[g.name] = v[size_t(g.slots[0])];
-    } else {
-      json channels = json::array();
-      for (int slot : g.slots) channels.push_back(v[size_t(slot)]);
-      out[g.name] = channels;
-    }
-  }
-  return out;
-}
-
 json Correlation(const FitResult& r, bool colored) {
   // In reading order, m, eta, ks (r, g, b), kd, ambient (then m2, ks2 for
   // cook-torrance-2); with scalar ks the tied ks_g, ks_b slots are left out
@@ -206,8 +191,8 @@ constexpr const char* kHighlightRule =
     "core: tan(angle(n, h)) < m, where D is within 1/e of its peak; width about 2 m r h_z";
 
 json UncertaintyParts(const FitResult& r, bool colored) {
-  return {{"noise", PerParameter(r.sigma_noise, colored, r.material.model)},
-          {"geometry", PerParameter(r.sigma_geometry, colored, r.material.model)},
+  return {{"noise", ParameterValuesJson(r.sigma_noise, colored, r.material.model)},
+          {"geometry", ParameterValuesJson(r.sigma_geometry, colored, r.material.model)},
           {"circle_sigma_px", r.circle_sigma_px},
           {"light_sigma_deg", r.light_sigma_deg_used},
           {"rule", kUncertaintyRule}};
@@ -267,7 +252,7 @@ json FitBlock(const FitResult& r, const FitOptions& options, bool colored) {
           {"termination", r.termination},
           {"initial_cost", r.initial_cost},
           {"final_cost", r.final_cost},
-          {"start", PerParameter(r.start, colored, r.material.model)},
+          {"start", ParameterValuesJson(r.start, colored, r.material.model)},
           {"initialization",
            options.initial
                ? (options.model == ModelKind::kCookTorrance2
@@ -351,7 +336,7 @@ std::string FitResultJson(const FitResult& r,
   for (int i : r.fixed) fixed.push_back(MaterialParameterName(i, colored, r.material.model));
   j["fixed"] = fixed;
   j["uncertainty"] =
-      r.covariance_ok ? PerParameter(r.sigma, colored, r.material.model) : json(nullptr);
+      r.covariance_ok ? ParameterValuesJson(r.sigma, colored, r.material.model) : json(nullptr);
   j["correlation"] = r.covariance_ok ? Correlation(r, colored) : json(nullptr);
   j["determined"] = Determined(r, colored);
   j["fit"] = FitBlock(r, options, colored);

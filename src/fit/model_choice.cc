@@ -106,9 +106,13 @@ ModelChoice ChooseModel(const std::vector<Observation>& observations, const FitO
   if (best && choice.cross_validated) {
     const ModelScore* simplest = best;
     for (const ModelScore& s : choice.scores) {
-      if (s.usable && s.free_parameters < simplest->free_parameters &&
-          s.held_out_relative_rmse <= (1 + kParsimony) * best->held_out_relative_rmse)
-        simplest = &s;
+      const bool within =
+          s.held_out_relative_rmse <= (1 + kParsimony) * best->held_out_relative_rmse;
+      // Of equally simple models, the one that predicts better.
+      const bool simpler = s.free_parameters < simplest->free_parameters ||
+                           (s.free_parameters == simplest->free_parameters &&
+                            s.held_out_relative_rmse < simplest->held_out_relative_rmse);
+      if (s.usable && within && simpler) simplest = &s;
     }
     best = simplest;
   }
@@ -125,7 +129,9 @@ ModelChoice ChooseModel(const std::vector<Observation>& observations, const FitO
       reason += ", " + std::string(ModelKindName(other->model)) + " with " +
                 Percent(other->held_out_relative_rmse);
     for (const ModelScore* other : others) {
-      if (other->held_out_relative_rmse >= best->held_out_relative_rmse) continue;
+      if (other->held_out_relative_rmse >= best->held_out_relative_rmse ||
+          other->free_parameters <= best->free_parameters)
+        continue;
       char text[200];
       std::snprintf(text,
                     sizeof(text),

@@ -133,23 +133,26 @@ TEST(Reference, MakesTheMaterialAbsoluteUnderAColouredLight) {
   const auto found = DetectSpheres(*capture.images.front());
   ASSERT_EQ(found.size(), 2u);
   const int number = std::abs(found[0].circle.cx_px - s.reference.cx_px) < 1.0 ? 1 : 2;
-  for (const std::string& which : {std::to_string(number), CircleArg(s.reference)}) {
+  // The reference by number or by circle; the measured sphere detected (the
+  // one that is not the reference) or given.
+  const std::pair<std::string, bool> cases[] = {{std::to_string(number), false},
+                                                {CircleArg(s.reference), false},
+                                                {CircleArg(s.reference), true}};
+  for (const auto& [which, given] : cases) {
     FitJobOptions job = Job(s, which + "=0.5");
-    if (which.size() == 1) job.circle.clear();  // the measured sphere detected: the other one
+    if (!given) job.circle.clear();
     const FitJobResult r = FitCapture(job, capture);
+    SCOPED_TRACE(which + (given ? " with --circle" : ""));
     const auto& p = r.json["parameters"];
     const auto& ref = r.json["reference"];
+    EXPECT_NEAR(r.json["inputs"][0]["sphere"]["cx"].get<double>(), s.target.cx_px, 0.5);
     for (int c = 0; c < 3; ++c) {
-      EXPECT_NEAR(ref["light_intensity"][c].get<double>() / kLight[c], 1.0, 1e-3) << which;
-      EXPECT_NEAR(p["kd"][c].get<double>() / truth.kd[c], 1.0, 1e-3) << which << " kd " << c;
-      // Hue: the channel ratios.
-      EXPECT_NEAR(
-          (p["kd"][c].get<double>() / p["kd"][0].get<double>()) / (truth.kd[c] / truth.kd[0]),
-          1.0,
-          1e-3);
+      EXPECT_NEAR(ref["light_intensity"][c].get<double>() / kLight[c], 1.0, 1e-3);
+      EXPECT_NEAR(p["kd"][c].get<double>() / truth.kd[c], 1.0, 1e-3) << "kd " << c;
+      EXPECT_NEAR(p["ambient"][c].get<double>(), truth.ambient[c], 2e-4) << "ambient " << c;
     }
-    EXPECT_NEAR(p["ks"].get<double>() / truth.ks[0], 1.0, 2e-3) << which;
-    EXPECT_NEAR(p["m"].get<double>(), truth.m, 1e-3) << which;
+    EXPECT_NEAR(p["ks"].get<double>() / truth.ks[0], 1.0, 2e-3);
+    EXPECT_NEAR(p["m"].get<double>(), truth.m, 1e-3);
     EXPECT_NE(r.json["model"]["conventions"]["light_intensity"].get<std::string>().find("absolute"),
               std::string::npos);
     EXPECT_TRUE(r.json["fit"]["uncertainty_parts"].contains("reference"));
@@ -175,6 +178,10 @@ TEST(Reference, AddsTheLightsUncertaintyToEveryWeight) {
                 int(kParamAmbientB)})
     r.sigma[size_t(i)] = 1e-3;
   r.correlation(kParamM, kParamKdR) = r.correlation(kParamKdR, kParamM) = 0.5;
+  r.correlation(kParamAmbientG, kParamAmbientG) = 0.0;  // held: the fit's convention
+  r.sigma[kParamAmbientG] = 0.0;                        // ambient_g held at 0.01
+  r.specular_reflectance = Eigen::Vector3d::Constant(0.02);
+  r.specular_reflectance_sigma = Eigen::Vector3d::Constant(1e-4);
   ReferenceMeasurement ref;
   ref.log_light_covariance = Eigen::Vector3d(0.01, 0.02, 0.03).cwiseAbs2().asDiagonal();
   const MaterialVector before = r.sigma;
@@ -189,6 +196,10 @@ TEST(Reference, AddsTheLightsUncertaintyToEveryWeight) {
   }
   const double scalar = std::sqrt(0.01 * 0.01 + 0.02 * 0.02 + 0.03 * 0.03) / 3.0;
   EXPECT_NEAR(part[kParamKs], r.material.ks[0] * scalar, 1e-15);
+  EXPECT_NEAR(r.specular_reflectance_sigma[1], std::hypot(1e-4, 0.02 * scalar), 1e-15);
+  EXPECT_DOUBLE_EQ(part[kParamAmbientG], 0.0);  // a held weight stays exact
+  EXPECT_DOUBLE_EQ(r.sigma[kParamAmbientG], 0.0);
+  EXPECT_DOUBLE_EQ(r.correlation(kParamAmbientG, kParamAmbientG), 0.0);
   // kd_r and ambient_r now share their light's error.
   EXPECT_NEAR(r.correlation(kParamKdR, kParamAmbientR),
               r.material.kd[0] * r.material.ambient[0] * 1e-4 /
@@ -200,6 +211,24 @@ TEST(Reference, AddsTheLightsUncertaintyToEveryWeight) {
       EXPECT_LE(std::abs(r.correlation(i, j)), 1.0 + 1e-12);
 }
 
+// Per-channel ks scales with its own channel's light.
+TEST(Reference, ColouredSpecularScalesPerChannel) {
+  FitResult r;
+  r.material = AbsoluteTruth();
+  r.material.colored_specular = true;
+  r.material.ks = {0.06, 0.05, 0.04};
+  r.covariance_ok = true;
+  r.sigma.fill(0.0);
+  r.correlation.setIdentity();
+  for (int c = 0; c < 3; ++c) r.sigma[size_t(KsParameter(c))] = 1e-3;
+  ReferenceMeasurement ref;
+  ref.log_light_covariance = Eigen::Vector3d(0.01, 0.02, 0.03).cwiseAbs2().asDiagonal();
+  const MaterialVector part = AddReferenceUncertainty(ref, &r);
+  for (int c = 0; c < 3; ++c)
+    EXPECT_NEAR(part[size_t(KsParameter(c))], r.material.ks[c] * 0.01 * (c + 1), 1e-15);
+  EXPECT_NEAR(r.correlation(KsParameter(0), KsParameter(1)), 0.0, 1e-15);  // independent channels
+}
+
 // Seeded trials with noise: the absolute kd's 2-sigma bars cover the truth
 // at their rate. The reference is small and dark, so its part dominates the
 // sigma and the bars without it would not cover.
@@ -208,12 +237,12 @@ TEST(Reference, AbsoluteSigmasCoverTheTruthInSeededTrials) {
   s.width = 200;
   s.height = 100;
   s.target = {50.2, 50.3, 40.0};
-  s.reference = {150.4, 49.6, 14.0};
+  s.reference = {150.4, 49.6, 12.0};
   s.noise = 0.01;
   s.supersamples = 1;
   const Material truth = AbsoluteTruth();
   const int trials = 30;
-  int covered = 0, covered_without = 0, total = 0, ks_covered = 0;
+  int covered = 0, covered_without = 0, total = 0, ks_covered = 0, within_one = 0;
   double dominant = 0.0;
   for (int t = 0; t < trials; ++t) {
     s.seed = 100 + t;
@@ -227,6 +256,7 @@ TEST(Reference, AbsoluteSigmasCoverTheTruthInSeededTrials) {
       const double part = r.json["fit"]["uncertainty_parts"]["reference"]["kd"][c].get<double>();
       const double without = std::sqrt(std::max(sigma * sigma - part * part, 0.0));
       covered += std::abs(error) < 2 * sigma;
+      within_one += std::abs(error) < sigma;
       covered_without += std::abs(error) < 2 * without;
       dominant += part / sigma;
       ++total;
@@ -234,23 +264,57 @@ TEST(Reference, AbsoluteSigmasCoverTheTruthInSeededTrials) {
   }
   std::printf(
       "reference coverage: %d of %d kd channels within 2 sigma (%d without the "
-      "reference part); mean reference share of sigma %.2f; ks %d of %d\n",
+      "reference part), %d within 1 sigma; mean reference share of sigma %.2f; ks %d of %d\n",
       covered,
       total,
       covered_without,
+      within_one,
       dominant / total,
       ks_covered,
       trials);
   EXPECT_GE(covered, int(0.85 * total));
+  // Nor much wider than they should be (68% within 1 sigma).
+  EXPECT_GE(within_one, int(0.55 * total));
+  EXPECT_LE(within_one, int(0.85 * total));
   EXPECT_GE(ks_covered, int(0.85 * trials));
   EXPECT_GT(dominant / total, 0.7);
   EXPECT_LT(covered_without, int(0.85 * total));
 }
 
 TEST(Reference, RefusesTheMeasuredSphereAsItsOwnReference) {
-  const Scene s;
+  Scene s;
+  s.supersamples = 1;
   const Capture capture = TwoSpheres(AbsoluteTruth(), 0.5, s);
   EXPECT_THROW(FitCapture(Job(s, CircleArg(s.target) + "=0.5"), capture), UsageError);
+  // The reference alone in the picture: no measured sphere besides it.
+  Scene alone = s;
+  alone.target = {-500, -500, 10};
+  try {
+    FitJobOptions job = Job(alone, "1=0.5");
+    job.circle.clear();
+    FitCapture(job, TwoSpheres(AbsoluteTruth(), 0.5, alone));
+    ADD_FAILURE() << "fitted without a measured sphere";
+  } catch (const UsageError& e) {
+    EXPECT_NE(std::string(e.what()).find("no sphere found besides the reference"),
+              std::string::npos)
+        << e.what();
+  }
+  // Nothing at all: the reference's own remedy is named.
+  Scene none = alone;
+  none.reference = {-900, -900, 10};
+  try {
+    FitCapture(Job(none, "1=0.5"), TwoSpheres(AbsoluteTruth(), 0.5, none));
+    ADD_FAILURE() << "a reference found in an empty picture";
+  } catch (const FitFailure& e) {
+    EXPECT_NE(std::string(e.what()).find("--reference 1: "), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("--reference CX,CY,R=ALBEDO"), std::string::npos)
+        << e.what();
+  }
+  // --sphere K and --reference K name one sphere: refused before any work.
+  FitJobOptions same = Job(s, "2=0.5");
+  same.circle.clear();
+  same.sphere = 2;
+  EXPECT_THROW(FitOptionsFromJob(same), UsageError);
   try {
     FitCapture(Job(s, "7=0.5"), capture);
     ADD_FAILURE() << "a seventh sphere accepted";

@@ -89,7 +89,7 @@ TEST_F(BadInput, EachFailsCleanlyWithItsExitCodeAndNoOutput) {
       {"fit {d}/ok.png --light 0,0,1 --max-iterations -4" + out, 2, "max-iterations"},
       {"fit {d}/ok.png --light 0,0,1 --reference 2" + out, 2, "--reference: '2': give K=ALBEDO"},
       {"fit {d}/ok.png --light 0,0,1 --reference 2=1.5" + out, 2, "the albedo is a reflectance"},
-      {"fit {d}/ok.png --light 0,0,1 --reference 3=0.5" + out, 2, "--reference 3: only 1 spheres"},
+      {"fit {d}/ok.png --light 0,0,1 --reference 3=0.5" + out, 2, "--reference 3: only 1 sphere found"},
       {"fit {d}/ok.png --lights {d}/two.txt" + out, 3, "two.txt: 2 light directions for 1 images"},
       {"fit {d}/ok.png --lights {d}/word.txt" + out, 3, "word.txt:1"},
       {"fit {d}/ok.png --light 0,0,1 --circle 5000,5000,10" + out, 4, "ok.png"},

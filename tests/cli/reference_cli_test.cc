@@ -45,7 +45,7 @@ TEST(CliReference, GreyBallBesideTheSphereMakesTheMaterialAbsolute) {
       "fit " + image +
       " --light 0.35,0.3,1 --circle 60.2,60.4,48 --reference 180.3,59.8,40=0.18 -o " + out);
   ASSERT_EQ(r.code, 0) << r.output;
-  EXPECT_NE(r.output.find("kd, ks and ambient are absolute"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("the measured weights come out absolute"), std::string::npos) << r.output;
   std::ifstream in(out);
   const nlohmann::json j = nlohmann::json::parse(in);
   const Eigen::Vector3d kd(0.2, 0.12, 0.06);

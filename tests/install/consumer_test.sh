@@ -16,9 +16,11 @@ cmake --build "$tmp/consumer" >"$tmp/build.log" || { cat "$tmp/build.log"; exit 
 # The Python package, where the build made one: installed under the prefix,
 # importable from there alone, and fitting a render there.
 if [ -d "$build/python/ctfit" ]; then
-  site=$(find "$tmp/prefix" -type d -name dist-packages | head -1)
+  cached() { sed -n "s/^$1:[A-Z]*=//p" "$build/CMakeCache.txt"; }
+  site="$tmp/prefix/$(cached CTFIT_PYTHON_INSTALL_DIR)"
+  python=$(cached PYTHON_EXECUTABLE)
   test -f "$site/ctfit/__init__.py"
-  (cd "$tmp" && PYTHONPATH="$site" /usr/bin/python3 -c '
+  (cd "$tmp" && PYTHONPATH="$site" "${python:-/usr/bin/python3}" -c '
 import ctfit, os, sys
 assert ctfit.__file__.startswith(sys.argv[1]), ctfit.__file__
 image = ctfit.render({"model": {"name": "cook-torrance"}, "parameters": {"m": 0.3, "eta": 1.5, "ks": 0.3, "kd": [0.5, 0.3, 0.2]}}, light=[0.3, 0.4, 1], size=64, circle=[32, 32, 26])

@@ -180,8 +180,8 @@ class Gil(Fixture):
     def test_two_threads_fit_at_once(self):
         # With the GIL held the second fit could only run after the first, so
         # they would end a whole fit apart; released, they run side by side
-        # (on two cores, or time-sliced on one under load) and end together.
-        # The end gap, not a wall-clock ratio, is what a loaded machine keeps.
+        # (on two cores, or time-sliced on one under load) and end together,
+        # however loaded the machine.
         self.fit_once()  # warm
         start = time.perf_counter()
         self.fit_once()

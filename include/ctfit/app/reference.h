@@ -17,6 +17,7 @@
 #include <vector>
 
 #include "ctfit/app/fit_job.h"
+#include "ctfit/app/sphere_choice.h"
 #include "ctfit/fit/fit_material.h"
 #include "ctfit/geometry/sphere.h"
 
@@ -38,15 +39,17 @@ ReferenceSpec ParseReference(const std::string& text);
 // What the reference sphere measured.
 struct ReferenceMeasurement {
   ReferenceSpec spec;
-  Circle circle;            // where it was fitted, px
+  std::vector<DetectedSphere> circles;  // where it was fitted, per image
+  Circle circle;                        // the first image's, px
   double confidence = 0.0;  // the detection's or, for a given circle, its shading evidence's
   std::string source;       // "detected sphere 2", "--reference circle"
   // Its fitted kd per unit of the given intensities, with covariance.
   Eigen::Vector3d kd = Eigen::Vector3d::Zero();
   Eigen::Matrix3d kd_covariance = Eigen::Matrix3d::Zero();
-  double relative_rmse = 0.0;  // of its fit: rmse / mean pixel value
-  double m = 0.0, ks = 0.0;    // its fitted specular, for the record
-  std::string model;           // what it was fitted with (a matte ball: Lambert's)
+  double rmse = 0.0;         // of its fit, in the pictures' units per unit given intensity
+  double m = 0.0, ks = 0.0;  // its fitted specular, for the record
+  std::string model;         // "cook-torrance", or "lambert" for a matte ball (ks held at 0)
+  std::vector<std::string> warnings;  // its fit's, "reference sphere: ..."
   // L_c = pi kd_c / albedo_c: the light's intensity in the pictures' units
   // per unit of the given intensity, and the covariance of log L.
   Eigen::Vector3d light = Eigen::Vector3d::Ones();
@@ -55,12 +58,26 @@ struct ReferenceMeasurement {
 
 // Fits the reference sphere in `capture` (all its images, their lights and
 // given intensities, no mask) with the lecture's model and nothing held (or,
-// where its highlight determines nothing, with ks held at 0), and derives L. Throws UsageError (a
+// for a matte ball whose ks runs to 0 and leaves m and eta undetermined,
+// with ks held at 0), and derives L. Throws UsageError (a
 // bad sphere number), FitFailure (no sphere there, or no usable fit), as FitCapture does.
 ReferenceMeasurement MeasureReference(const ReferenceSpec& spec,
                                       const FitJobOptions& job,
                                       const Capture& capture,
                                       const FitJobLog& log);
+
+// Throws UsageError where the options make the reference the measured
+// sphere (--sphere K with --reference K, overlapping circles): before any
+// image is read.
+void CheckReferenceIsNotTheSphere(const FitJobOptions& job);
+
+// The measured sphere's circles: the job's --circle, --mask or --sphere, or
+// the best detected sphere that is not the reference. Throws UsageError when
+// none is found besides the reference, or the chosen one is the reference.
+std::vector<DetectedSphere> ChooseMeasuredSpheres(const FitJobOptions& job,
+                                                  const Capture& capture,
+                                                  const ReferenceMeasurement& reference,
+                                                  const ChoiceLog& log);
 
 // The capture with each image's intensities multiplied by L: what the
 // measured sphere is then fitted on.
@@ -82,9 +99,13 @@ void AddReferenceToDocument(const ReferenceMeasurement& reference,
                             const Material& material,
                             nlohmann::ordered_json* document);
 
-// The one line `fit` prints about it, and its warnings (a reference that is
-// not the matte sphere assumed).
+// The one line `fit` prints about it.
 std::string ReferenceSummary(const ReferenceMeasurement& reference);
-std::vector<std::string> ReferenceWarnings(const ReferenceMeasurement& reference);
+
+// Its warnings for the measured fit's JSON: its own fit's, and one where its
+// residuals are more than twice the measured sphere's (the same camera's
+// noise), so it is not the matte ball assumed.
+std::vector<std::string> ReferenceWarnings(const ReferenceMeasurement& reference,
+                                           const FitResult& measured);
 
 }  // namespace ctfit

@@ -25,6 +25,10 @@ struct SphereChoice {
   // A detected sphere whose confidence (sphere_evidence.h) is lower is
   // refused; a given circle or mask is used whatever its confidence.
   double min_confidence = kDefaultMinConfidence;
+  // Detections overlapping these circles (one for all images, or one per
+  // image) are passed over before ranking: the reference sphere, when the
+  // measured one is detected beside it.
+  std::vector<Circle> exclude;
 };
 
 // The given circle; else the mask's; else the sphere detected in every image

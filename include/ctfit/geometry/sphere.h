@@ -32,6 +32,14 @@ inline bool SameCircle(const Circle& a, const Circle& b) {
   return a.cx_px == b.cx_px && a.cy_px == b.cy_px && a.radius_px == b.radius_px;
 }
 
+// Whether two circles overlap (centres closer than the sum of the radii):
+// in one picture, two spheres that do are one sphere found twice.
+inline bool CirclesOverlap(const Circle& a, const Circle& b) {
+  const double dx = a.cx_px - b.cx_px, dy = a.cy_px - b.cy_px;
+  const double reach = a.radius_px + b.radius_px;
+  return dx * dx + dy * dy < reach * reach;
+}
+
 // Image position of pixel (col, row)'s centre.
 inline Eigen::Vector2d PixelCenter(int col, int row) { return {col + 0.5, row + 0.5}; }
 

@@ -75,6 +75,51 @@ std::string Percent(double v) {
   return text;
 }
 
+// A model with more parameters contains the simpler one's predictions
+// (cook-torrance-2 with one lobe is cook-torrance): held-out errors that
+// differ by round-off are no reason for it. The fewest free parameters among
+// those within kParsimony of the best is kept, and of equally simple ones the
+// one that predicts better (BIC charges for parameters already).
+const ModelScore* Simplest(const std::vector<ModelScore>& scores, const ModelScore* best) {
+  const ModelScore* simplest = best;
+  for (const ModelScore& s : scores) {
+    const bool within = s.held_out_relative_rmse <= (1 + kParsimony) * best->held_out_relative_rmse;
+    const bool simpler = s.free_parameters < simplest->free_parameters ||
+                         (s.free_parameters == simplest->free_parameters &&
+                          s.held_out_relative_rmse < simplest->held_out_relative_rmse);
+    if (s.usable && within && simpler) simplest = &s;
+  }
+  return simplest;
+}
+
+// The cross-validated choice's reason after the chosen model's name: every
+// model's held-out error, and why a better-predicting one was passed over.
+std::string HeldOutReason(const ModelScore& best,
+                          const std::vector<const ModelScore*>& others,
+                          size_t held_out) {
+  std::string reason = " predicts the " + std::to_string(held_out) + " held-out images with " +
+                       Percent(best.held_out_relative_rmse) + " relative RMS";
+  for (const ModelScore* other : others)
+    reason += ", " + std::string(ModelKindName(other->model)) + " with " +
+              Percent(other->held_out_relative_rmse);
+  for (const ModelScore* other : others) {
+    if (other->held_out_relative_rmse >= best.held_out_relative_rmse ||
+        other->free_parameters <= best.free_parameters)
+      continue;
+    char text[200];
+    std::snprintf(text,
+                  sizeof(text),
+                  "; %s predicts better by less than %.0f%% with %d free parameters against %d, "
+                  "so the simpler model is kept",
+                  ModelKindName(other->model),
+                  100 * kParsimony,
+                  other->free_parameters,
+                  best.free_parameters);
+    reason += text;
+  }
+  return reason;
+}
+
 }  // namespace
 
 ModelChoice ChooseModel(const std::vector<Observation>& observations, const FitOptions& options) {
@@ -98,24 +143,7 @@ ModelChoice ChooseModel(const std::vector<Observation>& observations, const FitO
     const double b = best ? (choice.cross_validated ? best->held_out_relative_rmse : best->bic) : 0;
     if (!best || v < b) best = &s;
   }
-  // A model with more parameters contains the simpler one's predictions
-  // (cook-torrance-2 with one lobe is cook-torrance): held-out errors that
-  // differ by round-off are no reason for it. The fewest free parameters
-  // among those within kParsimony of the best is kept (BIC charges for
-  // parameters already).
-  if (best && choice.cross_validated) {
-    const ModelScore* simplest = best;
-    for (const ModelScore& s : choice.scores) {
-      const bool within =
-          s.held_out_relative_rmse <= (1 + kParsimony) * best->held_out_relative_rmse;
-      // Of equally simple models, the one that predicts better.
-      const bool simpler = s.free_parameters < simplest->free_parameters ||
-                           (s.free_parameters == simplest->free_parameters &&
-                            s.held_out_relative_rmse < simplest->held_out_relative_rmse);
-      if (s.usable && within && simpler) simplest = &s;
-    }
-    best = simplest;
-  }
+  if (best && choice.cross_validated) best = Simplest(choice.scores, best);
   if (!best) throw std::invalid_argument("no model gave a usable fit: " + choice.scores[0].failure);
   choice.chosen = best->model;
   std::vector<const ModelScore*> others;
@@ -123,26 +151,7 @@ ModelChoice ChooseModel(const std::vector<Observation>& observations, const FitO
     if (&s != best && s.usable) others.push_back(&s);
   std::string reason = std::string(ModelKindName(best->model));
   if (choice.cross_validated) {
-    reason += " predicts the " + std::to_string(held_out.size()) + " held-out images with " +
-              Percent(best->held_out_relative_rmse) + " relative RMS";
-    for (const ModelScore* other : others)
-      reason += ", " + std::string(ModelKindName(other->model)) + " with " +
-                Percent(other->held_out_relative_rmse);
-    for (const ModelScore* other : others) {
-      if (other->held_out_relative_rmse >= best->held_out_relative_rmse ||
-          other->free_parameters <= best->free_parameters)
-        continue;
-      char text[200];
-      std::snprintf(text,
-                    sizeof(text),
-                    "; %s predicts better by less than %.0f%% with %d free parameters against "
-                    "%d, so the simpler model is kept",
-                    ModelKindName(other->model),
-                    100 * kParsimony,
-                    other->free_parameters,
-                    best->free_parameters);
-      reason += text;
-    }
+    reason += HeldOutReason(*best, others, held_out.size());
   } else {
     char text[160];
     std::snprintf(text,

@@ -86,29 +86,54 @@ double EdgeModel::LocateEdge(const std::vector<double>& profile,
   const double kScanStep = 0.05;
   const int scans = int(std::round(2 * search / kScanStep)) + 1;
   std::vector<double> sse(scans, std::numeric_limits<double>::infinity());
+  // The window stays where the search started: every e is judged on the
+  // same samples, or a window sliding onto flat background would lower the
+  // error by itself. So the samples, and their sum of squares, are found once.
+  std::vector<int> used;
+  double bb = 0.0;
+  for (size_t i = 0; i < profile.size(); ++i) {
+    const double t = t0 + double(i) * step;
+    if (std::abs(t - center) > window || !std::isfinite(profile[i])) continue;
+    used.push_back(int(i));
+    bb += profile[i] * profile[i];
+  }
+  if (used.size() < size_t(2 * kNumBasis)) return std::numeric_limits<double>::quiet_NaN();
+  // Where the sampling step is a whole number of scan steps (the detector's
+  // 0.25 px is five), every t_i - e lies on one grid of spacing kScanStep:
+  // the basis is evaluated once per grid point, not once per sample and trial.
+  const double ratio = step / kScanStep;
+  const int stride = int(std::lround(ratio));
+  const bool on_grid = stride >= 1 && std::abs(ratio - stride) < 1e-9;
+  std::vector<double> grid;
+  const double grid_x0 = t0 + used.front() * step - (center - search) - (scans - 1) * kScanStep;
+  if (on_grid) {
+    grid.resize(size_t((used.back() - used.front()) * stride + scans) * kNumBasis);
+    for (size_t j = 0; j < grid.size() / kNumBasis; ++j)
+      Basis(grid_x0 + double(j) * kScanStep, &grid[j * kNumBasis]);
+  }
   Eigen::Matrix<double, kNumBasis, kNumBasis> ata;
   Eigen::Matrix<double, kNumBasis, 1> atb;
-  double b[kNumBasis];
+  double own[kNumBasis];
   for (int k = 0; k < scans; ++k) {
     const double e = center - search + k * kScanStep;
-    ata.setZero();
-    atb.setZero();
-    double bb = 0.0;
-    int used = 0;
-    for (size_t i = 0; i < profile.size(); ++i) {
-      const double t = t0 + double(i) * step;
-      // The window stays where the search started: every e is judged on the
-      // same samples, or a window sliding onto flat background would lower
-      // the error by itself.
-      if (std::abs(t - center) > window || !std::isfinite(profile[i])) continue;
-      Basis(t - e, b);
-      const Eigen::Map<const Eigen::Matrix<double, kNumBasis, 1>> v(b);
-      ata.noalias() += v * v.transpose();
-      atb.noalias() += v * profile[i];
-      bb += profile[i] * profile[i];
-      ++used;
+    // Sums in locals (the lower triangle, column by column, then b^T p),
+    // which the compiler keeps in registers.
+    double sums[kNumBasis * (kNumBasis + 1) / 2 + kNumBasis] = {};
+    for (const int i : used) {
+      const double* b = own;
+      if (on_grid)
+        b = &grid[size_t((i - used.front()) * stride + scans - 1 - k) * kNumBasis];
+      else
+        Basis(t0 + double(i) * step - e, own);
+      int n = 0;
+      for (int col = 0; col < kNumBasis; ++col)
+        for (int row = col; row < kNumBasis; ++row) sums[n++] += b[row] * b[col];
+      for (int col = 0; col < kNumBasis; ++col) sums[n++] += b[col] * profile[i];
     }
-    if (used < 2 * kNumBasis) continue;
+    int n = 0;
+    for (int col = 0; col < kNumBasis; ++col)
+      for (int row = col; row < kNumBasis; ++row) ata(row, col) = ata(col, row) = sums[n++];
+    for (int col = 0; col < kNumBasis; ++col) atb[col] = sums[n++];
     // A small ridge: a term the data do not excite (no step, no slope) must
     // not make the solve singular.
     const double ridge = 1e-9 * ata.diagonal().maxCoeff();

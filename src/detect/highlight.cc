@@ -28,8 +28,12 @@ std::optional<Highlight> FindHighlight(const Image& image, const Circle& circle)
   const int w = x1 - x0 + 1, h = y1 - y0 + 1;
   // The disc's luminance, NaN outside it (or where not finite), computed
   // when asked: no copy of a large disc is kept.
+  // Squared distances: a square root per pixel of a large disc costs more
+  // than the rest of the search.
+  const double inside_r2 = reach * reach;
   auto lum_at = [&](int col, int row) -> float {
-    if (!(NormalizedRadius(circle, col + 0.5, row + 0.5) < 0.98)) return NAN;
+    const double dx = col + 0.5 - circle.cx_px, dy = row + 0.5 - circle.cy_px;
+    if (!(dx * dx + dy * dy < inside_r2)) return NAN;
     const float y = Rec709Luminance(image.At(col, row));
     return std::isfinite(y) ? y : NAN;
   };

@@ -16,6 +16,13 @@ double Bilinear(const cv::Mat1f& m, double x, double y) {
   const double fx = x - 0.5, fy = y - 0.5;
   const int x0 = int(std::floor(fx)), y0 = int(std::floor(fy));
   const double ax = fx - x0, ay = fy - y0;
+  if (x0 >= 0 && y0 >= 0 && x0 + 1 < m.cols && y0 + 1 < m.rows) {
+    // Inside: no clamping (the same sum as below).
+    const float* top = m.ptr<float>(y0) + x0;
+    const float* bottom = m.ptr<float>(y0 + 1) + x0;
+    return (1 - ay) * ((1 - ax) * double(top[0]) + ax * double(top[1])) +
+           ay * ((1 - ax) * double(bottom[0]) + ax * double(bottom[1]));
+  }
   auto at = [&](int cx, int cy) {
     cx = std::min(std::max(cx, 0), m.cols - 1);
     cy = std::min(std::max(cy, 0), m.rows - 1);

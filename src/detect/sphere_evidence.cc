@@ -71,22 +71,36 @@ Samples SampleDisc(const Image& image, const Circle& c) {
   return s;
 }
 
-// Weighted least squares on the first `terms` features: the residuals.
-std::vector<double> Residuals(const Samples& s, const std::vector<double>& w, int terms) {
-  // Fixed-size sums (the unused terms' rows stay zero): no allocation per
-  // sample.
-  using Vector = Eigen::Matrix<double, kSphereTerms, 1>;
-  Eigen::Matrix<double, kSphereTerms, kSphereTerms> full =
-      Eigen::Matrix<double, kSphereTerms, kSphereTerms>::Zero();
-  Vector full_b = Vector::Zero();
+// The weighted normal equations of all kSphereTerms features. The features
+// are ordered planar, quadratic, sphere, so a model of the first `terms`
+// features has its equations in the top-left corner: one pass over the
+// samples serves all three fits.
+struct NormalEquations {
+  Eigen::Matrix<double, kSphereTerms, kSphereTerms> ata;
+  Eigen::Matrix<double, kSphereTerms, 1> atb;
+};
+
+NormalEquations Accumulate(const Samples& s, const std::vector<double>& w) {
+  NormalEquations eq;
+  eq.ata.setZero();
+  eq.atb.setZero();
   for (size_t i = 0; i < s.lum.size(); ++i) {
-    Vector f = s.features[i];
-    f.tail(kSphereTerms - terms).setZero();
-    full.noalias() += w[i] * f * f.transpose();
-    full_b += w[i] * s.lum[i] * f;
+    const Eigen::Matrix<double, kSphereTerms, 1>& f = s.features[i];
+    // The lower triangle only; the matrix is symmetric.
+    for (int col = 0; col < kSphereTerms; ++col) {
+      const double wf = w[i] * f[col];
+      for (int row = col; row < kSphereTerms; ++row) eq.ata(row, col) += wf * f[row];
+    }
+    eq.atb += w[i] * s.lum[i] * f;
   }
-  Eigen::MatrixXd ata = full.topLeftCorner(terms, terms);
-  const Eigen::VectorXd atb = full_b.head(terms);
+  eq.ata.triangularView<Eigen::StrictlyUpper>() = eq.ata.transpose();
+  return eq;
+}
+
+// The residuals of the least-squares fit of the first `terms` features.
+std::vector<double> Residuals(const Samples& s, const NormalEquations& eq, int terms) {
+  Eigen::MatrixXd ata = eq.ata.topLeftCorner(terms, terms);
+  const Eigen::VectorXd atb = eq.atb.head(terms);
   // A tiny ridge: a disc cut by the image border can make terms collinear.
   ata.diagonal().array() += 1e-9 * (ata.trace() / terms + 1e-30);
   const Eigen::VectorXd a = ata.ldlt().solve(atb);
@@ -160,16 +174,17 @@ ShadingEvidence SphereShadingEvidence(const Image& image, const Circle& circle) 
   // on Gaussian noise.
   std::vector<double> w(s.lum.size(), 1.0), r;
   for (int iteration = 0; iteration < 5; ++iteration) {
-    r = Residuals(s, w, kSphereTerms);
+    r = Residuals(s, Accumulate(s, w), kSphereTerms);
     std::vector<double> abs_r(r.size());
     for (size_t i = 0; i < r.size(); ++i) abs_r[i] = std::abs(r[i]);
     const double scale = std::max(1.4826 * Median(abs_r), e.noise);
     for (size_t i = 0; i < r.size(); ++i)
       w[i] = abs_r[i] <= 1.345 * scale ? 1.0 : 1.345 * scale / abs_r[i];
   }
-  const double v_sphere = WeightedMeanSquare(Residuals(s, w, kSphereTerms), w);
-  const double v_planar = WeightedMeanSquare(Residuals(s, w, kPlanarTerms), w);
-  const double v_quadratic = WeightedMeanSquare(Residuals(s, w, kQuadraticTerms), w);
+  const NormalEquations eq = Accumulate(s, w);
+  const double v_sphere = WeightedMeanSquare(Residuals(s, eq, kSphereTerms), w);
+  const double v_planar = WeightedMeanSquare(Residuals(s, eq, kPlanarTerms), w);
+  const double v_quadratic = WeightedMeanSquare(Residuals(s, eq, kQuadraticTerms), w);
   if (!(v_planar > 0)) return e;
   e.explained = std::clamp(1.0 - v_sphere / v_planar, 0.0, 1.0);
   e.beyond_quadratic = v_quadratic > 0 ? std::clamp(1.0 - v_sphere / v_quadratic, 0.0, 1.0) : 0.0;

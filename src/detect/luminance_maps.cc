@@ -128,6 +128,29 @@ cv::Mat1f LogLuminance(const cv::Mat1f& lum, double white) {
   return out;
 }
 
+cv::Mat1f BlockMean(const cv::Mat1f& m, int f) {
+  const int w = (m.cols + f - 1) / f, h = (m.rows + f - 1) / f;
+  cv::Mat1f sum = cv::Mat1f::zeros(h, w), count = cv::Mat1f::zeros(h, w);
+  for (int row = 0; row < m.rows; ++row) {
+    for (int col = 0; col < m.cols; ++col) {
+      sum(row / f, col / f) += m(row, col);
+      count(row / f, col / f) += 1.0f;
+    }
+  }
+  return cv::Mat1f(sum / count);
+}
+
+SearchLevels::SearchLevels(const cv::Mat1f& lum, double white) : lum_(lum), white_(white) {}
+
+const cv::Mat1f& SearchLevels::Level(int f) {
+  auto found = levels_.find(f);
+  if (found == levels_.end()) {
+    const cv::Mat1f lum = f > 1 ? BlockMean(lum_, f) : lum_;
+    found = levels_.emplace(f, Smooth(LogLuminance(lum, white_))).first;
+  }
+  return found->second;
+}
+
 // The smoothed linear and log luminance in a ring around a circle, in the
 // circle's bounding box (origin x0, y0), computed only in the 64 px tiles the
 // ring crosses: on a large photograph smoothing the whole image would cost

@@ -284,6 +284,40 @@ std::vector<double> CoarseBands(double radius) {
           std::max(2.5, 0.02 * radius)};
 }
 
+std::optional<DetectedSphere> RefineOnLevels(SearchLevels& levels,
+                                             const Circle& guess,
+                                             int first_peaks,
+                                             double min_first_support) {
+  int f = 1;
+  while (guess.radius_px / f > kLevelRadiusPx) f *= 2;
+  const cv::Mat1f& search = levels.Level(1);
+  if (f == 1) {
+    return Refine(search,
+                  search,
+                  guess,
+                  CoarseBands(guess.radius_px),
+                  nullptr,
+                  first_peaks,
+                  min_first_support);
+  }
+  // Level pixel i covers [i f, (i + 1) f) of the copy: coordinates scale by f.
+  const cv::Mat1f& level = levels.Level(f);
+  const Circle small{guess.cx_px / f, guess.cy_px / f, guess.radius_px / f};
+  const auto coarse = Refine(
+      level, level, small, CoarseBands(small.radius_px), nullptr, first_peaks, min_first_support);
+  if (!coarse) return std::nullopt;
+  const Circle& c = coarse->circle;
+  const Circle start{c.cx_px * f, c.cy_px * f, c.radius_px * f};
+  // The first band reaches a few level pixels; the last is CoarseBands' own.
+  return Refine(search,
+                search,
+                start,
+                {std::max(4.0, 1.5 * f), CoarseBands(start.radius_px).back()},
+                nullptr,
+                1,
+                min_first_support);
+}
+
 // The edge model for the detector's profile blur; its tables take tens of
 // milliseconds to build, so once per process.
 const EdgeModel& ProfileEdgeModel() {

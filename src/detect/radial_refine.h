@@ -55,6 +55,16 @@ std::optional<DetectedSphere> Refine(const cv::Mat1f& search,
                                      int first_peaks = 1,
                                      double min_first_support = 0.0);
 std::vector<double> CoarseBands(double radius);
+// Refine without a model through CoarseBands on levels.Level(1). A circle of
+// more than kLevelRadiusPx is refined so first on the level that brings it
+// to at most that radius, then in two narrow searches on Level(1): the wide
+// searches' cost grows with the radius squared (rays and band both scale
+// with it), and a level's circle is good to a fraction of its pixel.
+inline constexpr double kLevelRadiusPx = 128.0;
+std::optional<DetectedSphere> RefineOnLevels(SearchLevels& levels,
+                                             const Circle& guess,
+                                             int first_peaks,
+                                             double min_first_support);
 const EdgeModel& ProfileEdgeModel();
 
 }  // namespace ctfit::detect_internal

@@ -60,7 +60,7 @@ constexpr double kFirstSupportShare = 0.5;
 std::vector<DetectedSphere> RefineCandidates(const Image& image,
                                              const Image& working,
                                              const std::vector<Circle>& candidates,
-                                             const cv::Mat1f& small_search,
+                                             SearchLevels& levels,
                                              double white,
                                              double scale,
                                              double min_r,
@@ -71,13 +71,7 @@ std::vector<DetectedSphere> RefineCandidates(const Image& image,
   Stopwatch clock;
   std::vector<DetectedSphere> coarse;
   for (const Circle& guess : candidates) {
-    auto s = Refine(small_search,
-                    small_search,
-                    guess,
-                    CoarseBands(guess.radius_px),
-                    nullptr,
-                    first_peaks,
-                    kFirstSupportShare * options.min_support);
+    auto s = RefineOnLevels(levels, guess, first_peaks, kFirstSupportShare * options.min_support);
     if (!s) continue;
     const double support = double(s->edge_points) / s->rays;
     // Loose here: the copy only has to bring the search within reach of
@@ -243,13 +237,13 @@ std::vector<DetectedSphere> DetectSpheres(const Image& image,
   const double max_r_small = std::max(min_r_small + 1, radii.max_r / scale);
   const std::vector<Circle> candidates =
       DistinctCandidates(Proposals(ToneMapForHough(small_lum, white), min_r_small, max_r_small));
-  const cv::Mat1f small_search = Smooth(LogLuminance(small_lum, white));
+  SearchLevels levels(small_lum, white);
   clock.Lap(&t->proposals_s);
   auto refine = [&](const std::vector<Circle>& candidates, int first_peaks) {
     return RefineCandidates(image,
                             working,
                             candidates,
-                            small_search,
+                            levels,
                             white,
                             scale,
                             radii.min_r,

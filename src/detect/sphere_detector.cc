@@ -54,21 +54,22 @@ constexpr double kPrefilterShare = 0.5;
 constexpr double kFirstSupportShare = 0.5;
 
 // Stage 1, on the copy: refine every candidate, keep the supported ones,
-// drop duplicates. Cheap, since the copy is small. Stage 2, at full
-// resolution: a copy pixel covers [i s, (i + 1) s) there, so coordinates
-// scale directly; narrow searches, the last with the model.
-std::vector<DetectedSphere> RefineCandidates(const Image& image,
-                                             const Image& working,
-                                             const std::vector<Circle>& candidates,
-                                             SearchLevels& levels,
-                                             double white,
-                                             double scale,
-                                             double min_r,
-                                             double max_r,
-                                             const DetectOptions& options,
-                                             int first_peaks,
-                                             DetectTimings* timings) {
-  Stopwatch clock;
+// drop duplicates. Cheap, since the copy is small. `scale` is the copy's
+// factor; [min_r, max_r] the radii sought in the image.
+std::vector<DetectedSphere> CopySurvivors(const std::vector<Circle>& candidates,
+                                          SearchLevels& levels,
+                                          double scale,
+                                          double min_r,
+                                          double max_r,
+                                          const DetectOptions& options,
+                                          int first_peaks) {
+  // At factor 1 the copy is the image, and the edge model at full
+  // resolution can still halve the scatter of a dim rim (the UW chrome
+  // ball's, 1.1 px to 0.4). At larger factors a copy pixel spans several
+  // image pixels, and a circle scattered by more than max_residual_px of
+  // them is beyond the model's reach (measured: spheres at factors 2-12 show
+  // at most 0.32 copy px; every circle above 0.85 failed at full resolution).
+  const double max_copy_residual = (scale > 1 ? 1.0 : 2.0) * options.max_residual_px;
   std::vector<DetectedSphere> coarse;
   for (const Circle& guess : candidates) {
     auto s = RefineOnLevels(levels, guess, first_peaks, kFirstSupportShare * options.min_support);
@@ -76,7 +77,7 @@ std::vector<DetectedSphere> RefineCandidates(const Image& image,
     const double support = double(s->edge_points) / s->rays;
     // Loose here: the copy only has to bring the search within reach of
     // the full-resolution refinement, which applies the real limits.
-    if (support >= options.min_support && s->residual_px <= 2 * options.max_residual_px &&
+    if (support >= options.min_support && s->residual_px <= max_copy_residual &&
         s->circle.radius_px * scale >= 0.8 * min_r && s->circle.radius_px * scale <= 1.2 * max_r) {
       coarse.push_back(*s);
     }
@@ -89,7 +90,26 @@ std::vector<DetectedSphere> RefineCandidates(const Image& image,
     if (keep) survivors.push_back(s);
     if (int(survivors.size()) >= options.max_spheres) break;
   }
+  return survivors;
+}
 
+// Stage 1 (CopySurvivors), the shading test on the copy, then stage 2, at
+// full resolution: a copy pixel covers [i s, (i + 1) s) there, so
+// coordinates scale directly; narrow searches, the last with the model.
+std::vector<DetectedSphere> RefineCandidates(const Image& image,
+                                             const Image& working,
+                                             const std::vector<Circle>& candidates,
+                                             SearchLevels& levels,
+                                             double white,
+                                             double scale,
+                                             double min_r,
+                                             double max_r,
+                                             const DetectOptions& options,
+                                             int first_peaks,
+                                             DetectTimings* timings) {
+  Stopwatch clock;
+  std::vector<DetectedSphere> survivors =
+      CopySurvivors(candidates, levels, scale, min_r, max_r, options, first_peaks);
   clock.Lap(&timings->coarse_s);
   // The shading test on the working copy first: in a photograph without a
   // sphere most candidates fail it by far, and each would cost a refinement

@@ -80,12 +80,17 @@ cv::Mat1f Luminance(const Image& image) {
 }
 
 // 8-bit display copy for Hough: exposure to `white`, gamma 2.2.
+// Level k is where 255 v^(1/2.2) rounds to k: v in [t_k, t_(k+1)) with
+// t_k = ((k - 1/2) / 255)^2.2, found among the 255 thresholds instead of a
+// power per pixel.
 cv::Mat1b ToneMapForHough(const cv::Mat1f& small, double white) {
+  double thresholds[255];
+  for (int k = 1; k <= 255; ++k) thresholds[k - 1] = std::pow((k - 0.5) / 255.0, 2.2);
   cv::Mat1b out(small.rows, small.cols);
   for (int r = 0; r < small.rows; ++r) {
     for (int c = 0; c < small.cols; ++c) {
       const double v = std::min(1.0, std::max(0.0, small(r, c) / white));
-      out(r, c) = cv::saturate_cast<uchar>(255.0 * std::pow(v, 1.0 / 2.2));
+      out(r, c) = uchar(std::upper_bound(thresholds, thresholds + 255, v) - thresholds);
     }
   }
   return out;

@@ -147,10 +147,21 @@ std::pair<float, int> BestRadius(const GradientEdges& e, cv::Point2f centre, int
   for (int y = y0; y < y1; ++y) {
     const uchar* row = e.mask.ptr<uchar>(y);
     const float dy2 = (centre.y - y) * (centre.y - y);
-    for (int x = x0; x < x1; ++x) {
-      const float d2 = (centre.x - x) * (centre.x - x) + dy2;
-      if (!row[x] || d2 < lo2 || d2 > hi2) continue;
-      ++bins[std::clamp(cvRound((std::sqrt(d2) - lo) * kBinsPerPx), 0, n - 1)];
+    if (dy2 > hi2) continue;
+    // Only the row's stretches that can lie in the annulus are read (a
+    // pixel's margin each way; the test below decides): its inner disc and
+    // corners hold half the box's pixels.
+    const float outer = std::sqrt(hi2 - dy2) + 1, inner = std::sqrt(std::max(0.0f, lo2 - dy2)) - 1;
+    const int a = std::max(x0, int(std::floor(centre.x - outer)));
+    const int d = std::min(x1, int(std::ceil(centre.x + outer)) + 1);
+    const int b = inner > 0 ? std::min(d, int(std::ceil(centre.x - inner))) : d;
+    const int c = inner > 0 ? std::max(b, int(std::floor(centre.x + inner)) + 1) : d;
+    for (const auto& [from, to] : {std::pair{a, b}, std::pair{c, d}}) {
+      for (int x = from; x < to; ++x) {
+        const float d2 = (centre.x - x) * (centre.x - x) + dy2;
+        if (!row[x] || d2 < lo2 || d2 > hi2) continue;
+        ++bins[std::clamp(cvRound((std::sqrt(d2) - lo) * kBinsPerPx), 0, n - 1)];
+      }
     }
   }
   float best_r = 0;

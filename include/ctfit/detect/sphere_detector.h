@@ -1,10 +1,12 @@
 #pragma once
 // Finding spheres in an image, to sub-pixel accuracy.
 //
-// Candidates: segmentation (Otsu) and cv::HoughCircles on an 8-bit tone-mapped
+// Candidates: segmentation (Otsu) and a gradient Hough transform (OpenCV's
+// HOUGH_GRADIENT method, the strongest centres only) on an 8-bit tone-mapped
 // working copy, downscaled so its longer side is at most
 // DetectOptions::hough_max_side, Hough one octave of radius at a time on
 // copies shrunk further for the larger octaves (src/detect/proposals.h).
+// Large candidates are refined first on coarser copies (radial_refine.h).
 // Refinement: along rays
 // from the candidate centre, the sub-pixel peak of the radial derivative of the
 // (lightly smoothed) log luminance marks the silhouette, and at full resolution

@@ -81,16 +81,27 @@ cv::Mat1f Luminance(const Image& image) {
 
 // 8-bit display copy for Hough: exposure to `white`, gamma 2.2.
 // Level k is where 255 v^(1/2.2) rounds to k: v in [t_k, t_(k+1)) with
-// t_k = ((k - 1/2) / 255)^2.2, found among the 255 thresholds instead of a
-// power per pixel.
+// t_k = ((k - 1/2) / 255)^2.2. A table over v in 65536 steps gives the level
+// at each step's start, and the thresholds the few levels within a step
+// (many only near black, where the curve is steep): no power per pixel.
 cv::Mat1b ToneMapForHough(const cv::Mat1f& small, double white) {
-  double thresholds[255];
+  constexpr int kSteps = 1 << 16;
+  double thresholds[256];
   for (int k = 1; k <= 255; ++k) thresholds[k - 1] = std::pow((k - 0.5) / 255.0, 2.2);
+  thresholds[255] = 2.0;  // beyond v = 1: the walk below stops at 255
+  std::vector<uchar> start(kSteps + 1);
+  for (int j = 0, k = 0; j <= kSteps; ++j) {
+    while (thresholds[k] <= double(j) / kSteps) ++k;
+    start[j] = uchar(k);
+  }
   cv::Mat1b out(small.rows, small.cols);
   for (int r = 0; r < small.rows; ++r) {
     for (int c = 0; c < small.cols; ++c) {
       const double v = std::min(1.0, std::max(0.0, small(r, c) / white));
-      out(r, c) = uchar(std::upper_bound(thresholds, thresholds + 255, v) - thresholds);
+      int k = start[int(v * kSteps)];
+      k += thresholds[k] <= v;  // one threshold per step, but for the darkest levels
+      while (thresholds[k] <= v) ++k;
+      out(r, c) = uchar(k);
     }
   }
   return out;

@@ -16,6 +16,13 @@ double Bilinear(const cv::Mat1f& m, double x, double y) {
   const double fx = x - 0.5, fy = y - 0.5;
   const int x0 = int(std::floor(fx)), y0 = int(std::floor(fy));
   const double ax = fx - x0, ay = fy - y0;
+  if (x0 >= 0 && y0 >= 0 && x0 + 1 < m.cols && y0 + 1 < m.rows) {
+    // Inside: no clamping (the same sum as below).
+    const float* top = m.ptr<float>(y0) + x0;
+    const float* bottom = m.ptr<float>(y0 + 1) + x0;
+    return (1 - ay) * ((1 - ax) * double(top[0]) + ax * double(top[1])) +
+           ay * ((1 - ax) * double(bottom[0]) + ax * double(bottom[1]));
+  }
   auto at = [&](int cx, int cy) {
     cx = std::min(std::max(cx, 0), m.cols - 1);
     cy = std::min(std::max(cy, 0), m.rows - 1);
@@ -275,6 +282,40 @@ std::vector<double> CoarseBands(double radius) {
           std::max(4.0, 0.1 * radius),
           std::max(3.0, 0.04 * radius),
           std::max(2.5, 0.02 * radius)};
+}
+
+std::optional<DetectedSphere> RefineOnLevels(SearchLevels& levels,
+                                             const Circle& guess,
+                                             int first_peaks,
+                                             double min_first_support) {
+  int f = 1;
+  while (guess.radius_px / f > kLevelRadiusPx) f *= 2;
+  const cv::Mat1f& search = levels.Level(1);
+  if (f == 1) {
+    return Refine(search,
+                  search,
+                  guess,
+                  CoarseBands(guess.radius_px),
+                  nullptr,
+                  first_peaks,
+                  min_first_support);
+  }
+  // Level pixel i covers [i f, (i + 1) f) of the copy: coordinates scale by f.
+  const cv::Mat1f& level = levels.Level(f);
+  const Circle small{guess.cx_px / f, guess.cy_px / f, guess.radius_px / f};
+  const auto coarse = Refine(
+      level, level, small, CoarseBands(small.radius_px), nullptr, first_peaks, min_first_support);
+  if (!coarse) return std::nullopt;
+  const Circle& c = coarse->circle;
+  const Circle start{c.cx_px * f, c.cy_px * f, c.radius_px * f};
+  // The first band reaches a few level pixels; the last is CoarseBands' own.
+  return Refine(search,
+                search,
+                start,
+                {std::max(4.0, 1.5 * f), CoarseBands(start.radius_px).back()},
+                nullptr,
+                1,
+                min_first_support);
 }
 
 // The edge model for the detector's profile blur; its tables take tens of

@@ -113,8 +113,8 @@ cv::Mat1i CentreVotes(const GradientEdges& e, int lo, int hi) {
 }
 
 // The local maxima of `votes` above `threshold`, most votes first (ties in
-// raster order), at most kMaxCentres.
-std::vector<cv::Point> StrongCentres(const cv::Mat1i& votes, int threshold) {
+// raster order), at most `max_centres`.
+std::vector<cv::Point> StrongCentres(const cv::Mat1i& votes, int threshold, size_t max_centres) {
   std::vector<std::pair<int, int>> found;  // (-votes, raster index)
   for (int y = 1; y + 1 < votes.rows; ++y) {
     for (int x = 1; x + 1 < votes.cols; ++x) {
@@ -124,7 +124,7 @@ std::vector<cv::Point> StrongCentres(const cv::Mat1i& votes, int threshold) {
         found.push_back({-v, y * votes.cols + x});
     }
   }
-  const size_t n = std::min<size_t>(found.size(), kMaxCentres);
+  const size_t n = std::min(found.size(), max_centres);
   std::partial_sort(found.begin(), found.begin() + n, found.end());
   std::vector<cv::Point> centres;
   for (size_t i = 0; i < n; ++i)
@@ -188,13 +188,14 @@ std::vector<cv::Vec3f> GradientHoughCircles(const GradientEdges& e,
                                             int lo,
                                             int hi,
                                             double min_dist,
-                                            int threshold) {
+                                            int threshold,
+                                            size_t max_centres = kMaxCentres) {
   struct Found {
     cv::Vec3f c;
     int count;
   };
   std::vector<Found> found;
-  for (const cv::Point& p : StrongCentres(votes, threshold)) {
+  for (const cv::Point& p : StrongCentres(votes, threshold, max_centres)) {
     const cv::Point2f centre(p.x + 0.5f, p.y + 0.5f);
     const auto [r, count] = BestRadius(e, centre, lo, hi);
     if (count > threshold) found.push_back({{centre.x, centre.y, r}, count});
@@ -323,6 +324,18 @@ std::vector<Circle> Proposals(const cv::Mat1b& display, double min_r, double max
     if (!any) break;
   }
   return proposals;
+}
+
+std::vector<cv::Vec3f> GradientHough(const cv::Mat1b& image,
+                                     int lo,
+                                     int hi,
+                                     double min_dist,
+                                     int votes,
+                                     int canny_high,
+                                     size_t max_centres) {
+  const GradientEdges edges = FindGradientEdges(image, canny_high);
+  return GradientHoughCircles(
+      edges, CentreVotes(edges, lo, hi), lo, hi, min_dist, votes, max_centres);
 }
 
 std::vector<Circle> DistinctCandidates(const std::vector<Circle>& proposals) {

@@ -20,4 +20,18 @@ std::vector<Circle> Proposals(const cv::Mat1b& display, double min_r, double max
 // of the radius), at most 24.
 std::vector<Circle> DistinctCandidates(const std::vector<Circle>& proposals);
 
+// The gradient Hough transform Proposals runs: OpenCV's HOUGH_GRADIENT
+// method, radii estimated only for the `max_centres` strongest centres
+// (Proposals: 256). Circles with radius in [lo, hi] px whose centre and shell
+// have more than `votes` votes, none within `min_dist` of a better one, best
+// first, in OpenCV's coordinates (pixel i's centre at i), so that tests can
+// set it beside cv::HoughCircles.
+std::vector<cv::Vec3f> GradientHough(const cv::Mat1b& image,
+                                     int lo,
+                                     int hi,
+                                     double min_dist,
+                                     int votes,
+                                     int canny_high,
+                                     size_t max_centres);
+
 }  // namespace ctfit::detect_internal

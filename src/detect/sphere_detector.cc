@@ -167,15 +167,17 @@ RadiusRange RadiusRangeFor(const Image& image, const DetectOptions& options) {
 }
 
 // The best circle is what the user photographed; a further one must look
-// like a sphere beyond doubt, since textured backgrounds hold circle-like
-// blobs with fair support. `ranked` is best first.
+// like a sphere beyond doubt, by its rim or by its shading, since textured
+// backgrounds hold circle-like blobs with fair support. `ranked` is best
+// first, with confidences.
 std::vector<DetectedSphere> BestAndConvincing(const std::vector<DetectedSphere>& ranked,
                                               const DetectOptions& options) {
   std::vector<DetectedSphere> out;
   for (const DetectedSphere& s : ranked) {
     const double support = double(s.edge_points) / s.rays;
-    if (out.empty() ||
-        (support >= options.min_support_extra && s.residual_px <= options.max_residual_extra_px)) {
+    const bool clean_rim =
+        support >= options.min_support_extra && s.residual_px <= options.max_residual_extra_px;
+    if (out.empty() || clean_rim || s.confidence >= options.min_confidence_extra) {
       out.push_back(s);
     }
   }
@@ -211,6 +213,8 @@ void DetectOptions::Check() const {
                                 std::to_string(max_radius_px) + "] px is empty or negative");
   }
   if (max_spheres < 1 || hough_max_side < 64) throw std::invalid_argument("bad detection options");
+  if (!(min_confidence_extra >= 0 && min_confidence_extra <= 1))
+    throw std::invalid_argument("bad detection options");
   if (!(min_confidence >= 0 && min_confidence <= 1)) {
     throw std::invalid_argument("min_confidence " + std::to_string(min_confidence) +
                                 " is outside [0, 1]");

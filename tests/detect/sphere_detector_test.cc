@@ -150,6 +150,37 @@ TEST(SphereDetector, FindsEverySphereInAComposite) {
   }
 }
 
+// A grey ball beside a darker sphere lit from the side on a black backdrop
+// (a --reference capture): the terminator hides part of the second one's rim,
+// which raises its circle's residual past the further spheres' limit, but its
+// shading leaves no doubt.
+TEST(SphereDetector, FindsASideLitSphereBesideAGreyBall) {
+  RenderOptions o;
+  o.width = 240;
+  o.height = 120;
+  o.light = {0.35, 0.3, 1.0};
+  o.noise_sigma = 0.002;
+  o.circle = {60.2, 60.4, 48.0};
+  Image both = RenderSphere(testing::MakeMaterial(0.25, 1.5, 0.05, {0.36, 0.18, 0.066}), o);
+  o.circle = {180.3, 59.8, 40.0};
+  o.seed = 2;
+  const Image right = RenderSphere(testing::MakeMaterial(0.3, 1.5, 0.0, {0.1, 0.086, 0.063}), o);
+  for (int row = 0; row < both.height; ++row)
+    for (int col = 120; col < both.width; ++col)
+      for (int c = 0; c < 3; ++c) both.At(col, row)[c] = right.At(col, row)[c];
+  const auto found = DetectSpheres(both);
+  ASSERT_EQ(found.size(), 2u);
+  for (const Circle& truth : {Circle{60.2, 60.4, 48.0}, Circle{180.3, 59.8, 40.0}}) {
+    EXPECT_TRUE(std::any_of(found.begin(),
+                            found.end(),
+                            [&](const DetectedSphere& s) {
+                              return std::hypot(s.circle.cx_px - truth.cx_px,
+                                                s.circle.cy_px - truth.cy_px) < 2.0;
+                            }))
+        << "sphere at " << truth.cx_px;
+  }
+}
+
 TEST(SphereDetector, FindsNothingInAnImageWithoutASphere) {
   RenderOptions o;
   o.width = 300;

@@ -49,9 +49,14 @@ struct DetectOptions {
   int hough_max_side = 480;
   double min_support = 0.3;  // share of rays with an edge on the circle
   double max_residual_px = 1.0;
-  // The same for every sphere after the best one.
+  // The same for every sphere after the best one, unless its shading test
+  // gives at least min_confidence_extra: a sphere lit from the side against
+  // a dark backdrop loses its rim along the terminator, which raises its
+  // circle's residual, while its shading leaves no doubt (a grey reference
+  // ball beside a darker glossy one).
   double min_support_extra = 0.5;
   double max_residual_extra_px = 0.75;
+  double min_confidence_extra = 0.8;
   // Candidates whose shading test (sphere_evidence.h) gives less are not
   // spheres; kDefaultMinConfidence is chosen from data (docs/conventions.md).
   double min_confidence = kDefaultMinConfidence;

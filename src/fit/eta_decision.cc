@@ -35,11 +35,20 @@ EtaDecision TestEta(double eta, double eta_variance) {
   return RangeTest(EtaToR(eta), eta_variance * slope * slope);
 }
 
-double ResidualVariance(MaterialProblem& problem, int free_variables, int threads) {
-  const std::vector<double> r = problem.Residuals(threads);
+double ResidualVariance(const FitView& view,
+                        const double* variables,
+                        const std::vector<double*>& lights,
+                        int free_variables) {
+  std::vector<double> r;
   double sum = 0.0;
-  for (double v : r) sum += v * v;
-  return sum / std::max(1.0, double(r.size()) - free_variables);
+  size_t count = 0;
+  for (const PixelSamples& s : view.samples) {
+    const double* light = lights.empty() ? nullptr : lights.at(size_t(s.observation));
+    SampleResiduals(s, view.parameterization, view.settings, variables, light, &r);
+    for (double v : r) sum += v * v;
+    count += r.size();
+  }
+  return sum / std::max(1.0, double(count) - free_variables);
 }
 
 EtaDecision DecideEta(const FitView& view,
@@ -57,7 +66,7 @@ EtaDecision DecideEta(const FitView& view,
       parameterization.NumVariables() - int(std::count_if(held.begin(), held.end(), [&](int i) {
         return i < parameterization.NumVariables();
       }));
-  const double s2 = ResidualVariance(problem, free_count, settings.threads);
+  const double s2 = ResidualVariance(view, x.data(), pointers, free_count);
   GeometryJacobian geometry = ComputeGeometryJacobian(view, x.data(), pointers);
   geometry.residual_variance = s2;
   const VariableCovariance cov = ComputeVariableCovariance(

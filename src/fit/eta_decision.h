@@ -37,9 +37,12 @@ inline constexpr double kEtaPriorSigmaR = 0.15;
 // range at the threshold: the same test as DecideEta, at a solution.
 EtaDecision TestEta(double eta, double eta_variance);
 
-// The residual variance s^2 = sum r^2 / (N - free) of `problem` at its
-// current values.
-double ResidualVariance(MaterialProblem& problem, int free_variables, int threads);
+// The residual variance s^2 = sum r^2 / (N - free) of the view's samples at
+// `variables` (and `lights`: one per observation where fitted, else empty).
+double ResidualVariance(const FitView& view,
+                        const double* variables,
+                        const std::vector<double*>& lights,
+                        int free_variables);
 
 // `fitted_lights`: empty unless the lights are fitted.
 EtaDecision DecideEta(const FitView& view,

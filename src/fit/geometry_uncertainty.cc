@@ -28,12 +28,14 @@ void TangentBasis(const Eigen::Vector3d& l, Eigen::Vector3d* t1, Eigen::Vector3d
 
 }  // namespace
 
-PixelSamples MoveGeometry(const PixelSamples& s,
-                          const Circle& circle,
-                          const Eigen::Vector3d& delta,
-                          const Eigen::Vector3d& light,
-                          const Eigen::Vector3d& moved_light) {
-  PixelSamples out = s;
+void MoveGeometry(const PixelSamples& s,
+                  const Circle& circle,
+                  const Eigen::Vector3d& delta,
+                  const Eigen::Vector3d& light,
+                  const Eigen::Vector3d& moved_light,
+                  PixelSamples* moved_samples) {
+  PixelSamples& out = *moved_samples;
+  out = s;  // into the arrays' existing storage
   const Eigen::Vector3d h = (light + kViewDirection).normalized();
   const Eigen::Vector3d moved_h = (moved_light + kViewDirection).normalized();
   out.v_dot_h = moved_h.z();
@@ -57,7 +59,6 @@ PixelSamples MoveGeometry(const PixelSamples& s,
     out.sub_n_dot_l[j] = moved.dot(moved_light);
     out.sub_n_dot_h[j] = moved.dot(moved_h);
   }
-  return out;
 }
 
 namespace {
@@ -147,16 +148,14 @@ GeometryJacobian ComputeGeometryJacobian(const FitView& view,
   std::vector<double> x(variables, variables + view.parameterization.NumVariables());
   std::vector<Eigen::Vector3d> light_copies;
   for (double* l : lights) light_copies.emplace_back(l[0], l[1], l[2]);
-  auto residuals = [&](PixelSamples moved) {
-    // The problem's cost functions point into this vector: it must outlive them.
-    const std::vector<PixelSamples> one = {std::move(moved)};
-    std::vector<double> xv = x;
-    std::vector<Eigen::Vector3d> lv = light_copies;
-    std::vector<double*> pointers;
-    for (Eigen::Vector3d& l : lv) pointers.push_back(l.data());
-    MaterialProblem problem(
-        one, view.parameterization, view.held, view.settings, xv.data(), pointers);
-    return problem.Residuals(view.settings.threads);
+  // One buffer for each moved copy and each residual vector: their storage
+  // is reused from one difference to the next.
+  PixelSamples moved;
+  std::vector<double> at, plus;
+  auto residuals = [&](const PixelSamples& samples, std::vector<double>* out) {
+    const double* light =
+        light_copies.empty() ? nullptr : light_copies.at(size_t(samples.observation)).data();
+    SampleResiduals(samples, view.parameterization, view.settings, x.data(), light, out);
   };
   for (size_t k = 0; k < view.samples.size(); ++k) {
     const PixelSamples& s = view.samples[k];
@@ -171,20 +170,21 @@ GeometryJacobian ComputeGeometryJacobian(const FitView& view,
       g.columns.emplace_back();
       continue;
     }
-    const std::vector<double> at = residuals(s);
+    residuals(s, &at);
     for (int a = 0; a < 3 && columns.circle_column[k] >= 0; ++a) {
       Eigen::Vector3d step = Eigen::Vector3d::Zero();
       step[a] = kCircleStepPx;
-      derivative.push_back(
-          ForwardDifference(residuals(MoveGeometry(s, circle, step, l, l)), at, kCircleStepPx));
+      MoveGeometry(s, circle, step, l, l, &moved);
+      residuals(moved, &plus);
+      derivative.push_back(ForwardDifference(plus, at, kCircleStepPx));
       cols.push_back(columns.circle_column[k] + a);
     }
     Eigen::Vector3d t[2];
     if (columns.light_column[k] >= 0) TangentBasis(l, &t[0], &t[1]);
     for (int a = 0; a < 2 && columns.light_column[k] >= 0; ++a) {
       const Eigen::Vector3d plus_l = (l + kLightStepRad * t[a]).normalized();
-      const std::vector<double> plus =
-          residuals(MoveGeometry(s, circle, Eigen::Vector3d::Zero(), l, plus_l));
+      MoveGeometry(s, circle, Eigen::Vector3d::Zero(), l, plus_l, &moved);
+      residuals(moved, &plus);
       derivative.push_back(ForwardDifference(plus, at, kLightStepRad));
       cols.push_back(columns.light_column[k] + a);
     }

@@ -23,12 +23,14 @@
 namespace ctfit::fit_internal {
 
 // `samples` with the circle moved by (dcx, dcy, dr) px and the light
-// changed from `light` to `moved_light` (unit vectors).
-PixelSamples MoveGeometry(const PixelSamples& samples,
-                          const Circle& circle,
-                          const Eigen::Vector3d& delta,
-                          const Eigen::Vector3d& light,
-                          const Eigen::Vector3d& moved_light);
+// changed from `light` to `moved_light` (unit vectors), into *moved (whose
+// arrays' storage is reused).
+void MoveGeometry(const PixelSamples& samples,
+                  const Circle& circle,
+                  const Eigen::Vector3d& delta,
+                  const Eigen::Vector3d& light,
+                  const Eigen::Vector3d& moved_light,
+                  PixelSamples* moved);
 
 struct GeometryPrior {
   // Per observation: its circle's covariance (px^2; zero: exact) and whether

@@ -5,12 +5,35 @@
 #include <algorithm>
 #include <cmath>
 #include <memory>
+#include <thread>
 
 #include "ctfit/brdf/models.h"
 #include "ctfit/fit/fast_pixel_block_residual.h"
 #include "ctfit/fit/pixel_block_residual.h"
 
 namespace ctfit::fit_internal {
+
+namespace {
+
+// The cost function of samples [begin, end) of s. Given lights: the
+// analytic-linear residual (same values, cheaper); fitted lights: autodiff
+// over both blocks.
+ceres::CostFunction* BlockCost(const PixelSamples& s,
+                               size_t begin,
+                               size_t end,
+                               const Parameterization& parameterization,
+                               const MaterialProblem::Settings& settings,
+                               bool fit_light) {
+  return VisitModel(parameterization.model(), [&](auto model) -> ceres::CostFunction* {
+    using Model = decltype(model);
+    const PixelBlockSpan<Model> span(
+        &s, begin, end, settings.angle, parameterization, settings.loss);
+    if (fit_light) return PixelBlockResidualT<Model>::Create(span, true);
+    return new FastPixelBlockResidualT<Model>(span);
+  });
+}
+
+}  // namespace
 
 MaterialProblem::MaterialProblem(const std::vector<PixelSamples>& samples,
                                  const Parameterization& parameterization,
@@ -23,16 +46,7 @@ MaterialProblem::MaterialProblem(const std::vector<PixelSamples>& samples,
   for (const PixelSamples& s : samples) {
     for (size_t begin = 0; begin < s.size(); begin += settings.pixels_per_block) {
       const size_t end = std::min(s.size(), begin + settings.pixels_per_block);
-      // Given lights: the analytic-linear residual (same values, cheaper);
-      // fitted lights: autodiff over both blocks.
-      ceres::CostFunction* cost =
-          VisitModel(parameterization.model(), [&](auto model) -> ceres::CostFunction* {
-            using Model = decltype(model);
-            const PixelBlockSpan<Model> span(
-                &s, begin, end, settings.angle, parameterization, settings.loss);
-            if (fit_light) return PixelBlockResidualT<Model>::Create(span, true);
-            return new FastPixelBlockResidualT<Model>(span);
-          });
+      ceres::CostFunction* cost = BlockCost(s, begin, end, parameterization, settings, fit_light);
       if (fit_light) {
         problem_.AddResidualBlock(cost, nullptr, variables, lights.at(size_t(s.observation)));
       } else {
@@ -91,13 +105,30 @@ ceres::Solver::Summary MaterialProblem::Solve(int max_iterations,
   return summary;
 }
 
-std::vector<double> MaterialProblem::Residuals(int threads) {
-  ceres::Problem::EvaluateOptions options;
-  options.num_threads = threads;
-  double cost = 0.0;
-  std::vector<double> residuals;
-  problem_.Evaluate(options, &cost, &residuals, nullptr, nullptr);
-  return residuals;
+void SampleResiduals(const PixelSamples& s,
+                     const Parameterization& parameterization,
+                     const MaterialProblem::Settings& settings,
+                     const double* variables,
+                     const double* light,
+                     std::vector<double>* out) {
+  out->resize(3 * s.size());
+  const size_t step = settings.pixels_per_block;
+  const size_t blocks = (s.size() + step - 1) / step;
+  const double* parameters[] = {variables, light};
+  // Blocks in turn over the threads: each writes its own rows.
+  auto evaluate = [&](size_t first, size_t stride) {
+    for (size_t b = first; b < blocks; b += stride) {
+      const size_t begin = b * step, end = std::min(s.size(), begin + step);
+      const std::unique_ptr<ceres::CostFunction> cost(
+          BlockCost(s, begin, end, parameterization, settings, light != nullptr));
+      cost->Evaluate(parameters, out->data() + 3 * begin, nullptr);
+    }
+  };
+  const size_t threads = std::min(blocks, size_t(std::max(1, settings.threads)));
+  std::vector<std::thread> pool;
+  for (size_t t = 1; t < threads; ++t) pool.emplace_back(evaluate, t, threads);
+  evaluate(0, std::max<size_t>(1, threads));
+  for (std::thread& t : pool) t.join();
 }
 
 }  // namespace ctfit::fit_internal

@@ -40,11 +40,6 @@ class MaterialProblem {
 
   ceres::Solver::Summary Solve(int max_iterations, ceres::IterationCallback* callback);
 
-  // The residuals at the variables' and lights' current values, in the order
-  // of the residual blocks (observation by observation, pixel by pixel, 3
-  // channels each): the rows of ComputeVariableCovariance's Jacobian.
-  std::vector<double> Residuals(int threads);
-
   ceres::Problem& problem() { return problem_; }
 
  private:
@@ -53,5 +48,16 @@ class MaterialProblem {
   std::vector<double*> lights_;
   ceres::Problem problem_;
 };
+
+// The residuals of one observation's samples `s` at `variables` (and at
+// `light`, a unit 3-vector, where lights are fitted; else null): the rows
+// MaterialProblem poses for them, in its order, evaluated block by block
+// without building a problem. Into *out, whose storage is reused.
+void SampleResiduals(const PixelSamples& s,
+                     const Parameterization& parameterization,
+                     const MaterialProblem::Settings& settings,
+                     const double* variables,
+                     const double* light,
+                     std::vector<double>* out);
 
 }  // namespace ctfit::fit_internal

@@ -206,6 +206,58 @@ class CellSolver {
         });
     return SolveFromMoments(mo, fixed_, colored_, params);
   }
+  // The squared error of every cell of the grid ms x etas, [m][eta]. The
+  // specular moments of cell (a, j) are sums over the pixels of a lobe
+  // value of m_a times an eta-j value (f, f d, f v_c; f^2 against the
+  // lobe's square): all cells at once as two matrix products, accumulated
+  // over chunks of pixels that stay in cache. The same sums as Cell's, added
+  // in another order.
+  std::vector<std::vector<double>> GridErrors(const std::vector<double>& ms) {
+    const int num_m = int(ms.size()), num_eta = int(etas_.size());
+    constexpr int kPerEta = 5;  // f, f d, f v_r, f v_g, f v_b
+    constexpr int kChunk = 1024;
+    Eigen::MatrixXd first = Eigen::MatrixXd::Zero(num_m, kPerEta * num_eta);
+    Eigen::MatrixXd second = Eigen::MatrixXd::Zero(num_m, num_eta);
+    Eigen::MatrixXd lobe(kChunk, num_m), lobe2(kChunk, num_m);
+    Eigen::MatrixXd by_eta(kChunk, kPerEta * num_eta), by_eta2(kChunk, num_eta);
+    for (size_t start = 0; start < t_.size(); start += kChunk) {
+      const int c = int(std::min<size_t>(kChunk, t_.size() - start));
+      for (int a = 0; a < num_m; ++a) {
+        for (int i = 0; i < c; ++i) {
+          lobe(i, a) = Model::ScanLobe(t_.cosines[start + size_t(i)], ms[size_t(a)]);
+          lobe2(i, a) = lobe(i, a) * lobe(i, a);
+        }
+      }
+      for (int j = 0; j < num_eta; ++j) {
+        const std::vector<double>& f = fresnel_table_[size_t(j)];
+        const std::vector<double>& d = diffuse_tables_[size_t(j)];
+        for (int i = 0; i < c; ++i) {
+          const size_t p = start + size_t(i);
+          by_eta(i, kPerEta * j) = f[p];
+          by_eta(i, kPerEta * j + 1) = f[p] * d[p];
+          for (int ch = 0; ch < 3; ++ch)
+            by_eta(i, kPerEta * j + 2 + ch) = f[p] * t_.value[3 * p + ch];
+          by_eta2(i, j) = f[p] * f[p];
+        }
+      }
+      first.noalias() += lobe.topRows(c).transpose() * by_eta.topRows(c);
+      second.noalias() += lobe2.topRows(c).transpose() * by_eta2.topRows(c);
+    }
+    std::vector<std::vector<double>> sse(ms.size(), std::vector<double>(etas_.size()));
+    MaterialVector scratch{};
+    for (int a = 0; a < num_m; ++a) {
+      for (int j = 0; j < num_eta; ++j) {
+        Moments mo = diffuse_moments_[size_t(j)];
+        mo.s = first(a, kPerEta * j);
+        mo.sd = first(a, kPerEta * j + 1);
+        for (int ch = 0; ch < 3; ++ch) mo.si[ch] = first(a, kPerEta * j + 2 + ch);
+        mo.ss = second(a, j);
+        sse[size_t(a)][size_t(j)] = SolveFromMoments(mo, fixed_, colored_, &scratch);
+        ++cells_;
+      }
+    }
+    return sse;
+  }
   int cells() const { return cells_; }
 
  private:
@@ -228,12 +280,7 @@ template <typename Solver>
 std::vector<std::pair<double, MaterialVector>> EtaProfile(Solver* solver,
                                                           const std::vector<double>& ms,
                                                           size_t num_etas) {
-  std::vector<std::vector<double>> sse(ms.size(), std::vector<double>(num_etas));
-  MaterialVector scratch{};
-  for (size_t a = 0; a < ms.size(); ++a) {
-    solver->SetRoughness(ms[a]);
-    for (size_t j = 0; j < num_etas; ++j) sse[a][j] = solver->Cell(j, &scratch);
-  }
+  const std::vector<std::vector<double>> sse = solver->GridErrors(ms);
   std::vector<std::pair<double, MaterialVector>> profile(num_etas);
   for (size_t j = 0; j < num_etas; ++j) {
     profile[j].first = std::numeric_limits<double>::infinity();

@@ -93,13 +93,23 @@ ceres::Solver::Summary MaterialProblem::Solve(int max_iterations,
     ordering->AddElementToGroup(variables_, 1);
     solver.linear_solver_ordering = ordering;
   }
+  // With bounds Ceres follows each step with a projected Armijo line search.
+  // Its default cubic interpolation evaluates the Jacobian at the trial
+  // step, which the search then accepts at once unless it fails Armijo's
+  // test; a quadratic one needs the cost there only (the gradient at the
+  // current point, which it has, makes the quadratic).
+  solver.line_search_interpolation_type = ceres::QUADRATIC;
   solver.max_num_iterations = max_iterations;
   solver.num_threads = settings_.threads;
   solver.function_tolerance = settings_.function_tolerance;
   solver.gradient_tolerance = 1e-30;
   solver.parameter_tolerance = 1e-14;
   solver.logging_type = ceres::SILENT;
-  if (callback) solver.callbacks.push_back(callback);
+  if (callback) {
+    // A callback may read the variables (start.cc stops at a bound).
+    solver.update_state_every_iteration = true;
+    solver.callbacks.push_back(callback);
+  }
   ceres::Solver::Summary summary;
   ceres::Solve(solver, &problem_, &summary);
   return summary;

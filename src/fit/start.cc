@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <limits>
 
+#include "ctfit/fit/covariance.h"
 #include "ctfit/fit/initialize.h"
 #include "ctfit/geometry/sphere.h"
 #include "fit_state.h"
@@ -40,6 +41,89 @@ void CandidateStarts(FitState* st, const std::optional<Material>& initial) {
   }
 }
 
+// Stops a solve at the first accepted step that leaves a free variable on
+// one of its bounds (it was not there at the start).
+class BoundArrival : public ceres::IterationCallback {
+ public:
+  BoundArrival(const double* x, const Parameterization& parameterization, std::vector<int> free)
+      : x_(x), parameterization_(parameterization), free_(std::move(free)) {}
+  ceres::CallbackReturnType operator()(const ceres::IterationSummary& it) override {
+    if (it.iteration == 0 || !it.step_is_successful) return ceres::SOLVER_CONTINUE;
+    return AtBound().empty() ? ceres::SOLVER_CONTINUE : ceres::SOLVER_TERMINATE_SUCCESSFULLY;
+  }
+  // The free slots on a bound (Ceres projects a step onto the bounds, so a
+  // variable there equals its bound).
+  std::vector<int> AtBound() const {
+    std::vector<int> out;
+    for (int i : free_) {
+      if (x_[i] <= parameterization_.LowerBound(i) || x_[i] >= parameterization_.UpperBound(i))
+        out.push_back(i);
+    }
+    return out;
+  }
+
+ private:
+  const double* x_;
+  const Parameterization& parameterization_;
+  std::vector<int> free_;
+};
+
+// Polishes one start `x` (the lights with it, where fitted) and returns the
+// solve's summary. Ceres' bounded Levenberg-Marquardt crawls while a
+// variable presses on its bound: the projected step falls short of the
+// model's, and the trust region shrinks at every step (a candidate from a
+// metal-like basin runs eta to its upper bound and takes the whole
+// iteration budget there). So, as the full solve's active set (solve.cc),
+// a variable that arrives at a bound is held there and the rest solved
+// again; it is released if, at that solution, the cost falls as it moves
+// inside (its gradient's sign), and solved again.
+ceres::Solver::Summary PolishOne(FitState* st,
+                                 const std::vector<PixelSamples>& polish_samples,
+                                 MaterialVector* x,
+                                 std::vector<Eigen::Vector3d>* lights) {
+  constexpr int kPolishIterations = 50;
+  const Parameterization& parameterization = st->parameterization;
+  std::vector<int> bounded;  // held at a bound they arrived at
+  ceres::Solver::Summary summary;
+  int iterations = 0;
+  for (int pass = 0; pass < 4 && iterations < kPolishIterations; ++pass) {
+    std::vector<int> held = st->held_always;
+    held.insert(held.end(), bounded.begin(), bounded.end());
+    std::vector<int> free;
+    for (int i = 0; i < parameterization.NumVariables(); ++i)
+      if (std::find(held.begin(), held.end(), i) == held.end()) free.push_back(i);
+    // Watched: the free variables not on a bound at the start.
+    const std::vector<int> at_start = BoundArrival(x->data(), parameterization, free).AtBound();
+    std::vector<int> watched;
+    for (int i : free)
+      if (std::find(at_start.begin(), at_start.end(), i) == at_start.end()) watched.push_back(i);
+    BoundArrival watch(x->data(), parameterization, watched);
+    MaterialProblem polish(
+        polish_samples, parameterization, held, st->settings, x->data(), st->LightBlocks(lights));
+    summary = polish.Solve(kPolishIterations - iterations, &watch);
+    iterations += std::max(1, int(summary.iterations.size()) - 1);
+    const std::vector<int> arrived = watch.AtBound();
+    if (!arrived.empty()) {
+      bounded.insert(bounded.end(), arrived.begin(), arrived.end());
+      continue;
+    }
+    if (bounded.empty()) break;
+    const auto gradient = CostGradient(polish.problem(), x->data(), st->threads, nullptr);
+    const double tolerance = 1e-9 * std::max(1.0, summary.final_cost);
+    const size_t before = bounded.size();
+    bounded.erase(std::remove_if(bounded.begin(),
+                                 bounded.end(),
+                                 [&](int i) {
+                                   const bool upper = (*x)[i] >= parameterization.UpperBound(i);
+                                   return upper ? gradient[i] > tolerance
+                                                : gradient[i] < -tolerance;
+                                 }),
+                  bounded.end());
+    if (bounded.size() == before) break;
+  }
+  return summary;
+}
+
 // Polishes each candidate (and the lights with it, where fitted) on a
 // subsample and keeps the best; returns how far the lights moved, degrees.
 double PolishStarts(FitState* st) {
@@ -53,13 +137,7 @@ double PolishStarts(FitState* st) {
   for (size_t k = 0; k < st->starts.size(); ++k) {
     MaterialVector x = st->parameterization.FromMaterial(st->starts[k]);
     std::vector<Eigen::Vector3d> candidate_lights = initial_lights;
-    MaterialProblem polish(polish_samples,
-                           st->parameterization,
-                           st->held_always,
-                           st->settings,
-                           x.data(),
-                           st->LightBlocks(&candidate_lights));
-    const ceres::Solver::Summary summary = polish.Solve(50, nullptr);
+    const ceres::Solver::Summary summary = PolishOne(st, polish_samples, &x, &candidate_lights);
     st->polished_cost[k] = summary.final_cost;
     const MaterialVector polished = st->parameterization.ToMaterial(x);
     if (summary.final_cost < best_cost) {

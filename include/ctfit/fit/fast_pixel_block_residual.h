@@ -10,12 +10,15 @@
 // (A_c = A for scalar ks) so dr_c/dA_c = Q, dr_c/dkd_c = max(n.l, 0) and
 // dr_c/dambient_c = 1 need no differentiation; only the basis is evaluated
 // with dual numbers, of the model's nonlinear slots' dimension (m and the eta
-// slot; with a second lobe m2 too) instead of 9-13. The
+// slot; with a second lobe m2 too) instead of 9-13, and without them where
+// only the residuals are asked for. The
 // per-pixel terms are pixel_terms.h's, shared with the autodiff functor, which
 // stays the reference (tests hold the two equal) and serves fitted lights.
 
 #include <ceres/ceres.h>
 #include <ceres/jet.h>
+
+#include <type_traits>
 
 #include "ctfit/brdf/cook_torrance_model.h"
 #include "ctfit/fit/parameterization.h"
@@ -46,52 +49,77 @@ class FastPixelBlockResidualT final : public ceres::CostFunction {
   bool Evaluate(double const* const* parameters,
                 double* residuals,
                 double** jacobians) const override {
-    const double* x = parameters[0];
+    double* jac = jacobians ? jacobians[0] : nullptr;
+    // Residuals alone (a trial step's cost, a geometry difference): the same
+    // terms in plain doubles, without the dual parts nobody reads.
+    if (jac == nullptr) {
+      Pass<double>(parameters[0], residuals, nullptr);
+    } else {
+      Pass<Jet>(parameters[0], residuals, jac);
+    }
+    return true;
+  }
+
+ private:
+  // One pass over the block: the residuals, and with T = Jet the Jacobian's
+  // rows into jac.
+  template <typename T>
+  void Pass(const double* x, double* residuals, double* jac) const {
+    constexpr bool kWithJacobian = !std::is_same_v<T, double>;
     const PixelSamples& s = *span_.samples;
-    // The nonlinear variables as dual numbers: m (and m2), and the eta slot
-    // (r = (eta-1)/(eta+1), or eta itself where held).
-    Jet p[kNumMaterialParameters];
+    // The nonlinear variables (as dual numbers for the Jacobian): m (and
+    // m2), and the eta slot (r = (eta-1)/(eta+1), or eta itself where held).
+    T p[kNumMaterialParameters] = {};
     for (int j = 0; j < Model::kNumNonlinear; ++j) {
       const int slot = Model::NonlinearSlot(j);
-      p[slot] = Jet(x[slot], j);
+      if constexpr (kWithJacobian) {
+        p[slot] = T(x[slot], j);
+      } else {
+        p[slot] = x[slot];
+      }
     }
     p[kParamEta] = span_.parameterization.EtaFromSlot(p[kParamEta]);
-    const Jet specular_scale = span_.parameterization.SpecularScale(p[kParamEta]);
-    const Jet v_dot_h(s.v_dot_h);
+    const T specular_scale = span_.parameterization.SpecularScale(p[kParamEta]);
+    const T v_dot_h(s.v_dot_h);
     const auto sub = [&](uint32_t j) { return GivenLightSubCosines(s, j, v_dot_h); };
     const auto pixel = [&](size_t i) { return GivenLightCosines(s, i, v_dot_h); };
-    double* jac = jacobians ? jacobians[0] : nullptr;
     const int columns = span_.parameterization.NumVariables();
     const bool per_channel = span_.parameterization.colored_specular();
     double* r = residuals;
     for (size_t i = span_.begin; i < span_.end; ++i) {
       // The basis as the variables weight it: the specular term times
       // ks / A where the ks slots carry the amplitude A (parameterization.h).
-      std::array<Jet, Model::kNumBasis> basis =
+      std::array<T, Model::kNumBasis> basis =
           AveragedBasis<Model>(s, i, p, span_.settings, sub, pixel, false);
       for (int k = 0; k < Model::kNumBasis; ++k)
         if (Model::IsSpecularTerm(k)) basis[k] *= specular_scale;
       std::array<double, Model::kNumBasis> value;
-      for (int k = 0; k < Model::kNumBasis; ++k) value[k] = basis[k].a;
+      for (int k = 0; k < Model::kNumBasis; ++k) {
+        if constexpr (kWithJacobian) {
+          value[k] = basis[k].a;
+        } else {
+          value[k] = basis[k];
+        }
+      }
       const double scale = ResidualScale(s, i);
       for (int c = 0; c < 3; ++c) {
         const double prediction = ModelChannel<Model>(value, x, c, per_channel);
-        const ceres::Jet<double, 1> residual =
-            FinishResidual(ceres::Jet<double, 1>(prediction - s.value[3 * i + c], 0),
-                           s.censored[i],
-                           span_.loss,
-                           scale);
-        *r++ = residual.a;
-        if (jac) {
+        if constexpr (kWithJacobian) {
+          const ceres::Jet<double, 1> residual =
+              FinishResidual(ceres::Jet<double, 1>(prediction - s.value[3 * i + c], 0),
+                             s.censored[i],
+                             span_.loss,
+                             scale);
+          *r++ = residual.a;
           WriteRow(basis, value, x, c, per_channel, residual.v[0], jac);
           jac += columns;
+        } else {
+          *r++ = FinishResidual(prediction - s.value[3 * i + c], s.censored[i], span_.loss, scale);
         }
       }
     }
-    return true;
   }
 
- private:
   // d(residual)/d(variables) for channel c: the model is linear in the
   // offset and the weights, so their columns are the basis values; m and the
   // eta slot enter through the basis' dual parts. slope: d(residual) /

@@ -22,7 +22,7 @@ ctfit_test(fit_test fit/pixel_block_residual_test.cc fit/initialize_test.cc fit/
   fit/peer_oracle_test.cc fit/covariance_test.cc fit/robust_loss_test.cc fit/light_fit_test.cc
   fit/coverage_test.cc fit/aggregation_test.cc fit/colored_specular_test.cc fit/footprint_test.cc
   fit/verdict_coverage_test.cc fit/verdicts_test.cc fit/gltf_fit_test.cc fit/two_lobe_fit_test.cc
-  fit/model_choice_test.cc fit/pixel_use_test.cc)
+  fit/model_choice_test.cc fit/pixel_use_test.cc fit/gram_root_cost_test.cc)
 ctfit_test(report_test report/fit_report_test.cc)
 ctfit_test(material_test material/material_json_test.cc)
 ctfit_test(capture_test capture/capture_test.cc)

@@ -9,6 +9,7 @@
 
 #include "ctfit/brdf/models.h"
 #include "ctfit/fit/fast_pixel_block_residual.h"
+#include "ctfit/fit/gram_root_cost.h"
 #include "ctfit/fit/pixel_block_residual.h"
 
 namespace ctfit::fit_internal {
@@ -51,6 +52,9 @@ MaterialProblem::MaterialProblem(const std::vector<PixelSamples>& samples,
         problem_.AddResidualBlock(cost, nullptr, variables, lights.at(size_t(s.observation)));
       } else {
         problem_.AddResidualBlock(cost, nullptr, variables);
+        // The solver's view of the same block: its normal equations'
+        // square root (gram_root_cost.h), 10 rows instead of 768.
+        solve_problem_.AddResidualBlock(new GramRootCost(cost), nullptr, variables);
       }
     }
   }
@@ -58,11 +62,20 @@ MaterialProblem::MaterialProblem(const std::vector<PixelSamples>& samples,
     if (problem_.HasParameterBlock(light))
       problem_.SetManifold(light, new ceres::SphereManifold<3>());
   }
+  Bound(parameterization, fixed, &problem_);
+  if (!fit_light && solve_problem_.HasParameterBlock(variables))
+    Bound(parameterization, fixed, &solve_problem_);
+}
+
+void MaterialProblem::Bound(const Parameterization& parameterization,
+                            const std::vector<int>& fixed,
+                            ceres::Problem* problem) {
+  if (!problem->HasParameterBlock(variables_)) return;
   const int n = parameterization.NumVariables();
   for (int i = 0; i < n; ++i) {
-    problem_.SetParameterLowerBound(variables, i, parameterization.LowerBound(i));
+    problem->SetParameterLowerBound(variables_, i, parameterization.LowerBound(i));
     if (std::isfinite(parameterization.UpperBound(i))) {
-      problem_.SetParameterUpperBound(variables, i, parameterization.UpperBound(i));
+      problem->SetParameterUpperBound(variables_, i, parameterization.UpperBound(i));
     }
   }
   std::vector<int> held;
@@ -70,9 +83,9 @@ MaterialProblem::MaterialProblem(const std::vector<PixelSamples>& samples,
     if (i < n) held.push_back(i);
   }
   if (int(held.size()) == n) {
-    problem_.SetParameterBlockConstant(variables);
+    problem->SetParameterBlockConstant(variables_);
   } else if (!held.empty()) {
-    problem_.SetManifold(variables, new ceres::SubsetManifold(n, held));
+    problem->SetManifold(variables_, new ceres::SubsetManifold(n, held));
   }
 }
 
@@ -111,7 +124,7 @@ ceres::Solver::Summary MaterialProblem::Solve(int max_iterations,
     solver.callbacks.push_back(callback);
   }
   ceres::Solver::Summary summary;
-  ceres::Solve(solver, &problem_, &summary);
+  ceres::Solve(solver, lights_.empty() ? &solve_problem_ : &problem_, &summary);
   return summary;
 }
 

@@ -43,10 +43,19 @@ class MaterialProblem {
   ceres::Problem& problem() { return problem_; }
 
  private:
+  // The variables' bounds and held slots, in `problem`.
+  void Bound(const Parameterization& parameterization,
+             const std::vector<int>& fixed,
+             ceres::Problem* problem);
+
   Settings settings_;
   double* variables_;
   std::vector<double*> lights_;
+  // problem_ owns the blocks' cost functions; with given lights the solver
+  // sees them through solve_problem_'s GramRootCosts (declared after it, so
+  // destroyed first).
   ceres::Problem problem_;
+  ceres::Problem solve_problem_;
 };
 
 // The residuals of one observation's samples `s` at `variables` (and at

@@ -39,7 +39,8 @@ double ResidualVariance(const FitView& view,
                         const double* variables,
                         const std::vector<double*>& lights,
                         int free_variables) {
-  std::vector<double> r;
+  std::vector<double> local;
+  std::vector<double>& r = view.scratch ? view.scratch->at : local;
   double sum = 0.0;
   size_t count = 0;
   for (const PixelSamples& s : view.samples) {

@@ -60,7 +60,8 @@ void DecideEtaAtStart(FitState* st) {
                        st->prior,
                        st->parameterization,
                        st->held_always,
-                       st->settings};
+                       st->settings,
+                       &st->geometry_scratch};
     result.eta_decision = DecideEta(view,
                                     st->parameterization.FromMaterial(st->starts[st->best_start]),
                                     st->options.fit_light ? st->lights : no_lights);

@@ -90,7 +90,8 @@ struct FitState {
   double residual_count = 0.0;  // independent residuals: 3 per sample
   int free_count = 0;
   double residual_variance = 0.0;
-  MaterialVector params{};  // the solution, material slots
+  MaterialVector params{};           // the solution, material slots
+  GeometryScratch geometry_scratch;  // the eta decision's and the covariance's
 
   FitResult result;
 

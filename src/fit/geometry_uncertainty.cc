@@ -35,7 +35,6 @@ void MoveGeometry(const PixelSamples& s,
                   const Eigen::Vector3d& moved_light,
                   PixelSamples* moved_samples) {
   PixelSamples& out = *moved_samples;
-  out = s;  // into the arrays' existing storage
   const Eigen::Vector3d h = (light + kViewDirection).normalized();
   const Eigen::Vector3d moved_h = (moved_light + kViewDirection).normalized();
   out.v_dot_h = moved_h.z();
@@ -120,15 +119,6 @@ void SetPrior(const GeometryColumns& columns, const GeometryPrior& prior, Geomet
   }
 }
 
-// (plus - at) / step, row by row.
-std::vector<double> ForwardDifference(const std::vector<double>& plus,
-                                      const std::vector<double>& at,
-                                      double step) {
-  std::vector<double> d(at.size());
-  for (size_t r = 0; r < at.size(); ++r) d[r] = (plus[r] - at[r]) / step;
-  return d;
-}
-
 }  // namespace
 
 GeometryJacobian ComputeGeometryJacobian(const FitView& view,
@@ -148,10 +138,10 @@ GeometryJacobian ComputeGeometryJacobian(const FitView& view,
   std::vector<double> x(variables, variables + view.parameterization.NumVariables());
   std::vector<Eigen::Vector3d> light_copies;
   for (double* l : lights) light_copies.emplace_back(l[0], l[1], l[2]);
-  // One buffer for each moved copy and each residual vector: their storage
-  // is reused from one difference to the next.
-  PixelSamples moved;
-  std::vector<double> at, plus;
+  // The moved copy and the residual vectors: the caller's scratch where it
+  // gives one, so that their storage is reused from one call to the next.
+  GeometryScratch local;
+  GeometryScratch& scratch = view.scratch ? *view.scratch : local;
   auto residuals = [&](const PixelSamples& samples, std::vector<double>* out) {
     const double* light =
         light_copies.empty() ? nullptr : light_copies.at(size_t(samples.observation)).data();
@@ -164,33 +154,35 @@ GeometryJacobian ComputeGeometryJacobian(const FitView& view,
     const Eigen::Vector3d l = view.light_directions[o].normalized();
     const int rows = int(3 * s.size());
     std::vector<int> cols;
-    std::vector<std::vector<double>> derivative;
-    if (columns.circle_column[k] < 0 && columns.light_column[k] < 0) {
-      g.per_observation.emplace_back(rows, 0);
-      g.columns.emplace_back();
-      continue;
+    for (int a = 0; a < 3 && columns.circle_column[k] >= 0; ++a)
+      cols.push_back(columns.circle_column[k] + a);
+    for (int a = 0; a < 2 && columns.light_column[k] >= 0; ++a)
+      cols.push_back(columns.light_column[k] + a);
+    RowMajorMatrix m(rows, int(cols.size()));
+    if (!cols.empty()) {
+      residuals(s, &scratch.at);
+      scratch.moved = s;  // MoveGeometry replaces its normals and cosines only
     }
-    residuals(s, &at);
+    // Column c: (the moved samples' residuals - the residuals) / step.
+    auto difference = [&](int c, double step) {
+      residuals(scratch.moved, &scratch.plus);
+      for (int r = 0; r < rows; ++r)
+        m(r, c) = (scratch.plus[size_t(r)] - scratch.at[size_t(r)]) / step;
+    };
+    int c = 0;
     for (int a = 0; a < 3 && columns.circle_column[k] >= 0; ++a) {
       Eigen::Vector3d step = Eigen::Vector3d::Zero();
       step[a] = kCircleStepPx;
-      MoveGeometry(s, circle, step, l, l, &moved);
-      residuals(moved, &plus);
-      derivative.push_back(ForwardDifference(plus, at, kCircleStepPx));
-      cols.push_back(columns.circle_column[k] + a);
+      MoveGeometry(s, circle, step, l, l, &scratch.moved);
+      difference(c++, kCircleStepPx);
     }
     Eigen::Vector3d t[2];
     if (columns.light_column[k] >= 0) TangentBasis(l, &t[0], &t[1]);
     for (int a = 0; a < 2 && columns.light_column[k] >= 0; ++a) {
       const Eigen::Vector3d plus_l = (l + kLightStepRad * t[a]).normalized();
-      MoveGeometry(s, circle, Eigen::Vector3d::Zero(), l, plus_l, &moved);
-      residuals(moved, &plus);
-      derivative.push_back(ForwardDifference(plus, at, kLightStepRad));
-      cols.push_back(columns.light_column[k] + a);
+      MoveGeometry(s, circle, Eigen::Vector3d::Zero(), l, plus_l, &scratch.moved);
+      difference(c++, kLightStepRad);
     }
-    RowMajorMatrix m(rows, int(cols.size()));
-    for (size_t c = 0; c < cols.size(); ++c)
-      for (int r = 0; r < rows; ++r) m(r, int(c)) = derivative[c][size_t(r)];
     g.per_observation.push_back(std::move(m));
     g.columns.push_back(std::move(cols));
   }

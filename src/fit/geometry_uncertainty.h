@@ -23,8 +23,8 @@
 namespace ctfit::fit_internal {
 
 // `samples` with the circle moved by (dcx, dcy, dr) px and the light
-// changed from `light` to `moved_light` (unit vectors), into *moved (whose
-// arrays' storage is reused).
+// changed from `light` to `moved_light` (unit vectors): *moved, a copy of
+// `samples`, gets the moved normals, cosines and v.h (its other fields stay).
 void MoveGeometry(const PixelSamples& samples,
                   const Circle& circle,
                   const Eigen::Vector3d& delta,
@@ -43,6 +43,14 @@ struct GeometryPrior {
   bool lights_fitted = false;
 };
 
+// Buffers of the geometry Jacobian's differences (a moved copy of the
+// samples, residual vectors), kept by a fit between its calls: reused
+// storage is not faulted in again.
+struct GeometryScratch {
+  PixelSamples moved;
+  std::vector<double> at, plus;
+};
+
 // The pixels of a fit and how its problem is posed: what the geometry
 // Jacobian and the eta decision both read.
 struct FitView {
@@ -53,6 +61,7 @@ struct FitView {
   const Parameterization& parameterization;
   const std::vector<int>& held;
   const MaterialProblem::Settings& settings;
+  GeometryScratch* scratch = nullptr;  // optional
 };
 
 // The residuals' derivatives over observation k's rows, for each observation.

@@ -77,7 +77,8 @@ VariableCovariance VariablesCovariance(FitState* st) {
                      st->prior,
                      st->parameterization,
                      st->held,
-                     st->settings};
+                     st->settings,
+                     &st->geometry_scratch};
   double* block = st->variables.data();
   GeometryJacobian geometry =
       ComputeGeometryJacobian(view, block, st->LightBlocks(&st->lights), &st->round.circle_owner);

@@ -53,26 +53,54 @@ void DiagnoseHighlight(FitState* st) {
 // decoded the other way. The ratio of the two best relative RMS residuals
 // says which decoding the model explains. Only integer files carry an
 // encoding to swap; float files are linear.
+namespace {
+
+// Swaps each sample set's values with `values`' (one vector per set), and
+// back when it goes out of scope, also through an exception.
+class SwappedValues {
+ public:
+  SwappedValues(std::vector<PixelSamples>* samples, std::vector<std::vector<double>>* values)
+      : samples_(*samples), values_(*values) {
+    Swap();
+  }
+  ~SwappedValues() { Swap(); }
+  SwappedValues(const SwappedValues&) = delete;
+  SwappedValues& operator=(const SwappedValues&) = delete;
+
+ private:
+  void Swap() {
+    for (size_t k = 0; k < samples_.size(); ++k) samples_[k].value.swap(values_[k]);
+  }
+  std::vector<PixelSamples>& samples_;
+  std::vector<std::vector<double>>& values_;
+};
+
+}  // namespace
+
 void DiagnoseToneCurve(FitState* st) {
   FitResult& result = st->result;
-  std::vector<PixelSamples> other = st->samples;
+  // The values decoded the other way, one vector per sample set: the scan
+  // reads them in the samples' place (only the values differ).
+  std::vector<std::vector<double>> other;
   double vv = 0.0, vv_other = 0.0;
   size_t n = 0;
-  for (PixelSamples& s : other) {
+  for (const PixelSamples& s : st->samples) {
     const Observation& o = st->observations[size_t(s.observation)];
     if (!o.image || o.image->source_format == PixelFormat::kFloat ||
         o.image->source_format == PixelFormat::kHalf)
       return;
     const bool srgb = o.image->decoded_as == Colorspace::kSrgb;
+    std::vector<double>& values = other.emplace_back(s.value.size());
     for (size_t i = 0; i < s.size(); ++i) {
       for (int ch = 0; ch < 3; ++ch) {
         // The file's value (before the light's intensity was divided out),
         // decoded the other way.
-        double& v = s.value[3 * i + size_t(ch)];
+        const double v = s.value[3 * i + size_t(ch)];
         const double intensity = o.intensity[ch], file = v * intensity;
         vv += v * v;
-        v = (srgb ? LinearToSrgb(file) : SrgbToLinear(file)) / intensity;
-        vv_other += v * v;
+        const double swapped = (srgb ? LinearToSrgb(file) : SrgbToLinear(file)) / intensity;
+        values[3 * i + size_t(ch)] = swapped;
+        vv_other += swapped * swapped;
       }
       n += !s.censored[i];
     }
@@ -81,8 +109,12 @@ void DiagnoseToneCurve(FitState* st) {
   if (n < kMinTonePixels || !(vv > 0 && vv_other > 0)) return;
   const GridScanResult as_decoded = InitializeByGridScan(
       st->samples, st->fixed, st->options.fresnel_angle, st->colored, st->options.model);
-  const GridScanResult swapped = InitializeByGridScan(
-      other, st->fixed, st->options.fresnel_angle, st->colored, st->options.model);
+  GridScanResult swapped;
+  {
+    const SwappedValues swap(&st->samples, &other);
+    swapped = InitializeByGridScan(
+        st->samples, st->fixed, st->options.fresnel_angle, st->colored, st->options.model);
+  }
   if (!(swapped.sse > 0)) return;
   // The scans subsample alike (the same pixels): their sums compare.
   result.tone_ratio = std::sqrt((as_decoded.sse / vv) / (swapped.sse / vv_other));

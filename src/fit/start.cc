@@ -41,85 +41,75 @@ void CandidateStarts(FitState* st, const std::optional<Material>& initial) {
   }
 }
 
-// Stops a solve at the first accepted step that leaves a free variable on
-// one of its bounds (it was not there at the start).
-class BoundArrival : public ceres::IterationCallback {
+// Stops a solve at the first accepted step that leaves a watched variable
+// on its upper bound.
+class UpperBoundArrival : public ceres::IterationCallback {
  public:
-  BoundArrival(const double* x, const Parameterization& parameterization, std::vector<int> free)
-      : x_(x), parameterization_(parameterization), free_(std::move(free)) {}
+  UpperBoundArrival(const double* x,
+                    const Parameterization& parameterization,
+                    std::vector<int> watched)
+      : x_(x), parameterization_(parameterization), watched_(std::move(watched)) {}
   ceres::CallbackReturnType operator()(const ceres::IterationSummary& it) override {
     if (it.iteration == 0 || !it.step_is_successful) return ceres::SOLVER_CONTINUE;
     return AtBound().empty() ? ceres::SOLVER_CONTINUE : ceres::SOLVER_TERMINATE_SUCCESSFULLY;
   }
-  // The free slots on a bound (Ceres projects a step onto the bounds, so a
-  // variable there equals its bound).
+  // The watched slots on their upper bound (Ceres projects a step onto the
+  // bounds, so a variable there equals its bound).
   std::vector<int> AtBound() const {
     std::vector<int> out;
-    for (int i : free_) {
-      if (x_[i] <= parameterization_.LowerBound(i) || x_[i] >= parameterization_.UpperBound(i))
-        out.push_back(i);
-    }
+    for (int i : watched_)
+      if (x_[i] >= parameterization_.UpperBound(i)) out.push_back(i);
     return out;
   }
 
  private:
   const double* x_;
   const Parameterization& parameterization_;
-  std::vector<int> free_;
+  std::vector<int> watched_;
 };
 
 // Polishes one start `x` (the lights with it, where fitted) and returns the
 // solve's summary. Ceres' bounded Levenberg-Marquardt crawls while a
 // variable presses on its bound: the projected step falls short of the
-// model's, and the trust region shrinks at every step (a candidate from a
-// metal-like basin runs eta to its upper bound and takes the whole
-// iteration budget there). So, as the full solve's active set (solve.cc),
-// a variable that arrives at a bound is held there and the rest solved
-// again; it is released if, at that solution, the cost falls as it moves
-// inside (its gradient's sign), and solved again.
+// model's, and the trust region shrinks at every step. A candidate from a
+// metal-like basin runs eta to its upper bound, where F is flat in eta, and
+// took the whole iteration budget there. So, as the full solve's active set
+// (solve.cc), eta arriving at its upper bound is held there and the rest
+// solved again; it is released if, at that solution, the cost falls as eta
+// decreases (its gradient's sign), and solved again. Only eta's upper bound:
+// the other bounds are where a degenerate capture's valley leads (a clipped
+// highlight's ever taller, narrower peak runs m to its lower bound), which
+// the crawl, not a faster descent, keeps the start out of.
 ceres::Solver::Summary PolishOne(FitState* st,
                                  const std::vector<PixelSamples>& polish_samples,
                                  MaterialVector* x,
                                  std::vector<Eigen::Vector3d>* lights) {
   constexpr int kPolishIterations = 50;
   const Parameterization& parameterization = st->parameterization;
-  std::vector<int> bounded;  // held at a bound they arrived at
+  const bool eta_free =
+      std::find(st->held_always.begin(), st->held_always.end(), kParamEta) == st->held_always.end();
+  bool eta_held = false;  // at its upper bound, which it arrived at
   ceres::Solver::Summary summary;
   int iterations = 0;
   for (int pass = 0; pass < 4 && iterations < kPolishIterations; ++pass) {
     std::vector<int> held = st->held_always;
-    held.insert(held.end(), bounded.begin(), bounded.end());
-    std::vector<int> free;
-    for (int i = 0; i < parameterization.NumVariables(); ++i)
-      if (std::find(held.begin(), held.end(), i) == held.end()) free.push_back(i);
-    // Watched: the free variables not on a bound at the start.
-    const std::vector<int> at_start = BoundArrival(x->data(), parameterization, free).AtBound();
+    if (eta_held) held.push_back(kParamEta);
     std::vector<int> watched;
-    for (int i : free)
-      if (std::find(at_start.begin(), at_start.end(), i) == at_start.end()) watched.push_back(i);
-    BoundArrival watch(x->data(), parameterization, watched);
+    if (eta_free && !eta_held && (*x)[kParamEta] < parameterization.UpperBound(kParamEta))
+      watched.push_back(kParamEta);
+    UpperBoundArrival watch(x->data(), parameterization, watched);
     MaterialProblem polish(
         polish_samples, parameterization, held, st->settings, x->data(), st->LightBlocks(lights));
     summary = polish.Solve(kPolishIterations - iterations, &watch);
     iterations += std::max(1, int(summary.iterations.size()) - 1);
-    const std::vector<int> arrived = watch.AtBound();
-    if (!arrived.empty()) {
-      bounded.insert(bounded.end(), arrived.begin(), arrived.end());
+    if (!watch.AtBound().empty()) {
+      eta_held = true;
       continue;
     }
-    if (bounded.empty()) break;
+    if (!eta_held) break;
     const auto gradient = CostGradient(polish.problem(), x->data(), st->threads, nullptr);
-    const double tolerance = 1e-9 * std::max(1.0, summary.final_cost);
-    const size_t before = bounded.size();
-    bounded.erase(std::remove_if(bounded.begin(),
-                                 bounded.end(),
-                                 [&](int i) {
-                                   const bool upper = (*x)[i] >= parameterization.UpperBound(i);
-                                   return upper ? gradient[i] > tolerance
-                                                : gradient[i] < -tolerance;
-                                 }),
-                  bounded.end());
-    if (bounded.size() == before) break;
+    if (!(gradient[kParamEta] > 1e-9 * std::max(1.0, summary.final_cost))) break;
+    eta_held = false;
   }
   return summary;
 }

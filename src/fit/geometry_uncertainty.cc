@@ -28,12 +28,13 @@ void TangentBasis(const Eigen::Vector3d& l, Eigen::Vector3d* t1, Eigen::Vector3d
 
 }  // namespace
 
-PixelSamples MoveGeometry(const PixelSamples& s,
-                          const Circle& circle,
-                          const Eigen::Vector3d& delta,
-                          const Eigen::Vector3d& light,
-                          const Eigen::Vector3d& moved_light) {
-  PixelSamples out = s;
+void MoveGeometry(const PixelSamples& s,
+                  const Circle& circle,
+                  const Eigen::Vector3d& delta,
+                  const Eigen::Vector3d& light,
+                  const Eigen::Vector3d& moved_light,
+                  PixelSamples* moved_samples) {
+  PixelSamples& out = *moved_samples;
   const Eigen::Vector3d h = (light + kViewDirection).normalized();
   const Eigen::Vector3d moved_h = (moved_light + kViewDirection).normalized();
   out.v_dot_h = moved_h.z();
@@ -57,7 +58,6 @@ PixelSamples MoveGeometry(const PixelSamples& s,
     out.sub_n_dot_l[j] = moved.dot(moved_light);
     out.sub_n_dot_h[j] = moved.dot(moved_h);
   }
-  return out;
 }
 
 namespace {
@@ -119,15 +119,6 @@ void SetPrior(const GeometryColumns& columns, const GeometryPrior& prior, Geomet
   }
 }
 
-// (plus - at) / step, row by row.
-std::vector<double> ForwardDifference(const std::vector<double>& plus,
-                                      const std::vector<double>& at,
-                                      double step) {
-  std::vector<double> d(at.size());
-  for (size_t r = 0; r < at.size(); ++r) d[r] = (plus[r] - at[r]) / step;
-  return d;
-}
-
 }  // namespace
 
 GeometryJacobian ComputeGeometryJacobian(const FitView& view,
@@ -147,16 +138,14 @@ GeometryJacobian ComputeGeometryJacobian(const FitView& view,
   std::vector<double> x(variables, variables + view.parameterization.NumVariables());
   std::vector<Eigen::Vector3d> light_copies;
   for (double* l : lights) light_copies.emplace_back(l[0], l[1], l[2]);
-  auto residuals = [&](PixelSamples moved) {
-    // The problem's cost functions point into this vector: it must outlive them.
-    const std::vector<PixelSamples> one = {std::move(moved)};
-    std::vector<double> xv = x;
-    std::vector<Eigen::Vector3d> lv = light_copies;
-    std::vector<double*> pointers;
-    for (Eigen::Vector3d& l : lv) pointers.push_back(l.data());
-    MaterialProblem problem(
-        one, view.parameterization, view.held, view.settings, xv.data(), pointers);
-    return problem.Residuals(view.settings.threads);
+  // The moved copy and the residual vectors: the caller's scratch where it
+  // gives one, so that their storage is reused from one call to the next.
+  GeometryScratch local;
+  GeometryScratch& scratch = view.scratch ? *view.scratch : local;
+  auto residuals = [&](const PixelSamples& samples, std::vector<double>* out) {
+    const double* light =
+        light_copies.empty() ? nullptr : light_copies.at(size_t(samples.observation)).data();
+    SampleResiduals(samples, view.parameterization, view.settings, x.data(), light, out);
   };
   for (size_t k = 0; k < view.samples.size(); ++k) {
     const PixelSamples& s = view.samples[k];
@@ -165,32 +154,35 @@ GeometryJacobian ComputeGeometryJacobian(const FitView& view,
     const Eigen::Vector3d l = view.light_directions[o].normalized();
     const int rows = int(3 * s.size());
     std::vector<int> cols;
-    std::vector<std::vector<double>> derivative;
-    if (columns.circle_column[k] < 0 && columns.light_column[k] < 0) {
-      g.per_observation.emplace_back(rows, 0);
-      g.columns.emplace_back();
-      continue;
+    for (int a = 0; a < 3 && columns.circle_column[k] >= 0; ++a)
+      cols.push_back(columns.circle_column[k] + a);
+    for (int a = 0; a < 2 && columns.light_column[k] >= 0; ++a)
+      cols.push_back(columns.light_column[k] + a);
+    RowMajorMatrix m(rows, int(cols.size()));
+    if (!cols.empty()) {
+      residuals(s, &scratch.at);
+      scratch.moved = s;  // MoveGeometry replaces its normals and cosines only
     }
-    const std::vector<double> at = residuals(s);
+    // Column c: (the moved samples' residuals - the residuals) / step.
+    auto difference = [&](int c, double step) {
+      residuals(scratch.moved, &scratch.plus);
+      for (int r = 0; r < rows; ++r)
+        m(r, c) = (scratch.plus[size_t(r)] - scratch.at[size_t(r)]) / step;
+    };
+    int c = 0;
     for (int a = 0; a < 3 && columns.circle_column[k] >= 0; ++a) {
       Eigen::Vector3d step = Eigen::Vector3d::Zero();
       step[a] = kCircleStepPx;
-      derivative.push_back(
-          ForwardDifference(residuals(MoveGeometry(s, circle, step, l, l)), at, kCircleStepPx));
-      cols.push_back(columns.circle_column[k] + a);
+      MoveGeometry(s, circle, step, l, l, &scratch.moved);
+      difference(c++, kCircleStepPx);
     }
     Eigen::Vector3d t[2];
     if (columns.light_column[k] >= 0) TangentBasis(l, &t[0], &t[1]);
     for (int a = 0; a < 2 && columns.light_column[k] >= 0; ++a) {
       const Eigen::Vector3d plus_l = (l + kLightStepRad * t[a]).normalized();
-      const std::vector<double> plus =
-          residuals(MoveGeometry(s, circle, Eigen::Vector3d::Zero(), l, plus_l));
-      derivative.push_back(ForwardDifference(plus, at, kLightStepRad));
-      cols.push_back(columns.light_column[k] + a);
+      MoveGeometry(s, circle, Eigen::Vector3d::Zero(), l, plus_l, &scratch.moved);
+      difference(c++, kLightStepRad);
     }
-    RowMajorMatrix m(rows, int(cols.size()));
-    for (size_t c = 0; c < cols.size(); ++c)
-      for (int r = 0; r < rows; ++r) m(r, int(c)) = derivative[c][size_t(r)];
     g.per_observation.push_back(std::move(m));
     g.columns.push_back(std::move(cols));
   }

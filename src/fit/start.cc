@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <limits>
 
+#include "ctfit/fit/covariance.h"
 #include "ctfit/fit/initialize.h"
 #include "ctfit/geometry/sphere.h"
 #include "fit_state.h"
@@ -40,6 +41,79 @@ void CandidateStarts(FitState* st, const std::optional<Material>& initial) {
   }
 }
 
+// Stops a solve at the first accepted step that leaves a watched variable
+// on its upper bound.
+class UpperBoundArrival : public ceres::IterationCallback {
+ public:
+  UpperBoundArrival(const double* x,
+                    const Parameterization& parameterization,
+                    std::vector<int> watched)
+      : x_(x), parameterization_(parameterization), watched_(std::move(watched)) {}
+  ceres::CallbackReturnType operator()(const ceres::IterationSummary& it) override {
+    if (it.iteration == 0 || !it.step_is_successful) return ceres::SOLVER_CONTINUE;
+    return AtBound().empty() ? ceres::SOLVER_CONTINUE : ceres::SOLVER_TERMINATE_SUCCESSFULLY;
+  }
+  // The watched slots on their upper bound (Ceres projects a step onto the
+  // bounds, so a variable there equals its bound).
+  std::vector<int> AtBound() const {
+    std::vector<int> out;
+    for (int i : watched_)
+      if (x_[i] >= parameterization_.UpperBound(i)) out.push_back(i);
+    return out;
+  }
+
+ private:
+  const double* x_;
+  const Parameterization& parameterization_;
+  std::vector<int> watched_;
+};
+
+// Polishes one start `x` (the lights with it, where fitted) and returns the
+// solve's summary. Ceres' bounded Levenberg-Marquardt crawls while a
+// variable presses on its bound: the projected step falls short of the
+// model's, and the trust region shrinks at every step. A candidate from a
+// metal-like basin runs eta to its upper bound, where F is flat in eta, and
+// took the whole iteration budget there. So, as the full solve's active set
+// (solve.cc), eta arriving at its upper bound is held there and the rest
+// solved again; it is released if, at that solution, the cost falls as eta
+// decreases (its gradient's sign), and solved again. Only eta's upper bound:
+// the other bounds are where a degenerate capture's valley leads (a clipped
+// highlight's ever taller, narrower peak runs m to its lower bound), which
+// the crawl, not a faster descent, keeps the start out of.
+ceres::Solver::Summary PolishOne(FitState* st,
+                                 const std::vector<PixelSamples>& polish_samples,
+                                 MaterialVector* x,
+                                 std::vector<Eigen::Vector3d>* lights) {
+  constexpr int kPolishIterations = 50;
+  const Parameterization& parameterization = st->parameterization;
+  const bool eta_free =
+      std::find(st->held_always.begin(), st->held_always.end(), kParamEta) == st->held_always.end();
+  bool eta_held = false;  // at its upper bound, which it arrived at
+  ceres::Solver::Summary summary;
+  int iterations = 0;
+  for (int pass = 0; pass < 4 && iterations < kPolishIterations; ++pass) {
+    std::vector<int> held = st->held_always;
+    if (eta_held) held.push_back(kParamEta);
+    std::vector<int> watched;
+    if (eta_free && !eta_held && (*x)[kParamEta] < parameterization.UpperBound(kParamEta))
+      watched.push_back(kParamEta);
+    UpperBoundArrival watch(x->data(), parameterization, watched);
+    MaterialProblem polish(
+        polish_samples, parameterization, held, st->settings, x->data(), st->LightBlocks(lights));
+    summary = polish.Solve(kPolishIterations - iterations, &watch);
+    iterations += std::max(1, int(summary.iterations.size()) - 1);
+    if (!watch.AtBound().empty()) {
+      eta_held = true;
+      continue;
+    }
+    if (!eta_held) break;
+    const auto gradient = CostGradient(polish.problem(), x->data(), st->threads, nullptr);
+    if (!(gradient[kParamEta] > 1e-9 * std::max(1.0, summary.final_cost))) break;
+    eta_held = false;
+  }
+  return summary;
+}
+
 // Polishes each candidate (and the lights with it, where fitted) on a
 // subsample and keeps the best; returns how far the lights moved, degrees.
 double PolishStarts(FitState* st) {
@@ -53,13 +127,7 @@ double PolishStarts(FitState* st) {
   for (size_t k = 0; k < st->starts.size(); ++k) {
     MaterialVector x = st->parameterization.FromMaterial(st->starts[k]);
     std::vector<Eigen::Vector3d> candidate_lights = initial_lights;
-    MaterialProblem polish(polish_samples,
-                           st->parameterization,
-                           st->held_always,
-                           st->settings,
-                           x.data(),
-                           st->LightBlocks(&candidate_lights));
-    const ceres::Solver::Summary summary = polish.Solve(50, nullptr);
+    const ceres::Solver::Summary summary = PolishOne(st, polish_samples, &x, &candidate_lights);
     st->polished_cost[k] = summary.final_cost;
     const MaterialVector polished = st->parameterization.ToMaterial(x);
     if (summary.final_cost < best_cost) {

@@ -49,7 +49,7 @@ ctfit_library(material_json
   PUBLIC ctfit_material PRIVATE nlohmann_json::nlohmann_json)
 ctfit_library(fit_json
   SOURCES fit/fit_result_json.cc
-  PUBLIC ctfit_fit ctfit_export ctfit_material_json PRIVATE nlohmann_json::nlohmann_json)
+  PUBLIC ctfit_fit ctfit_export ctfit_material_json nlohmann_json::nlohmann_json)
 ctfit_library(render_json
   SOURCES render/render_truth_json.cc
   PUBLIC ctfit_render ctfit_material_json PRIVATE nlohmann_json::nlohmann_json)

@@ -114,13 +114,10 @@ FitJobResult Publish(const FitJobOptions& job,
     ConversionOptions conversion;
     for (const Observation& o : ObservationsWithLights(observations, result.lights))
       conversion.lights.push_back(o.light);
-    out.text = FitResultJson(
+    nlohmann::ordered_json document = FitResultDocument(
         result, observations, options, ConvertForExports(result.material, conversion), choice);
-    if (reference) {
-      nlohmann::ordered_json document = nlohmann::ordered_json::parse(out.text);
-      AddReferenceToDocument(*reference, reference_part, result.material, &document);
-      out.text = DumpFiniteJson(document);
-    }
+    if (reference) AddReferenceToDocument(*reference, reference_part, result.material, &document);
+    out.text = DumpFiniteJson(document);
   } catch (const std::runtime_error& e) {
     throw FitFailure(label + ": " + e.what());
   }

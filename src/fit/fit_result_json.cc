@@ -324,11 +324,11 @@ json Input(const FitResult& r, const FitOptions& options, const Observation& o, 
 
 }  // namespace
 
-std::string FitResultJson(const FitResult& r,
-                          const std::vector<Observation>& observations,
-                          const FitOptions& options,
-                          const ExportConversions& exports,
-                          const ModelChoice* choice) {
+json FitResultDocument(const FitResult& r,
+                       const std::vector<Observation>& observations,
+                       const FitOptions& options,
+                       const ExportConversions& exports,
+                       const ModelChoice* choice) {
   const bool colored = r.material.colored_specular;
   json j = MaterialDocument(r.material);
   j["exports"] = ExportsBlock(r.material, exports);
@@ -346,7 +346,15 @@ std::string FitResultJson(const FitResult& r,
   for (size_t k = 0; k < observations.size(); ++k)
     inputs.push_back(Input(r, options, observations[k], k));
   j["inputs"] = inputs;
-  return DumpFiniteJson(j);
+  return j;
+}
+
+std::string FitResultJson(const FitResult& r,
+                          const std::vector<Observation>& observations,
+                          const FitOptions& options,
+                          const ExportConversions& exports,
+                          const ModelChoice* choice) {
+  return DumpFiniteJson(FitResultDocument(r, observations, options, exports, choice));
 }
 
 std::optional<FitInputView> ReadFirstFitInput(const std::string& path) {

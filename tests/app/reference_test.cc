@@ -37,17 +37,6 @@ Material AbsoluteTruth() {
   return testing::MakeMaterial(0.2, 1.5, 0.06, {0.25, 0.15, 0.05}, {0.01, 0.01, 0.01});
 }
 
-// The material as the pictures show it under kLight: every weight times the
-// light's channel (a scalar ks becomes a coloured one).
-Material UnderLight(const Material& m) {
-  Material seen = m;
-  seen.colored_specular = true;
-  seen.ks = m.ks.cwiseProduct(kLight);
-  seen.kd = m.kd.cwiseProduct(kLight);
-  seen.ambient = m.ambient.cwiseProduct(kLight);
-  return seen;
-}
-
 // The measured sphere on the left, a matte ball of `albedo` on the right.
 Capture TwoSpheres(const Material& truth, double albedo, const Scene& s) {
   RenderOptions o;
@@ -58,19 +47,15 @@ Capture TwoSpheres(const Material& truth, double albedo, const Scene& s) {
   o.supersamples = s.supersamples;
   o.circle = s.target;
   o.seed = s.seed;
-  const Image left = RenderSphere(UnderLight(truth), o);
+  const Image left = RenderSphere(testing::UnderLight(truth, kLight), o);
   o.circle = s.reference;
   o.seed = s.seed + 1000;
   const Material grey =
       testing::MakeMaterial(0.3, 1.5, 0.0, Eigen::Vector3d::Constant(albedo / M_PI), {0, 0, 0});
-  const Image right = RenderSphere(UnderLight(grey), o);
-  auto both = std::make_shared<Image>(left);
-  for (int row = 0; row < both->height; ++row)
-    for (int col = s.width / 2; col < both->width; ++col)
-      for (int c = 0; c < 3; ++c) both->At(col, row)[c] = right.At(col, row)[c];
+  const Image right = RenderSphere(testing::UnderLight(grey, kLight), o);
   Capture capture;
   capture.labels = {"two_spheres"};
-  capture.images = {both};
+  capture.images = {std::make_shared<Image>(testing::SideBySide(left, right, s.width / 2))};
   capture.lights = {kLightDir};
   return capture;
 }

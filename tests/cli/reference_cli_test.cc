@@ -25,22 +25,18 @@ TEST(CliReference, GreyBallBesideTheSphereMakesTheMaterialAbsolute) {
   o.circle = {60.2, 60.4, 48.0};
   // The measured material (absolute: kd (0.2, 0.12, 0.06), ks 0.05) as the
   // light shows it.
-  Material seen = testing::MakeMaterial(0.25, 1.5, 0.05, {0.2, 0.12, 0.06}, {0, 0, 0});
-  seen.colored_specular = true;
-  seen.ks = seen.ks.cwiseProduct(light_colour);
-  seen.kd = seen.kd.cwiseProduct(light_colour);
-  Image both = RenderSphere(seen, o);
+  const Image left = RenderSphere(
+      testing::UnderLight(testing::MakeMaterial(0.25, 1.5, 0.05, {0.2, 0.12, 0.06}, {0, 0, 0}),
+                          light_colour),
+      o);
   o.circle = {180.3, 59.8, 40.0};
   o.seed = 2;
   const Material grey =
       testing::MakeMaterial(0.3, 1.5, 0.0, light_colour * (0.18 / M_PI), Eigen::Vector3d::Zero());
   const Image right = RenderSphere(grey, o);
-  for (int row = 0; row < both.height; ++row)
-    for (int col = 120; col < both.width; ++col)
-      for (int c = 0; c < 3; ++c) both.At(col, row)[c] = right.At(col, row)[c];
   const std::string image = testing::TempPath("reference_two.exr");
   const std::string out = testing::TempPath("reference_two.json");
-  WriteImage(image, both, {});
+  WriteImage(image, testing::SideBySide(left, right, 120), {});
   const auto r = testing::RunCtfit(
       "fit " + image +
       " --light 0.35,0.3,1 --circle 60.2,60.4,48 --reference 180.3,59.8,40=0.18 -o " + out);

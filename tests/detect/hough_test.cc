@@ -34,14 +34,11 @@ TEST(GradientHough, GivesOpenCvsCirclesBelowItsCentreLimit) {
     o.backdrop = Backdrop::kGradient;
     o.circle = {70.3, 80.6, 44.2};
     o.light = {0.3, 0.4, 1.0};
-    Image both = RenderSphere(testing::MakeMaterial(0.3, 1.5, 0.2, {0.6, 0.5, 0.4}), o);
+    const Image left = RenderSphere(testing::MakeMaterial(0.3, 1.5, 0.2, {0.6, 0.5, 0.4}), o);
     o.circle = {180.7, 70.2, 31.5};
     o.seed = 5;
     const Image right = RenderSphere(testing::MakeMaterial(0.1, 1.8, 0.5, {0.2, 0.3, 0.5}), o);
-    for (int row = 0; row < both.height; ++row)
-      for (int col = 125; col < both.width; ++col)
-        for (int c = 0; c < 3; ++c) both.At(col, row)[c] = right.At(col, row)[c];
-    const cv::Mat1b image = EightBit(both);
+    const cv::Mat1b image = EightBit(testing::SideBySide(left, right, 125));
     for (const auto& [lo, hi, votes] : {std::tuple{20, 60, 30}, {10, 80, 20}, {28, 50, 60}}) {
       std::vector<cv::Vec3f> theirs;
       cv::HoughCircles(image, theirs, cv::HOUGH_GRADIENT, 1, lo, 60, votes, lo, hi);

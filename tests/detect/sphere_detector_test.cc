@@ -133,11 +133,7 @@ TEST(SphereDetector, FindsEverySphereInAComposite) {
     b.seed = 9;
     const Image left = RenderSphere(testing::MakeMaterial(0.6, 1.5, 0.05, {0.5, 0.5, 0.5}), a);
     const Image right = RenderSphere(testing::MakeMaterial(0.05, 2.0, 0.8, {0.05, 0.05, 0.06}), b);
-    Image both = left;
-    for (int row = 0; row < both.height; ++row)
-      for (int col = 360; col < both.width; ++col)
-        for (int c = 0; c < 3; ++c) both.At(col, row)[c] = right.At(col, row)[c];
-    const auto found = DetectSpheres(both);
+    const auto found = DetectSpheres(testing::SideBySide(left, right, 360));
     ASSERT_EQ(found.size(), 2u) << BackdropName(backdrop);
     for (const Circle& truth : {a.circle, b.circle}) {
       const auto match = std::find_if(found.begin(), found.end(), [&](const DetectedSphere& s) {
@@ -161,14 +157,11 @@ TEST(SphereDetector, FindsASideLitSphereBesideAGreyBall) {
   o.light = {0.35, 0.3, 1.0};
   o.noise_sigma = 0.002;
   o.circle = {60.2, 60.4, 48.0};
-  Image both = RenderSphere(testing::MakeMaterial(0.25, 1.5, 0.05, {0.36, 0.18, 0.066}), o);
+  const Image left = RenderSphere(testing::MakeMaterial(0.25, 1.5, 0.05, {0.36, 0.18, 0.066}), o);
   o.circle = {180.3, 59.8, 40.0};
   o.seed = 2;
   const Image right = RenderSphere(testing::MakeMaterial(0.3, 1.5, 0.0, {0.1, 0.086, 0.063}), o);
-  for (int row = 0; row < both.height; ++row)
-    for (int col = 120; col < both.width; ++col)
-      for (int c = 0; c < 3; ++c) both.At(col, row)[c] = right.At(col, row)[c];
-  const auto found = DetectSpheres(both);
+  const auto found = DetectSpheres(testing::SideBySide(left, right, 120));
   ASSERT_EQ(found.size(), 2u);
   for (const Circle& truth : {Circle{60.2, 60.4, 48.0}, Circle{180.3, 59.8, 40.0}}) {
     EXPECT_TRUE(std::any_of(found.begin(),

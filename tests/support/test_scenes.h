@@ -65,6 +65,27 @@ inline PixelSamples SmallSphereSamples(const Material& truth, const Eigen::Vecto
   return SelectPixels(RenderObservation(truth, o), 0, {});
 }
 
+// Two renders of one size as one picture, the columns from `from_col` on
+// taken from `right`: two spheres side by side on the same backdrop.
+inline Image SideBySide(Image left, const Image& right, int from_col) {
+  for (int row = 0; row < left.height; ++row)
+    for (int col = from_col; col < left.width; ++col)
+      for (int c = 0; c < 3; ++c) left.At(col, row)[c] = right.At(col, row)[c];
+  return left;
+}
+
+// The material as a picture under a light of RGB intensity `light` shows it:
+// every weight times the light's channel (a scalar ks becomes a coloured
+// one), so that fitting it back needs that light divided out.
+inline Material UnderLight(const Material& m, const Eigen::Vector3d& light) {
+  Material seen = m;
+  seen.colored_specular = true;
+  seen.ks = m.ks.cwiseProduct(light);
+  seen.kd = m.kd.cwiseProduct(light);
+  seen.ambient = m.ambient.cwiseProduct(light);
+  return seen;
+}
+
 // Renders, writes through `path` (so the file format is part of the trip),
 // reads back, and wraps the result as an observation.
 inline Observation RenderThroughFile(const Material& material,

@@ -4,6 +4,7 @@
 // diagnostics and inputs, and what preview reads back from it.
 
 #include <Eigen/Core>
+#include <nlohmann/json.hpp>
 #include <optional>
 #include <string>
 #include <vector>
@@ -20,6 +21,14 @@ namespace ctfit {
 // listed under "exports". Throws std::runtime_error if any number in it
 // would be NaN or Inf (such a fit is a failure, not a result).
 // `choice`: how --model auto chose the model (fit.model_choice), if it did.
+// The same document before it is written, for callers that add blocks of
+// their own (the reference sphere's) before DumpFiniteJson.
+nlohmann::ordered_json FitResultDocument(const FitResult& result,
+                                         const std::vector<Observation>& observations,
+                                         const FitOptions& options,
+                                         const ExportConversions& exports,
+                                         const ModelChoice* choice = nullptr);
+
 std::string FitResultJson(const FitResult& result,
                           const std::vector<Observation>& observations,
                           const FitOptions& options,

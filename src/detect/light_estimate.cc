@@ -45,16 +45,14 @@ bool FitLambert(const std::vector<ShadedPixel>& pixels,
 }
 
 // The disc's pixels within 0.95 of the radius (where the normals are
-// trusted), unsaturated and finite. Large spheres: every k-th pixel is plenty
-// for four unknowns.
-std::vector<ShadedPixel> ShadedPixels(const Image& image, const Circle& circle) {
+// trusted), unsaturated and finite, every step-th pixel in each direction.
+std::vector<ShadedPixel> ShadedPixels(const Image& image, const Circle& circle, int step) {
   std::vector<ShadedPixel> pixels;
   const double reach = 0.95 * circle.radius_px;
   const int x0 = std::max(0, int(std::floor(circle.cx_px - reach)));
   const int x1 = std::min(image.width - 1, int(std::ceil(circle.cx_px + reach)));
   const int y0 = std::max(0, int(std::floor(circle.cy_px - reach)));
   const int y1 = std::min(image.height - 1, int(std::ceil(circle.cy_px + reach)));
-  const int step = std::max(1, int(circle.radius_px / 150.0));
   for (int row = y0; row <= y1; row += step) {
     for (int col = x0; col <= x1; col += step) {
       const auto n = SphereNormalAt(circle, col + 0.5, row + 0.5);
@@ -205,7 +203,9 @@ std::optional<Eigen::Vector3d> ClippedHighlightLight(const Image& image,
 LightEstimate EstimateLightDirection(const Image& image, const Circle& circle) {
   LightEstimate out;
   out.source = "none";
-  const std::vector<ShadedPixel> pixels = ShadedPixels(image, circle);
+  // Large spheres: every k-th pixel is plenty for four unknowns.
+  const std::vector<ShadedPixel> pixels =
+      ShadedPixels(image, circle, std::max(1, int(circle.radius_px / 150.0)));
   if (pixels.size() < 16) return out;
   const ShadingFit fit = FitShading(pixels);
   out.from_shading = fit.l;
@@ -222,6 +222,17 @@ LightEstimate EstimateLightDirection(const Image& image, const Circle& circle) {
     out.source = "highlight";
   }
   return out;
+}
+
+std::optional<Eigen::Vector3d> ShadingLightDirection(const Image& image, const Circle& circle) {
+  // About kShadingLightPixels on a square grid over the disc of radius 0.95 r.
+  const double spacing = 0.95 * circle.radius_px * std::sqrt(M_PI / kShadingLightPixels);
+  const std::vector<ShadedPixel> pixels =
+      ShadedPixels(image, circle, std::max(1, int(std::floor(spacing))));
+  if (pixels.size() < 16) return std::nullopt;
+  const ShadingFit fit = FitShading(pixels);
+  if (!fit.have_fit || !(fit.spread <= kMaxShadingSpread * fit.b.norm())) return std::nullopt;
+  return fit.l;
 }
 
 }  // namespace ctfit

@@ -210,6 +210,48 @@ void KeepStrongEdges(const std::vector<Peak>& peaks, const Circle& c, EdgeScan* 
   }
 }
 
+// The distance, px, from the circle to the terminator on the ray through
+// `point` (0 where the rim there is lit, or the light is behind the sphere).
+double TerminatorGapPx(const Circle& c,
+                       const Eigen::Vector3d& light,
+                       const Eigen::Vector2d& point) {
+  const Eigen::Vector2d offset = point - Eigen::Vector2d(c.cx_px, c.cy_px);
+  const double t = offset.norm();
+  if (!(t > 0) || !(light.z() > 0)) return 0.0;
+  // The ray's direction in the camera frame (y up; geometry/sphere.h), and
+  // n.l = rho d + sqrt(1 - rho^2) l_z along it: zero at rho_t where d < 0.
+  const double d = (offset.x() * light.x() - offset.y() * light.y()) / t;
+  if (d >= 0) return 0.0;
+  return c.radius_px * (1 - light.z() / std::hypot(light.z(), d));
+}
+
+}  // namespace
+
+bool OnTerminator(const Circle& c, const Eigen::Vector3d& light, const Eigen::Vector2d& point) {
+  const double gap = TerminatorGapPx(c, light, point);
+  const double t = (point - Eigen::Vector2d(c.cx_px, c.cy_px)).norm();
+  return gap >= kTerminatorMinGapPx && t < c.radius_px - 0.5 * gap;
+}
+
+namespace {
+
+// Drops the terminator's edges (OnTerminator), judged against the circle of
+// the lit rim alone: a circle through both the rim and a terminator near it
+// lies between them, and would take the terminator's edges for the rim's.
+void DropTerminatorEdges(const Circle& c, const Eigen::Vector3d& light, EdgeScan* scan) {
+  std::vector<Eigen::Vector2d> lit;
+  for (const auto& p : scan->points)
+    if (TerminatorGapPx(c, light, p) < kTerminatorMinGapPx) lit.push_back(p);
+  const auto lit_fit = lit.size() >= 10 ? FitCircleRobust(lit, c, false) : std::nullopt;
+  const Circle judge = lit_fit ? lit_fit->circle : c;
+  auto& points = scan->points;
+  points.erase(
+      std::remove_if(points.begin(),
+                     points.end(),
+                     [&](const Eigen::Vector2d& p) { return OnTerminator(judge, light, p); }),
+      points.end());
+}
+
 }  // namespace
 
 EdgeScan RadialEdges(const cv::Mat1f& smooth, const Circle& c, const RadialSearch& search) {
@@ -240,15 +282,17 @@ std::optional<DetectedSphere> Refine(const cv::Mat1f& search,
                                      std::vector<double> bands,
                                      const EdgeModel* model,
                                      int first_peaks,
-                                     double min_first_support) {
+                                     double min_first_support,
+                                     const Eigen::Vector3d* light) {
   Circle c = guess;
   std::optional<CircleFit> fit;
   int rays = 0;
   double noise = 0.0;
   for (size_t i = 0; i < bands.size(); ++i) {
     const bool last = i + 1 == bands.size();
-    const EdgeScan scan = RadialEdges(
+    EdgeScan scan = RadialEdges(
         search, c, {bands[i], noise, last ? model : nullptr, &smooth, i == 0 ? first_peaks : 1});
+    if (light) DropTerminatorEdges(c, *light, &scan);
     noise = scan.noise;
     rays = scan.rays;
     // Too few edges on the first, widest search: no circle here worth the

@@ -47,13 +47,25 @@ struct RadialSearch {
 // smoothed luminance `smooth`. Each ray's edge is the peak of the radial
 // derivative, refined by a parabola and then, given a model, by the model.
 EdgeScan RadialEdges(const cv::Mat1f& smooth, const Circle& c, const RadialSearch& search);
+// Where a distant light leaves part of a sphere's rim unlit, the strongest
+// edge on a ray across that part may be the terminator (n.l = 0, where the
+// shading meets the unlit side), not the rim: on a dark backdrop the rim
+// itself shows no edge there. Given the light (unit, toward it, camera frame;
+// light_estimate.h), an edge point is the terminator's when it lies nearer
+// the terminator predicted on its ray than the circle, and the two are at
+// least kTerminatorMinGapPx apart (closer, an edge at either is within that
+// of the rim, and telling them apart would trim the rim's inward scatter).
+inline constexpr double kTerminatorMinGapPx = 0.5;
+bool OnTerminator(const Circle& c, const Eigen::Vector3d& light, const Eigen::Vector2d& point);
+
 std::optional<DetectedSphere> Refine(const cv::Mat1f& search,
                                      const cv::Mat1f& smooth,
                                      const Circle& guess,
                                      std::vector<double> bands,
                                      const EdgeModel* model,
                                      int first_peaks = 1,
-                                     double min_first_support = 0.0);
+                                     double min_first_support = 0.0,
+                                     const Eigen::Vector3d* light = nullptr);
 std::vector<double> CoarseBands(double radius);
 // Refine without a model through CoarseBands on levels.Level(1). A circle of
 // more than kLevelRadiusPx is refined so first on the level that brings it

@@ -10,6 +10,7 @@
 
 #include "ctfit/detect/circle_fit.h"
 #include "ctfit/detect/edge_model.h"
+#include "ctfit/detect/light_estimate.h"
 #include "luminance_maps.h"
 #include "proposals.h"
 #include "radial_refine.h"
@@ -138,7 +139,18 @@ std::vector<DetectedSphere> RefineCandidates(const Image& image,
         SmoothRing(image, guess, guess.radius_px - reach, guess.radius_px + reach, white);
     if (ring.smooth.empty()) continue;
     const Circle local{guess.cx_px - ring.x0, guess.cy_px - ring.y0, guess.radius_px};
-    auto refined = Refine(ring.search, ring.smooth, local, {band, 3.0, 2.0}, &model, first_peaks);
+    // The light from the shading on the guess's normals (good to a few
+    // degrees with the circle a pixel off): where it leaves the rim unlit,
+    // the terminator's edges are told from the rim's (OnTerminator).
+    const std::optional<Eigen::Vector3d> light = ShadingLightDirection(image, guess);
+    auto refined = Refine(ring.search,
+                          ring.smooth,
+                          local,
+                          {band, 3.0, 2.0},
+                          &model,
+                          first_peaks,
+                          0.0,
+                          light ? &*light : nullptr);
     if (!refined) continue;
     refined->circle.cx_px += ring.x0;
     refined->circle.cy_px += ring.y0;
@@ -184,6 +196,29 @@ std::vector<DetectedSphere> BestAndConvincing(const std::vector<DetectedSphere>&
   return out;
 }
 
+// In one picture, two overlapping circles are one sphere found twice, or a
+// sphere and a circle through part of it (an arc of its terminator,
+// highlight or rim with the backdrop beyond): of each overlapping pair the
+// one with less evidence goes, judged by both tests at once (its confidence
+// times its edge evidence), since a small circle on a sphere's shading can
+// pass the shading test about as well as the sphere it lies on.
+std::vector<DetectedSphere> WithoutOverlaps(std::vector<DetectedSphere> circles) {
+  const auto weight = [](const DetectedSphere& s) {
+    return s.confidence * s.edge_points / (1.0 + s.residual_px);
+  };
+  std::stable_sort(
+      circles.begin(), circles.end(), [&](const DetectedSphere& a, const DetectedSphere& b) {
+        return weight(a) > weight(b);
+      });
+  std::vector<DetectedSphere> kept;
+  for (const DetectedSphere& s : circles) {
+    bool clear = true;
+    for (const DetectedSphere& k : kept) clear = clear && !CirclesOverlap(s.circle, k.circle);
+    if (clear) kept.push_back(s);
+  }
+  return kept;
+}
+
 // The circles that pass the shading test, most confident first (ties, as
 // between saturated certainties, by edge evidence).
 std::vector<DetectedSphere> Confident(const Image& image,
@@ -197,6 +232,7 @@ std::vector<DetectedSphere> Confident(const Image& image,
     if (s.confidence >= min_confidence) out.push_back(s);
   }
   clock.Lap(&timings->shading_s);
+  out = WithoutOverlaps(std::move(out));
   std::stable_sort(out.begin(), out.end(), MoreEvidence);
   std::stable_sort(out.begin(), out.end(), [](const DetectedSphere& a, const DetectedSphere& b) {
     return a.confidence > b.confidence;
@@ -227,11 +263,15 @@ std::optional<DetectedSphere> RefineSphere(const Image& image, const Circle& gue
   std::vector<double> bands = CoarseBands(guess.radius_px);
   bands.push_back(2.0);
   const cv::Mat1f lum = BlockLuminance(image, cv::Rect(0, 0, image.width, image.height), 1);
+  const std::optional<Eigen::Vector3d> light = ShadingLightDirection(image, guess);
   auto refined = Refine(Smooth(LogLuminance(lum, std::max(1e-6, Percentile(lum, 0.995)))),
                         Smooth(lum),
                         guess,
                         bands,
-                        &model);
+                        &model,
+                        1,
+                        0.0,
+                        light ? &*light : nullptr);
   if (refined) refined->confidence = SphereShadingEvidence(image, refined->circle).confidence;
   return refined;
 }

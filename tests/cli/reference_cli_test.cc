@@ -51,6 +51,24 @@ TEST(CliReference, GreyBallBesideTheSphereMakesTheMaterialAbsolute) {
   }
   EXPECT_NEAR(j["parameters"]["ks"].get<double>(), 0.05, 1e-3);
   EXPECT_EQ(j["reference"]["albedo"][0].get<double>(), 0.18);
+
+  // Both spheres detected: the grey ball (the more confident, number 1) and
+  // the side-lit sphere, whose terminator lies a few pixels inside its
+  // unlit rim on the black backdrop (a circle through both was 1.2 px off).
+  const std::string detected = testing::TempPath("reference_two_detected.json");
+  const auto d =
+      testing::RunCtfit("fit " + image + " --light 0.35,0.3,1 --reference 1=0.18 -o " + detected);
+  ASSERT_EQ(d.code, 0) << d.output;
+  std::ifstream in_detected(detected);
+  const nlohmann::json k = nlohmann::json::parse(in_detected);
+  for (int c = 0; c < 3; ++c) {
+    EXPECT_NEAR(k["reference"]["light_intensity"][c].get<double>(), light_colour[c], 5e-3);
+    EXPECT_NEAR(k["parameters"]["kd"][c].get<double>(), kd[c], 1e-3);
+    EXPECT_LE(std::abs(k["parameters"]["kd"][c].get<double>() - kd[c]),
+              2 * k["uncertainty"]["kd"][c].get<double>());
+    EXPECT_LE(k["parameters"]["ambient"][c].get<double>(),
+              2 * k["uncertainty"]["ambient"][c].get<double>());
+  }
 }
 
 }  // namespace

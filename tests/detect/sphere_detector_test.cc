@@ -7,6 +7,7 @@
 #include <algorithm>
 #include <random>
 
+#include "../../src/detect/radial_refine.h"
 #include "../support/test_scenes.h"
 #include "ctfit/detect/circle_fit.h"
 
@@ -223,6 +224,99 @@ TEST(SphereDetector, TerminatorOfAnUnlitSideDoesNotDragTheCircle) {
     EXPECT_LT(std::hypot(found[0].circle.cx_px - 64.0, found[0].circle.cy_px - 64.0), 0.15)
         << light.transpose();
     EXPECT_LT(std::abs(found[0].circle.radius_px - 51.2), 0.15) << light.transpose();
+  }
+}
+
+// Light a little off the view, no ambient, a black backdrop: the unlit
+// side's rim shows no edge, and the terminator runs 1-20 px inside it, so
+// close that a circle through both fits them about as well as the rim
+// alone (it was found up to 2.4 px off, 12 of its sigmas). Over radii,
+// elevations and azimuths, every circle must lie within 0.25 px and 3
+// sigmas of the truth, and 90% of the coordinates within 2 sigmas.
+TEST(SphereDetector, TerminatorNearTheRimDoesNotBiasTheCircle) {
+  std::mt19937 rng(31);
+  std::uniform_real_distribution<double> jitter(-0.5, 0.5);
+  int coordinates = 0, within_two = 0, scenes = 0;
+  for (const double r : {48.0, 100.0})
+    for (const double lz : {0.97, 0.9, 0.8})
+      for (const double azimuth_deg : {0.0, 100.0, 200.0, 300.0})
+        for (const double noise : {0.0, 0.004}) {
+          RenderOptions o;
+          o.width = o.height = int(2 * r + 40);
+          o.circle = {o.width / 2.0 + jitter(rng), o.height / 2.0 + jitter(rng), r + jitter(rng)};
+          const double a = azimuth_deg * M_PI / 180, s = std::sqrt(1 - lz * lz);
+          o.light = {s * std::cos(a), s * std::sin(a), lz};
+          o.noise_sigma = noise;
+          o.seed = uint32_t(++scenes);
+          const auto found = DetectSpheres(
+              RenderSphere(testing::MakeMaterial(0.25, 1.5, 0.1, {0.5, 0.4, 0.3}, {0, 0, 0}), o));
+          const std::string what = "r " + std::to_string(r) + " lz " + std::to_string(lz) +
+                                   " azimuth " + std::to_string(azimuth_deg) + " noise " +
+                                   std::to_string(noise);
+          if (lz < 0.85 && noise > 0 && found.empty()) continue;  // half dark, and not found
+          ASSERT_EQ(found.size(), 1u) << what;
+          const DetectedSphere& f = found.front();
+          const double error[3] = {f.circle.cx_px - o.circle.cx_px,
+                                   f.circle.cy_px - o.circle.cy_px,
+                                   f.circle.radius_px - o.circle.radius_px};
+          for (int k = 0; k < 3; ++k) {
+            const double sigma = std::sqrt(f.circle_covariance(k, k));
+            EXPECT_LE(std::abs(error[k]), 0.25) << what << " coordinate " << k;
+            EXPECT_LE(std::abs(error[k]), 3 * sigma) << what << " coordinate " << k;
+            ++coordinates;
+            within_two += std::abs(error[k]) <= 2 * sigma;
+          }
+        }
+  std::printf("side-lit circles: %d of %d coordinates within 2 sigma\n", within_two, coordinates);
+  EXPECT_GE(coordinates, 3 * 40);
+  EXPECT_GE(within_two, 0.9 * coordinates);
+}
+
+// Hand-worked: a circle of radius 10 at the origin, the light (0.6, 0, 0.8)
+// toward the right. The ray to the left has n.l = -0.6 rho + 0.8 sqrt(1 -
+// rho^2), zero at rho = 0.8: the terminator 2 px inside the rim.
+TEST(Terminator, LiesWhereTheShadingOnTheRayMeetsZero) {
+  using detect_internal::OnTerminator;
+  const Circle c{0.0, 0.0, 10.0};
+  const Eigen::Vector3d light(0.6, 0.0, 0.8);
+  EXPECT_TRUE(OnTerminator(c, light, {-8.0, 0.0}));   // at the terminator
+  EXPECT_TRUE(OnTerminator(c, light, {-8.9, 0.0}));   // nearer it than the rim
+  EXPECT_FALSE(OnTerminator(c, light, {-9.1, 0.0}));  // nearer the rim
+  EXPECT_FALSE(OnTerminator(c, light, {8.0, 0.0}));   // the lit side has no terminator
+  EXPECT_FALSE(OnTerminator(c, light, {0.0, -8.0}));  // across the light: at the rim
+  // Image y runs down, camera y up: a light toward the top of the picture
+  // leaves the bottom unlit.
+  const Eigen::Vector3d up(0.0, 0.6, 0.8);
+  EXPECT_TRUE(OnTerminator(c, up, {0.0, 8.0}));
+  EXPECT_FALSE(OnTerminator(c, up, {0.0, -8.0}));
+  // A terminator closer to the rim than kTerminatorMinGapPx is not told
+  // from it: l_z = 0.995 puts it 0.05 px inside.
+  const Eigen::Vector3d frontal = Eigen::Vector3d(0.1, 0.0, 0.995).normalized();
+  EXPECT_FALSE(OnTerminator(c, frontal, {-9.9, 0.0}));
+}
+
+// A glossy dark sphere lit at 45 degrees through an 8-bit file: small
+// circles through part of its shading can pass the shading test about as
+// well as the sphere (confidence 0.50 against its 0.46). Overlapping it,
+// they must not be reported, nor outrank it.
+TEST(SphereDetector, ACircleOnASpheresShadingDoesNotOutrankIt) {
+  const Material glossy =
+      testing::MakeMaterial(0.12, 2.5, 0.05, {0.15, 0.15, 0.1}, {0.05, 0.05, 0.05});
+  for (int trial = 0; trial < 50; ++trial) {
+    RenderOptions o;
+    o.width = o.height = 128;
+    o.circle = {64.3 + 0.37 * (trial % 5), 63.6 - 0.29 * (trial % 7), 50.0 + 0.13 * (trial % 3)};
+    o.light = {0.6, 0.35, 0.72};
+    o.noise_sigma = 0.01;
+    o.seed = uint32_t(7000 + trial);
+    const Observation obs =
+        testing::RenderThroughFile(glossy, o, testing::TempPath("glossy_rank.png"));
+    const auto found = DetectSpheres(*obs.image);
+    ASSERT_EQ(found.size(), 1u) << "trial " << trial;
+    EXPECT_LT(
+        std::hypot(found[0].circle.cx_px - o.circle.cx_px, found[0].circle.cy_px - o.circle.cy_px),
+        0.2)
+        << "trial " << trial;
   }
 }
 

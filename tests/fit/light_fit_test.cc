@@ -40,6 +40,30 @@ TEST(LightEstimate, StartsFromTheShadingOfAMatteSphere) {
   }
 }
 
+// The detector's cue (about 4000 pixels of the disc, however large the
+// sphere): the shading's light to within a degree, on a glossy sphere too
+// (its highlight left out), and on a sphere far larger than the sample;
+// nothing where the disc has no diffuse shading.
+TEST(LightEstimate, ShadingAloneOnASampleOfTheDiscGivesTheLight) {
+  const Material matte = testing::MakeMaterial(0.5, 1.5, 0.0, {0.6, 0.5, 0.4});
+  const Material glossy = testing::MakeMaterial(0.1, 1.6, 0.6, {0.5, 0.3, 0.2});
+  for (const Eigen::Vector3d& light : kLights) {
+    for (const int size : {160, 800}) {
+      for (const Material* m : {&matte, &glossy}) {
+        const Observation o = testing::RenderObservation(*m, Scene(light, size));
+        const auto l = ShadingLightDirection(*o.image, o.sphere);
+        ASSERT_TRUE(l) << light.transpose() << " size " << size << " ks " << m->ks.x();
+        EXPECT_LT(AngleBetweenDegrees(*l, light), 1.0)
+            << light.transpose() << " size " << size << " ks " << m->ks.x();
+      }
+    }
+  }
+  // No diffuse shading (a black glossy ball): no light from it.
+  const Material black = testing::MakeMaterial(0.05, 2.0, 0.8, {0, 0, 0}, {0, 0, 0});
+  const Observation o = testing::RenderObservation(black, Scene(kLights[0]));
+  EXPECT_FALSE(ShadingLightDirection(*o.image, o.sphere));
+}
+
 // Noiseless round trips: every light within 0.1 degree (the bar),
 // the material within 1e-3, from the estimated starts.
 TEST(LightFit, RecoversKnownLightDirectionsOnNoiselessRenders) {

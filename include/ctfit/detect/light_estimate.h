@@ -15,6 +15,7 @@
 //     double its angle.
 
 #include <Eigen/Core>
+#include <optional>
 #include <string>
 
 #include "ctfit/geometry/sphere.h"
@@ -29,5 +30,16 @@ struct LightEstimate {
 };
 
 LightEstimate EstimateLightDirection(const Image& image, const Circle& circle);
+
+// The diffuse cue alone (LightEstimate::from_shading), on about
+// kShadingLightPixels of the disc: the light whose terminator (n.l = 0) the
+// detector tells from the rim. Nothing where the disc is not Lambert-shaded:
+// where the lit pixels' residuals spread (robust sigma) by more than
+// kMaxShadingSpread of the shading's amplitude |b|. Measured: DiLiGenT's ball
+// 0.007-0.014, UW grey 0.05-0.08, UW chrome 0.46 or more (a mirror shows its
+// surroundings), renders of plastic below 0.01.
+inline constexpr int kShadingLightPixels = 4000;
+inline constexpr double kMaxShadingSpread = 0.2;
+std::optional<Eigen::Vector3d> ShadingLightDirection(const Image& image, const Circle& circle);
 
 }  // namespace ctfit

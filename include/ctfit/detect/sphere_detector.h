@@ -12,14 +12,19 @@
 // (lightly smoothed) log luminance marks the silhouette, and at full resolution
 // a fit of the edge model (edge_model.h) to the linear luminance places it;
 // rays without contrast (the unlit side against a dark background) give no
-// point. A robust geometric circle fit (circle_fit.h) of the points, repeated
+// point. Where the light leaves part of the rim unlit, the edges of its
+// terminator are told from the rim's and dropped (radial_refine.h,
+// OnTerminator; the light from the shading, light_estimate.h). A robust
+// geometric circle fit (circle_fit.h) of the points, repeated
 // from the refined centre, gives the circle. Candidates are scored by edge
 // support (the share of rays whose edge lies on the circle) and fit residual;
 // poorly supported ones are rejected, and a circle that duplicates or lies
 // inside a better one is dropped (spheres do not nest). What survives must
 // pass the shading test (sphere_evidence.h): its confidence is the evidence
 // that the disc is shaded like a sphere rather than flat, and candidates
-// below DetectOptions::min_confidence are not reported. OpenCV stays behind
+// below DetectOptions::min_confidence are not reported. Of two overlapping
+// circles only the one with more evidence (confidence times edge evidence)
+// is. OpenCV stays behind
 // this interface.
 
 #include <Eigen/Core>

@@ -228,10 +228,16 @@ std::optional<Eigen::Vector3d> ShadingLightDirection(const Image& image, const C
   // About kShadingLightPixels on a square grid over the disc of radius 0.95 r.
   const double spacing = 0.95 * circle.radius_px * std::sqrt(M_PI / kShadingLightPixels);
   const std::vector<ShadedPixel> pixels =
-      ShadedPixels(image, circle, std::max(1, int(std::floor(spacing))));
+      ShadedPixels(image, circle, std::max(1, int(std::lround(spacing))));
   if (pixels.size() < 16) return std::nullopt;
   const ShadingFit fit = FitShading(pixels);
   if (!fit.have_fit || !(fit.spread <= kMaxShadingSpread * fit.b.norm())) return std::nullopt;
+  // Shading at least kMinShadingShare of the disc's mean luminance: a black
+  // disc's |b| is round-off, whatever its spread.
+  double mean = 0.0;
+  for (const ShadedPixel& p : pixels) mean += p.y;
+  mean /= double(pixels.size());
+  if (!(fit.b.norm() >= kMinShadingShare * std::abs(mean))) return std::nullopt;
   return fit.l;
 }
 

@@ -238,12 +238,22 @@ namespace {
 // Drops the terminator's edges (OnTerminator), judged against the circle of
 // the lit rim alone: a circle through both the rim and a terminator near it
 // lies between them, and would take the terminator's edges for the rim's.
-void DropTerminatorEdges(const Circle& c, const Eigen::Vector3d& light, EdgeScan* scan) {
+void DropTerminatorEdges(const Circle& c,
+                         const Eigen::Vector3d& light,
+                         bool consensus,
+                         EdgeScan* scan) {
   std::vector<Eigen::Vector2d> lit;
   for (const auto& p : scan->points)
     if (TerminatorGapPx(c, light, p) < kTerminatorMinGapPx) lit.push_back(p);
-  const auto lit_fit = lit.size() >= 10 ? FitCircleRobust(lit, c, false) : std::nullopt;
-  const Circle judge = lit_fit ? lit_fit->circle : c;
+  // The lit rim alone may be a short arc (a sphere cut by the picture's
+  // border on its lit side): a judge that strays from the search's circle by
+  // more than a tenth of its radius is not trusted.
+  const auto lit_fit = lit.size() >= 10 ? FitCircleRobust(lit, c, consensus) : std::nullopt;
+  const bool near = lit_fit &&
+                    std::hypot(lit_fit->circle.cx_px - c.cx_px, lit_fit->circle.cy_px - c.cy_px) <=
+                        0.1 * c.radius_px &&
+                    std::abs(lit_fit->circle.radius_px - c.radius_px) <= 0.1 * c.radius_px;
+  const Circle judge = near ? lit_fit->circle : c;
   auto& points = scan->points;
   points.erase(
       std::remove_if(points.begin(),
@@ -292,7 +302,7 @@ std::optional<DetectedSphere> Refine(const cv::Mat1f& search,
     const bool last = i + 1 == bands.size();
     EdgeScan scan = RadialEdges(
         search, c, {bands[i], noise, last ? model : nullptr, &smooth, i == 0 ? first_peaks : 1});
-    if (light) DropTerminatorEdges(c, *light, &scan);
+    if (light) DropTerminatorEdges(c, *light, /*consensus=*/i == 0, &scan);
     noise = scan.noise;
     rays = scan.rays;
     // Too few edges on the first, widest search: no circle here worth the

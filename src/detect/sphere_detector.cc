@@ -55,15 +55,22 @@ constexpr double kPrefilterShare = 0.5;
 constexpr double kFirstSupportShare = 0.5;
 
 // Stage 1, on the copy: refine every candidate, keep the supported ones,
-// drop duplicates. Cheap, since the copy is small. `scale` is the copy's
+// group duplicates. Cheap, since the copy is small. `scale` is the copy's
 // factor; [min_r, max_r] the radii sought in the image.
-std::vector<DetectedSphere> CopySurvivors(const std::vector<Circle>& candidates,
-                                          SearchLevels& levels,
-                                          double scale,
-                                          double min_r,
-                                          double max_r,
-                                          const DetectOptions& options,
-                                          int first_peaks) {
+// Each group is a circle and, after it, at most kFallbacks duplicates it
+// displaced with less edge evidence: tried at full resolution only if it
+// fails there. On a noisy black backdrop a circle of noise edges around a
+// half-lit sphere can gather more evidence on the copy than the sphere it
+// encloses, and then fail.
+constexpr size_t kFallbacks = 2;
+
+std::vector<std::vector<DetectedSphere>> CopySurvivors(const std::vector<Circle>& candidates,
+                                                       SearchLevels& levels,
+                                                       double scale,
+                                                       double min_r,
+                                                       double max_r,
+                                                       const DetectOptions& options,
+                                                       int first_peaks) {
   // At factor 1 the copy is the image, and the edge model at full
   // resolution can still halve the scatter of a dim rim (the UW chrome
   // ball's, 1.1 px to 0.4). At larger factors a copy pixel spans several
@@ -84,14 +91,59 @@ std::vector<DetectedSphere> CopySurvivors(const std::vector<Circle>& candidates,
     }
   }
   std::sort(coarse.begin(), coarse.end(), MoreEvidence);
-  std::vector<DetectedSphere> survivors;
+  std::vector<std::vector<DetectedSphere>> groups;
   for (const DetectedSphere& s : coarse) {
-    bool keep = true;
-    for (const DetectedSphere& a : survivors) keep = keep && !Duplicates(s.circle, a.circle);
-    if (keep) survivors.push_back(s);
-    if (int(survivors.size()) >= options.max_spheres) break;
+    auto group = std::find_if(groups.begin(), groups.end(), [&](const auto& g) {
+      return Duplicates(s.circle, g.front().circle);
+    });
+    if (group == groups.end()) {
+      if (int(groups.size()) < options.max_spheres) groups.push_back({s});
+    } else if (group->size() <= kFallbacks) {
+      group->push_back(s);
+    }
   }
-  return survivors;
+  return groups;
+}
+
+// Stage 2 for one circle of the copy: at full resolution, narrow searches,
+// the last with the model; nothing unless it passes the support and
+// residual limits.
+std::optional<DetectedSphere> RefineAtFullResolution(const Image& image,
+                                                     const DetectedSphere& s,
+                                                     double white,
+                                                     double scale,
+                                                     const DetectOptions& options,
+                                                     int first_peaks) {
+  const Circle guess{s.circle.cx_px * scale, s.circle.cy_px * scale, s.circle.radius_px * scale};
+  // The first band must reach well past the edge: the derivative's noise
+  // is measured there, at least 4.5 px beyond each ray's edge.
+  const double band = std::max(8.0, 1.5 * scale);
+  // Room for the model's window and the smoothing, and for the circle
+  // moving a few pixels between searches.
+  const double reach = band + 4.0 + 4 * kSmoothingSigma + 4.0;
+  const RingImages ring =
+      SmoothRing(image, guess, guess.radius_px - reach, guess.radius_px + reach, white);
+  if (ring.smooth.empty()) return std::nullopt;
+  const Circle local{guess.cx_px - ring.x0, guess.cy_px - ring.y0, guess.radius_px};
+  // The light from the shading on the guess's normals (good to a few
+  // degrees with the circle a pixel off): where it leaves the rim unlit,
+  // the terminator's edges are told from the rim's (OnTerminator).
+  const std::optional<Eigen::Vector3d> light = ShadingLightDirection(image, guess);
+  auto refined = Refine(ring.search,
+                        ring.smooth,
+                        local,
+                        {band, 3.0, 2.0},
+                        &ProfileEdgeModel(),
+                        first_peaks,
+                        0.0,
+                        light ? &*light : nullptr);
+  if (!refined) return std::nullopt;
+  refined->circle.cx_px += ring.x0;
+  refined->circle.cy_px += ring.y0;
+  const double support = double(refined->edge_points) / refined->rays;
+  if (support < options.min_support || refined->residual_px > options.max_residual_px)
+    return std::nullopt;
+  return refined;
 }
 
 // Stage 1 (CopySurvivors), the shading test on the copy, then stage 2, at
@@ -109,7 +161,7 @@ std::vector<DetectedSphere> RefineCandidates(const Image& image,
                                              int first_peaks,
                                              DetectTimings* timings) {
   Stopwatch clock;
-  std::vector<DetectedSphere> survivors =
+  std::vector<std::vector<DetectedSphere>> groups =
       CopySurvivors(candidates, levels, scale, min_r, max_r, options, first_peaks);
   clock.Lap(&timings->coarse_s);
   // The shading test on the working copy first: in a photograph without a
@@ -122,43 +174,25 @@ std::vector<DetectedSphere> RefineCandidates(const Image& image,
       return SphereShadingEvidence(working, s.circle).confidence <
              kPrefilterShare * options.min_confidence;
     };
-    survivors.erase(std::remove_if(survivors.begin(), survivors.end(), hopeless), survivors.end());
+    for (auto& group : groups)
+      group.erase(std::remove_if(group.begin(), group.end(), hopeless), group.end());
   }
   clock.Lap(&timings->shading_s);
-  const EdgeModel& model = ProfileEdgeModel();
   std::vector<DetectedSphere> accepted;
-  for (const DetectedSphere& s : survivors) {
-    const Circle guess{s.circle.cx_px * scale, s.circle.cy_px * scale, s.circle.radius_px * scale};
-    // The first band must reach well past the edge: the derivative's noise
-    // is measured there, at least 4.5 px beyond each ray's edge.
-    const double band = std::max(8.0, 1.5 * scale);
-    // Room for the model's window and the smoothing, and for the circle
-    // moving a few pixels between searches.
-    const double reach = band + 4.0 + 4 * kSmoothingSigma + 4.0;
-    const RingImages ring =
-        SmoothRing(image, guess, guess.radius_px - reach, guess.radius_px + reach, white);
-    if (ring.smooth.empty()) continue;
-    const Circle local{guess.cx_px - ring.x0, guess.cy_px - ring.y0, guess.radius_px};
-    // The light from the shading on the guess's normals (good to a few
-    // degrees with the circle a pixel off): where it leaves the rim unlit,
-    // the terminator's edges are told from the rim's (OnTerminator).
-    const std::optional<Eigen::Vector3d> light = ShadingLightDirection(image, guess);
-    auto refined = Refine(ring.search,
-                          ring.smooth,
-                          local,
-                          {band, 3.0, 2.0},
-                          &model,
-                          first_peaks,
-                          0.0,
-                          light ? &*light : nullptr);
-    if (!refined) continue;
-    refined->circle.cx_px += ring.x0;
-    refined->circle.cy_px += ring.y0;
-    const double support = double(refined->edge_points) / refined->rays;
-    if (support < options.min_support || refined->residual_px > options.max_residual_px) continue;
-    bool keep = true;
-    for (const DetectedSphere& a : accepted) keep = keep && !Duplicates(refined->circle, a.circle);
-    if (keep) accepted.push_back(*refined);
+  for (const auto& group : groups) {
+    for (const DetectedSphere& s : group) {
+      const auto refined = RefineAtFullResolution(image, s, white, scale, options, first_peaks);
+      if (!refined) continue;
+      // A fallback must show a clean rim, as a further sphere must: a
+      // textured photograph's circles nest too (a galaxy in the Hubble
+      // deep field, 0.88 px residual, passed once tried).
+      if (&s != &group.front() && refined->residual_px > options.max_residual_extra_px) continue;
+      bool keep = true;
+      for (const DetectedSphere& a : accepted)
+        keep = keep && !Duplicates(refined->circle, a.circle);
+      if (keep) accepted.push_back(*refined);
+      break;
+    }
   }
   clock.Lap(&timings->refine_s);
   return accepted;
@@ -196,15 +230,28 @@ std::vector<DetectedSphere> BestAndConvincing(const std::vector<DetectedSphere>&
   return out;
 }
 
-// In one picture, two overlapping circles are one sphere found twice, or a
-// sphere and a circle through part of it (an arc of its terminator,
-// highlight or rim with the backdrop beyond): of each overlapping pair the
-// one with less evidence goes, judged by both tests at once (its confidence
-// times its edge evidence), since a small circle on a sphere's shading can
-// pass the shading test about as well as the sphere it lies on.
+// In one picture, two circles that overlap deeply are one sphere found
+// twice, or a sphere and a circle straddling part of it and the backdrop
+// (through an arc of its terminator, highlight or rim): of each such pair
+// the one with less evidence goes, judged by both tests at once (its
+// confidence times its rim's support and tightness), since such a circle can
+// pass the shading test about as well as the sphere it lies on. Spheres that
+// touch, or nearly, are two: the overlap must reach kOverlapDepthShare of the
+// smaller radius, at least kOverlapDepthPx, past the circles' rims.
+constexpr double kOverlapDepthShare = 0.25;
+constexpr double kOverlapDepthPx = 2.0;
+
+bool OverlapDeeply(const Circle& a, const Circle& b) {
+  const double depth =
+      std::max(kOverlapDepthPx, kOverlapDepthShare * std::min(a.radius_px, b.radius_px));
+  return std::hypot(a.cx_px - b.cx_px, a.cy_px - b.cy_px) < a.radius_px + b.radius_px - depth;
+}
+
 std::vector<DetectedSphere> WithoutOverlaps(std::vector<DetectedSphere> circles) {
+  // Support (the share of rays), not the count of edge points, which grows
+  // with the radius and would favour a large false circle over a small sphere.
   const auto weight = [](const DetectedSphere& s) {
-    return s.confidence * s.edge_points / (1.0 + s.residual_px);
+    return s.confidence * s.edge_points / std::max(1, s.rays) / (1.0 + s.residual_px);
   };
   std::stable_sort(
       circles.begin(), circles.end(), [&](const DetectedSphere& a, const DetectedSphere& b) {
@@ -213,7 +260,7 @@ std::vector<DetectedSphere> WithoutOverlaps(std::vector<DetectedSphere> circles)
   std::vector<DetectedSphere> kept;
   for (const DetectedSphere& s : circles) {
     bool clear = true;
-    for (const DetectedSphere& k : kept) clear = clear && !CirclesOverlap(s.circle, k.circle);
+    for (const DetectedSphere& k : kept) clear = clear && !OverlapDeeply(s.circle, k.circle);
     if (clear) kept.push_back(s);
   }
   return kept;

@@ -227,12 +227,40 @@ TEST(SphereDetector, TerminatorOfAnUnlitSideDoesNotDragTheCircle) {
   }
 }
 
+// Two spheres that touch (a grey reference ball set against the measured
+// one) are two, not one found twice: whatever a tenth of a pixel of edge
+// noise does to their circles, on a black and on a grey backdrop.
+TEST(SphereDetector, TouchingSpheresAreBothReported) {
+  for (const double backdrop : {0.0, 0.2}) {
+    for (int k = 0; k < 10; ++k) {
+      const double shift = 0.1 * k;
+      RenderOptions o;
+      o.width = 200;
+      o.height = 110;
+      o.light = {0.3, 0.3, 0.9};
+      o.noise_sigma = 0.003;
+      o.background = {backdrop, backdrop, backdrop};
+      o.seed = uint32_t(1 + k);
+      o.circle = {55.3 + 0.37 * shift, 55.2, 40.0};
+      const Image left = RenderSphere(testing::MakeMaterial(0.25, 1.5, 0.1, {0.5, 0.4, 0.3}), o);
+      o.circle = {55.3 + 0.37 * shift + 80, 55.2 + shift, 40.0};
+      o.seed = uint32_t(100 + k);
+      const Image right = RenderSphere(testing::MakeMaterial(0.3, 1.5, 0.0, {0.18, 0.18, 0.18}), o);
+      const auto found =
+          DetectSpheres(testing::SideBySide(left, right, int(55.3 + 0.37 * shift + 40)));
+      EXPECT_EQ(found.size(), 2u) << "backdrop " << backdrop << " shift " << shift;
+    }
+  }
+}
+
 // Light a little off the view, no ambient, a black backdrop: the unlit
 // side's rim shows no edge, and the terminator runs 1-20 px inside it, so
 // close that a circle through both fits them about as well as the rim
 // alone (it was found up to 2.4 px off, 12 of its sigmas). Over radii,
-// elevations and azimuths, every circle must lie within 0.25 px and 3
-// sigmas of the truth, and 90% of the coordinates within 2 sigmas.
+// elevations and azimuths, every sphere must be found (with noise, the
+// half-dark ones were not: a ring of noise edges around them outranked them
+// on the working copy), its circle within 0.25 px and 3 sigmas of the
+// truth, and 90% of the coordinates within 2 sigmas.
 TEST(SphereDetector, TerminatorNearTheRimDoesNotBiasTheCircle) {
   std::mt19937 rng(31);
   std::uniform_real_distribution<double> jitter(-0.5, 0.5);
@@ -253,7 +281,6 @@ TEST(SphereDetector, TerminatorNearTheRimDoesNotBiasTheCircle) {
           const std::string what = "r " + std::to_string(r) + " lz " + std::to_string(lz) +
                                    " azimuth " + std::to_string(azimuth_deg) + " noise " +
                                    std::to_string(noise);
-          if (lz < 0.85 && noise > 0 && found.empty()) continue;  // half dark, and not found
           ASSERT_EQ(found.size(), 1u) << what;
           const DetectedSphere& f = found.front();
           const double error[3] = {f.circle.cx_px - o.circle.cx_px,
@@ -268,7 +295,6 @@ TEST(SphereDetector, TerminatorNearTheRimDoesNotBiasTheCircle) {
           }
         }
   std::printf("side-lit circles: %d of %d coordinates within 2 sigma\n", within_two, coordinates);
-  EXPECT_GE(coordinates, 3 * 40);
   EXPECT_GE(within_two, 0.9 * coordinates);
 }
 

@@ -35,11 +35,13 @@ LightEstimate EstimateLightDirection(const Image& image, const Circle& circle);
 // kShadingLightPixels of the disc: the light whose terminator (n.l = 0) the
 // detector tells from the rim. Nothing where the disc is not Lambert-shaded:
 // where the lit pixels' residuals spread (robust sigma) by more than
-// kMaxShadingSpread of the shading's amplitude |b|. Measured: DiLiGenT's ball
+// kMaxShadingSpread of the shading's amplitude |b|, or |b| is less than
+// kMinShadingShare of the disc's mean luminance. Measured: DiLiGenT's ball
 // 0.007-0.014, UW grey 0.05-0.08, UW chrome 0.46 or more (a mirror shows its
 // surroundings), renders of plastic below 0.01.
 inline constexpr int kShadingLightPixels = 4000;
 inline constexpr double kMaxShadingSpread = 0.2;
+inline constexpr double kMinShadingShare = 0.05;
 std::optional<Eigen::Vector3d> ShadingLightDirection(const Image& image, const Circle& circle);
 
 }  // namespace ctfit

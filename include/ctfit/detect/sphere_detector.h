@@ -19,12 +19,13 @@
 // from the refined centre, gives the circle. Candidates are scored by edge
 // support (the share of rays whose edge lies on the circle) and fit residual;
 // poorly supported ones are rejected, and a circle that duplicates or lies
-// inside a better one is dropped (spheres do not nest). What survives must
+// inside a better one is dropped (spheres do not nest), unless the better
+// one fails at full resolution: then up to two such circles are tried in its
+// place. What survives must
 // pass the shading test (sphere_evidence.h): its confidence is the evidence
 // that the disc is shaded like a sphere rather than flat, and candidates
-// below DetectOptions::min_confidence are not reported. Of two overlapping
-// circles only the one with more evidence (confidence times edge evidence)
-// is. OpenCV stays behind
+// below DetectOptions::min_confidence are not reported, nor the one with
+// less evidence of two circles that overlap deeply. OpenCV stays behind
 // this interface.
 
 #include <Eigen/Core>

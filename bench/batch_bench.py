@@ -22,7 +22,7 @@ import numpy as np
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 PEERS = os.path.join(ROOT, "..", "shared", "peers")
-STAGES = ["select", "scan", "polish", "footprints", "solve", "covariance"]
+STAGES = ["select", "scan", "polish", "footprints", "solve", "covariance", "diagnose"]
 
 
 def materials(count, seed=7):
@@ -154,7 +154,7 @@ def main():
     held = sum(1 for d in docs if d["fit"]["status"].get("eta") == "prior")
     print(f"eta held at its prior (undetermined by the pixels): {held} of {a.count}")
     print(f"\nctfit fit phase by stage, summed over {a.count} captures (fit.timing, wall s on one thread each)")
-    totals = {k: sum(d["fit"]["timing"][k] for d in docs) for k in STAGES}
+    totals = {k: sum(d["fit"]["timing"].get(k, 0.0) for d in docs) for k in STAGES}
     fit_s = sum(d["fit"]["seconds"] for d in docs)
     for k in STAGES:
         print(f"  {k:12s}{totals[k]:8.2f} s  {100 * totals[k] / fit_s:5.1f} %")

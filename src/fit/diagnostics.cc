@@ -53,34 +53,9 @@ void DiagnoseHighlight(FitState* st) {
 // decoded the other way. The ratio of the two best relative RMS residuals
 // says which decoding the model explains. Only integer files carry an
 // encoding to swap; float files are linear.
-namespace {
-
-// Swaps each sample set's values with `values`' (one vector per set), and
-// back when it goes out of scope, also through an exception.
-class SwappedValues {
- public:
-  SwappedValues(std::vector<PixelSamples>* samples, std::vector<std::vector<double>>* values)
-      : samples_(*samples), values_(*values) {
-    Swap();
-  }
-  ~SwappedValues() { Swap(); }
-  SwappedValues(const SwappedValues&) = delete;
-  SwappedValues& operator=(const SwappedValues&) = delete;
-
- private:
-  void Swap() {
-    for (size_t k = 0; k < samples_.size(); ++k) samples_[k].value.swap(values_[k]);
-  }
-  std::vector<PixelSamples>& samples_;
-  std::vector<std::vector<double>>& values_;
-};
-
-}  // namespace
-
 void DiagnoseToneCurve(FitState* st) {
   FitResult& result = st->result;
-  // The values decoded the other way, one vector per sample set: the scan
-  // reads them in the samples' place (only the values differ).
+  // The values decoded the other way, one vector per sample set.
   std::vector<std::vector<double>> other;
   double vv = 0.0, vv_other = 0.0;
   size_t n = 0;
@@ -107,16 +82,29 @@ void DiagnoseToneCurve(FitState* st) {
   }
   constexpr size_t kMinTonePixels = 200;
   if (n < kMinTonePixels || !(vv > 0 && vv_other > 0)) return;
-  const GridScanResult as_decoded = InitializeByGridScan(
-      st->samples, st->fixed, st->options.fresnel_angle, st->colored, st->options.model);
-  GridScanResult swapped;
-  {
-    const SwappedValues swap(&st->samples, &other);
-    swapped = InitializeByGridScan(
-        st->samples, st->fixed, st->options.fresnel_angle, st->colored, st->options.model);
+  // Both scans on the same pixels (the subsample the decoded values choose),
+  // so that their sums compare and the second takes the first's lobe table.
+  std::vector<std::vector<uint32_t>> kept;
+  std::vector<PixelSamples> scanned = Subsample(st->samples, kScanPixels, &kept);
+  const GridScanResult as_decoded = GridScan(scanned,
+                                             st->fixed,
+                                             st->options.fresnel_angle,
+                                             st->colored,
+                                             st->options.model,
+                                             &st->scan_lobes);
+  for (size_t k = 0; k < scanned.size(); ++k) {
+    for (size_t j = 0; j < kept[k].size(); ++j)
+      for (size_t ch = 0; ch < 3; ++ch)
+        scanned[k].value[3 * j + ch] = other[k][3 * size_t(kept[k][j]) + ch];
   }
+  const GridScanResult swapped = GridScan(scanned,
+                                          st->fixed,
+                                          st->options.fresnel_angle,
+                                          st->colored,
+                                          st->options.model,
+                                          &st->scan_lobes);
   if (!(swapped.sse > 0)) return;
-  // The scans subsample alike (the same pixels): their sums compare.
+  // The same pixels: the two sums compare.
   result.tone_ratio = std::sqrt((as_decoded.sse / vv) / (swapped.sse / vv_other));
   result.tone_pixels = n;
 }

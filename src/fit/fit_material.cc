@@ -97,6 +97,7 @@ FitResult FitRound(const std::vector<Observation>& observations,
   result.lights = state.lights;
   fit_internal::DiagnoseHighlight(&state);
   fit_internal::DiagnoseToneCurve(&state);
+  state.Lap(&result.timing.diagnose);
   for (size_t k = 0; k < state.samples.size(); ++k) {
     result.pixel_use.push_back(
         RecordPixelUse(observations[k], state.selection, state.samples[k], result.aggregation));

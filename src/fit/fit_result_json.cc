@@ -274,7 +274,8 @@ json FitBlock(const FitResult& r, const FitOptions& options, bool colored) {
             {"polish", r.timing.polish},
             {"footprints", r.timing.footprints},
             {"solve", r.timing.solve},
-            {"covariance", r.timing.covariance}}}};
+            {"covariance", r.timing.covariance},
+            {"diagnose", r.timing.diagnose}}}};
 }
 
 json CircleJson(const Circle& c) {

@@ -17,6 +17,7 @@
 #include "eta_decision.h"
 #include "geometry_uncertainty.h"
 #include "material_problem.h"
+#include "scan_internal.h"
 
 namespace ctfit::fit_internal {
 
@@ -77,6 +78,9 @@ struct FitState {
   size_t polish_pixels = 0;
   size_t best_start = 0;
   bool decide_eta = false;
+  // The start scan's lobe table, which the tone check's scans of the same
+  // pixels take (scan_internal.h).
+  ScanLobeTable scan_lobes;
 
   // Solve (solve.cc).
   GeometryPrior prior;

@@ -171,7 +171,9 @@ class CellSolver {
              const std::vector<double>& etas,
              const FixedParameters& fixed,
              FresnelAngle angle,
-             bool colored_specular)
+             bool colored_specular,
+             const std::vector<double>& ms,
+             fit_internal::ScanLobeTable* kept)
       : t_(t),
         etas_(etas),
         fixed_(fixed),
@@ -188,11 +190,34 @@ class CellSolver {
       diffuse_moments_.push_back(DiffuseMoments(diffuse, t.value));
       diffuse_tables_.push_back(diffuse);
     }
+    // The lobe per pixel for each m of the grid: kept from an earlier scan
+    // of these pixels, or computed (the same values either way).
+    constexpr fit_internal::ScanLobeTable::Lobe kLobe = &Model::ScanLobe;
+    if (!kept->Matches(kLobe, t, ms)) {
+      kept->lobe = kLobe;
+      kept->cosines = t.cosines;
+      kept->ms = ms;
+      kept->chunks.clear();
+      for (size_t start = 0; start < t.size(); start += kChunk) {
+        const int c = int(std::min<size_t>(kChunk, t.size() - start));
+        Eigen::MatrixXd& lobe = kept->chunks.emplace_back(kChunk, ms.size());
+        for (size_t a = 0; a < ms.size(); ++a)
+          for (int i = 0; i < c; ++i)
+            lobe(i, a) = Model::ScanLobe(t.cosines[start + size_t(i)], ms[a]);
+      }
+    }
+    lobe_table_ = &kept->chunks;
   }
   // Tabulates the specular term's factor of m for the cells that follow.
   void SetRoughness(double m) {
     m_ = m;
     for (size_t i = 0; i < t_.size(); ++i) lobe_of_m_[i] = Model::ScanLobe(t_.cosines[i], m);
+  }
+  // SetRoughness(ms[a]) for the grid's m_a, from the lobe table.
+  void SetGridRoughness(const std::vector<double>& ms, size_t a) {
+    m_ = ms[a];
+    for (size_t i = 0; i < t_.size(); ++i)
+      lobe_of_m_[i] = (*lobe_table_)[i / kChunk](Eigen::Index(i % kChunk), Eigen::Index(a));
   }
   // The cell (m, etas[j]): its squared error, its material in *params.
   double Cell(size_t j, MaterialVector* params) {
@@ -215,19 +240,15 @@ class CellSolver {
   std::vector<std::vector<double>> GridErrors(const std::vector<double>& ms) {
     const int num_m = int(ms.size()), num_eta = int(etas_.size());
     constexpr int kPerEta = 5;  // f, f d, f v_r, f v_g, f v_b
-    constexpr int kChunk = 1024;
     Eigen::MatrixXd first = Eigen::MatrixXd::Zero(num_m, kPerEta * num_eta);
     Eigen::MatrixXd second = Eigen::MatrixXd::Zero(num_m, num_eta);
-    Eigen::MatrixXd lobe(kChunk, num_m), lobe2(kChunk, num_m);
+    Eigen::MatrixXd lobe2(kChunk, num_m);
     Eigen::MatrixXd by_eta(kChunk, kPerEta * num_eta), by_eta2(kChunk, num_eta);
     for (size_t start = 0; start < t_.size(); start += kChunk) {
       const int c = int(std::min<size_t>(kChunk, t_.size() - start));
-      for (int a = 0; a < num_m; ++a) {
-        for (int i = 0; i < c; ++i) {
-          lobe(i, a) = Model::ScanLobe(t_.cosines[start + size_t(i)], ms[size_t(a)]);
-          lobe2(i, a) = lobe(i, a) * lobe(i, a);
-        }
-      }
+      const Eigen::MatrixXd& lobe = (*lobe_table_)[start / kChunk];
+      for (int a = 0; a < num_m; ++a)
+        for (int i = 0; i < c; ++i) lobe2(i, a) = lobe(i, a) * lobe(i, a);
       for (int j = 0; j < num_eta; ++j) {
         const std::vector<double>& f = fresnel_table_[size_t(j)];
         const std::vector<double>& d = diffuse_tables_[size_t(j)];
@@ -261,12 +282,14 @@ class CellSolver {
   int cells() const { return cells_; }
 
  private:
+  static constexpr int kChunk = fit_internal::kScanChunk;
   const ScanTables& t_;
   const std::vector<double>& etas_;
   const FixedParameters& fixed_;
   bool colored_;
   std::vector<Moments> diffuse_moments_;
   std::vector<std::vector<double>> diffuse_tables_;
+  const std::vector<Eigen::MatrixXd>* lobe_table_ = nullptr;
   std::vector<double> lobe_of_m_;
   std::vector<std::vector<double>> fresnel_table_;
   double m_ = 0.0;
@@ -287,7 +310,7 @@ std::vector<std::pair<double, MaterialVector>> EtaProfile(Solver* solver,
     size_t best = 0;
     for (size_t a = 1; a < ms.size(); ++a)
       if (sse[a][j] < sse[best][j]) best = a;
-    std::vector<double> m_candidates = {ms[best]};
+    std::vector<double> m_candidates;
     if (best > 0 && best + 1 < ms.size()) {
       const double y0 = sse[best - 1][j], y1 = sse[best][j], y2 = sse[best + 1][j];
       const double curvature = y0 - 2 * y1 + y2;
@@ -296,8 +319,12 @@ std::vector<std::pair<double, MaterialVector>> EtaProfile(Solver* solver,
         m_candidates.push_back(ms[best] * std::pow(ms[best + 1] / ms[best], offset));
       }
     }
-    for (double m : m_candidates) {
-      solver->SetRoughness(m);
+    // The grid's m first, then the refined one.
+    for (size_t k = 0; k <= m_candidates.size(); ++k) {
+      if (k == 0)
+        solver->SetGridRoughness(ms, best);
+      else
+        solver->SetRoughness(m_candidates[k - 1]);
       MaterialVector params{};
       const double e = solver->Cell(j, &params);
       if (e < profile[j].first) profile[j] = {e, params};
@@ -322,7 +349,8 @@ template <typename Model>
 GridScanResult ScanModel(const ScanTables& tables,
                          const FixedParameters& fixed,
                          FresnelAngle angle,
-                         bool colored_specular) {
+                         bool colored_specular,
+                         fit_internal::ScanLobeTable* kept) {
   const std::vector<double> ms = Grid(fixed[kParamM], RoughnessGrid<Model>());
   const std::vector<double> etas =
       Grid(fixed[kParamEta],
@@ -330,7 +358,7 @@ GridScanResult ScanModel(const ScanTables& tables,
 
   GridScanResult result;
   result.pixels = tables.size();
-  CellSolver<Model> solver(tables, etas, fixed, angle, colored_specular);
+  CellSolver<Model> solver(tables, etas, fixed, angle, colored_specular, ms, kept);
   const std::vector<std::pair<double, MaterialVector>> profile =
       EtaProfile(&solver, ms, etas.size());
   result.cells = solver.cells();
@@ -360,12 +388,27 @@ GridScanResult InitializeByGridScan(const std::vector<PixelSamples>& samples,
   size_t total = 0;
   for (const auto& s : samples) total += s.size();
   if (total == 0) throw std::invalid_argument("no usable pixels to fit");
-  constexpr size_t kScanPixels = 40000;
-  const ScanTables tables = Tabulate(Subsample(samples, kScanPixels));
+  fit_internal::ScanLobeTable table;
+  return fit_internal::GridScan(
+      Subsample(samples, fit_internal::kScanPixels), fixed, angle, colored_specular, model, &table);
+}
+
+namespace fit_internal {
+
+GridScanResult GridScan(const std::vector<PixelSamples>& scanned,
+                        const FixedParameters& fixed,
+                        FresnelAngle angle,
+                        bool colored_specular,
+                        ModelKind model,
+                        ScanLobeTable* kept) {
+  size_t total = 0;
+  for (const auto& s : scanned) total += s.size();
+  if (total == 0) throw std::invalid_argument("no usable pixels to fit");
+  const ScanTables tables = Tabulate(scanned);
   if (tables.size() == 0) throw std::invalid_argument("every usable pixel is saturated");
   if (model == ModelKind::kCookTorrance2) {
     // One lobe first, for eta's basins; then both lobes at each basin's eta.
-    GridScanResult result = ScanModel<CookTorranceModel>(tables, fixed, angle, false);
+    GridScanResult result = ScanModel<CookTorranceModel>(tables, fixed, angle, false, kept);
     constexpr size_t kMaxBasins = 3;
     result.candidates.resize(std::min(kMaxBasins, result.candidates.size()));
     result.candidates = fit_internal::ScanSecondLobe(tables,
@@ -379,8 +422,10 @@ GridScanResult InitializeByGridScan(const std::vector<PixelSamples>& samples,
     return result;
   }
   return VisitModel(model, [&](auto m) {
-    return ScanModel<decltype(m)>(tables, fixed, angle, colored_specular);
+    return ScanModel<decltype(m)>(tables, fixed, angle, colored_specular, kept);
   });
 }
+
+}  // namespace fit_internal
 
 }  // namespace ctfit

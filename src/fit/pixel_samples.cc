@@ -8,6 +8,7 @@
 
 #include "block_aggregation.h"
 #include "ctfit/brdf/cook_torrance.h"
+#include "ctfit/brdf/models.h"
 #include "ctfit/material/material.h"
 #include "ctfit/util/enum_names.h"
 #include "ctfit/util/huge_pages.h"
@@ -92,7 +93,10 @@ class FootprintRule {
         material_(material),
         selection_(selection),
         kd_(material.kd.sum()),
-        ambient_(material.ambient.sum()) {
+        ambient_(material.ambient.sum()),
+        p_(material.ToVector()),
+        shade_sum_(
+            VisitModel(material.model, [](auto model) { return &ShadeSum<decltype(model)>; })) {
     // The specular term's peak (at n = h), which bounds its curvature.
     const Eigen::Vector3d h = (l_ + kViewDirection).normalized();
     specular_peak_ = (Shade(h) - material.ambient - material.kd * std::max(h.dot(l_), 0.0)).sum();
@@ -125,9 +129,9 @@ class FootprintRule {
     if (!on_terminator && diffuse_bound + specular_bound <= 0.5 * tolerance * value_floor) return 0;
     // The test: the base grid's mean against the centre.
     if (!SubSampleNormals(circle_, s.col[i], s.row[i], base, normals)) return 0;
-    const double at_centre = Shade(Eigen::Vector3d(s.nx[i], s.ny[i], s.nz[i])).sum();
+    const double at_centre = ShadeSum(Eigen::Vector3d(s.nx[i], s.ny[i], s.nz[i]));
     double mean = 0.0;
-    for (const Eigen::Vector3d& n : *normals) mean += Shade(n).sum();
+    for (const Eigen::Vector3d& n : *normals) mean += ShadeSum(n);
     mean /= double(normals->size());
     const double value = std::max(std::abs(mean), 1e-3);
     if (!on_terminator && std::abs(mean - at_centre) <= tolerance * value) return 0;
@@ -155,12 +159,28 @@ class FootprintRule {
   Eigen::Vector3d Shade(const Eigen::Vector3d& n) const {
     return ShadeMaterial(material_, n, l_, Eigen::Vector3d::Ones());
   }
+  // Shade(n).sum(), the same sums without ShadeMaterial's per-call set-up
+  // (the material's vector, the model's dispatch): the test below runs it
+  // 17 times per tested pixel.
+  double ShadeSum(const Eigen::Vector3d& n) const {
+    return shade_sum_(
+        ComputeShadingCosines<double>(n, l_, kViewDirection), p_.data(), material_.fresnel_angle);
+  }
+  template <typename Model>
+  static double ShadeSum(const ShadingCosines<double>& c, const double* p, FresnelAngle angle) {
+    const std::array<double, Model::kNumBasis> basis = Model::Basis(c, p, angle);
+    double sum = ModelChannel<Model>(basis, p, 0, true);
+    for (int ch = 1; ch < 3; ++ch) sum += ModelChannel<Model>(basis, p, ch, true);
+    return sum;
+  }
 
   Circle circle_;
   Eigen::Vector3d l_;
   const Material& material_;
   const PixelSelection& selection_;
   double kd_, ambient_, specular_peak_ = 0.0;
+  MaterialVector p_;
+  double (*shade_sum_)(const ShadingCosines<double>&, const double*, FresnelAngle);
 };
 
 }  // namespace
@@ -285,9 +305,18 @@ size_t AggregateSmoothPixels(const Observation& observation,
   return aggregated;
 }
 
-std::vector<PixelSamples> Subsample(const std::vector<PixelSamples>& samples, size_t target) {
+std::vector<PixelSamples> Subsample(const std::vector<PixelSamples>& samples,
+                                    size_t target,
+                                    std::vector<std::vector<uint32_t>>* kept) {
   size_t total = 0;
   for (const auto& s : samples) total += s.size();
+  if (kept) {
+    kept->assign(samples.size(), {});
+    if (total <= target || total == 0) {
+      for (size_t k = 0; k < samples.size(); ++k)
+        for (size_t i = 0; i < samples[k].size(); ++i) (*kept)[k].push_back(uint32_t(i));
+    }
+  }
   if (total <= target || total == 0) return samples;
   const size_t stride = (total + target - 1) / target;
   auto brightness = [](const PixelSamples& s, size_t i) {
@@ -317,6 +346,7 @@ std::vector<PixelSamples> Subsample(const std::vector<PixelSamples>& samples, si
     sub.v_dot_h = s.v_dot_h;
     for (size_t i = 0; i < s.size(); ++i, ++k) {
       if (k % stride != 0 && brightness(s, i) < bright) continue;
+      if (kept) (*kept)[out.size()].push_back(uint32_t(i));
       sub.col.push_back(s.col[i]);
       sub.row.push_back(s.row[i]);
       sub.nx.push_back(s.nx[i]);

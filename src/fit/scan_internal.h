@@ -23,6 +23,35 @@ struct ScanTables {
   size_t size() const { return cosines.size(); }
 };
 
+// The pixels the scan works through at a time (they stay in cache).
+inline constexpr int kScanChunk = 1024;
+
+// The lobe factor of a model's scan at each pixel and grid roughness,
+// chunks[c](i, a) = Lobe(cosines[c kScanChunk + i], ms[a]): the scan's costliest
+// table (an exp per entry), and the same for every scan of the same pixels on
+// the same grid, which the tone check's scans are (other values, or eta
+// held). A scan takes the kept table when pixels, grid and lobe match
+// exactly, so its results do not depend on whether it was kept.
+struct ScanLobeTable {
+  using Lobe = double (*)(const ShadingCosines<double>&, double);
+  Lobe lobe = nullptr;
+  std::vector<ShadingCosines<double>> cosines;
+  std::vector<double> ms;
+  std::vector<Eigen::MatrixXd> chunks;  // kScanChunk x ms.size() each; the last one's top rows used
+
+  bool Matches(Lobe l, const ScanTables& t, const std::vector<double>& grid) const {
+    if (l != lobe || grid != ms || t.cosines.size() != cosines.size()) return false;
+    for (size_t i = 0; i < cosines.size(); ++i) {
+      const ShadingCosines<double>& a = cosines[i];
+      const ShadingCosines<double>& b = t.cosines[i];
+      if (a.n_dot_l != b.n_dot_l || a.n_dot_v != b.n_dot_v || a.n_dot_h != b.n_dot_h ||
+          a.v_dot_h != b.v_dot_h)
+        return false;
+    }
+    return true;
+  }
+};
+
 // min x'Ax - 2b'x + ii with x >= 0 and held entries, by an active set: solve
 // the free entries, clamp the most negative to 0, repeat. Returns the
 // squared error at x.
@@ -70,6 +99,19 @@ double SolveNonNegative(const Eigen::Matrix<double, N, N>& a,
   }
   return std::max(0.0, ii - 2.0 * b.dot(*x) + x->dot(a * (*x)));
 }
+
+// How many of the fit's pixels a scan takes (Subsample).
+inline constexpr size_t kScanPixels = 40000;
+
+// InitializeByGridScan (initialize.h) of the pixels `scanned` as given (the
+// fit's samples subsampled to kScanPixels), taking its lobe table from *kept
+// when it matches and leaving its own there.
+GridScanResult GridScan(const std::vector<PixelSamples>& scanned,
+                        const FixedParameters& fixed,
+                        FresnelAngle angle,
+                        bool colored_specular,
+                        ModelKind model,
+                        ScanLobeTable* kept);
 
 // cook-torrance-2's start from the one-lobe scan's candidates (materials in
 // the shared slots, best first): for each, the pair (m1 <= m2) of the

@@ -23,8 +23,12 @@ void CandidateStarts(FitState* st, const std::optional<Material>& initial) {
   if (initial) st->starts.push_back(initial->ToVector());
   const bool users_start = initial && !st->round.start;
   if (!initial || (users_start && st->parameterization.two_lobes())) {
-    const GridScanResult scan = InitializeByGridScan(
-        st->samples, st->fixed, st->options.fresnel_angle, st->colored, st->options.model);
+    const GridScanResult scan = GridScan(Subsample(st->samples, kScanPixels),
+                                         st->fixed,
+                                         st->options.fresnel_angle,
+                                         st->colored,
+                                         st->options.model,
+                                         &st->scan_lobes);
     st->result.grid_cells += scan.cells;
     constexpr size_t kMaxStarts = 3;
     for (size_t k = 0; k < std::min(kMaxStarts, scan.candidates.size()); ++k) {

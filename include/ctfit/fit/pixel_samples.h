@@ -128,8 +128,11 @@ size_t AggregateSmoothPixels(const Observation& observation,
 // At most about `target` pixels of `samples`: every k-th pixel, plus every
 // pixel in the brightest percent (at most target/2 of them) so a small
 // highlight is never thinned away.
-// Returns the input unchanged if it is small enough.
-std::vector<PixelSamples> Subsample(const std::vector<PixelSamples>& samples, size_t target);
+// Returns the input unchanged if it is small enough. With `kept`, (*kept)[k]
+// lists the indices into samples[k] of the pixels kept in the k-th output.
+std::vector<PixelSamples> Subsample(const std::vector<PixelSamples>& samples,
+                                    size_t target,
+                                    std::vector<std::vector<uint32_t>>* kept = nullptr);
 
 // Pixels inside the selection that are finite and not saturated.
 PixelSamples SelectPixels(const Observation& observation,

@@ -100,8 +100,11 @@ double SolveNonNegative(const Eigen::Matrix<double, N, N>& a,
   return std::max(0.0, ii - 2.0 * b.dot(*x) + x->dot(a * (*x)));
 }
 
-// How many of the fit's pixels a scan takes (Subsample).
-inline constexpr size_t kScanPixels = 40000;
+// How many of the fit's pixels a scan takes (Subsample: every k-th, and the
+// brightest percent, so a highlight keeps all its pixels). The scans only
+// choose the start's basins and the tone verdict; the polish and the solve
+// see every pixel, so the start need not be better than the grid is fine.
+inline constexpr size_t kScanPixels = 16000;
 
 // InitializeByGridScan (initialize.h) of the pixels `scanned` as given (the
 // fit's samples subsampled to kScanPixels), taking its lobe table from *kept

@@ -22,7 +22,7 @@ import numpy as np
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 PEERS = os.path.join(ROOT, "..", "shared", "peers")
-STAGES = ["select", "scan", "polish", "footprints", "solve", "covariance", "diagnose"]
+STAGES = ["select", "scan", "polish", "footprints", "eta", "solve", "covariance", "diagnose"]
 
 
 def materials(count, seed=7):

@@ -38,12 +38,14 @@ EtaDecision TestEta(double eta, double eta_variance) {
 double ResidualVariance(const FitView& view,
                         const double* variables,
                         const std::vector<double*>& lights,
-                        int free_variables) {
-  std::vector<double> local;
-  std::vector<double>& r = view.scratch ? view.scratch->at : local;
+                        int free_variables,
+                        std::vector<std::vector<double>>* residuals) {
+  residuals->resize(view.samples.size());
   double sum = 0.0;
   size_t count = 0;
-  for (const PixelSamples& s : view.samples) {
+  for (size_t k = 0; k < view.samples.size(); ++k) {
+    const PixelSamples& s = view.samples[k];
+    std::vector<double>& r = (*residuals)[k];
     const double* light = lights.empty() ? nullptr : lights.at(size_t(s.observation));
     SampleResiduals(s, view.parameterization, view.settings, variables, light, &r);
     for (double v : r) sum += v * v;
@@ -67,8 +69,9 @@ EtaDecision DecideEta(const FitView& view,
       parameterization.NumVariables() - int(std::count_if(held.begin(), held.end(), [&](int i) {
         return i < parameterization.NumVariables();
       }));
-  const double s2 = ResidualVariance(view, x.data(), pointers, free_count);
-  GeometryJacobian geometry = ComputeGeometryJacobian(view, x.data(), pointers);
+  std::vector<std::vector<double>> at;
+  const double s2 = ResidualVariance(view, x.data(), pointers, free_count, &at);
+  GeometryJacobian geometry = ComputeGeometryJacobian(view, x.data(), pointers, nullptr, &at);
   geometry.residual_variance = s2;
   const VariableCovariance cov = ComputeVariableCovariance(
       problem.problem(), x.data(), held, settings.threads, pointers, &geometry);

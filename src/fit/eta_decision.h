@@ -38,11 +38,13 @@ inline constexpr double kEtaPriorSigmaR = 0.15;
 EtaDecision TestEta(double eta, double eta_variance);
 
 // The residual variance s^2 = sum r^2 / (N - free) of the view's samples at
-// `variables` (and `lights`: one per observation where fitted, else empty).
+// `variables` (and `lights`: one per observation where fitted, else empty);
+// each sample set's residuals in *residuals.
 double ResidualVariance(const FitView& view,
                         const double* variables,
                         const std::vector<double*>& lights,
-                        int free_variables);
+                        int free_variables,
+                        std::vector<std::vector<double>>* residuals);
 
 // `fitted_lights`: empty unless the lights are fitted.
 EtaDecision DecideEta(const FitView& view,

@@ -74,6 +74,7 @@ void DecideEtaAtStart(FitState* st) {
     }
   }
   st->variables = st->parameterization.FromMaterial(st->starts[st->best_start]);
+  st->Lap(&result.timing.eta);
 }
 
 }  // namespace ctfit::fit_internal

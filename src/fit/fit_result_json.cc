@@ -275,6 +275,7 @@ json FitBlock(const FitResult& r, const FitOptions& options, bool colored) {
             {"footprints", r.timing.footprints},
             {"solve", r.timing.solve},
             {"covariance", r.timing.covariance},
+            {"eta", r.timing.eta},
             {"diagnose", r.timing.diagnose}}}};
 }
 

@@ -124,7 +124,8 @@ void SetPrior(const GeometryColumns& columns, const GeometryPrior& prior, Geomet
 GeometryJacobian ComputeGeometryJacobian(const FitView& view,
                                          const double* variables,
                                          const std::vector<double*>& lights,
-                                         std::vector<size_t>* owners) {
+                                         std::vector<size_t>* owners,
+                                         const std::vector<std::vector<double>>* at) {
   const GeometryColumns columns = AssignColumns(view);
   GeometryJacobian g;
   SetPrior(columns, view.prior, &g);
@@ -159,15 +160,15 @@ GeometryJacobian ComputeGeometryJacobian(const FitView& view,
     for (int a = 0; a < 2 && columns.light_column[k] >= 0; ++a)
       cols.push_back(columns.light_column[k] + a);
     RowMajorMatrix m(rows, int(cols.size()));
+    const std::vector<double>& at_k = at ? (*at)[k] : scratch.at;
     if (!cols.empty()) {
-      residuals(s, &scratch.at);
+      if (!at) residuals(s, &scratch.at);
       scratch.moved = s;  // MoveGeometry replaces its normals and cosines only
     }
     // Column c: (the moved samples' residuals - the residuals) / step.
     auto difference = [&](int c, double step) {
       residuals(scratch.moved, &scratch.plus);
-      for (int r = 0; r < rows; ++r)
-        m(r, c) = (scratch.plus[size_t(r)] - scratch.at[size_t(r)]) / step;
+      for (int r = 0; r < rows; ++r) m(r, c) = (scratch.plus[size_t(r)] - at_k[size_t(r)]) / step;
     };
     int c = 0;
     for (int a = 0; a < 3 && columns.circle_column[k] >= 0; ++a) {

@@ -69,10 +69,13 @@ struct FitView {
 // columns, which come first (GeometryJacobian::estimated); `circle_owner`
 // receives, per circle, the first observation that has it. The caller sets
 // the residual variance. `variables` and `lights` are the fitted values (lights: empty
-// unless fitted; `light_directions` the directions either way).
+// unless fitted; `light_directions` the directions either way). `at`, where
+// given, holds each sample set's residuals at `variables` (SampleResiduals),
+// which the differences then take instead of evaluating them again.
 GeometryJacobian ComputeGeometryJacobian(const FitView& view,
                                          const double* variables,
                                          const std::vector<double*>& lights,
-                                         std::vector<size_t>* circle_owner = nullptr);
+                                         std::vector<size_t>* circle_owner = nullptr,
+                                         const std::vector<std::vector<double>>* at = nullptr);
 
 }  // namespace ctfit::fit_internal

@@ -164,6 +164,7 @@ struct FitResult {
   // candidates, footprints, the final solve(s), covariance; wall seconds.
   struct Timing {
     double select = 0, scan = 0, polish = 0, footprints = 0, solve = 0, covariance = 0;
+    double eta = 0;       // the eta decision at the start (before: within solve)
     double diagnose = 0;  // the highlight's and the tone curve's checks
   } timing;
   int grid_cells = 0;

@@ -39,8 +39,8 @@ void AddFootprints(FitState* st) {
   for (const PixelSamples& s : st->samples) st->sample_count += s.size();
   result.samples = st->sample_count;
   for (size_t k = 0; k < st->samples.size(); ++k) {
-    result.footprint_pixels +=
-        AddPixelFootprints(lit[k], start_material, st->selection, &st->samples[k]);
+    result.footprint_pixels += AddPixelFootprints(
+        lit[k], start_material, st->selection, &st->samples[k], !st->options.fit_light);
   }
   st->Lap(&result.timing.footprints);
 }

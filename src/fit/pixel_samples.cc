@@ -74,6 +74,34 @@ bool SubSampleNormals(
   return true;
 }
 
+// The mean of max(L, 0) over the pixel's square, L = a + b u + c v linear in
+// the offsets u, v in [-1/2, 1/2] from its centre: exactly (the mixed second
+// difference of max(L, 0)^3 / 6 over the square's corners, / (b c)), or by
+// the k x k midpoint grid. Both are even in b and in c.
+double RampMeanOverSquare(double a, double b, double c) {
+  b = std::abs(b);
+  c = std::abs(c);
+  if (c > b) std::swap(b, c);
+  auto cube = [](double t) { return t > 0 ? t * t * t / 6.0 : 0.0; };
+  auto square = [](double t) { return t > 0 ? t * t / 2.0 : 0.0; };
+  if (!(b > 1e-12)) return std::max(a, 0.0);
+  // Nearly one-dimensional: the corner formula would cancel; the v term
+  // changes the mean by O(c^2 / b), below 1e-8 b here.
+  if (c < 1e-4 * b) return (square(a + b / 2) - square(a - b / 2)) / b;
+  return (cube(a + b / 2 + c / 2) - cube(a + b / 2 - c / 2) - cube(a - b / 2 + c / 2) +
+          cube(a - b / 2 - c / 2)) /
+         (b * c);
+}
+
+double RampMidpointMean(double a, double b, double c, int k) {
+  double sum = 0.0;
+  for (int y = 0; y < k; ++y) {
+    const double v = (y + 0.5) / k - 0.5;
+    for (int x = 0; x < k; ++x) sum += std::max(a + b * ((x + 0.5) / k - 0.5) + c * v, 0.0);
+  }
+  return sum / (double(k) * k);
+}
+
 // How many sub-samples an area pixel needs at a material (AddPixelFootprints).
 //
 // The mean M_k of a k x k midpoint grid differs from the pixel's mean by
@@ -87,8 +115,10 @@ class FootprintRule {
  public:
   FootprintRule(const Observation& observation,
                 const Material& material,
-                const PixelSelection& selection)
-      : circle_(observation.sphere),
+                const PixelSelection& selection,
+                bool light_is_fixed)
+      : light_is_fixed_(light_is_fixed),
+        circle_(observation.sphere),
         l_(NormalizedDirection(observation.light, "light")),
         material_(material),
         selection_(selection),
@@ -113,8 +143,9 @@ class FootprintRule {
     // The gradient of n.l across the image, per pixel (n_x = (x - cx)/r,
     // n_y = -(y - cy)/r); the terminator, where max(n.l, 0) has a kink,
     // crosses the pixel if n.l at its centre is within half a diagonal of 0.
-    const double n_dot_l_slope =
-        std::hypot(l_.x() - l_.z() * s.nx[i] / nz, l_.z() * s.ny[i] / nz - l_.y()) / r;
+    const double n_dot_l_dx = (l_.x() - l_.z() * s.nx[i] / nz) / r;
+    const double n_dot_l_dy = (l_.z() * s.ny[i] / nz - l_.y()) / r;
+    const double n_dot_l_slope = std::hypot(n_dot_l_dx, n_dot_l_dy);
     const bool on_terminator = std::abs(s.n_dot_l[i]) < M_SQRT1_2 * n_dot_l_slope;
     // Cheap bounds on |c|: the diffuse term curves through n_z only, and
     // |lap n_z| = span^2 (1/n_z + n_z); the lobe, about exp(-(angle/m)^2) at
@@ -147,7 +178,25 @@ class FootprintRule {
     const double lobe_k = near_highlight ? std::pow(0.0125 / tolerance, 0.25) * lobe : 0.0;
     const double most = std::max(base, selection_.footprint_max_samples);
     const double needed = std::max(std::sqrt(c / (tolerance * value)), lobe_k);
-    const int k = int(std::clamp(std::ceil(needed), double(base), most));
+    int k = int(std::clamp(std::ceil(needed), double(base), most));
+    // Under a given light the kink's place in the pixel is known: there the
+    // grid's error of the diffuse term, kd |M_k - mean| of max(n.l, 0) with
+    // n.l linear across the pixel, is computed instead of bounded, and the
+    // smallest k whose error and the smooth terms' bound (with the curvature
+    // of n.l, second order) are within the tolerance is taken; none within it
+    // keeps the bound's k. A fitted light moves the kink, so there the bound.
+    if (on_terminator && light_is_fixed_) {
+      const double a = s.n_dot_l[i], smooth = diffuse_bound + specular_bound;
+      const double exact = RampMeanOverSquare(a, n_dot_l_dx, n_dot_l_dy);
+      for (int trial = std::max(base, int(std::ceil(lobe_k))); trial < k; ++trial) {
+        const double kink =
+            kd_ * std::abs(RampMidpointMean(a, n_dot_l_dx, n_dot_l_dy, trial) - exact);
+        if (kink + smooth / (double(trial) * trial) <= tolerance * value) {
+          k = trial;
+          break;
+        }
+      }
+    }
     // The finer grid lies in the same square; should a point of it leave the
     // circle (a pixel the selection did not require inside), keep the base grid.
     if (k == base || SubSampleNormals(circle_, s.col[i], s.row[i], k, normals)) return k;
@@ -174,6 +223,7 @@ class FootprintRule {
     return sum;
   }
 
+  bool light_is_fixed_;
   Circle circle_;
   Eigen::Vector3d l_;
   const Material& material_;
@@ -198,7 +248,8 @@ PixelFootprint ParsePixelFootprint(const std::string& name) {
 size_t AddPixelFootprints(const Observation& observation,
                           const Material& material,
                           const PixelSelection& selection,
-                          PixelSamples* s) {
+                          PixelSamples* s,
+                          bool light_is_fixed) {
   s->footprint_begin.assign(s->size() + 1, 0);
   s->sub_n_dot_l.clear();
   s->sub_n_dot_h.clear();
@@ -210,7 +261,7 @@ size_t AddPixelFootprints(const Observation& observation,
     s->footprint_begin.clear();
     return 0;
   }
-  const FootprintRule rule(observation, material, selection);
+  const FootprintRule rule(observation, material, selection, light_is_fixed);
   const Eigen::Vector3d l = NormalizedDirection(observation.light, "light");
   const Eigen::Vector3d h = (l + kViewDirection).normalized();
   size_t integrated = 0;

@@ -236,6 +236,83 @@ TEST(PixelFootprint, AreaPredictionIsTheSquaresMeanAndLargeKStaysAtTheHighlightT
   EXPECT_LT(s.sub_nz.size(), 16 * s.size());
 }
 
+// The mean of pixel i's brightness (channels summed) over its stored
+// sub-samples, and over a 61 x 61 grid (no multiple of the grids used).
+double PredictedBrightness(const PixelSamples& s,
+                           size_t i,
+                           const Material& material,
+                           const Eigen::Vector3d& l) {
+  const uint32_t first = s.footprint_begin[i], last = s.footprint_begin[i + 1];
+  double sum = 0.0;
+  for (uint32_t j = first; j < last; ++j)
+    sum +=
+        ShadeMaterial(material, {s.sub_nx[j], s.sub_ny[j], s.sub_nz[j]}, l, Eigen::Vector3d::Ones())
+            .sum();
+  return sum / double(last - first);
+}
+
+double ReferenceBrightness(const PixelSamples& s,
+                           size_t i,
+                           const Material& material,
+                           const Circle& circle,
+                           const Eigen::Vector3d& l) {
+  constexpr int kReference = 61;
+  double sum = 0.0;
+  for (int y = 0; y < kReference; ++y)
+    for (int x = 0; x < kReference; ++x)
+      sum += ShadeAt(material,
+                     circle,
+                     l,
+                     s.col[i] + (x + 0.5) / kReference,
+                     s.row[i] + (y + 0.5) / kReference)
+                 .sum();
+  return sum / double(kReference * kReference);
+}
+
+// Under a given light the terminator's pixels take the fewest sub-samples
+// whose computed kink error is within the tolerance: fewer than the bound
+// gives (which takes the maximum there), and each such pixel's prediction
+// within a few times the tolerance of its mean (the rest of the error is
+// the curvature of n.l across the pixel, second order).
+TEST(PixelFootprint, UnderAGivenLightTerminatorPixelsTakeFewerSubSamplesWithinTheTolerance) {
+  const PeerCase c = kCases[2];
+  const Material material = TruthFor(c);
+  RenderOptions o = testing::CentreSampledScene(ParseVector3(c.light, "light"), 256);
+  o.circle = c.circle;
+  const Observation obs = testing::RenderObservation(material, o);
+  const PixelSelection selection;
+  PixelSamples bound = SelectPixels(obs, 0, selection);
+  PixelSamples computed = bound;
+  AddPixelFootprints(obs, material, selection, &bound, false);
+  AddPixelFootprints(obs, material, selection, &computed, true);
+  ASSERT_EQ(bound.size(), computed.size());
+  const Eigen::Vector3d l = obs.light.normalized();
+  size_t bound_subs = 0, computed_subs = 0, fewer = 0, terminator = 0;
+  double worst = 0.0;
+  for (size_t i = 0; i < bound.size(); ++i) {
+    const uint32_t nb = bound.footprint_begin[i + 1] - bound.footprint_begin[i];
+    const uint32_t nc = computed.footprint_begin[i + 1] - computed.footprint_begin[i];
+    // Only the terminator's pixels change.
+    if (nb == nc) continue;
+    ++terminator;
+    bound_subs += nb;
+    computed_subs += nc;
+    fewer += nc < nb;
+    const double reference = ReferenceBrightness(computed, i, material, c.circle, l);
+    const double error = std::abs(PredictedBrightness(computed, i, material, l) - reference);
+    worst = std::max(worst, error / reference);
+  }
+  std::printf("%zu terminator pixels change: %zu sub-samples instead of %zu; worst error %.2e\n",
+              terminator,
+              computed_subs,
+              bound_subs,
+              worst);
+  EXPECT_GT(terminator, 20u);
+  EXPECT_EQ(fewer, terminator);  // k only ever decreases
+  EXPECT_LT(double(computed_subs), 0.8 * double(bound_subs));
+  EXPECT_LT(worst, 3.0 * selection.footprint_tolerance);
+}
+
 TEST(PixelFootprint, PointPixelsGetNoSubSamples) {
   const PeerCase c = kCases[0];
   RenderOptions o = testing::CentreSampledScene(ParseVector3(c.light, "light"), 256);

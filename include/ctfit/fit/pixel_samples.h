@@ -107,11 +107,14 @@ struct PixelSamples {
 // pixel as its mean needs to be within footprint_tolerance; returns how many
 // pixels were given one (none with PixelFootprint::kPoint). A cheap bound on
 // the shading's curvature skips the test where a pixel is small next to the
-// highlight's width and the rim.
+// highlight's width and the rim. With `light_is_fixed` (the fit holds the
+// observation's light) a terminator pixel's k is the fewest whose computed
+// error of the diffuse kink is within the tolerance, not the bound's.
 size_t AddPixelFootprints(const Observation& observation,
                           const Material& material,
                           const PixelSelection& selection,
-                          PixelSamples* samples);
+                          PixelSamples* samples,
+                          bool light_is_fixed = false);
 
 // Replaces each aligned k x k block of `samples` that the block rule takes
 // (src/fit/block_aggregation.h: smooth shading at `material`, every pixel

@@ -103,7 +103,7 @@ double SolveNonNegative(const Eigen::Matrix<double, N, N>& a,
 // How many of the fit's pixels a scan takes (Subsample: every k-th, and the
 // brightest percent, so a highlight keeps all its pixels). The scans only
 // choose the start's basins and the tone verdict; the polish and the solve
-// see every pixel, so the start need not be better than the grid is fine.
+// see every pixel, so the start need be no finer than the grid.
 inline constexpr size_t kScanPixels = 16000;
 
 // InitializeByGridScan (initialize.h) of the pixels `scanned` as given (the

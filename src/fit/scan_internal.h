@@ -101,10 +101,9 @@ double SolveNonNegative(const Eigen::Matrix<double, N, N>& a,
 }
 
 // How many of the fit's pixels a scan takes (Subsample: every k-th, and the
-// brightest percent, so a highlight keeps all its pixels). The scans only
-// choose the start's basins and the tone verdict; the polish and the solve
-// see every pixel, so the start need be no finer than the grid.
-inline constexpr size_t kScanPixels = 16000;
+// brightest percent, so a highlight keeps all its pixels). Fewer (16k) let
+// a noiseless round trip's scan choose the metal-like basin.
+inline constexpr size_t kScanPixels = 40000;
 
 // InitializeByGridScan (initialize.h) of the pixels `scanned` as given (the
 // fit's samples subsampled to kScanPixels), taking its lobe table from *kept

@@ -8,6 +8,7 @@
 
 #include "block_aggregation.h"
 #include "ctfit/brdf/cook_torrance.h"
+#include "ctfit/brdf/models.h"
 #include "ctfit/material/material.h"
 #include "ctfit/util/enum_names.h"
 #include "ctfit/util/huge_pages.h"
@@ -73,6 +74,34 @@ bool SubSampleNormals(
   return true;
 }
 
+// The mean of max(L, 0) over the pixel's square, L = a + b u + c v linear in
+// the offsets u, v in [-1/2, 1/2] from its centre: exactly (the mixed second
+// difference of max(L, 0)^3 / 6 over the square's corners, / (b c)), or by
+// the k x k midpoint grid. Both are even in b and in c.
+double RampMeanOverSquare(double a, double b, double c) {
+  b = std::abs(b);
+  c = std::abs(c);
+  if (c > b) std::swap(b, c);
+  auto cube = [](double t) { return t > 0 ? t * t * t / 6.0 : 0.0; };
+  auto square = [](double t) { return t > 0 ? t * t / 2.0 : 0.0; };
+  if (!(b > 1e-12)) return std::max(a, 0.0);
+  // Nearly one-dimensional: the corner formula would cancel; the v term
+  // changes the mean by O(c^2 / b), below 1e-8 b here.
+  if (c < 1e-4 * b) return (square(a + b / 2) - square(a - b / 2)) / b;
+  return (cube(a + b / 2 + c / 2) - cube(a + b / 2 - c / 2) - cube(a - b / 2 + c / 2) +
+          cube(a - b / 2 - c / 2)) /
+         (b * c);
+}
+
+double RampMidpointMean(double a, double b, double c, int k) {
+  double sum = 0.0;
+  for (int y = 0; y < k; ++y) {
+    const double v = (y + 0.5) / k - 0.5;
+    for (int x = 0; x < k; ++x) sum += std::max(a + b * ((x + 0.5) / k - 0.5) + c * v, 0.0);
+  }
+  return sum / (double(k) * k);
+}
+
 // How many sub-samples an area pixel needs at a material (AddPixelFootprints).
 //
 // The mean M_k of a k x k midpoint grid differs from the pixel's mean by
@@ -86,13 +115,18 @@ class FootprintRule {
  public:
   FootprintRule(const Observation& observation,
                 const Material& material,
-                const PixelSelection& selection)
-      : circle_(observation.sphere),
+                const PixelSelection& selection,
+                bool light_is_fixed)
+      : light_is_fixed_(light_is_fixed),
+        circle_(observation.sphere),
         l_(NormalizedDirection(observation.light, "light")),
         material_(material),
         selection_(selection),
         kd_(material.kd.sum()),
-        ambient_(material.ambient.sum()) {
+        ambient_(material.ambient.sum()),
+        p_(material.ToVector()),
+        shade_sum_(
+            VisitModel(material.model, [](auto model) { return &ShadeSum<decltype(model)>; })) {
     // The specular term's peak (at n = h), which bounds its curvature.
     const Eigen::Vector3d h = (l_ + kViewDirection).normalized();
     specular_peak_ = (Shade(h) - material.ambient - material.kd * std::max(h.dot(l_), 0.0)).sum();
@@ -109,8 +143,9 @@ class FootprintRule {
     // The gradient of n.l across the image, per pixel (n_x = (x - cx)/r,
     // n_y = -(y - cy)/r); the terminator, where max(n.l, 0) has a kink,
     // crosses the pixel if n.l at its centre is within half a diagonal of 0.
-    const double n_dot_l_slope =
-        std::hypot(l_.x() - l_.z() * s.nx[i] / nz, l_.z() * s.ny[i] / nz - l_.y()) / r;
+    const double n_dot_l_dx = (l_.x() - l_.z() * s.nx[i] / nz) / r;
+    const double n_dot_l_dy = (l_.z() * s.ny[i] / nz - l_.y()) / r;
+    const double n_dot_l_slope = std::hypot(n_dot_l_dx, n_dot_l_dy);
     const bool on_terminator = std::abs(s.n_dot_l[i]) < M_SQRT1_2 * n_dot_l_slope;
     // Cheap bounds on |c|: the diffuse term curves through n_z only, and
     // |lap n_z| = span^2 (1/n_z + n_z); the lobe, about exp(-(angle/m)^2) at
@@ -125,9 +160,9 @@ class FootprintRule {
     if (!on_terminator && diffuse_bound + specular_bound <= 0.5 * tolerance * value_floor) return 0;
     // The test: the base grid's mean against the centre.
     if (!SubSampleNormals(circle_, s.col[i], s.row[i], base, normals)) return 0;
-    const double at_centre = Shade(Eigen::Vector3d(s.nx[i], s.ny[i], s.nz[i])).sum();
+    const double at_centre = ShadeSum(Eigen::Vector3d(s.nx[i], s.ny[i], s.nz[i]));
     double mean = 0.0;
-    for (const Eigen::Vector3d& n : *normals) mean += Shade(n).sum();
+    for (const Eigen::Vector3d& n : *normals) mean += ShadeSum(n);
     mean /= double(normals->size());
     const double value = std::max(std::abs(mean), 1e-3);
     if (!on_terminator && std::abs(mean - at_centre) <= tolerance * value) return 0;
@@ -143,7 +178,25 @@ class FootprintRule {
     const double lobe_k = near_highlight ? std::pow(0.0125 / tolerance, 0.25) * lobe : 0.0;
     const double most = std::max(base, selection_.footprint_max_samples);
     const double needed = std::max(std::sqrt(c / (tolerance * value)), lobe_k);
-    const int k = int(std::clamp(std::ceil(needed), double(base), most));
+    int k = int(std::clamp(std::ceil(needed), double(base), most));
+    // Under a given light the kink's place in the pixel is known: there the
+    // grid's error of the diffuse term, kd |M_k - mean| of max(n.l, 0) with
+    // n.l linear across the pixel, is computed instead of bounded, and the
+    // smallest k whose error and the smooth terms' bound (with the curvature
+    // of n.l, second order) are within the tolerance is taken; none within it
+    // keeps the bound's k. A fitted light moves the kink, so there the bound.
+    if (on_terminator && light_is_fixed_) {
+      const double a = s.n_dot_l[i], smooth = diffuse_bound + specular_bound;
+      const double exact = RampMeanOverSquare(a, n_dot_l_dx, n_dot_l_dy);
+      for (int trial = std::max(base, int(std::ceil(lobe_k))); trial < k; ++trial) {
+        const double kink =
+            kd_ * std::abs(RampMidpointMean(a, n_dot_l_dx, n_dot_l_dy, trial) - exact);
+        if (kink + smooth / (double(trial) * trial) <= tolerance * value) {
+          k = trial;
+          break;
+        }
+      }
+    }
     // The finer grid lies in the same square; should a point of it leave the
     // circle (a pixel the selection did not require inside), keep the base grid.
     if (k == base || SubSampleNormals(circle_, s.col[i], s.row[i], k, normals)) return k;
@@ -155,12 +208,29 @@ class FootprintRule {
   Eigen::Vector3d Shade(const Eigen::Vector3d& n) const {
     return ShadeMaterial(material_, n, l_, Eigen::Vector3d::Ones());
   }
+  // Shade(n).sum(), the same sums without ShadeMaterial's per-call set-up
+  // (the material's vector, the model's dispatch): the test below runs it
+  // 17 times per tested pixel.
+  double ShadeSum(const Eigen::Vector3d& n) const {
+    return shade_sum_(
+        ComputeShadingCosines<double>(n, l_, kViewDirection), p_.data(), material_.fresnel_angle);
+  }
+  template <typename Model>
+  static double ShadeSum(const ShadingCosines<double>& c, const double* p, FresnelAngle angle) {
+    const std::array<double, Model::kNumBasis> basis = Model::Basis(c, p, angle);
+    double sum = ModelChannel<Model>(basis, p, 0, true);
+    for (int ch = 1; ch < 3; ++ch) sum += ModelChannel<Model>(basis, p, ch, true);
+    return sum;
+  }
 
+  bool light_is_fixed_;
   Circle circle_;
   Eigen::Vector3d l_;
   const Material& material_;
   const PixelSelection& selection_;
   double kd_, ambient_, specular_peak_ = 0.0;
+  MaterialVector p_;
+  double (*shade_sum_)(const ShadingCosines<double>&, const double*, FresnelAngle);
 };
 
 }  // namespace
@@ -178,7 +248,8 @@ PixelFootprint ParsePixelFootprint(const std::string& name) {
 size_t AddPixelFootprints(const Observation& observation,
                           const Material& material,
                           const PixelSelection& selection,
-                          PixelSamples* s) {
+                          PixelSamples* s,
+                          bool light_is_fixed) {
   s->footprint_begin.assign(s->size() + 1, 0);
   s->sub_n_dot_l.clear();
   s->sub_n_dot_h.clear();
@@ -190,7 +261,7 @@ size_t AddPixelFootprints(const Observation& observation,
     s->footprint_begin.clear();
     return 0;
   }
-  const FootprintRule rule(observation, material, selection);
+  const FootprintRule rule(observation, material, selection, light_is_fixed);
   const Eigen::Vector3d l = NormalizedDirection(observation.light, "light");
   const Eigen::Vector3d h = (l + kViewDirection).normalized();
   size_t integrated = 0;
@@ -285,9 +356,18 @@ size_t AggregateSmoothPixels(const Observation& observation,
   return aggregated;
 }
 
-std::vector<PixelSamples> Subsample(const std::vector<PixelSamples>& samples, size_t target) {
+std::vector<PixelSamples> Subsample(const std::vector<PixelSamples>& samples,
+                                    size_t target,
+                                    std::vector<std::vector<uint32_t>>* kept) {
   size_t total = 0;
   for (const auto& s : samples) total += s.size();
+  if (kept) {
+    kept->assign(samples.size(), {});
+    if (total <= target || total == 0) {
+      for (size_t k = 0; k < samples.size(); ++k)
+        for (size_t i = 0; i < samples[k].size(); ++i) (*kept)[k].push_back(uint32_t(i));
+    }
+  }
   if (total <= target || total == 0) return samples;
   const size_t stride = (total + target - 1) / target;
   auto brightness = [](const PixelSamples& s, size_t i) {
@@ -317,6 +397,7 @@ std::vector<PixelSamples> Subsample(const std::vector<PixelSamples>& samples, si
     sub.v_dot_h = s.v_dot_h;
     for (size_t i = 0; i < s.size(); ++i, ++k) {
       if (k % stride != 0 && brightness(s, i) < bright) continue;
+      if (kept) (*kept)[out.size()].push_back(uint32_t(i));
       sub.col.push_back(s.col[i]);
       sub.row.push_back(s.row[i]);
       sub.nx.push_back(s.nx[i]);

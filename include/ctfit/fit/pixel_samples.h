@@ -107,11 +107,14 @@ struct PixelSamples {
 // pixel as its mean needs to be within footprint_tolerance; returns how many
 // pixels were given one (none with PixelFootprint::kPoint). A cheap bound on
 // the shading's curvature skips the test where a pixel is small next to the
-// highlight's width and the rim.
+// highlight's width and the rim. With `light_is_fixed` (the fit holds the
+// observation's light) a terminator pixel's k is the fewest whose computed
+// error of the diffuse kink is within the tolerance, not the bound's.
 size_t AddPixelFootprints(const Observation& observation,
                           const Material& material,
                           const PixelSelection& selection,
-                          PixelSamples* samples);
+                          PixelSamples* samples,
+                          bool light_is_fixed = false);
 
 // Replaces each aligned k x k block of `samples` that the block rule takes
 // (src/fit/block_aggregation.h: smooth shading at `material`, every pixel
@@ -128,8 +131,11 @@ size_t AggregateSmoothPixels(const Observation& observation,
 // At most about `target` pixels of `samples`: every k-th pixel, plus every
 // pixel in the brightest percent (at most target/2 of them) so a small
 // highlight is never thinned away.
-// Returns the input unchanged if it is small enough.
-std::vector<PixelSamples> Subsample(const std::vector<PixelSamples>& samples, size_t target);
+// Returns the input unchanged if it is small enough. With `kept`, (*kept)[k]
+// lists the indices into samples[k] of the pixels kept in the k-th output.
+std::vector<PixelSamples> Subsample(const std::vector<PixelSamples>& samples,
+                                    size_t target,
+                                    std::vector<std::vector<uint32_t>>* kept = nullptr);
 
 // Pixels inside the selection that are finite and not saturated.
 PixelSamples SelectPixels(const Observation& observation,

@@ -17,19 +17,14 @@ namespace {
 
 TEST(CliReference, GreyBallBesideTheSphereMakesTheMaterialAbsolute) {
   const Eigen::Vector3d light_colour(1.8, 1.5, 1.1);
-  RenderOptions o;
-  o.width = 240;
-  o.height = 120;
-  o.light = {0.35, 0.3, 1.0};
-  o.noise_sigma = 0.002;
-  o.circle = {60.2, 60.4, 48.0};
+  RenderOptions o = testing::SideLitPairScene();
   // The measured material (absolute: kd (0.2, 0.12, 0.06), ks 0.05) as the
   // light shows it.
   const Image left = RenderSphere(
       testing::UnderLight(testing::MakeMaterial(0.25, 1.5, 0.05, {0.2, 0.12, 0.06}, {0, 0, 0}),
                           light_colour),
       o);
-  o.circle = {180.3, 59.8, 40.0};
+  o.circle = testing::kSideLitBallCircle;
   o.seed = 2;
   const Material grey =
       testing::MakeMaterial(0.3, 1.5, 0.0, light_colour * (0.18 / M_PI), Eigen::Vector3d::Zero());

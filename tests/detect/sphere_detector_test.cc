@@ -152,19 +152,14 @@ TEST(SphereDetector, FindsEverySphereInAComposite) {
 // which raises its circle's residual past the further spheres' limit, but its
 // shading leaves no doubt.
 TEST(SphereDetector, FindsASideLitSphereBesideAGreyBall) {
-  RenderOptions o;
-  o.width = 240;
-  o.height = 120;
-  o.light = {0.35, 0.3, 1.0};
-  o.noise_sigma = 0.002;
-  o.circle = {60.2, 60.4, 48.0};
+  RenderOptions o = testing::SideLitPairScene();
   const Image left = RenderSphere(testing::MakeMaterial(0.25, 1.5, 0.05, {0.36, 0.18, 0.066}), o);
-  o.circle = {180.3, 59.8, 40.0};
+  o.circle = testing::kSideLitBallCircle;
   o.seed = 2;
   const Image right = RenderSphere(testing::MakeMaterial(0.3, 1.5, 0.0, {0.1, 0.086, 0.063}), o);
   const auto found = DetectSpheres(testing::SideBySide(left, right, 120));
   ASSERT_EQ(found.size(), 2u);
-  for (const Circle& truth : {Circle{60.2, 60.4, 48.0}, Circle{180.3, 59.8, 40.0}}) {
+  for (const Circle& truth : {testing::SideLitPairScene().circle, testing::kSideLitBallCircle}) {
     EXPECT_TRUE(std::any_of(found.begin(),
                             found.end(),
                             [&](const DetectedSphere& s) {

@@ -53,6 +53,14 @@ Material TruthFor(const PeerCase& c) {
   return testing::MakeMaterial(c.m, 1.5, 0.4, {0.5, 0.3, 0.2}, {0.02, 0.015, 0.01});
 }
 
+// ctfit's own render of `c` at 256 px, one sample per pixel centre, with the
+// case's circle and light.
+Observation CentreSampledRender(const PeerCase& c) {
+  RenderOptions o = testing::CentreSampledScene(ParseVector3(c.light, "light"), 256);
+  o.circle = c.circle;
+  return testing::RenderObservation(TruthFor(c), o);
+}
+
 // The peer's noiseless float EXR of `c` with ss x ss samples per pixel (1:
 // the pixel centre), as an observation with the true circle and light.
 // Rendered once per process.
@@ -159,9 +167,7 @@ Eigen::Vector3d ShadeAt(
 TEST(PixelFootprint, AreaPredictionIsTheSquaresMeanAndLargeKStaysAtTheHighlightTerminatorAndRim) {
   const PeerCase c = kCases[0];  // m 0.05: the sharpest highlight, where k reaches its maximum
   const Material material = TruthFor(c);
-  RenderOptions o = testing::CentreSampledScene(ParseVector3(c.light, "light"), 256);
-  o.circle = c.circle;
-  const Observation obs = testing::RenderObservation(material, o);
+  const Observation obs = CentreSampledRender(c);
   const PixelSelection selection;
   PixelSamples s = SelectPixels(obs, 0, selection);
   const size_t integrated = AddPixelFootprints(obs, material, selection, &s);
@@ -277,9 +283,7 @@ double ReferenceBrightness(const PixelSamples& s,
 TEST(PixelFootprint, UnderAGivenLightTerminatorPixelsTakeFewerSubSamplesWithinTheTolerance) {
   const PeerCase c = kCases[2];
   const Material material = TruthFor(c);
-  RenderOptions o = testing::CentreSampledScene(ParseVector3(c.light, "light"), 256);
-  o.circle = c.circle;
-  const Observation obs = testing::RenderObservation(material, o);
+  const Observation obs = CentreSampledRender(c);
   const PixelSelection selection;
   PixelSamples bound = SelectPixels(obs, 0, selection);
   PixelSamples computed = bound;

@@ -65,6 +65,21 @@ inline PixelSamples SmallSphereSamples(const Material& truth, const Eigen::Vecto
   return SelectPixels(RenderObservation(truth, o), 0, {});
 }
 
+// A --reference capture's layout, 240 x 120 on black: the measured sphere
+// (60.2, 60.4) r 48 on the left, lit from the side (0.35, 0.3, 1) so its
+// terminator runs a few pixels inside its unlit rim, noise 0.002. The grey
+// ball goes on the right at (180.3, 59.8) r 40 (kSideLitBallCircle).
+inline RenderOptions SideLitPairScene() {
+  RenderOptions o;
+  o.width = 240;
+  o.height = 120;
+  o.light = {0.35, 0.3, 1.0};
+  o.noise_sigma = 0.002;
+  o.circle = {60.2, 60.4, 48.0};
+  return o;
+}
+inline const Circle kSideLitBallCircle{180.3, 59.8, 40.0};
+
 // Two renders of one size as one picture, the columns from `from_col` on
 // taken from `right`: two spheres side by side on the same backdrop.
 inline Image SideBySide(Image left, const Image& right, int from_col) {

@@ -3,7 +3,9 @@
 #include "ctfit/fit/pixel_samples.h"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
+#include <limits>
 #include <stdexcept>
 
 #include "block_aggregation.h"
@@ -130,6 +132,17 @@ class FootprintRule {
     // The specular term's peak (at n = h), which bounds its curvature.
     const Eigen::Vector3d h = (l_ + kViewDirection).normalized();
     specular_peak_ = (Shade(h) - material.ambient - material.kd * std::max(h.dot(l_), 0.0)).sum();
+    h_ = h;
+    v_dot_h_ = h.z();
+    // Beckmann's D rises with the angle while tan^2 < 2 m^2 - 1 (SpecularCeiling).
+    peak_angle_ = std::atan(std::sqrt(std::max(0.0, 2.0 * material.m * material.m - 1.0)));
+    // F(c) for c >= c_i, from the top down: at the pixel the Fresnel cosine is
+    // at least some c, and the suffix maximum bounds F over [c, 1].
+    for (int i = kFresnelSteps; i >= 0; --i) {
+      const double f = FresnelDielectric(double(i) / kFresnelSteps, material.eta);
+      fresnel_above_[size_t(i)] =
+          i == kFresnelSteps ? f : std::max(f, fresnel_above_[size_t(i) + 1]);
+    }
   }
 
   // 0 where pixel i's centre stands for its mean; else k, with its k x k
@@ -157,7 +170,14 @@ class FootprintRule {
     const double specular_bound = near_highlight ? specular_peak_ * lobe * lobe / 6.0 : 0.0;
     const double diffuse_bound = kd_ * std::abs(l_.z()) * span * span * (1.0 / nz + nz) / 24.0;
     const double value_floor = std::max(ambient_ + kd_ * std::max(s.n_dot_l[i], 0.0), 1e-3);
-    if (!on_terminator && diffuse_bound + specular_bound <= 0.5 * tolerance * value_floor) return 0;
+    // The specular term moves a mean by at most its largest value in the
+    // pixel: far from the highlight that ceiling is below the curvature bound.
+    double specular_change = specular_bound;
+    if (diffuse_bound + specular_change > 0.5 * tolerance * value_floor || on_terminator) {
+      specular_change = std::min(specular_change, SpecularCeiling(s, i, n_dot_l_slope));
+    }
+    if (!on_terminator && diffuse_bound + specular_change <= 0.5 * tolerance * value_floor)
+      return 0;
     // The test: the base grid's mean against the centre.
     if (!SubSampleNormals(circle_, s.col[i], s.row[i], base, normals)) return 0;
     const double at_centre = ShadeSum(Eigen::Vector3d(s.nx[i], s.ny[i], s.nz[i]));
@@ -185,13 +205,17 @@ class FootprintRule {
     // smallest k whose error and the smooth terms' bound (with the curvature
     // of n.l, second order) are within the tolerance is taken; none within it
     // keeps the bound's k. A fitted light moves the kink, so there the bound.
+    // A grid's mean and the pixel's of the specular term differ by at most
+    // its ceiling, whatever k.
     if (on_terminator && light_is_fixed_) {
-      const double a = s.n_dot_l[i], smooth = diffuse_bound + specular_bound;
+      const double a = s.n_dot_l[i];
       const double exact = RampMeanOverSquare(a, n_dot_l_dx, n_dot_l_dy);
       for (int trial = std::max(base, int(std::ceil(lobe_k))); trial < k; ++trial) {
         const double kink =
             kd_ * std::abs(RampMidpointMean(a, n_dot_l_dx, n_dot_l_dy, trial) - exact);
-        if (kink + smooth / (double(trial) * trial) <= tolerance * value) {
+        const double k2 = double(trial) * trial;
+        if (kink + diffuse_bound / k2 + std::min(specular_bound / k2, specular_change) <=
+            tolerance * value) {
           k = trial;
           break;
         }
@@ -205,6 +229,40 @@ class FootprintRule {
   }
 
  private:
+  static constexpr int kFresnelSteps = 256;
+
+  // An upper bound on the specular term (channels summed) anywhere in pixel
+  // i's square; infinity where the model is not the one-lobe Cook-Torrance
+  // bounded here. S = F D G / (n.v) <= F D 2 (n.h) / (v.h), since G <= the
+  // shadowing term 2 (n.h)(n.v) / (v.h) (geometry_term.h), so S <= sup F
+  // sup D 2 / (v.h) over the square. The normal turns by at most 1/(r n_z)
+  // per pixel (|dn/dx|^2 = (n_z^2 + n_x^2) / (r n_z)^2), so within the half
+  // diagonal its angle to h is at least the centre's less 0.71 / (r n_z,min),
+  // n_z,min at the square's far corner. D = exp(-t / m^2) (1 + t)^2 / m^2
+  // with t = tan^2, whose derivative in t has the sign of 2 m^2 - (1 + t):
+  // over angles above a, D is largest at max(a, the peak angle). F(n.l)
+  // takes the table's suffix maximum above the square's least n.l (n.l is
+  // linear across it up to n_z's curvature, which the slope's full length,
+  // not its half diagonal's, covers); F(v.h) is one value.
+  double SpecularCeiling(const PixelSamples& s, size_t i, double n_dot_l_slope) const {
+    constexpr double kInfinity = std::numeric_limits<double>::infinity();
+    if (material_.model != ModelKind::kCookTorrance || !(v_dot_h_ > 0)) return kInfinity;
+    const double r = circle_.radius_px;
+    const double rho = std::sqrt(s.nx[i] * s.nx[i] + s.ny[i] * s.ny[i]) + M_SQRT1_2 / r;
+    if (!(rho < 1.0)) return kInfinity;
+    const double turn = M_SQRT1_2 / (r * std::sqrt(1.0 - rho * rho));
+    const Eigen::Vector3d n(s.nx[i], s.ny[i], s.nz[i]);
+    const double angle = std::acos(std::clamp(n.dot(h_), -1.0, 1.0)) - turn;
+    if (angle >= M_PI_2) return 0.0;  // n.h <= 0 throughout: S = 0
+    const double d = BeckmannD(std::cos(std::max(angle, peak_angle_)), material_.m);
+    double f = FresnelDielectric(v_dot_h_, material_.eta);
+    if (material_.fresnel_angle == FresnelAngle::kIncidence) {
+      const double least = std::clamp(n.dot(l_) - n_dot_l_slope, 0.0, 1.0);
+      f = fresnel_above_[size_t(std::floor(least * kFresnelSteps))];
+    }
+    return material_.ks.sum() * f * d * 2.0 / v_dot_h_;
+  }
+
   Eigen::Vector3d Shade(const Eigen::Vector3d& n) const {
     return ShadeMaterial(material_, n, l_, Eigen::Vector3d::Ones());
   }
@@ -229,6 +287,9 @@ class FootprintRule {
   const Material& material_;
   const PixelSelection& selection_;
   double kd_, ambient_, specular_peak_ = 0.0;
+  Eigen::Vector3d h_;
+  double v_dot_h_ = 1.0, peak_angle_ = 0.0;
+  std::array<double, kFresnelSteps + 1> fresnel_above_{};
   MaterialVector p_;
   double (*shade_sum_)(const ShadingCosines<double>&, const double*, FresnelAngle);
 };

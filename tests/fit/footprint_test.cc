@@ -317,6 +317,62 @@ TEST(PixelFootprint, UnderAGivenLightTerminatorPixelsTakeFewerSubSamplesWithinTh
   EXPECT_LT(worst, 3.0 * selection.footprint_tolerance);
 }
 
+// The rule's cheap bounds (the curvature bound, and far from the highlight
+// the specular term's ceiling) only ever keep a pixel's centre where the test
+// itself would: its base grid's mean within the tolerance of the centre.
+// Across roughnesses on both sides of Beckmann's turning point (m = 1/sqrt 2,
+// beyond which D rises off the peak), both Fresnel cosines and lights from
+// near the view to grazing.
+TEST(PixelFootprint, EveryPixelKeptAtItsCentrePassesTheBaseGridTest) {
+  const PixelSelection selection;
+  const int base = selection.footprint_samples;
+  size_t kept = 0, checked_cases = 0;
+  for (double m : {0.08, 0.3, 0.55, 0.9}) {
+    for (FresnelAngle angle : {FresnelAngle::kIncidence, FresnelAngle::kHalf}) {
+      for (const Eigen::Vector3d& light : {Eigen::Vector3d(0.2, -0.1, 1.0),
+                                           Eigen::Vector3d(-0.7, 0.4, 0.6),
+                                           Eigen::Vector3d(0.9, 0.3, 0.25)}) {
+        const Material material = testing::MakeMaterial(m,
+                                                        angle == FresnelAngle::kHalf ? 2.2 : 1.4,
+                                                        0.8,
+                                                        {0.4, 0.3, 0.2},
+                                                        {0.01, 0.01, 0.01},
+                                                        angle);
+        const Observation obs = testing::RenderObservation(
+            material, testing::CentreSampledScene(light.normalized(), 200));
+        PixelSamples s = SelectPixels(obs, 0, selection);
+        AddPixelFootprints(obs, material, selection, &s, true);
+        const Eigen::Vector3d l = light.normalized();
+        for (size_t i = 0; i < s.size(); ++i) {
+          if (s.HasFootprint(i)) continue;
+          const double centre =
+              ShadeAt(material, obs.sphere, l, s.col[i] + 0.5, s.row[i] + 0.5).sum();
+          double mean = 0.0;
+          for (int y = 0; y < base; ++y)
+            for (int x = 0; x < base; ++x)
+              mean += ShadeAt(material,
+                              obs.sphere,
+                              l,
+                              s.col[i] + (x + 0.5) / base,
+                              s.row[i] + (y + 0.5) / base)
+                          .sum();
+          mean /= double(base * base);
+          const double value = std::max(std::abs(mean), 1e-3);
+          ASSERT_LE(std::abs(mean - centre), selection.footprint_tolerance * value)
+              << "m " << m << ", light " << l.transpose() << ": pixel " << s.col[i] << ","
+              << s.row[i] << " kept at its centre, n.h " << s.n_dot_h[i] << ", n_z " << s.nz[i];
+          ++kept;
+        }
+        ++checked_cases;
+      }
+    }
+  }
+  std::printf("%zu pixels kept at their centre in %zu cases, each within the tolerance\n",
+              kept,
+              checked_cases);
+  EXPECT_GT(kept, 100000u);
+}
+
 TEST(PixelFootprint, PointPixelsGetNoSubSamples) {
   const PeerCase c = kCases[0];
   RenderOptions o = testing::CentreSampledScene(ParseVector3(c.light, "light"), 256);

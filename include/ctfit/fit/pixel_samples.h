@@ -107,9 +107,12 @@ struct PixelSamples {
 // pixel as its mean needs to be within footprint_tolerance; returns how many
 // pixels were given one (none with PixelFootprint::kPoint). A cheap bound on
 // the shading's curvature skips the test where a pixel is small next to the
-// highlight's width and the rim. With `light_is_fixed` (the fit holds the
-// observation's light) a terminator pixel's k is the fewest whose computed
-// error of the diffuse kink is within the tolerance, not the bound's.
+// highlight's width and the rim, and so does, far from the highlight, a
+// ceiling on the specular term over the pixel (Cook-Torrance's one lobe),
+// which bounds how far it can move the pixel's mean. With `light_is_fixed`
+// (the fit holds the observation's light) a terminator pixel's k is the
+// fewest whose computed error of the diffuse kink, with the smooth terms'
+// bounds, is within the tolerance, not the bound's.
 size_t AddPixelFootprints(const Observation& observation,
                           const Material& material,
                           const PixelSelection& selection,

@@ -132,8 +132,14 @@ class FootprintRule {
     // The specular term's peak (at n = h), which bounds its curvature.
     const Eigen::Vector3d h = (l_ + kViewDirection).normalized();
     specular_peak_ = (Shade(h) - material.ambient - material.kd * std::max(h.dot(l_), 0.0)).sum();
-    h_ = h;
-    v_dot_h_ = h.z();
+    // The half vector as ComputeShadingCosines forms it, once for all normals.
+    const Eigen::Vector3d l_plus_v = l_ + kViewDirection;
+    const double norm2 = l_plus_v.squaredNorm();
+    half_defined_ = !(norm2 < kMinHalfVectorNorm2);
+    if (half_defined_) {
+      half_ = l_plus_v / std::sqrt(norm2);
+      v_dot_h_ = kViewDirection.dot(half_);
+    }
     // Beckmann's D rises with the angle while tan^2 < 2 m^2 - 1 (SpecularCeiling).
     peak_angle_ = std::atan(std::sqrt(std::max(0.0, 2.0 * material.m * material.m - 1.0)));
     // F(c) for c >= c_i, from the top down: at the pixel the Fresnel cosine is
@@ -246,13 +252,14 @@ class FootprintRule {
   // not its half diagonal's, covers); F(v.h) is one value.
   double SpecularCeiling(const PixelSamples& s, size_t i, double n_dot_l_slope) const {
     constexpr double kInfinity = std::numeric_limits<double>::infinity();
-    if (material_.model != ModelKind::kCookTorrance || !(v_dot_h_ > 0)) return kInfinity;
+    if (material_.model != ModelKind::kCookTorrance || !half_defined_ || !(v_dot_h_ > 0))
+      return kInfinity;
     const double r = circle_.radius_px;
     const double rho = std::sqrt(s.nx[i] * s.nx[i] + s.ny[i] * s.ny[i]) + M_SQRT1_2 / r;
     if (!(rho < 1.0)) return kInfinity;
     const double turn = M_SQRT1_2 / (r * std::sqrt(1.0 - rho * rho));
     const Eigen::Vector3d n(s.nx[i], s.ny[i], s.nz[i]);
-    const double angle = std::acos(std::clamp(n.dot(h_), -1.0, 1.0)) - turn;
+    const double angle = std::acos(std::clamp(n.dot(half_), -1.0, 1.0)) - turn;
     if (angle >= M_PI_2) return 0.0;  // n.h <= 0 throughout: S = 0
     const double d = BeckmannD(std::cos(std::max(angle, peak_angle_)), material_.m);
     double f = FresnelDielectric(v_dot_h_, material_.eta);
@@ -267,11 +274,15 @@ class FootprintRule {
     return ShadeMaterial(material_, n, l_, Eigen::Vector3d::Ones());
   }
   // Shade(n).sum(), the same sums without ShadeMaterial's per-call set-up
-  // (the material's vector, the model's dispatch): the test below runs it
-  // 17 times per tested pixel.
+  // (the material's vector, the model's dispatch, the half vector): the test
+  // below runs it 17 times per tested pixel.
   double ShadeSum(const Eigen::Vector3d& n) const {
-    return shade_sum_(
-        ComputeShadingCosines<double>(n, l_, kViewDirection), p_.data(), material_.fresnel_angle);
+    return shade_sum_(Cosines(n), p_.data(), material_.fresnel_angle);
+  }
+  // ComputeShadingCosines(n, l, v), its half vector taken from the constructor.
+  ShadingCosines<double> Cosines(const Eigen::Vector3d& n) const {
+    if (!half_defined_) return ComputeShadingCosines<double>(n, l_, kViewDirection);
+    return {n.dot(l_), n.dot(kViewDirection), n.dot(half_), v_dot_h_};
   }
   template <typename Model>
   static double ShadeSum(const ShadingCosines<double>& c, const double* p, FresnelAngle angle) {
@@ -287,8 +298,9 @@ class FootprintRule {
   const Material& material_;
   const PixelSelection& selection_;
   double kd_, ambient_, specular_peak_ = 0.0;
-  Eigen::Vector3d h_;
-  double v_dot_h_ = 1.0, peak_angle_ = 0.0;
+  Eigen::Vector3d half_ = Eigen::Vector3d::Zero();
+  bool half_defined_ = false;
+  double v_dot_h_ = 0.0, peak_angle_ = 0.0;
   std::array<double, kFresnelSteps + 1> fresnel_above_{};
   MaterialVector p_;
   double (*shade_sum_)(const ShadingCosines<double>&, const double*, FresnelAngle);

@@ -205,27 +205,15 @@ class FootprintRule {
     const double most = std::max(base, selection_.footprint_max_samples);
     const double needed = std::max(std::sqrt(c / (tolerance * value)), lobe_k);
     int k = int(std::clamp(std::ceil(needed), double(base), most));
-    // Under a given light the kink's place in the pixel is known: there the
-    // grid's error of the diffuse term, kd |M_k - mean| of max(n.l, 0) with
-    // n.l linear across the pixel, is computed instead of bounded, and the
-    // smallest k whose error and the smooth terms' bound (with the curvature
-    // of n.l, second order) are within the tolerance is taken; none within it
-    // keeps the bound's k. A fitted light moves the kink, so there the bound.
-    // A grid's mean and the pixel's of the specular term differ by at most
-    // its ceiling, whatever k.
     if (on_terminator && light_is_fixed_) {
-      const double a = s.n_dot_l[i];
-      const double exact = RampMeanOverSquare(a, n_dot_l_dx, n_dot_l_dy);
-      for (int trial = std::max(base, int(std::ceil(lobe_k))); trial < k; ++trial) {
-        const double kink =
-            kd_ * std::abs(RampMidpointMean(a, n_dot_l_dx, n_dot_l_dy, trial) - exact);
-        const double k2 = double(trial) * trial;
-        if (kink + diffuse_bound / k2 + std::min(specular_bound / k2, specular_change) <=
-            tolerance * value) {
-          k = trial;
-          break;
-        }
-      }
+      const TerminatorPixel p{s.n_dot_l[i],
+                              n_dot_l_dx,
+                              n_dot_l_dy,
+                              diffuse_bound,
+                              specular_bound,
+                              specular_change,
+                              lobe_k};
+      k = FewestAtTheTerminator(p, tolerance * value, k);
     }
     // The finer grid lies in the same square; should a point of it leave the
     // circle (a pixel the selection did not require inside), keep the base grid.
@@ -236,6 +224,35 @@ class FootprintRule {
 
  private:
   static constexpr int kFresnelSteps = 256;
+
+  // A terminator pixel: n.l at its centre and its gradient per pixel; the
+  // smooth terms' curvature bounds (errors c / k^2), the specular ceiling
+  // (an error whatever k) and the lobe's least k.
+  struct TerminatorPixel {
+    double n_dot_l, n_dot_l_dx, n_dot_l_dy;
+    double diffuse, specular, specular_ceiling, lobe_k;
+  };
+
+  // Under a given light the kink's place in the pixel is known: there the
+  // grid's error of the diffuse term, kd |M_k - mean| of max(n.l, 0) with
+  // n.l linear across the pixel, is computed instead of bounded, and the
+  // smallest k whose error and the smooth terms' bounds (with the curvature
+  // of n.l, second order) are within `allowed` is taken; none within it
+  // keeps the bound's k, `most`. A fitted light moves the kink, so there the
+  // bound. A grid's mean and the pixel's of the specular term differ by at
+  // most its ceiling, whatever k.
+  int FewestAtTheTerminator(const TerminatorPixel& p, double allowed, int most) const {
+    const double exact = RampMeanOverSquare(p.n_dot_l, p.n_dot_l_dx, p.n_dot_l_dy);
+    const int base = selection_.footprint_samples;
+    for (int k = std::max(base, int(std::ceil(p.lobe_k))); k < most; ++k) {
+      const double kink =
+          kd_ * std::abs(RampMidpointMean(p.n_dot_l, p.n_dot_l_dx, p.n_dot_l_dy, k) - exact);
+      const double k2 = double(k) * k;
+      if (kink + p.diffuse / k2 + std::min(p.specular / k2, p.specular_ceiling) <= allowed)
+        return k;
+    }
+    return most;
+  }
 
   // An upper bound on the specular term (channels summed) anywhere in pixel
   // i's square; infinity where the model is not the one-lobe Cook-Torrance

@@ -86,12 +86,16 @@ void DiagnoseToneCurve(FitState* st) {
   // so that their sums compare and the second takes the first's lobe table.
   std::vector<std::vector<uint32_t>> kept;
   std::vector<PixelSamples> scanned = Subsample(st->samples, kScanPixels, &kept);
-  const GridScanResult as_decoded = GridScan(scanned,
-                                             st->fixed,
-                                             st->options.fresnel_angle,
-                                             st->colored,
-                                             st->options.model,
-                                             &st->scan_lobes);
+  // Under the start's held values this scan is the start's own.
+  const double decoded_sse = st->start_scan && st->start_scan->fixed == st->fixed
+                                 ? st->start_scan->sse
+                                 : GridScan(scanned,
+                                            st->fixed,
+                                            st->options.fresnel_angle,
+                                            st->colored,
+                                            st->options.model,
+                                            &st->scan_lobes)
+                                       .sse;
   for (size_t k = 0; k < scanned.size(); ++k) {
     for (size_t j = 0; j < kept[k].size(); ++j)
       for (size_t ch = 0; ch < 3; ++ch)
@@ -105,7 +109,7 @@ void DiagnoseToneCurve(FitState* st) {
                                           &st->scan_lobes);
   if (!(swapped.sse > 0)) return;
   // The same pixels: the two sums compare.
-  result.tone_ratio = std::sqrt((as_decoded.sse / vv) / (swapped.sse / vv_other));
+  result.tone_ratio = std::sqrt((decoded_sse / vv) / (swapped.sse / vv_other));
   result.tone_pixels = n;
 }
 

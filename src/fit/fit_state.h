@@ -81,6 +81,14 @@ struct FitState {
   // The start scan's lobe table, which the tone check's scans of the same
   // pixels take (scan_internal.h).
   ScanLobeTable scan_lobes;
+  // The start scan's best squared error and the held values it scanned
+  // under: the tone check's scan of the decoded values is the same scan
+  // (the same subsample of the same samples) while neither has changed.
+  struct StartScan {
+    FixedParameters fixed;
+    double sse = 0.0;
+  };
+  std::optional<StartScan> start_scan;
 
   // Solve (solve.cc).
   GeometryPrior prior;

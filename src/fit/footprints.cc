@@ -17,6 +17,7 @@ void AddFootprints(FitState* st) {
   const std::vector<Observation> lit = st->ObservationsAtLights();  // moved by the polish if fitted
   FitResult& result = st->result;
   if (st->large) {
+    st->start_scan.reset();  // the samples are replaced by the aggregated ones
     const double aggregate_above = double(st->options.selection.max_full_resolution_pixels);
     const int k = int(std::ceil(std::sqrt(double(st->candidates) / aggregate_above) * 1.5));
     result.pixels = 0;

@@ -30,6 +30,7 @@ void CandidateStarts(FitState* st, const std::optional<Material>& initial) {
                                          st->options.model,
                                          &st->scan_lobes);
     st->result.grid_cells += scan.cells;
+    st->start_scan = FitState::StartScan{st->fixed, scan.sse};
     constexpr size_t kMaxStarts = 3;
     for (size_t k = 0; k < std::min(kMaxStarts, scan.candidates.size()); ++k) {
       st->starts.push_back(scan.candidates[k].second);

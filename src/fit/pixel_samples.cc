@@ -3,7 +3,9 @@
 #include "ctfit/fit/pixel_samples.h"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
+#include <limits>
 #include <stdexcept>
 
 #include "block_aggregation.h"
@@ -130,6 +132,23 @@ class FootprintRule {
     // The specular term's peak (at n = h), which bounds its curvature.
     const Eigen::Vector3d h = (l_ + kViewDirection).normalized();
     specular_peak_ = (Shade(h) - material.ambient - material.kd * std::max(h.dot(l_), 0.0)).sum();
+    // The half vector as ComputeShadingCosines forms it, once for all normals.
+    const Eigen::Vector3d l_plus_v = l_ + kViewDirection;
+    const double norm2 = l_plus_v.squaredNorm();
+    half_defined_ = !(norm2 < kMinHalfVectorNorm2);
+    if (half_defined_) {
+      half_ = l_plus_v / std::sqrt(norm2);
+      v_dot_h_ = kViewDirection.dot(half_);
+    }
+    // Beckmann's D rises with the angle while tan^2 < 2 m^2 - 1 (SpecularCeiling).
+    peak_angle_ = std::atan(std::sqrt(std::max(0.0, 2.0 * material.m * material.m - 1.0)));
+    // F(c) for c >= c_i, from the top down: at the pixel the Fresnel cosine is
+    // at least some c, and the suffix maximum bounds F over [c, 1].
+    for (int i = kFresnelSteps; i >= 0; --i) {
+      const double f = FresnelDielectric(double(i) / kFresnelSteps, material.eta);
+      fresnel_above_[size_t(i)] =
+          i == kFresnelSteps ? f : std::max(f, fresnel_above_[size_t(i) + 1]);
+    }
   }
 
   // 0 where pixel i's centre stands for its mean; else k, with its k x k
@@ -157,7 +176,14 @@ class FootprintRule {
     const double specular_bound = near_highlight ? specular_peak_ * lobe * lobe / 6.0 : 0.0;
     const double diffuse_bound = kd_ * std::abs(l_.z()) * span * span * (1.0 / nz + nz) / 24.0;
     const double value_floor = std::max(ambient_ + kd_ * std::max(s.n_dot_l[i], 0.0), 1e-3);
-    if (!on_terminator && diffuse_bound + specular_bound <= 0.5 * tolerance * value_floor) return 0;
+    // The specular term moves a mean by at most its largest value in the
+    // pixel: far from the highlight that ceiling is below the curvature bound.
+    double specular_change = specular_bound;
+    if (diffuse_bound + specular_change > 0.5 * tolerance * value_floor || on_terminator) {
+      specular_change = std::min(specular_change, SpecularCeiling(s, i, n_dot_l_slope));
+    }
+    if (!on_terminator && diffuse_bound + specular_change <= 0.5 * tolerance * value_floor)
+      return 0;
     // The test: the base grid's mean against the centre.
     if (!SubSampleNormals(circle_, s.col[i], s.row[i], base, normals)) return 0;
     const double at_centre = ShadeSum(Eigen::Vector3d(s.nx[i], s.ny[i], s.nz[i]));
@@ -179,23 +205,15 @@ class FootprintRule {
     const double most = std::max(base, selection_.footprint_max_samples);
     const double needed = std::max(std::sqrt(c / (tolerance * value)), lobe_k);
     int k = int(std::clamp(std::ceil(needed), double(base), most));
-    // Under a given light the kink's place in the pixel is known: there the
-    // grid's error of the diffuse term, kd |M_k - mean| of max(n.l, 0) with
-    // n.l linear across the pixel, is computed instead of bounded, and the
-    // smallest k whose error and the smooth terms' bound (with the curvature
-    // of n.l, second order) are within the tolerance is taken; none within it
-    // keeps the bound's k. A fitted light moves the kink, so there the bound.
     if (on_terminator && light_is_fixed_) {
-      const double a = s.n_dot_l[i], smooth = diffuse_bound + specular_bound;
-      const double exact = RampMeanOverSquare(a, n_dot_l_dx, n_dot_l_dy);
-      for (int trial = std::max(base, int(std::ceil(lobe_k))); trial < k; ++trial) {
-        const double kink =
-            kd_ * std::abs(RampMidpointMean(a, n_dot_l_dx, n_dot_l_dy, trial) - exact);
-        if (kink + smooth / (double(trial) * trial) <= tolerance * value) {
-          k = trial;
-          break;
-        }
-      }
+      const TerminatorPixel p{s.n_dot_l[i],
+                              n_dot_l_dx,
+                              n_dot_l_dy,
+                              diffuse_bound,
+                              specular_bound,
+                              specular_change,
+                              lobe_k};
+      k = FewestAtTheTerminator(p, tolerance * value, k);
     }
     // The finer grid lies in the same square; should a point of it leave the
     // circle (a pixel the selection did not require inside), keep the base grid.
@@ -205,15 +223,83 @@ class FootprintRule {
   }
 
  private:
+  static constexpr int kFresnelSteps = 256;
+
+  // A terminator pixel: n.l at its centre and its gradient per pixel; the
+  // smooth terms' curvature bounds (errors c / k^2), the specular ceiling
+  // (an error whatever k) and the lobe's least k.
+  struct TerminatorPixel {
+    double n_dot_l, n_dot_l_dx, n_dot_l_dy;
+    double diffuse, specular, specular_ceiling, lobe_k;
+  };
+
+  // Under a given light the kink's place in the pixel is known: there the
+  // grid's error of the diffuse term, kd |M_k - mean| of max(n.l, 0) with
+  // n.l linear across the pixel, is computed instead of bounded, and the
+  // smallest k whose error and the smooth terms' bounds (with the curvature
+  // of n.l, second order) are within `allowed` is taken; none within it
+  // keeps the bound's k, `most`. A fitted light moves the kink, so there the
+  // bound. A grid's mean and the pixel's of the specular term differ by at
+  // most its ceiling, whatever k.
+  int FewestAtTheTerminator(const TerminatorPixel& p, double allowed, int most) const {
+    const double exact = RampMeanOverSquare(p.n_dot_l, p.n_dot_l_dx, p.n_dot_l_dy);
+    const int base = selection_.footprint_samples;
+    for (int k = std::max(base, int(std::ceil(p.lobe_k))); k < most; ++k) {
+      const double kink =
+          kd_ * std::abs(RampMidpointMean(p.n_dot_l, p.n_dot_l_dx, p.n_dot_l_dy, k) - exact);
+      const double k2 = double(k) * k;
+      if (kink + p.diffuse / k2 + std::min(p.specular / k2, p.specular_ceiling) <= allowed)
+        return k;
+    }
+    return most;
+  }
+
+  // An upper bound on the specular term (channels summed) anywhere in pixel
+  // i's square; infinity where the model is not the one-lobe Cook-Torrance
+  // bounded here. S = F D G / (n.v) <= F D 2 (n.h) / (v.h), since G <= the
+  // shadowing term 2 (n.h)(n.v) / (v.h) (geometry_term.h), so S <= sup F
+  // sup D 2 / (v.h) over the square. The normal turns by at most 1/(r n_z)
+  // per pixel (|dn/dx|^2 = (n_z^2 + n_x^2) / (r n_z)^2), so within the half
+  // diagonal its angle to h is at least the centre's less 0.71 / (r n_z,min),
+  // n_z,min at the square's far corner. D = exp(-t / m^2) (1 + t)^2 / m^2
+  // with t = tan^2, whose derivative in t has the sign of 2 m^2 - (1 + t):
+  // over angles above a, D is largest at max(a, the peak angle). F(n.l)
+  // takes the table's suffix maximum above the square's least n.l (n.l is
+  // linear across it up to n_z's curvature, which the slope's full length,
+  // not its half diagonal's, covers); F(v.h) is one value.
+  double SpecularCeiling(const PixelSamples& s, size_t i, double n_dot_l_slope) const {
+    constexpr double kInfinity = std::numeric_limits<double>::infinity();
+    if (material_.model != ModelKind::kCookTorrance || !half_defined_ || !(v_dot_h_ > 0))
+      return kInfinity;
+    const double r = circle_.radius_px;
+    const double rho = std::sqrt(s.nx[i] * s.nx[i] + s.ny[i] * s.ny[i]) + M_SQRT1_2 / r;
+    if (!(rho < 1.0)) return kInfinity;
+    const double turn = M_SQRT1_2 / (r * std::sqrt(1.0 - rho * rho));
+    const Eigen::Vector3d n(s.nx[i], s.ny[i], s.nz[i]);
+    const double angle = std::acos(std::clamp(n.dot(half_), -1.0, 1.0)) - turn;
+    if (angle >= M_PI_2) return 0.0;  // n.h <= 0 throughout: S = 0
+    const double d = BeckmannD(std::cos(std::max(angle, peak_angle_)), material_.m);
+    double f = FresnelDielectric(v_dot_h_, material_.eta);
+    if (material_.fresnel_angle == FresnelAngle::kIncidence) {
+      const double least = std::clamp(n.dot(l_) - n_dot_l_slope, 0.0, 1.0);
+      f = fresnel_above_[size_t(std::floor(least * kFresnelSteps))];
+    }
+    return material_.ks.sum() * f * d * 2.0 / v_dot_h_;
+  }
+
   Eigen::Vector3d Shade(const Eigen::Vector3d& n) const {
     return ShadeMaterial(material_, n, l_, Eigen::Vector3d::Ones());
   }
   // Shade(n).sum(), the same sums without ShadeMaterial's per-call set-up
-  // (the material's vector, the model's dispatch): the test below runs it
-  // 17 times per tested pixel.
+  // (the material's vector, the model's dispatch, the half vector): the test
+  // below runs it 17 times per tested pixel.
   double ShadeSum(const Eigen::Vector3d& n) const {
-    return shade_sum_(
-        ComputeShadingCosines<double>(n, l_, kViewDirection), p_.data(), material_.fresnel_angle);
+    return shade_sum_(Cosines(n), p_.data(), material_.fresnel_angle);
+  }
+  // ComputeShadingCosines(n, l, v), its half vector taken from the constructor.
+  ShadingCosines<double> Cosines(const Eigen::Vector3d& n) const {
+    if (!half_defined_) return ComputeShadingCosines<double>(n, l_, kViewDirection);
+    return {n.dot(l_), n.dot(kViewDirection), n.dot(half_), v_dot_h_};
   }
   template <typename Model>
   static double ShadeSum(const ShadingCosines<double>& c, const double* p, FresnelAngle angle) {
@@ -229,6 +315,10 @@ class FootprintRule {
   const Material& material_;
   const PixelSelection& selection_;
   double kd_, ambient_, specular_peak_ = 0.0;
+  Eigen::Vector3d half_ = Eigen::Vector3d::Zero();
+  bool half_defined_ = false;
+  double v_dot_h_ = 0.0, peak_angle_ = 0.0;
+  std::array<double, kFresnelSteps + 1> fresnel_above_{};
   MaterialVector p_;
   double (*shade_sum_)(const ShadingCosines<double>&, const double*, FresnelAngle);
 };

@@ -152,4 +152,119 @@ double EdgeModel::LocateEdge(const std::vector<double>& profile,
   return center - search + (best + std::max(-0.5, std::min(0.5, offset))) * kScanStep;
 }
 
+EdgeModel::Window EdgeModel::Samples(const std::vector<double>& profile,
+                                     double t0,
+                                     double step,
+                                     double center,
+                                     double window) const {
+  Window w;
+  w.step = step;
+  for (size_t i = 0; i < profile.size(); ++i) {
+    const double t = t0 + double(i) * step;
+    if (std::abs(t - center) > window || !std::isfinite(profile[i])) continue;
+    w.t.push_back(t);
+    w.p.push_back(profile[i]);
+  }
+  return w;
+}
+
+EdgeModel::WindowFit EdgeModel::Fit(
+    const Window& w, double e, double g, bool unlit, bool want_z) const {
+  using Vector = Eigen::Matrix<double, kNumBasis, 1>;
+  Eigen::Matrix<double, kNumBasis, kNumBasis> ata =
+      Eigen::Matrix<double, kNumBasis, kNumBasis>::Zero();
+  Vector atb = Vector::Zero();
+  double bb = 0.0;
+  const int n = int(w.t.size());
+  for (int i = 0; i < n; ++i) {
+    Vector b;
+    Basis(w.t[i] - e, b.data());
+    if (g > 0) {
+      double shifted[kNumBasis];
+      Basis(w.t[i] - e + g, shifted);
+      b[3] = shifted[3];
+      b[4] = shifted[4];
+    }
+    ata.selfadjointView<Eigen::Lower>().rankUpdate(b);
+    atb += b * w.p[i];
+    bb += w.p[i] * w.p[i];
+  }
+  ata = ata.selfadjointView<Eigen::Lower>();
+  ata.diagonal().array() += 1e-9 * ata.diagonal().maxCoeff();
+  const auto ldlt = ata.ldlt();
+  const Vector a = ldlt.solve(atb);
+  WindowFit fit;
+  fit.sse = std::max(0.0, bb - 2 * a.dot(atb) + a.dot(ata * a));
+  if (!want_z || n <= kNumBasis) return fit;
+  // Samples closer than the blur do not carry independent noise: the
+  // residuals' variance counts once per noise-equivalent length of the
+  // blur, 2 sqrt(pi) sigma, not once per sample.
+  const double correlated = std::max(1.0, 2 * std::sqrt(M_PI) * sigma_ / w.step);
+  const double variance = correlated * fit.sse / (n - kNumBasis);
+  if (!(variance > 0)) return fit;
+  // The terms that change at the edge: the step, and where the rim is lit
+  // the shading's sqrt onset (on an unlit rim the shading starts at the
+  // kink, which at g = 0 would pass for a lit rim's onset).
+  const Eigen::MatrixXd covariance =
+      ldlt.solve(Eigen::Matrix<double, kNumBasis, kNumBasis>::Identity());
+  if (unlit) {
+    fit.rim_z = std::abs(a[1]) / std::sqrt(variance * covariance(1, 1));
+  } else {
+    const Eigen::Vector2d rim(a[1], a[3]);
+    Eigen::Matrix2d c;
+    c << covariance(1, 1), covariance(1, 3), covariance(3, 1), covariance(3, 3);
+    fit.rim_z = std::sqrt(std::max(0.0, rim.dot(c.ldlt().solve(rim)) / variance));
+  }
+  return fit;
+}
+
+double EdgeModel::RimZ(const std::vector<double>& profile,
+                       double t0,
+                       double step,
+                       double center,
+                       double window,
+                       double edge,
+                       double terminator_px) const {
+  const Window w = Samples(profile, t0, step, center, window);
+  if (w.t.size() < size_t(2 * kNumBasis)) return 0.0;
+  return Fit(w, edge, terminator_px, terminator_px > 0, true).rim_z;
+}
+
+std::optional<EdgeModel::UnlitEdge> EdgeModel::LocateUnlitEdge(const std::vector<double>& profile,
+                                                               double t0,
+                                                               double step,
+                                                               double center,
+                                                               double search,
+                                                               double window,
+                                                               double gap_guess_px) const {
+  const Window w = Samples(profile, t0, step, center, window);
+  if (w.t.size() < size_t(2 * kNumBasis) || !(gap_guess_px > 0)) return std::nullopt;
+  const double lo = center - search, hi = center + search;
+  // Coarse to fine: e alone at the guessed g over the whole search; then e
+  // and g together around it; then both finely.
+  double best_e = 0, best_g = 0;
+  WindowFit best{std::numeric_limits<double>::infinity(), 0.0};
+  auto consider = [&](double e, double g) {
+    if (e < lo || e > hi || g < 0) return;
+    const WindowFit fit = Fit(w, e, g, true, false);
+    if (fit.sse < best.sse) best = fit, best_e = e, best_g = g;
+  };
+  for (double e = lo; e <= hi + 1e-9; e += 0.25) consider(e, gap_guess_px);
+  const double e0 = best_e;
+  for (double e = e0 - 0.5; e <= e0 + 0.5 + 1e-9; e += 0.125)
+    for (int j = 0; j <= 16; ++j) consider(e, 0.125 * j * gap_guess_px);
+  const double g1 = best_g, e1 = best_e, dg = 0.0625 * gap_guess_px;
+  for (double g = std::max(0.0, g1 - 2 * dg); g <= g1 + 2 * dg + 1e-9; g += dg)
+    for (double e = e1 - 0.125; e <= e1 + 0.125 + 1e-9; e += 0.03125) consider(e, g);
+  if (!std::isfinite(best.sse) || best_e <= lo || best_e >= hi) return std::nullopt;
+  // The vertex of the parabola through the best e and its neighbours.
+  const double h = 0.03125;
+  const double below = Fit(w, best_e - h, best_g, true, false).sse;
+  const double above = Fit(w, best_e + h, best_g, true, false).sse;
+  const double curvature = below - 2 * best.sse + above;
+  const double offset = curvature > 0 ? 0.5 * (below - above) / curvature : 0.0;
+  const double edge = best_e + std::clamp(offset, -0.5, 0.5) * h;
+  return UnlitEdge{edge, best_g, Fit(w, edge, best_g, true, true).rim_z};
+}
+
 }  // namespace ctfit

@@ -224,7 +224,7 @@ LightEstimate EstimateLightDirection(const Image& image, const Circle& circle) {
   return out;
 }
 
-std::optional<Eigen::Vector3d> ShadingLightDirection(const Image& image, const Circle& circle) {
+std::optional<LambertShading> ShadingLambert(const Image& image, const Circle& circle) {
   // About kShadingLightPixels on a square grid over the disc of radius 0.95 r.
   const double spacing = 0.95 * circle.radius_px * std::sqrt(M_PI / kShadingLightPixels);
   const std::vector<ShadedPixel> pixels =
@@ -238,7 +238,13 @@ std::optional<Eigen::Vector3d> ShadingLightDirection(const Image& image, const C
   for (const ShadedPixel& p : pixels) mean += p.y;
   mean /= double(pixels.size());
   if (!(fit.b.norm() >= kMinShadingShare * std::abs(mean))) return std::nullopt;
-  return fit.l;
+  return LambertShading{fit.l, fit.a, fit.b.norm()};
+}
+
+std::optional<Eigen::Vector3d> ShadingLightDirection(const Image& image, const Circle& circle) {
+  const std::optional<LambertShading> shading = ShadingLambert(image, circle);
+  if (!shading) return std::nullopt;
+  return shading->direction;
 }
 
 }  // namespace ctfit

@@ -56,6 +56,21 @@ RayLayout LayoutFor(const Circle& c, const RadialSearch& search) {
 // Ray k of `rays`, radians: the rays are spread evenly, half a step off 0.
 double RayAngle(int k, int rays) { return 2 * M_PI * (k + 0.5) / rays; }
 
+// The distance, px, from the circle to the terminator on the ray through
+// `point` (0 where the rim there is lit, or the light is behind the sphere).
+double TerminatorGapPx(const Circle& c,
+                       const Eigen::Vector3d& light,
+                       const Eigen::Vector2d& point) {
+  const Eigen::Vector2d offset = point - Eigen::Vector2d(c.cx_px, c.cy_px);
+  const double t = offset.norm();
+  if (!(t > 0) || !(light.z() > 0)) return 0.0;
+  // The ray's direction in the camera frame (y up; geometry/sphere.h), and
+  // n.l = rho d + sqrt(1 - rho^2) l_z along it: zero at rho_t where d < 0.
+  const double d = (offset.x() * light.x() - offset.y() * light.y()) / t;
+  if (d >= 0) return 0.0;
+  return c.radius_px * (1 - light.z() / std::hypot(light.z(), d));
+}
+
 // A candidate edge on a ray: `t` px from the centre, |d| there, and whether
 // it is the ray's strongest.
 struct Peak {
@@ -151,6 +166,27 @@ class RayScanner {
       // a lit rim) is signal, not noise.
       for (int s = best + away; s <= r_.last; ++s) away_derivatives_.push_back(std::abs(d_[s]));
     }
+    if (search_.model && search_.light) {
+      const double gap = TerminatorGap(k);
+      if (gap > 0 && !search_.unlit_rims) return;
+      double t = NAN;
+      if (gap >= kTerminatorModelMinGapPx && gap < kTerminatorModelMaxGapPx) {
+        const auto edge = search_.model->LocateUnlitEdge(
+            model_profile_, r_.t0, kStep, c_.radius_px, search_.band_px, 4.0, gap);
+        if (edge && edge->rim_z >= kMinRimZ) t = edge->edge;
+      } else if (BackdropBrighter()) {
+        t = search_.model->LocateEdge(
+            model_profile_, r_.t0, kStep, c_.radius_px, search_.band_px, 4.0);
+        if (std::isfinite(t) &&
+            search_.model->RimZ(model_profile_, r_.t0, kStep, c_.radius_px, 4.0, t, 0.0) < kMinRimZ)
+          t = NAN;
+      } else if (const auto at_peak = EdgePosition(d_, best, r_, search_, model_profile_)) {
+        peaks_.push_back({*at_peak, std::abs(d_[best]), k, true});
+        return;
+      }
+      if (std::isfinite(t)) peaks_.push_back({t, DerivativeAt(t), k, true});
+      return;
+    }
     for (const int m : maxima) {
       const std::optional<double> t = EdgePosition(d_, m, r_, search_, model_profile_);
       if (t) peaks_.push_back({*t, std::abs(d_[m]), k, m == best});
@@ -158,6 +194,36 @@ class RayScanner {
   }
 
   const std::vector<Peak>& peaks() const { return peaks_; }
+
+  // |d| interpolated at t px from the centre: the strength of an edge the
+  // model placed, which KeepStrongEdges judges as it judges the peaks.
+  double DerivativeAt(double t) const {
+    const double f = std::clamp((t - r_.t0) / kStep, 1.0, double(r_.samples) - 1e-9);
+    const int s = int(f);
+    return std::abs((1 - (f - s)) * d_[s] + (f - s) * d_[s + 1]);
+  }
+
+  // Whether the model's profile is brighter just outside the circle
+  // ([r + 1.5, r + 3] px) than just inside it ([r - 1.5, r - 0.5] px).
+  bool BackdropBrighter() const {
+    double in = 0, out = 0;
+    int n_in = 0, n_out = 0;
+    for (int s = 0; s < r_.samples + 2; ++s) {
+      const double x = r_.t0 + s * kStep - c_.radius_px;
+      if (!std::isfinite(model_profile_[s])) continue;
+      if (x >= -1.5 && x <= -0.5) in += model_profile_[s], ++n_in;
+      if (x >= 1.5 && x <= 3.0) out += model_profile_[s], ++n_out;
+    }
+    return n_in > 0 && n_out > 0 && out / n_out > in / n_in;
+  }
+
+  // The terminator's distance inside the rim on ray k (0 where the rim is lit).
+  double TerminatorGap(int k) const {
+    const double a = RayAngle(k, rays_);
+    const Eigen::Vector2d rim(c_.cx_px + c_.radius_px * std::cos(a),
+                              c_.cy_px + c_.radius_px * std::sin(a));
+    return TerminatorGapPx(c_, *search_.light, rim);
+  }
   std::vector<double>& away_derivatives() { return away_derivatives_; }
 
  private:
@@ -210,19 +276,16 @@ void KeepStrongEdges(const std::vector<Peak>& peaks, const Circle& c, EdgeScan* 
   }
 }
 
-// The distance, px, from the circle to the terminator on the ray through
-// `point` (0 where the rim there is lit, or the light is behind the sphere).
-double TerminatorGapPx(const Circle& c,
-                       const Eigen::Vector3d& light,
-                       const Eigen::Vector2d& point) {
-  const Eigen::Vector2d offset = point - Eigen::Vector2d(c.cx_px, c.cy_px);
-  const double t = offset.norm();
-  if (!(t > 0) || !(light.z() > 0)) return 0.0;
-  // The ray's direction in the camera frame (y up; geometry/sphere.h), and
-  // n.l = rho d + sqrt(1 - rho^2) l_z along it: zero at rho_t where d < 0.
-  const double d = (offset.x() * light.x() - offset.y() * light.y()) / t;
-  if (d >= 0) return 0.0;
-  return c.radius_px * (1 - light.z() / std::hypot(light.z(), d));
+DetectedSphere FromFit(const CircleFit& fit, int rays) {
+  DetectedSphere out;
+  out.circle = fit.circle;
+  out.edge_points = fit.inliers;
+  out.rays = rays;
+  out.residual_px = fit.residual_px;
+  out.circle_covariance =
+      fit.covariance + Eigen::Matrix3d::Identity() * (kDetectionFloorPx * kDetectionFloorPx);
+  out.score = double(fit.inliers) / std::max(1, rays) / (1.0 + fit.residual_px);
+  return out;
 }
 
 }  // namespace
@@ -293,7 +356,8 @@ std::optional<DetectedSphere> Refine(const cv::Mat1f& search,
                                      const EdgeModel* model,
                                      int first_peaks,
                                      double min_first_support,
-                                     const Eigen::Vector3d* light) {
+                                     const Eigen::Vector3d* light,
+                                     double* noise_out) {
   Circle c = guess;
   std::optional<CircleFit> fit;
   int rays = 0;
@@ -317,15 +381,69 @@ std::optional<DetectedSphere> Refine(const cv::Mat1f& search,
     fit = next;
     c = fit->circle;
   }
-  DetectedSphere out;
-  out.circle = c;
-  out.edge_points = fit->inliers;
-  out.rays = rays;
-  out.residual_px = fit->residual_px;
-  out.circle_covariance =
-      fit->covariance + Eigen::Matrix3d::Identity() * (kDetectionFloorPx * kDetectionFloorPx);
-  out.score = double(fit->inliers) / std::max(1, rays) / (1.0 + fit->residual_px);
-  return out;
+  if (noise_out) *noise_out = noise;
+  return FromFit(*fit, rays);
+}
+
+namespace {
+std::optional<DetectedSphere> PlaceOnce(const cv::Mat1f& search,
+                                        const cv::Mat1f& smooth,
+                                        const Circle& c,
+                                        const LambertShading& shading,
+                                        double noise) {
+  const Eigen::Vector3d& light = shading.direction;
+  // The backdrop's level beyond the unlit rim, against the unlit side's.
+  std::vector<double> backdrop;
+  for (int k = 0; k < 90; ++k) {
+    const double a = RayAngle(k, 90);
+    const Eigen::Vector2d u(std::cos(a), std::sin(a));
+    const Eigen::Vector2d rim = Eigen::Vector2d(c.cx_px, c.cy_px) + c.radius_px * u;
+    if (TerminatorGapPx(c, light, rim) <= 0) continue;
+    const Eigen::Vector2d out = rim + kBackdropOffsetPx * u;
+    if (out.x() >= 0.5 && out.y() >= 0.5 && out.x() <= smooth.cols - 0.5 &&
+        out.y() <= smooth.rows - 0.5)
+      backdrop.push_back(Bilinear(smooth, out.x(), out.y()));
+  }
+  RadialSearch placement{kUnderLightBandPx, noise, &ProfileEdgeModel(), &smooth, 1, &light};
+  placement.unlit_rims =
+      backdrop.empty() || std::abs(MedianInPlace(&backdrop) - shading.terminator) >=
+                              kMinUnlitContrastShare * shading.amplitude;
+  EdgeScan scan = RadialEdges(search, c, placement);
+  // Where an unlit rim shows no step (its backdrop as dark as its band), the
+  // model may take the terminator's kink for one.
+  DropTerminatorEdges(c, light, /*consensus=*/false, &scan);
+  const auto fit = FitCircleRobust(scan.points, c, /*consensus=*/false);
+  if (!fit || !std::isfinite(fit->circle.cx_px) ||
+      std::hypot(fit->circle.cx_px - c.cx_px, fit->circle.cy_px - c.cy_px) > kUnderLightBandPx ||
+      std::abs(fit->circle.radius_px - c.radius_px) > kUnderLightBandPx)
+    return std::nullopt;
+  return FromFit(*fit, scan.rays);
+}
+}  // namespace
+
+std::optional<DetectedSphere> PlaceUnderLight(const cv::Mat1f& search,
+                                              const cv::Mat1f& smooth,
+                                              const Circle& c,
+                                              const LambertShading& shading,
+                                              double noise) {
+  // Which rays are unlit, their terminators and the model's windows all
+  // follow the circle: a pass from a circle half a pixel off moves it most
+  // of the way, so passes repeat until the circle stays put.
+  std::optional<DetectedSphere> placed;
+  Circle from = c;
+  for (int pass = 0; pass < kUnderLightPasses; ++pass) {
+    const auto next = PlaceOnce(search, smooth, from, shading, noise);
+    if (!next ||
+        std::hypot(next->circle.cx_px - c.cx_px, next->circle.cy_px - c.cy_px) > kUnderLightBandPx)
+      break;
+    placed = next;
+    const double moved = std::max({std::abs(next->circle.cx_px - from.cx_px),
+                                   std::abs(next->circle.cy_px - from.cy_px),
+                                   std::abs(next->circle.radius_px - from.radius_px)});
+    from = next->circle;
+    if (moved < kUnderLightSettledPx) break;
+  }
+  return placed;
 }
 
 // Wide search first (a guess may be off by a pixel of a downscaled copy, or

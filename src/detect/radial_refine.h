@@ -11,6 +11,7 @@
 #include <vector>
 
 #include "ctfit/detect/edge_model.h"
+#include "ctfit/detect/light_estimate.h"
 #include "ctfit/detect/sphere_detector.h"
 #include "luminance_maps.h"
 
@@ -41,7 +42,37 @@ struct RadialSearch {
   const EdgeModel* model = nullptr;
   const cv::Mat1f* model_image = nullptr;
   int peaks_per_ray = 1;  // > 1: also the next strongest local maxima, for a consensus fit
+  // Given with a model: the light (unit, toward it, camera frame; from the
+  // candidate's shading, light_estimate.h). Then, where the derivative's
+  // strongest peak may not be the rim, the edge is placed by the model alone,
+  // sought over the whole band around the circle: on a rim the light leaves
+  // unlit with the terminator kTerminatorModelMinGapPx to
+  // kTerminatorModelMaxGapPx inside
+  // (the peak may be the shading's fall into the flat band), with the band
+  // (EdgeModel::LocateUnlitEdge); on a lit rim darker than the backdrop
+  // just outside (the peak may be where the shading falls to the backdrop's
+  // level), with the lit model. Such an edge counts where its RimZ reaches
+  // kMinRimZ and its derivative passes KeepStrongEdges. Elsewhere the model
+  // places the strongest peak, as without the light.
+  const Eigen::Vector3d* light = nullptr;
+  // False: the light's unlit rims show no step here (PlaceUnderLight), and
+  // their rays offer no edge.
+  bool unlit_rims = true;
 };
+// Beyond the model's window (4 px) the kink lies outside it; a band
+// narrower than kTerminatorModelMinGapPx is lost in the blur (and a light
+// estimated a few degrees off frontal would make the lit rim's rays unlit).
+inline constexpr double kTerminatorModelMinGapPx = 0.25;
+inline constexpr double kTerminatorModelMaxGapPx = 4.0;
+
+// EdgeModel::RimZ's residuals come from a short window of correlated
+// samples and a search that picks the best position, so it is not a
+// significance level (on noise alone it reaches 10-16; KeepStrongEdges'
+// threshold on the derivative, measured on the backdrop, judges noise). It
+// screens out rays without a step: an unlit rim on a backdrop as dark as its
+// band gives 1-5 (34 of 34 such rays of a render at r 48, l_z 0.9), a dim
+// backdrop's 0.02 step 5 to over 20.
+inline constexpr double kMinRimZ = 5.0;
 
 // Sub-pixel silhouette points along rays from the circle's centre, on the
 // smoothed luminance `smooth`. Each ray's edge is the peak of the radial
@@ -65,7 +96,30 @@ std::optional<DetectedSphere> Refine(const cv::Mat1f& search,
                                      const EdgeModel* model,
                                      int first_peaks = 1,
                                      double min_first_support = 0.0,
-                                     const Eigen::Vector3d* light = nullptr);
+                                     const Eigen::Vector3d* light = nullptr,
+                                     double* noise_out = nullptr);
+// A refined circle's rim placed again under the light of its shading
+// (RadialSearch::light), in one search of kUnderLightBandPx from `c`,
+// `noise` the refinement's (Refine's noise_out). Only for a circle already
+// accepted as a sphere: with every ray's edge sought over the band, a circle
+// on texture would find a tidier rim than it has. The unlit rims count only
+// where the backdrop kBackdropOffsetPx beyond them differs from the unlit
+// side's level (the shading's at its terminator) by kMinUnlitContrastShare
+// of the shading's amplitude: a black backdrop without ambient light shows
+// no unlit rim, and the model would take the terminator's kink for one.
+// Repeated from each pass's circle (at most kUnderLightPasses, until it moves
+// less than kUnderLightSettledPx). Nothing if the first pass's fit fails or
+// leaves the band.
+inline constexpr double kUnderLightBandPx = 2.0;
+inline constexpr int kUnderLightPasses = 4;
+inline constexpr double kUnderLightSettledPx = 0.02;
+inline constexpr double kBackdropOffsetPx = 3.0;
+inline constexpr double kMinUnlitContrastShare = 0.01;
+std::optional<DetectedSphere> PlaceUnderLight(const cv::Mat1f& search,
+                                              const cv::Mat1f& smooth,
+                                              const Circle& c,
+                                              const LambertShading& shading,
+                                              double noise);
 std::vector<double> CoarseBands(double radius);
 // Refine without a model through CoarseBands on levels.Level(1). A circle of
 // more than kLevelRadiusPx is refined so first on the level that brings it

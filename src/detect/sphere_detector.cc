@@ -128,7 +128,9 @@ std::optional<DetectedSphere> RefineAtFullResolution(const Image& image,
   // The light from the shading on the guess's normals (good to a few
   // degrees with the circle a pixel off): where it leaves the rim unlit,
   // the terminator's edges are told from the rim's (OnTerminator).
-  const std::optional<Eigen::Vector3d> light = ShadingLightDirection(image, guess);
+  const std::optional<LambertShading> shading = ShadingLambert(image, guess);
+  const Eigen::Vector3d* light = shading ? &shading->direction : nullptr;
+  double noise = 0.0;
   auto refined = Refine(ring.search,
                         ring.smooth,
                         local,
@@ -136,13 +138,28 @@ std::optional<DetectedSphere> RefineAtFullResolution(const Image& image,
                         &ProfileEdgeModel(),
                         first_peaks,
                         0.0,
-                        light ? &*light : nullptr);
+                        light,
+                        &noise);
   if (!refined) return std::nullopt;
-  refined->circle.cx_px += ring.x0;
-  refined->circle.cy_px += ring.y0;
   const double support = double(refined->edge_points) / refined->rays;
   if (support < options.min_support || refined->residual_px > options.max_residual_px)
     return std::nullopt;
+  refined->circle.cx_px += ring.x0;
+  refined->circle.cy_px += ring.y0;
+  // The light again from the refined circle's normals (the guess's may be a
+  // degree or two off), for the rim placed under it.
+  if (const auto lit = shading ? ShadingLambert(image, refined->circle) : std::nullopt) {
+    const Circle c{refined->circle.cx_px - ring.x0,
+                   refined->circle.cy_px - ring.y0,
+                   refined->circle.radius_px};
+    if (auto placed = PlaceUnderLight(ring.search, ring.smooth, c, *lit, noise)) {
+      refined->circle = {
+          placed->circle.cx_px + ring.x0, placed->circle.cy_px + ring.y0, placed->circle.radius_px};
+      // The covariance stays the refinement's, the larger of the two in the
+      // renders measured (docs/conventions.md).
+      refined->circle_covariance = refined->circle_covariance.cwiseMax(placed->circle_covariance);
+    }
+  }
   return refined;
 }
 
@@ -310,15 +327,25 @@ std::optional<DetectedSphere> RefineSphere(const Image& image, const Circle& gue
   std::vector<double> bands = CoarseBands(guess.radius_px);
   bands.push_back(2.0);
   const cv::Mat1f lum = BlockLuminance(image, cv::Rect(0, 0, image.width, image.height), 1);
-  const std::optional<Eigen::Vector3d> light = ShadingLightDirection(image, guess);
-  auto refined = Refine(Smooth(LogLuminance(lum, std::max(1e-6, Percentile(lum, 0.995)))),
-                        Smooth(lum),
+  const std::optional<LambertShading> shading = ShadingLambert(image, guess);
+  const cv::Mat1f search = Smooth(LogLuminance(lum, std::max(1e-6, Percentile(lum, 0.995))));
+  const cv::Mat1f smooth = Smooth(lum);
+  double noise = 0.0;
+  auto refined = Refine(search,
+                        smooth,
                         guess,
                         bands,
                         &model,
                         1,
                         0.0,
-                        light ? &*light : nullptr);
+                        shading ? &shading->direction : nullptr,
+                        &noise);
+  if (const auto lit = refined && shading ? ShadingLambert(image, refined->circle) : std::nullopt) {
+    if (auto placed = PlaceUnderLight(search, smooth, refined->circle, *lit, noise)) {
+      refined->circle = placed->circle;
+      refined->circle_covariance = refined->circle_covariance.cwiseMax(placed->circle_covariance);
+    }
+  }
   if (refined) refined->confidence = SphereShadingEvidence(image, refined->circle).confidence;
   return refined;
 }

@@ -293,6 +293,60 @@ TEST(SphereDetector, TerminatorNearTheRimDoesNotBiasTheCircle) {
   EXPECT_GE(within_two, 0.9 * coordinates);
 }
 
+// The same light near the view on backdrops brighter than the sphere's unlit
+// side: dim (0.03) without ambient light, where the unlit rim is a step up
+// from black, and with ambient 0.01; grey (0.3) with ambient 0.01, where the
+// lit rim is darker than the backdrop too. The strongest edge on a ray is
+// then often the shading's fall into the unlit band or to the backdrop's
+// level, not the rim (circles were up to 1.1 px off, 10 sigma).
+TEST(SphereDetector, AnUnlitRimOnABrighterBackdropDoesNotBiasTheCircle) {
+  std::mt19937 rng(43);
+  std::uniform_real_distribution<double> jitter(-0.5, 0.5);
+  int coordinates = 0, within_two = 0, scenes = 0;
+  double worst = 0.0;
+  for (const auto& [backdrop, ambient] :
+       {std::pair{0.03, 0.0}, std::pair{0.03, 0.01}, std::pair{0.3, 0.01}})
+    for (const double r : {48.0, 100.0})
+      for (const double lz : {0.97, 0.9})
+        for (const double azimuth_deg : {10.0, 100.0, 190.0, 280.0})
+          for (const double noise : {0.0, 0.004}) {
+            RenderOptions o;
+            o.width = o.height = int(2 * r + 40);
+            o.circle = {o.width / 2.0 + jitter(rng), o.height / 2.0 + jitter(rng), r + jitter(rng)};
+            const double a = azimuth_deg * M_PI / 180, s = std::sqrt(1 - lz * lz);
+            o.light = {s * std::cos(a), s * std::sin(a), lz};
+            o.background = {backdrop, backdrop, backdrop};
+            o.noise_sigma = noise;
+            o.seed = uint32_t(++scenes);
+            const auto found = DetectSpheres(RenderSphere(
+                testing::MakeMaterial(0.25, 1.5, 0.1, {0.5, 0.4, 0.3}, {ambient, ambient, ambient}),
+                o));
+            const std::string what =
+                "backdrop " + std::to_string(backdrop) + " ambient " + std::to_string(ambient) +
+                " r " + std::to_string(r) + " lz " + std::to_string(lz) + " azimuth " +
+                std::to_string(azimuth_deg) + " noise " + std::to_string(noise);
+            ASSERT_EQ(found.size(), 1u) << what;
+            const DetectedSphere& f = found.front();
+            const double error[3] = {f.circle.cx_px - o.circle.cx_px,
+                                     f.circle.cy_px - o.circle.cy_px,
+                                     f.circle.radius_px - o.circle.radius_px};
+            for (int k = 0; k < 3; ++k) {
+              const double sigma = std::sqrt(f.circle_covariance(k, k));
+              EXPECT_LE(std::abs(error[k]), 0.25) << what << " coordinate " << k;
+              EXPECT_LE(std::abs(error[k]), 3 * sigma) << what << " coordinate " << k;
+              worst = std::max(worst, std::abs(error[k]));
+              ++coordinates;
+              within_two += std::abs(error[k]) <= 2 * sigma;
+            }
+          }
+  std::printf(
+      "unlit rims on brighter backdrops: worst %.3f px, %d of %d coordinates within 2 sigma\n",
+      worst,
+      within_two,
+      coordinates);
+  EXPECT_GE(within_two, 0.95 * coordinates);
+}
+
 // Hand-worked: a circle of radius 10 at the origin, the light (0.6, 0, 0.8)
 // toward the right. The ray to the left has n.l = -0.6 rho + 0.8 sqrt(1 -
 // rho^2), zero at rho = 0.8: the terminator 2 px inside the rim.

@@ -44,4 +44,13 @@ inline constexpr double kMaxShadingSpread = 0.2;
 inline constexpr double kMinShadingShare = 0.05;
 std::optional<Eigen::Vector3d> ShadingLightDirection(const Image& image, const Circle& circle);
 
+// The same fit's whole shading, luminance ~ terminator + amplitude (n.l) on
+// the lit side: `terminator` the level where n.l = 0 (the ambient light, on
+// which the unlit side stays), `amplitude` = |b|, luminance units.
+struct LambertShading {
+  Eigen::Vector3d direction{0.0, 0.0, 1.0};
+  double terminator = 0.0, amplitude = 0.0;
+};
+std::optional<LambertShading> ShadingLambert(const Image& image, const Circle& circle);
+
 }  // namespace ctfit

@@ -239,12 +239,15 @@ TEST(Export, TwoLobeFitRendersFitsAndExports) {
   const auto& p = j["parameters"];
   EXPECT_NEAR(p["m1"].get<double>(), 0.08, 2e-3);
   EXPECT_NEAR(p["m2"].get<double>(), 0.35, 1e-2);
-  EXPECT_NEAR(p["ks1"].get<double>(), 0.3, 1e-2);
+  // The fit stops refining the detected circle once its step is under
+  // 0.01 px (CirclesSettled); on this noiseless render 0.01 px of radius
+  // moves ks1 by about 0.012 and the mixture's ks by 0.016 (ks1's sigma 0.065).
+  EXPECT_NEAR(p["ks1"].get<double>(), 0.3, 2e-2);
   EXPECT_NEAR(p["ks2"].get<double>(), 0.15, 1e-2);
   EXPECT_NEAR(j["derived"]["w2"].get<double>(), 1.0 / 3.0, 2e-2);
   EXPECT_EQ(j["fit"]["status"]["m2"], "fitted");
   const auto& mixture = j["determined"]["mixture"];
-  EXPECT_NEAR(mixture["ks"]["value"].get<double>(), 0.45, 1e-2);
+  EXPECT_NEAR(mixture["ks"]["value"].get<double>(), 0.45, 2e-2);
   EXPECT_GT(mixture["w2"]["sigma"].get<double>(), 0.0);
   EXPECT_TRUE(std::isfinite(j["exports"]["gltf"]["mismatch"].get<double>()));
   const RunResult e = Ctfit("export " + fitted.string() + " -o " + (d / "hazy.gltf").string());

@@ -78,12 +78,24 @@ def peer_fits(scenes, images, circle):
     return time.monotonic() - t0, results
 
 
-def errors(scenes, fits):
-    """Relative error per parameter (kd: mean over channels), one row per image."""
+def fresnel(c, eta):
+    """The exact unpolarised Fresnel term of the spec (docs/conventions.md)."""
+    g = np.sqrt(eta * eta + c * c - 1)
+    a = (g - c) / (g + c)
+    b = (c * (g + c) - 1) / (c * (g - c) + 1)
+    return 0.5 * a * a * (1 + b * b)
+
+
+def errors(scenes, fits, cosines):
+    """Relative error per parameter (kd: mean over channels), one row per image; "ksF" is
+    ks F(c, eta) at the cosine c of the highlight's peak that ctfit's JSON states for the
+    specular reflectance (determined.specular_reflectance), which the pixels fix even where
+    eta and ks trade along their valley."""
     rows = []
-    for s, p in zip(scenes, fits):
+    for s, p, c in zip(scenes, fits, cosines):
+        ksf = p["ks"] * fresnel(c, p["eta"]) / (s["ks"] * fresnel(c, s["eta"]))
         rows.append({"m": abs(p["m"] / s["m"] - 1), "eta": abs(p["eta"] / s["eta"] - 1),
-                     "ks": abs(p["ks"] / s["ks"] - 1),
+                     "ks": abs(p["ks"] / s["ks"] - 1), "ksF": abs(ksf - 1),
                      "kd": float(np.mean(np.abs(np.array(p["kd"]) / np.array(s["kd"]) - 1)))})
     return rows
 
@@ -118,8 +130,10 @@ def main():
     docs = [json.load(open(os.path.join(out, s["name"] + ".json"))) for s in scenes]
     ours = [d["parameters"] for d in docs]
     free_wall, _ = run_batch(ctfit, free_manifest, os.path.join(folder, "out_free_eta"), a.jobs)
-    free = [json.load(open(os.path.join(folder, "out_free_eta", s["name"] + ".json")))["parameters"]
-            for s in scenes]
+    free_docs = [json.load(open(os.path.join(folder, "out_free_eta", s["name"] + ".json")))
+                 for s in scenes]
+    free = [d["parameters"] for d in free_docs]
+    cosines = [d["determined"]["specular_reflectance"]["fresnel_cosine"] for d in free_docs]
     peer_n = a.peer_count or a.count
     cache = os.path.join(folder, "peer.json")
     if a.reuse_peer and os.path.exists(cache):
@@ -137,13 +151,13 @@ def main():
     print(f"{'ctfit batch, free_eta':24s}{a.count:8d}{free_wall:9.1f}{a.count / free_wall:10.2f}{'':>13s}")
     print(f"{'scipy peer':24s}{peer_n:8d}{peer_wall:9.1f}{peer_rate:10.3f}{'':>13s}")
     print(f"throughput ratio ctfit / peer: {ctfit_rate / peer_rate:.1f}x")
-    ours_err, peer_err = errors(scenes, ours), errors(scenes[:peer_n], peer)
-    free_err = errors(scenes, free)
+    ours_err, peer_err = errors(scenes, ours, cosines), errors(scenes[:peer_n], peer, cosines)
+    free_err = errors(scenes, free, cosines)
     print(f"\nrelative error against the truth (median / max over images; ctfit's eta where held at its prior is "
           f"the prior's error)")
     print(f"{'parameter':12s}{'ctfit median':>14s}{'ctfit max':>12s}{'free_eta med':>14s}{'free_eta max':>14s}"
           f"{'peer median':>13s}{'peer max':>11s}{'free_eta <= peer':>18s}")
-    for k in ["m", "eta", "ks", "kd"]:
+    for k in ["m", "eta", "ks", "ksF", "kd"]:
         o = np.array([e[k] for e in ours_err])
         fr = np.array([e[k] for e in free_err])
         p = np.array([e[k] for e in peer_err])

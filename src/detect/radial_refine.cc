@@ -203,18 +203,21 @@ class RayScanner {
     return std::abs((1 - (f - s)) * d_[s] + (f - s) * d_[s + 1]);
   }
 
-  // Whether the model's profile is brighter just outside the circle
-  // ([r + 1.5, r + 3] px) than just inside it ([r - 1.5, r - 0.5] px).
+  // Whether the model's profile dips below the backdrop's level ([r + 2,
+  // r + 4] px) anywhere from 3 px inside the circle to 0.5 px outside it:
+  // the lit rim is darker than the backdrop, even where the circle is still
+  // a pixel or two inside the rim (a bright rim's blurred edge stays above a
+  // dark backdrop there).
   bool BackdropBrighter() const {
-    double in = 0, out = 0;
-    int n_in = 0, n_out = 0;
+    double lowest = INFINITY, out = 0;
+    int n_out = 0;
     for (int s = 0; s < r_.samples + 2; ++s) {
       const double x = r_.t0 + s * kStep - c_.radius_px;
       if (!std::isfinite(model_profile_[s])) continue;
-      if (x >= -1.5 && x <= -0.5) in += model_profile_[s], ++n_in;
-      if (x >= 1.5 && x <= 3.0) out += model_profile_[s], ++n_out;
+      if (x >= -3.0 && x <= 0.5) lowest = std::min(lowest, model_profile_[s]);
+      if (x >= 2.0 && x <= 4.0) out += model_profile_[s], ++n_out;
     }
-    return n_in > 0 && n_out > 0 && out / n_out > in / n_in;
+    return n_out > 0 && std::isfinite(lowest) && out / n_out > lowest;
   }
 
   // The terminator's distance inside the rim on ray k (0 where the rim is lit).

@@ -198,7 +198,9 @@ EdgeModel::WindowFit EdgeModel::Fit(
   if (!want_z || n <= kNumBasis) return fit;
   // Samples closer than the blur do not carry independent noise: the
   // residuals' variance counts once per noise-equivalent length of the
-  // blur, 2 sqrt(pi) sigma, not once per sample.
+  // blur, not once per sample. White noise smoothed by a Gaussian of sigma
+  // has the autocorrelation exp(-tau^2 / (4 sigma^2)), whose integral over
+  // tau is 2 sqrt(pi) sigma (px); samples are `step` px apart.
   const double correlated = std::max(1.0, 2 * std::sqrt(M_PI) * sigma_ / w.step);
   const double variance = correlated * fit.sse / (n - kNumBasis);
   if (!(variance > 0)) return fit;

@@ -44,7 +44,7 @@ struct RayLayout {
 };
 
 RayLayout LayoutFor(const Circle& c, const RadialSearch& search) {
-  const double margin = search.model ? 4.0 : 0.0;  // room for the model's window
+  const double margin = search.model ? kModelWindowPx : 0.0;  // room for the model's window
   RayLayout r;
   r.samples = int(std::ceil(2 * (search.band_px + margin) / kStep)) + 1;
   r.t0 = c.radius_px - search.band_px - margin - kStep;
@@ -135,7 +135,7 @@ std::optional<double> EdgePosition(const std::vector<double>& d,
   const double offset = curvature < 0 ? 0.5 * (ym - yp) / curvature : 0.0;
   double t = r.t0 + (m + std::clamp(offset, -0.5, 0.5)) * kStep;
   if (search.model) {
-    t = search.model->LocateEdge(model_profile, r.t0, kStep, t, 1.0, 4.0);
+    t = search.model->LocateEdge(model_profile, r.t0, kStep, t, 1.0, kModelWindowPx);
     if (!std::isfinite(t)) return std::nullopt;
   }
   return t;
@@ -159,7 +159,6 @@ class RayScanner {
     Sample(RayAngle(k, rays_));
     const int best = RadialDerivative(profile_, r_, &d_);
     if (best <= 1 || best >= r_.samples) return;
-    const std::vector<int> maxima = StrongestMaxima(d_, best, r_, search_.peaks_per_ray);
     if (search_.noise <= 0 && k % 2 == 0) {
       const int away = int(std::ceil((3 * kSmoothingSigma + 1.5) / kStep));
       // Outside the edge only: inside, the shading's own slope (steep near
@@ -167,33 +166,40 @@ class RayScanner {
       for (int s = best + away; s <= r_.last; ++s) away_derivatives_.push_back(std::abs(d_[s]));
     }
     if (search_.model && search_.light) {
-      const double gap = TerminatorGap(k);
-      if (gap > 0 && !search_.unlit_rims) return;
-      double t = NAN;
-      if (gap >= kTerminatorModelMinGapPx && gap < kTerminatorModelMaxGapPx) {
-        const auto edge = search_.model->LocateUnlitEdge(
-            model_profile_, r_.t0, kStep, c_.radius_px, search_.band_px, 4.0, gap);
-        if (edge && edge->rim_z >= kMinRimZ) t = edge->edge;
-      } else if (BackdropBrighter()) {
-        t = search_.model->LocateEdge(
-            model_profile_, r_.t0, kStep, c_.radius_px, search_.band_px, 4.0);
-        if (std::isfinite(t) &&
-            search_.model->RimZ(model_profile_, r_.t0, kStep, c_.radius_px, 4.0, t, 0.0) < kMinRimZ)
-          t = NAN;
-      } else if (const auto at_peak = EdgePosition(d_, best, r_, search_, model_profile_)) {
-        peaks_.push_back({*at_peak, std::abs(d_[best]), k, true});
-        return;
-      }
-      if (std::isfinite(t)) peaks_.push_back({t, DerivativeAt(t), k, true});
+      PlaceUnderTheLight(k, best);
       return;
     }
-    for (const int m : maxima) {
+    for (const int m : StrongestMaxima(d_, best, r_, search_.peaks_per_ray)) {
       const std::optional<double> t = EdgePosition(d_, m, r_, search_, model_profile_);
       if (t) peaks_.push_back({*t, std::abs(d_[m]), k, m == best});
     }
   }
 
   const std::vector<Peak>& peaks() const { return peaks_; }
+
+  // Ray k's edge under the light (RadialSearch::light); `best` its strongest
+  // peak.
+  void PlaceUnderTheLight(int k, int best) {
+    const double gap = TerminatorGap(k);
+    if (gap > 0 && !search_.unlit_rims) return;
+    double t = NAN;
+    if (gap >= kTerminatorModelMinGapPx && gap < kTerminatorModelMaxGapPx) {
+      const auto edge = search_.model->LocateUnlitEdge(
+          model_profile_, r_.t0, kStep, c_.radius_px, search_.band_px, kModelWindowPx, gap);
+      if (edge && edge->rim_z >= kMinRimZ) t = edge->edge;
+    } else if (DarkerThanBackdrop()) {
+      t = search_.model->LocateEdge(
+          model_profile_, r_.t0, kStep, c_.radius_px, search_.band_px, kModelWindowPx);
+      if (std::isfinite(t) &&
+          search_.model->RimZ(model_profile_, r_.t0, kStep, c_.radius_px, kModelWindowPx, t, 0.0) <
+              kMinRimZ)
+        t = NAN;
+    } else if (const auto at_peak = EdgePosition(d_, best, r_, search_, model_profile_)) {
+      peaks_.push_back({*at_peak, std::abs(d_[best]), k, true});
+      return;
+    }
+    if (std::isfinite(t)) peaks_.push_back({t, DerivativeAt(t), k, true});
+  }
 
   // |d| interpolated at t px from the centre: the strength of an edge the
   // model placed, which KeepStrongEdges judges as it judges the peaks.
@@ -208,7 +214,7 @@ class RayScanner {
   // the lit rim is darker than the backdrop, even where the circle is still
   // a pixel or two inside the rim (a bright rim's blurred edge stays above a
   // dark backdrop there).
-  bool BackdropBrighter() const {
+  bool DarkerThanBackdrop() const {
     double lowest = INFINITY, out = 0;
     int n_out = 0;
     for (int s = 0; s < r_.samples + 2; ++s) {
@@ -396,9 +402,10 @@ std::optional<DetectedSphere> PlaceOnce(const cv::Mat1f& search,
                                         double noise) {
   const Eigen::Vector3d& light = shading.direction;
   // The backdrop's level beyond the unlit rim, against the unlit side's.
+  constexpr int kBackdropRays = 90;
   std::vector<double> backdrop;
-  for (int k = 0; k < 90; ++k) {
-    const double a = RayAngle(k, 90);
+  for (int k = 0; k < kBackdropRays; ++k) {
+    const double a = RayAngle(k, kBackdropRays);
     const Eigen::Vector2d u(std::cos(a), std::sin(a));
     const Eigen::Vector2d rim = Eigen::Vector2d(c.cx_px, c.cy_px) + c.radius_px * u;
     if (TerminatorGapPx(c, light, rim) <= 0) continue;

@@ -45,21 +45,24 @@ struct RadialSearch {
   // Given with a model: the light (unit, toward it, camera frame; from the
   // candidate's shading, light_estimate.h). Then, where the derivative's
   // strongest peak may not be the rim, the edge is placed by the model alone,
-  // sought over the whole band around the circle: on a rim the light leaves
-  // unlit with the terminator kTerminatorModelMinGapPx to
-  // kTerminatorModelMaxGapPx inside
-  // (the peak may be the shading's fall into the flat band), with the band
-  // (EdgeModel::LocateUnlitEdge); on a lit rim darker than the backdrop
-  // just outside (the peak may be where the shading falls to the backdrop's
-  // level), with the lit model. Such an edge counts where its RimZ reaches
-  // kMinRimZ and its derivative passes KeepStrongEdges. Elsewhere the model
-  // places the strongest peak, as without the light.
+  // sought over the whole band around the circle:
+  //   - on a rim the light leaves unlit with the terminator
+  //     kTerminatorModelMinGapPx to kTerminatorModelMaxGapPx inside (the peak
+  //     may be the shading's fall into the flat band), with the band
+  //     (EdgeModel::LocateUnlitEdge);
+  //   - on a lit rim darker than the backdrop (the peak may be where the
+  //     shading falls to the backdrop's level), with the lit model.
+  // Such an edge counts where its RimZ reaches kMinRimZ and its derivative
+  // passes KeepStrongEdges. Elsewhere the model places the strongest peak,
+  // as without the light.
   const Eigen::Vector3d* light = nullptr;
   // False: the light's unlit rims show no step here (PlaceUnderLight), and
   // their rays offer no edge.
   bool unlit_rims = true;
 };
-// Beyond the model's window (4 px) the kink lies outside it; a band
+// The model's window: samples within this of its centre, px.
+inline constexpr double kModelWindowPx = 4.0;
+// Beyond the model's window the kink lies outside it; a band
 // narrower than kTerminatorModelMinGapPx is lost in the blur (and a light
 // estimated a few degrees off frontal would make the lit rim's rays unlit).
 inline constexpr double kTerminatorModelMinGapPx = 0.25;

@@ -248,6 +248,55 @@ TEST(SphereDetector, TouchingSpheresAreBothReported) {
   }
 }
 
+// A plastic sphere (m 0.25, kd (0.5, 0.4, 0.3)) lit from near the view on a
+// flat backdrop, its circle jittered by up to half a pixel (three draws of
+// rng: x, y, radius).
+struct NearViewScene {
+  double radius, lz, azimuth_deg, noise, backdrop, ambient;
+};
+
+struct CircleTally {
+  int coordinates = 0, within_two = 0;
+  double worst = 0.0;
+};
+
+// Exactly one sphere found, each coordinate within 0.25 px and 3 of its
+// sigmas of the truth; the tally counts those within 2 sigmas.
+void CheckNearViewCircle(const NearViewScene& s,
+                         uint32_t seed,
+                         std::mt19937& rng,
+                         CircleTally* tally) {
+  std::uniform_real_distribution<double> jitter(-0.5, 0.5);
+  RenderOptions o;
+  o.width = o.height = int(2 * s.radius + 40);
+  o.circle = {o.width / 2.0 + jitter(rng), o.height / 2.0 + jitter(rng), s.radius + jitter(rng)};
+  const double a = s.azimuth_deg * M_PI / 180, sine = std::sqrt(1 - s.lz * s.lz);
+  o.light = {sine * std::cos(a), sine * std::sin(a), s.lz};
+  o.background = {s.backdrop, s.backdrop, s.backdrop};
+  o.noise_sigma = s.noise;
+  o.seed = seed;
+  const Eigen::Vector3d ambient = Eigen::Vector3d::Constant(s.ambient);
+  const auto found = DetectSpheres(
+      RenderSphere(testing::MakeMaterial(0.25, 1.5, 0.1, {0.5, 0.4, 0.3}, ambient), o));
+  const std::string what = "backdrop " + std::to_string(s.backdrop) + " ambient " +
+                           std::to_string(s.ambient) + " r " + std::to_string(s.radius) + " lz " +
+                           std::to_string(s.lz) + " azimuth " + std::to_string(s.azimuth_deg) +
+                           " noise " + std::to_string(s.noise);
+  ASSERT_EQ(found.size(), 1u) << what;
+  const DetectedSphere& f = found.front();
+  const double error[3] = {f.circle.cx_px - o.circle.cx_px,
+                           f.circle.cy_px - o.circle.cy_px,
+                           f.circle.radius_px - o.circle.radius_px};
+  for (int k = 0; k < 3; ++k) {
+    const double sigma = std::sqrt(f.circle_covariance(k, k));
+    EXPECT_LE(std::abs(error[k]), 0.25) << what << " coordinate " << k;
+    EXPECT_LE(std::abs(error[k]), 3 * sigma) << what << " coordinate " << k;
+    tally->worst = std::max(tally->worst, std::abs(error[k]));
+    ++tally->coordinates;
+    tally->within_two += std::abs(error[k]) <= 2 * sigma;
+  }
+}
+
 // Light a little off the view, no ambient, a black backdrop: the unlit
 // side's rim shows no edge, and the terminator runs 1-20 px inside it, so
 // close that a circle through both fits them about as well as the rim
@@ -258,39 +307,19 @@ TEST(SphereDetector, TouchingSpheresAreBothReported) {
 // truth, and 90% of the coordinates within 2 sigmas.
 TEST(SphereDetector, TerminatorNearTheRimDoesNotBiasTheCircle) {
   std::mt19937 rng(31);
-  std::uniform_real_distribution<double> jitter(-0.5, 0.5);
-  int coordinates = 0, within_two = 0, scenes = 0;
+  CircleTally tally;
+  uint32_t scene = 0;
   for (const double r : {48.0, 100.0})
     for (const double lz : {0.97, 0.9, 0.8})
       for (const double azimuth_deg : {0.0, 100.0, 200.0, 300.0})
         for (const double noise : {0.0, 0.004}) {
-          RenderOptions o;
-          o.width = o.height = int(2 * r + 40);
-          o.circle = {o.width / 2.0 + jitter(rng), o.height / 2.0 + jitter(rng), r + jitter(rng)};
-          const double a = azimuth_deg * M_PI / 180, s = std::sqrt(1 - lz * lz);
-          o.light = {s * std::cos(a), s * std::sin(a), lz};
-          o.noise_sigma = noise;
-          o.seed = uint32_t(++scenes);
-          const auto found = DetectSpheres(
-              RenderSphere(testing::MakeMaterial(0.25, 1.5, 0.1, {0.5, 0.4, 0.3}, {0, 0, 0}), o));
-          const std::string what = "r " + std::to_string(r) + " lz " + std::to_string(lz) +
-                                   " azimuth " + std::to_string(azimuth_deg) + " noise " +
-                                   std::to_string(noise);
-          ASSERT_EQ(found.size(), 1u) << what;
-          const DetectedSphere& f = found.front();
-          const double error[3] = {f.circle.cx_px - o.circle.cx_px,
-                                   f.circle.cy_px - o.circle.cy_px,
-                                   f.circle.radius_px - o.circle.radius_px};
-          for (int k = 0; k < 3; ++k) {
-            const double sigma = std::sqrt(f.circle_covariance(k, k));
-            EXPECT_LE(std::abs(error[k]), 0.25) << what << " coordinate " << k;
-            EXPECT_LE(std::abs(error[k]), 3 * sigma) << what << " coordinate " << k;
-            ++coordinates;
-            within_two += std::abs(error[k]) <= 2 * sigma;
-          }
+          CheckNearViewCircle({r, lz, azimuth_deg, noise, 0.0, 0.0}, ++scene, rng, &tally);
+          if (HasFatalFailure()) return;
         }
-  std::printf("side-lit circles: %d of %d coordinates within 2 sigma\n", within_two, coordinates);
-  EXPECT_GE(within_two, 0.9 * coordinates);
+  std::printf("side-lit circles: %d of %d coordinates within 2 sigma\n",
+              tally.within_two,
+              tally.coordinates);
+  EXPECT_GE(tally.within_two, 0.9 * tally.coordinates);
 }
 
 // The same light near the view on backdrops brighter than the sphere's unlit
@@ -301,50 +330,24 @@ TEST(SphereDetector, TerminatorNearTheRimDoesNotBiasTheCircle) {
 // level, not the rim (circles were up to 1.1 px off, 10 sigma).
 TEST(SphereDetector, AnUnlitRimOnABrighterBackdropDoesNotBiasTheCircle) {
   std::mt19937 rng(43);
-  std::uniform_real_distribution<double> jitter(-0.5, 0.5);
-  int coordinates = 0, within_two = 0, scenes = 0;
-  double worst = 0.0;
+  CircleTally tally;
+  uint32_t scene = 0;
   for (const auto& [backdrop, ambient] :
        {std::pair{0.03, 0.0}, std::pair{0.03, 0.01}, std::pair{0.3, 0.01}})
     for (const double r : {48.0, 100.0})
       for (const double lz : {0.97, 0.9})
         for (const double azimuth_deg : {10.0, 100.0, 190.0, 280.0})
           for (const double noise : {0.0, 0.004}) {
-            RenderOptions o;
-            o.width = o.height = int(2 * r + 40);
-            o.circle = {o.width / 2.0 + jitter(rng), o.height / 2.0 + jitter(rng), r + jitter(rng)};
-            const double a = azimuth_deg * M_PI / 180, s = std::sqrt(1 - lz * lz);
-            o.light = {s * std::cos(a), s * std::sin(a), lz};
-            o.background = {backdrop, backdrop, backdrop};
-            o.noise_sigma = noise;
-            o.seed = uint32_t(++scenes);
-            const auto found = DetectSpheres(RenderSphere(
-                testing::MakeMaterial(0.25, 1.5, 0.1, {0.5, 0.4, 0.3}, {ambient, ambient, ambient}),
-                o));
-            const std::string what =
-                "backdrop " + std::to_string(backdrop) + " ambient " + std::to_string(ambient) +
-                " r " + std::to_string(r) + " lz " + std::to_string(lz) + " azimuth " +
-                std::to_string(azimuth_deg) + " noise " + std::to_string(noise);
-            ASSERT_EQ(found.size(), 1u) << what;
-            const DetectedSphere& f = found.front();
-            const double error[3] = {f.circle.cx_px - o.circle.cx_px,
-                                     f.circle.cy_px - o.circle.cy_px,
-                                     f.circle.radius_px - o.circle.radius_px};
-            for (int k = 0; k < 3; ++k) {
-              const double sigma = std::sqrt(f.circle_covariance(k, k));
-              EXPECT_LE(std::abs(error[k]), 0.25) << what << " coordinate " << k;
-              EXPECT_LE(std::abs(error[k]), 3 * sigma) << what << " coordinate " << k;
-              worst = std::max(worst, std::abs(error[k]));
-              ++coordinates;
-              within_two += std::abs(error[k]) <= 2 * sigma;
-            }
+            CheckNearViewCircle(
+                {r, lz, azimuth_deg, noise, backdrop, ambient}, ++scene, rng, &tally);
+            if (HasFatalFailure()) return;
           }
   std::printf(
       "unlit rims on brighter backdrops: worst %.3f px, %d of %d coordinates within 2 sigma\n",
-      worst,
-      within_two,
-      coordinates);
-  EXPECT_GE(within_two, 0.95 * coordinates);
+      tally.worst,
+      tally.within_two,
+      tally.coordinates);
+  EXPECT_GE(tally.within_two, 0.95 * tally.coordinates);
 }
 
 // Hand-worked: a circle of radius 10 at the origin, the light (0.6, 0, 0.8)

@@ -105,6 +105,31 @@ std::vector<std::vector<DetectedSphere>> CopySurvivors(const std::vector<Circle>
   return groups;
 }
 
+// A sphere's rim placed again under the light of its own shading
+// (PlaceUnderLight), the light taken anew from the refined circle's normals
+// (the guess's may be a degree or two off). `search` and `smooth` cover the
+// image from (x0, y0); `noise` is the refinement's. Only the circle and its
+// covariance change (docs/conventions.md, Detection).
+void PlaceRimUnderLight(const Image& image,
+                        const cv::Mat1f& search,
+                        const cv::Mat1f& smooth,
+                        int x0,
+                        int y0,
+                        double noise,
+                        DetectedSphere* sphere) {
+  const std::optional<LambertShading> lit = ShadingLambert(image, sphere->circle);
+  if (!lit) return;
+  const Circle& c = sphere->circle;
+  const auto placed =
+      PlaceUnderLight(search, smooth, {c.cx_px - x0, c.cy_px - y0, c.radius_px}, *lit, noise);
+  if (!placed) return;
+  sphere->circle = {placed->circle.cx_px + x0, placed->circle.cy_px + y0, placed->circle.radius_px};
+  // The wider of the refinement's covariance and the placement's (by trace:
+  // either is a covariance, an element-wise maximum need not be).
+  if (placed->circle_covariance.trace() > sphere->circle_covariance.trace())
+    sphere->circle_covariance = placed->circle_covariance;
+}
+
 // Stage 2 for one circle of the copy: at full resolution, narrow searches,
 // the last with the model; nothing unless it passes the support and
 // residual limits.
@@ -146,20 +171,8 @@ std::optional<DetectedSphere> RefineAtFullResolution(const Image& image,
     return std::nullopt;
   refined->circle.cx_px += ring.x0;
   refined->circle.cy_px += ring.y0;
-  // The light again from the refined circle's normals (the guess's may be a
-  // degree or two off), for the rim placed under it.
-  if (const auto lit = shading ? ShadingLambert(image, refined->circle) : std::nullopt) {
-    const Circle c{refined->circle.cx_px - ring.x0,
-                   refined->circle.cy_px - ring.y0,
-                   refined->circle.radius_px};
-    if (auto placed = PlaceUnderLight(ring.search, ring.smooth, c, *lit, noise)) {
-      refined->circle = {
-          placed->circle.cx_px + ring.x0, placed->circle.cy_px + ring.y0, placed->circle.radius_px};
-      // The covariance stays the refinement's, the larger of the two in the
-      // renders measured (docs/conventions.md).
-      refined->circle_covariance = refined->circle_covariance.cwiseMax(placed->circle_covariance);
-    }
-  }
+  if (shading)
+    PlaceRimUnderLight(image, ring.search, ring.smooth, ring.x0, ring.y0, noise, &*refined);
   return refined;
 }
 
@@ -340,12 +353,7 @@ std::optional<DetectedSphere> RefineSphere(const Image& image, const Circle& gue
                         0.0,
                         shading ? &shading->direction : nullptr,
                         &noise);
-  if (const auto lit = refined && shading ? ShadingLambert(image, refined->circle) : std::nullopt) {
-    if (auto placed = PlaceUnderLight(search, smooth, refined->circle, *lit, noise)) {
-      refined->circle = placed->circle;
-      refined->circle_covariance = refined->circle_covariance.cwiseMax(placed->circle_covariance);
-    }
-  }
+  if (refined && shading) PlaceRimUnderLight(image, search, smooth, 0, 0, noise, &*refined);
   if (refined) refined->confidence = SphereShadingEvidence(image, refined->circle).confidence;
   return refined;
 }

@@ -72,6 +72,7 @@ struct ShadingFit {
   double a = 0.0;
   Eigen::Vector3d b = Eigen::Vector3d::Zero();
   double spread = 0.0;  // robust sigma of the Lambert residuals
+  double rms = 0.0;     // RMS residual of the pixels the fit used
   bool have_fit = false;
 
   // How far a pixel lies above the Lambert prediction.
@@ -111,6 +112,19 @@ std::optional<double> ResidualSpread(const std::vector<ShadedPixel>& pixels,
   return 1.4826 * residuals[residuals.size() / 2];
 }
 
+double RmsResidual(const std::vector<ShadedPixel>& pixels,
+                   const std::vector<uint8_t>& use,
+                   const ShadingFit& fit) {
+  double sum = 0.0;
+  size_t n = 0;
+  for (size_t i = 0; i < pixels.size(); ++i) {
+    if (!use[i]) continue;
+    sum += fit.Excess(pixels[i]) * fit.Excess(pixels[i]);
+    ++n;
+  }
+  return n > 0 ? std::sqrt(sum / double(n)) : 0.0;
+}
+
 // A specular lobe sits above the Lambert fit: marks the pixels whose excess
 // is far outside the residuals' spread, or that are among the brightest.
 // Returns how many marks changed.
@@ -143,6 +157,7 @@ ShadingFit FitShading(const std::vector<ShadedPixel>& pixels) {
       use[i] = pixels[i].n.dot(fit.l) > 0.15 && !outlier[i];
     if (!FitLambert(pixels, use, &fit.a, &fit.b) || !(fit.b.norm() > 0)) break;
     fit.have_fit = true;
+    fit.rms = RmsResidual(pixels, use, fit);
     const Eigen::Vector3d next = fit.b.normalized();
     const std::optional<double> spread = ResidualSpread(pixels, fit, next);
     if (!spread) break;
@@ -238,7 +253,7 @@ std::optional<LambertShading> ShadingLambert(const Image& image, const Circle& c
   for (const ShadedPixel& p : pixels) mean += p.y;
   mean /= double(pixels.size());
   if (!(fit.b.norm() >= kMinShadingShare * std::abs(mean))) return std::nullopt;
-  return LambertShading{fit.l, fit.a, fit.b.norm()};
+  return LambertShading{fit.l, fit.a, fit.b.norm(), fit.rms};
 }
 
 std::optional<Eigen::Vector3d> ShadingLightDirection(const Image& image, const Circle& circle) {

@@ -1,6 +1,7 @@
 // Radial edge search and circle refinement (radial_refine.h).
 #include "radial_refine.h"
 
+#include <Eigen/Cholesky>
 #include <algorithm>
 #include <cmath>
 #include <optional>
@@ -395,29 +396,38 @@ std::optional<DetectedSphere> Refine(const cv::Mat1f& search,
 }
 
 namespace {
-std::optional<DetectedSphere> PlaceOnce(const cv::Mat1f& search,
-                                        const cv::Mat1f& smooth,
-                                        const Circle& c,
-                                        const LambertShading& shading,
-                                        double noise) {
-  const Eigen::Vector3d& light = shading.direction;
-  // The backdrop's level beyond the unlit rim, against the unlit side's.
+// The unlit rims' contrast (RadialSearch::unlit_rims): the backdrop
+// kBackdropOffsetPx beyond them against the unlit side's level, over the
+// shading's amplitude. Infinite where none of that backdrop is in the image,
+// negative where no rim is unlit.
+double UnlitContrastShare(const cv::Mat1f& smooth, const Circle& c, const LambertShading& shading) {
   constexpr int kBackdropRays = 90;
+  bool unlit = false;
   std::vector<double> backdrop;
   for (int k = 0; k < kBackdropRays; ++k) {
     const double a = RayAngle(k, kBackdropRays);
     const Eigen::Vector2d u(std::cos(a), std::sin(a));
     const Eigen::Vector2d rim = Eigen::Vector2d(c.cx_px, c.cy_px) + c.radius_px * u;
-    if (TerminatorGapPx(c, light, rim) <= 0) continue;
+    if (TerminatorGapPx(c, shading.direction, rim) <= 0) continue;
+    unlit = true;
     const Eigen::Vector2d out = rim + kBackdropOffsetPx * u;
     if (out.x() >= 0.5 && out.y() >= 0.5 && out.x() <= smooth.cols - 0.5 &&
         out.y() <= smooth.rows - 0.5)
       backdrop.push_back(Bilinear(smooth, out.x(), out.y()));
   }
+  if (!unlit) return -1.0;
+  if (backdrop.empty()) return INFINITY;
+  return std::abs(MedianInPlace(&backdrop) - shading.terminator) / shading.amplitude;
+}
+
+std::optional<DetectedSphere> PlaceOnce(const cv::Mat1f& search,
+                                        const cv::Mat1f& smooth,
+                                        const Circle& c,
+                                        const Eigen::Vector3d& light,
+                                        double noise,
+                                        bool unlit_rims) {
   RadialSearch placement{kUnderLightBandPx, noise, &ProfileEdgeModel(), &smooth, 1, &light};
-  placement.unlit_rims =
-      backdrop.empty() || std::abs(MedianInPlace(&backdrop) - shading.terminator) >=
-                              kMinUnlitContrastShare * shading.amplitude;
+  placement.unlit_rims = unlit_rims;
   EdgeScan scan = RadialEdges(search, c, placement);
   // Where an unlit rim shows no step (its backdrop as dark as its band), the
   // model may take the terminator's kink for one.
@@ -429,31 +439,65 @@ std::optional<DetectedSphere> PlaceOnce(const cv::Mat1f& search,
     return std::nullopt;
   return FromFit(*fit, scan.rays);
 }
-}  // namespace
 
-std::optional<DetectedSphere> PlaceUnderLight(const cv::Mat1f& search,
-                                              const cv::Mat1f& smooth,
-                                              const Circle& c,
-                                              const LambertShading& shading,
-                                              double noise) {
-  // Which rays are unlit, their terminators and the model's windows all
-  // follow the circle: a pass from a circle half a pixel off moves it most
-  // of the way, so passes repeat until the circle stays put.
-  std::optional<DetectedSphere> placed;
+struct Settled {
+  std::optional<DetectedSphere> sphere;
+  // Some pass took edges on unlit rims of a contrast below
+  // kMarginalUnlitContrastShare.
+  bool marginal_unlit_rims = false;
+};
+
+// PlaceOnce repeated from each pass's circle: which rays are unlit, their
+// terminators and the model's windows all follow the circle, and a pass
+// from a circle half a pixel off moves it most of the way.
+Settled Settle(const cv::Mat1f& search,
+               const cv::Mat1f& smooth,
+               const Circle& c,
+               const LambertShading& shading,
+               double noise,
+               bool lit_rim_only) {
+  Settled out;
   Circle from = c;
   for (int pass = 0; pass < kUnderLightPasses; ++pass) {
-    const auto next = PlaceOnce(search, smooth, from, shading, noise);
+    const double contrast = lit_rim_only ? -1.0 : UnlitContrastShare(smooth, from, shading);
+    const bool unlit = contrast >= kMinUnlitContrastShare;
+    const auto next = PlaceOnce(search, smooth, from, shading.direction, noise, unlit);
     if (!next ||
         std::hypot(next->circle.cx_px - c.cx_px, next->circle.cy_px - c.cy_px) > kUnderLightBandPx)
       break;
-    placed = next;
+    out.sphere = next;
+    out.marginal_unlit_rims |= unlit && contrast < kMarginalUnlitContrastShare;
     const double moved = std::max({std::abs(next->circle.cx_px - from.cx_px),
                                    std::abs(next->circle.cy_px - from.cy_px),
                                    std::abs(next->circle.radius_px - from.radius_px)});
     from = next->circle;
     if (moved < kUnderLightSettledPx) break;
   }
-  return placed;
+  return out;
+}
+
+// The squared Mahalanobis distance of a from b under b's covariance.
+double SquaredDistance(const DetectedSphere& a, const DetectedSphere& b) {
+  const Eigen::Vector3d d(a.circle.cx_px - b.circle.cx_px,
+                          a.circle.cy_px - b.circle.cy_px,
+                          a.circle.radius_px - b.circle.radius_px);
+  return d.dot(b.circle_covariance.ldlt().solve(d));
+}
+}  // namespace
+
+std::optional<DetectedSphere> PlaceUnderLight(const cv::Mat1f& search,
+                                              const cv::Mat1f& smooth,
+                                              const Circle& c,
+                                              const LambertShading& shading,
+                                              double noise,
+                                              const ShadingMisfit& misfit) {
+  const Settled placed = Settle(search, smooth, c, shading, noise, /*lit_rim_only=*/false);
+  if (!placed.sphere || !placed.marginal_unlit_rims) return placed.sphere;
+  const Settled lit = Settle(search, smooth, c, shading, noise, /*lit_rim_only=*/true);
+  if (lit.sphere && SquaredDistance(*placed.sphere, *lit.sphere) > kMaxUnlitDisagreement &&
+      misfit(lit.sphere->circle) < misfit(placed.sphere->circle))
+    return lit.sphere;
+  return placed.sphere;
 }
 
 // Wide search first (a guess may be off by a pixel of a downscaled copy, or

@@ -6,6 +6,7 @@
 
 #include <Eigen/Core>
 #include <cmath>
+#include <functional>
 #include <opencv2/core.hpp>
 #include <optional>
 #include <vector>
@@ -118,11 +119,27 @@ inline constexpr int kUnderLightPasses = 4;
 inline constexpr double kUnderLightSettledPx = 0.02;
 inline constexpr double kBackdropOffsetPx = 3.0;
 inline constexpr double kMinUnlitContrastShare = 0.01;
+// The unlit side's level is extrapolated from the lit side, and a circle a
+// few tenths of a pixel off tilts it: a black backdrop's unlit rims without
+// ambient light then show a contrast of 2-3% (r 20, l_z 0.97), and the
+// terminator's kink is taken for the rim. So a placement that used unlit
+// rims of a contrast below kMarginalUnlitContrastShare is checked against
+// the lit rim's alone: where the two differ by more than
+// kMaxUnlitDisagreement (squared Mahalanobis distance under the lit rim's
+// covariance), the one whose normals explain the shading better (`misfit`,
+// lower is better) is taken. Above that contrast the unlit rims are trusted:
+// the lit rim alone is no safe check on a bright backdrop, where its arc's
+// ends are rims as dark as the backdrop, and a half circle is set mostly
+// by its ends.
+inline constexpr double kMarginalUnlitContrastShare = 0.05;
+inline constexpr double kMaxUnlitDisagreement = 9.0;
+using ShadingMisfit = std::function<double(const Circle&)>;
 std::optional<DetectedSphere> PlaceUnderLight(const cv::Mat1f& search,
                                               const cv::Mat1f& smooth,
                                               const Circle& c,
                                               const LambertShading& shading,
-                                              double noise);
+                                              double noise,
+                                              const ShadingMisfit& misfit);
 std::vector<double> CoarseBands(double radius);
 // Refine without a model through CoarseBands on levels.Level(1). A circle of
 // more than kLevelRadiusPx is refined so first on the level that brings it

@@ -120,8 +120,14 @@ void PlaceRimUnderLight(const Image& image,
   const std::optional<LambertShading> lit = ShadingLambert(image, sphere->circle);
   if (!lit) return;
   const Circle& c = sphere->circle;
-  const auto placed =
-      PlaceUnderLight(search, smooth, {c.cx_px - x0, c.cy_px - y0, c.radius_px}, *lit, noise);
+  // The Lambert fit's RMS residual on a circle's normals: where two
+  // placements disagree, the one the shading supports.
+  const auto misfit = [&](const Circle& local) {
+    const auto s = ShadingLambert(image, {local.cx_px + x0, local.cy_px + y0, local.radius_px});
+    return s ? s->rms : INFINITY;
+  };
+  const auto placed = PlaceUnderLight(
+      search, smooth, {c.cx_px - x0, c.cy_px - y0, c.radius_px}, *lit, noise, misfit);
   if (!placed) return;
   sphere->circle = {placed->circle.cx_px + x0, placed->circle.cy_px + y0, placed->circle.radius_px};
   // The wider of the refinement's covariance and the placement's (by trace:

@@ -50,6 +50,9 @@ std::optional<Eigen::Vector3d> ShadingLightDirection(const Image& image, const C
 struct LambertShading {
   Eigen::Vector3d direction{0.0, 0.0, 1.0};
   double terminator = 0.0, amplitude = 0.0;
+  // RMS residual of the pixels the fit used (lit, the highlight left out),
+  // luminance units: how well the circle's normals explain the shading.
+  double rms = 0.0;
 };
 std::optional<LambertShading> ShadingLambert(const Image& image, const Circle& circle);
 

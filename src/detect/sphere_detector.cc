@@ -173,7 +173,8 @@ std::optional<DetectedSphere> RefineAtFullResolution(const Image& image,
                         &noise);
   if (!refined) return std::nullopt;
   const double support = double(refined->edge_points) / refined->rays;
-  if (support < options.min_support || refined->residual_px > options.max_residual_px)
+  if (support < options.min_support || refined->residual_px > options.max_residual_px ||
+      (support < options.min_clean_support && refined->residual_px > options.max_weak_residual_px))
     return std::nullopt;
   refined->circle.cx_px += ring.x0;
   refined->circle.cy_px += ring.y0;

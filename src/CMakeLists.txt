@@ -27,7 +27,7 @@ ctfit_library(fit
   SOURCES fit/observation.cc fit/pixel_samples.cc fit/pixel_use.cc fit/large_selection.cc fit/initialize.cc fit/second_lobe_scan.cc fit/parameterization.cc fit/covariance.cc fit/material_problem.cc fit/geometry_uncertainty.cc fit/eta_decision.cc fit/signal_check.cc fit/fit_summary.cc fit/fit_state.cc fit/select.cc fit/start.cc fit/footprints.cc fit/eta_stage.cc fit/solve.cc fit/uncertainty.cc fit/diagnostics.cc fit/verdicts.cc fit/fit_material.cc fit/prediction.cc fit/model_choice.cc
   PUBLIC ctfit_material ctfit_image Ceres::ceres)
 ctfit_library(detect
-  SOURCES detect/circle_fit.cc detect/edge_model.cc detect/luminance_maps.cc detect/radial_refine.cc detect/proposals.cc
+  SOURCES detect/circle_fit.cc detect/edge_model.cc detect/luminance_maps.cc detect/radial_refine.cc detect/rim_under_light.cc detect/proposals.cc
     detect/sphere_detector.cc detect/overlay.cc
     detect/highlight.cc detect/light_estimate.cc detect/sphere_evidence.cc
   PUBLIC ctfit_geometry ctfit_image Ceres::ceres PRIVATE opencv_core opencv_imgproc)

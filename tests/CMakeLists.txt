@@ -44,7 +44,7 @@ if(CTFIT_PYTHON)
 endif()
 ctfit_test(detect_test detect/sphere_detector_test.cc detect/highlight_test.cc
   detect/ordinary_photos_test.cc detect/sphere_evidence_test.cc detect/edge_model_test.cc
-  detect/hough_test.cc detect/cut_sphere_test.cc)
+  detect/hough_test.cc detect/cut_sphere_test.cc detect/lambert_comparison_test.cc)
 # The Hough test sets the detector's internal transform beside OpenCV's.
 target_link_libraries(detect_test PRIVATE opencv_core opencv_imgproc)
 ctfit_test(real_photos_test data/real_photos_test.cc data/diligent_fit_test.cc)

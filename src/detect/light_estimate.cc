@@ -72,7 +72,6 @@ struct ShadingFit {
   double a = 0.0;
   Eigen::Vector3d b = Eigen::Vector3d::Zero();
   double spread = 0.0;  // robust sigma of the Lambert residuals
-  double rms = 0.0;     // RMS residual of the pixels the fit used
   bool have_fit = false;
 
   // How far a pixel lies above the Lambert prediction.
@@ -112,19 +111,6 @@ std::optional<double> ResidualSpread(const std::vector<ShadedPixel>& pixels,
   return 1.4826 * residuals[residuals.size() / 2];
 }
 
-double RmsResidual(const std::vector<ShadedPixel>& pixels,
-                   const std::vector<uint8_t>& use,
-                   const ShadingFit& fit) {
-  double sum = 0.0;
-  size_t n = 0;
-  for (size_t i = 0; i < pixels.size(); ++i) {
-    if (!use[i]) continue;
-    sum += fit.Excess(pixels[i]) * fit.Excess(pixels[i]);
-    ++n;
-  }
-  return n > 0 ? std::sqrt(sum / double(n)) : 0.0;
-}
-
 // A specular lobe sits above the Lambert fit: marks the pixels whose excess
 // is far outside the residuals' spread, or that are among the brightest.
 // Returns how many marks changed.
@@ -157,7 +143,6 @@ ShadingFit FitShading(const std::vector<ShadedPixel>& pixels) {
       use[i] = pixels[i].n.dot(fit.l) > 0.15 && !outlier[i];
     if (!FitLambert(pixels, use, &fit.a, &fit.b) || !(fit.b.norm() > 0)) break;
     fit.have_fit = true;
-    fit.rms = RmsResidual(pixels, use, fit);
     const Eigen::Vector3d next = fit.b.normalized();
     const std::optional<double> spread = ResidualSpread(pixels, fit, next);
     if (!spread) break;
@@ -253,7 +238,108 @@ std::optional<LambertShading> ShadingLambert(const Image& image, const Circle& c
   for (const ShadedPixel& p : pixels) mean += p.y;
   mean /= double(pixels.size());
   if (!(fit.b.norm() >= kMinShadingShare * std::abs(mean))) return std::nullopt;
-  return LambertShading{fit.l, fit.a, fit.b.norm(), fit.rms};
+  return LambertShading{fit.l, fit.a, fit.b.norm()};
+}
+
+namespace {
+
+// The pixels CompareLambertFits uses, with each circle's normals.
+struct SharedPixels {
+  std::vector<ShadedPixel> on_first, on_second;
+};
+
+SharedPixels SharedLitPixels(const Image& image,
+                             const Circle& first,
+                             const Circle& second,
+                             const Eigen::Vector3d& light) {
+  const double smaller = std::min(first.radius_px, second.radius_px);
+  const int step =
+      std::max(1, int(std::lround(0.95 * smaller * std::sqrt(M_PI / kShadingLightPixels))));
+  const double reach = 0.95 * smaller;
+  SharedPixels out;
+  const int x0 = std::max(0, int(std::floor(first.cx_px - reach)));
+  const int x1 = std::min(image.width - 1, int(std::ceil(first.cx_px + reach)));
+  const int y0 = std::max(0, int(std::floor(first.cy_px - reach)));
+  const int y1 = std::min(image.height - 1, int(std::ceil(first.cy_px + reach)));
+  for (int row = y0; row <= y1; row += step) {
+    for (int col = x0; col <= x1; col += step) {
+      const double x = col + 0.5, y = row + 0.5;
+      if (NormalizedRadius(first, x, y) > 0.95 || NormalizedRadius(second, x, y) > 0.95 ||
+          image.IsSaturated(col, row))
+        continue;
+      const auto n1 = SphereNormalAt(first, x, y), n2 = SphereNormalAt(second, x, y);
+      const double lum = Rec709Luminance(image.At(col, row));
+      // Lit on both circles' normals: below n.l = 0.15 the clamp bends the
+      // shading away from a + b.n.
+      if (!n1 || !n2 || !std::isfinite(lum) || n1->dot(light) <= 0.15 || n2->dot(light) <= 0.15)
+        continue;
+      out.on_first.push_back({*n1, lum});
+      out.on_second.push_back({*n2, lum});
+    }
+  }
+  return out;
+}
+
+}  // namespace
+
+std::optional<LambertComparison> CompareLambertFits(const Image& image,
+                                                    const Circle& first,
+                                                    const Circle& second,
+                                                    const Eigen::Vector3d& light) {
+  const SharedPixels shared = SharedLitPixels(image, first, second, light);
+  const std::vector<ShadedPixel>& on_first = shared.on_first;
+  const std::vector<ShadedPixel>& on_second = shared.on_second;
+  if (on_first.size() < 16) return std::nullopt;
+  // The highlight left out of both fits alike: the brightest 1%, and the
+  // pixels either fit puts far above its Lambert prediction (as FitShading
+  // marks them), until the marks settle.
+  const double bright = BrightLevel(on_first);
+  std::vector<uint8_t> use(on_first.size());
+  for (size_t i = 0; i < on_first.size(); ++i) use[i] = on_first[i].y < bright;
+  ShadingFit fits[2];
+  const std::vector<ShadedPixel>* sets[2] = {&on_first, &on_second};
+  for (int round = 0; round < 8; ++round) {
+    for (int j = 0; j < 2; ++j) {
+      if (!FitLambert(*sets[j], use, &fits[j].a, &fits[j].b)) return std::nullopt;
+      std::vector<double> residuals;
+      for (size_t i = 0; i < use.size(); ++i)
+        if (use[i]) residuals.push_back(std::abs(fits[j].Excess((*sets[j])[i])));
+      std::nth_element(
+          residuals.begin(), residuals.begin() + residuals.size() / 2, residuals.end());
+      fits[j].spread = 1.4826 * residuals[residuals.size() / 2];
+    }
+    size_t changed = 0;
+    for (size_t i = 0; i < use.size(); ++i) {
+      bool keep = on_first[i].y < bright;
+      for (int j = 0; j < 2; ++j)
+        keep = keep && fits[j].Excess((*sets[j])[i]) <= 4.0 * fits[j].spread + 1e-6;
+      changed += keep != bool(use[i]);
+      use[i] = keep;
+    }
+    if (changed == 0) break;
+  }
+  // Per pixel d = r_first^2 - r_second^2: the paired difference of the two
+  // fits' squared residuals, whose mean over its standard error is the z.
+  double sums[2] = {0.0, 0.0}, sum_d = 0.0, sum_dd = 0.0;
+  size_t n = 0;
+  for (size_t i = 0; i < use.size(); ++i) {
+    if (!use[i]) continue;
+    const double r0 = fits[0].Excess(on_first[i]), r1 = fits[1].Excess(on_second[i]);
+    const double d = r0 * r0 - r1 * r1;
+    sums[0] += r0 * r0;
+    sums[1] += r1 * r1;
+    sum_d += d;
+    sum_dd += d * d;
+    ++n;
+  }
+  if (n < 16) return std::nullopt;
+  LambertComparison out;
+  out.first_rms = std::sqrt(sums[0] / double(n));
+  out.second_rms = std::sqrt(sums[1] / double(n));
+  const double mean = sum_d / double(n);
+  const double variance = std::max(0.0, sum_dd / double(n) - mean * mean) / double(n - 1);
+  out.z = variance > 0 ? mean / std::sqrt(variance) : 0.0;
+  return out;
 }
 
 std::optional<Eigen::Vector3d> ShadingLightDirection(const Image& image, const Circle& circle) {

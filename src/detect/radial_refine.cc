@@ -1,7 +1,6 @@
 // Radial edge search and circle refinement (radial_refine.h).
 #include "radial_refine.h"
 
-#include <Eigen/Cholesky>
 #include <algorithm>
 #include <cmath>
 #include <optional>
@@ -10,7 +9,6 @@
 #include "ctfit/detect/circle_fit.h"
 
 namespace ctfit::detect_internal {
-namespace {
 
 double Bilinear(const cv::Mat1f& m, double x, double y) {
   // (x, y) in image coordinates, pixel centres at +0.5.
@@ -33,6 +31,8 @@ double Bilinear(const cv::Mat1f& m, double x, double y) {
          ay * ((1 - ax) * at(x0, y0 + 1) + ax * at(x0 + 1, y0 + 1));
 }
 
+namespace {
+
 constexpr double kStep = 0.25;  // px along the ray
 
 // Where a ray's samples lie: t = t0 + s kStep px from the centre for s in
@@ -54,6 +54,8 @@ RayLayout LayoutFor(const Circle& c, const RadialSearch& search) {
   return r;
 }
 
+}  // namespace
+
 // Ray k of `rays`, radians: the rays are spread evenly, half a step off 0.
 double RayAngle(int k, int rays) { return 2 * M_PI * (k + 0.5) / rays; }
 
@@ -71,6 +73,8 @@ double TerminatorGapPx(const Circle& c,
   if (d >= 0) return 0.0;
   return c.radius_px * (1 - light.z() / std::hypot(light.z(), d));
 }
+
+namespace {
 
 // A candidate edge on a ray: `t` px from the centre, |d| there, and whether
 // it is the ray's strongest.
@@ -261,10 +265,14 @@ class RayScanner {
   std::vector<double> away_derivatives_;
 };
 
+}  // namespace
+
 double MedianInPlace(std::vector<double>* v) {
   std::nth_element(v->begin(), v->begin() + v->size() / 2, v->end());
   return (*v)[v->size() / 2];
 }
+
+namespace {
 
 // Keeps the edges that stand out: above the derivative's noise and not
 // negligible next to this sphere's strong edges.
@@ -286,6 +294,8 @@ void KeepStrongEdges(const std::vector<Peak>& peaks, const Circle& c, EdgeScan* 
   }
 }
 
+}  // namespace
+
 DetectedSphere FromFit(const CircleFit& fit, int rays) {
   DetectedSphere out;
   out.circle = fit.circle;
@@ -298,19 +308,12 @@ DetectedSphere FromFit(const CircleFit& fit, int rays) {
   return out;
 }
 
-}  // namespace
-
 bool OnTerminator(const Circle& c, const Eigen::Vector3d& light, const Eigen::Vector2d& point) {
   const double gap = TerminatorGapPx(c, light, point);
   const double t = (point - Eigen::Vector2d(c.cx_px, c.cy_px)).norm();
   return gap >= kTerminatorMinGapPx && t < c.radius_px - 0.5 * gap;
 }
 
-namespace {
-
-// Drops the terminator's edges (OnTerminator), judged against the circle of
-// the lit rim alone: a circle through both the rim and a terminator near it
-// lies between them, and would take the terminator's edges for the rim's.
 void DropTerminatorEdges(const Circle& c,
                          const Eigen::Vector3d& light,
                          bool consensus,
@@ -334,8 +337,6 @@ void DropTerminatorEdges(const Circle& c,
                      [&](const Eigen::Vector2d& p) { return OnTerminator(judge, light, p); }),
       points.end());
 }
-
-}  // namespace
 
 EdgeScan RadialEdges(const cv::Mat1f& smooth, const Circle& c, const RadialSearch& search) {
   EdgeScan scan;
@@ -393,111 +394,6 @@ std::optional<DetectedSphere> Refine(const cv::Mat1f& search,
   }
   if (noise_out) *noise_out = noise;
   return FromFit(*fit, rays);
-}
-
-namespace {
-// The unlit rims' contrast (RadialSearch::unlit_rims): the backdrop
-// kBackdropOffsetPx beyond them against the unlit side's level, over the
-// shading's amplitude. Infinite where none of that backdrop is in the image,
-// negative where no rim is unlit.
-double UnlitContrastShare(const cv::Mat1f& smooth, const Circle& c, const LambertShading& shading) {
-  constexpr int kBackdropRays = 90;
-  bool unlit = false;
-  std::vector<double> backdrop;
-  for (int k = 0; k < kBackdropRays; ++k) {
-    const double a = RayAngle(k, kBackdropRays);
-    const Eigen::Vector2d u(std::cos(a), std::sin(a));
-    const Eigen::Vector2d rim = Eigen::Vector2d(c.cx_px, c.cy_px) + c.radius_px * u;
-    if (TerminatorGapPx(c, shading.direction, rim) <= 0) continue;
-    unlit = true;
-    const Eigen::Vector2d out = rim + kBackdropOffsetPx * u;
-    if (out.x() >= 0.5 && out.y() >= 0.5 && out.x() <= smooth.cols - 0.5 &&
-        out.y() <= smooth.rows - 0.5)
-      backdrop.push_back(Bilinear(smooth, out.x(), out.y()));
-  }
-  if (!unlit) return -1.0;
-  if (backdrop.empty()) return INFINITY;
-  return std::abs(MedianInPlace(&backdrop) - shading.terminator) / shading.amplitude;
-}
-
-std::optional<DetectedSphere> PlaceOnce(const cv::Mat1f& search,
-                                        const cv::Mat1f& smooth,
-                                        const Circle& c,
-                                        const Eigen::Vector3d& light,
-                                        double noise,
-                                        bool unlit_rims) {
-  RadialSearch placement{kUnderLightBandPx, noise, &ProfileEdgeModel(), &smooth, 1, &light};
-  placement.unlit_rims = unlit_rims;
-  EdgeScan scan = RadialEdges(search, c, placement);
-  // Where an unlit rim shows no step (its backdrop as dark as its band), the
-  // model may take the terminator's kink for one.
-  DropTerminatorEdges(c, light, /*consensus=*/false, &scan);
-  const auto fit = FitCircleRobust(scan.points, c, /*consensus=*/false);
-  if (!fit || !std::isfinite(fit->circle.cx_px) ||
-      std::hypot(fit->circle.cx_px - c.cx_px, fit->circle.cy_px - c.cy_px) > kUnderLightBandPx ||
-      std::abs(fit->circle.radius_px - c.radius_px) > kUnderLightBandPx)
-    return std::nullopt;
-  return FromFit(*fit, scan.rays);
-}
-
-struct Settled {
-  std::optional<DetectedSphere> sphere;
-  // Some pass took edges on unlit rims of a contrast below
-  // kMarginalUnlitContrastShare.
-  bool marginal_unlit_rims = false;
-};
-
-// PlaceOnce repeated from each pass's circle: which rays are unlit, their
-// terminators and the model's windows all follow the circle, and a pass
-// from a circle half a pixel off moves it most of the way.
-Settled Settle(const cv::Mat1f& search,
-               const cv::Mat1f& smooth,
-               const Circle& c,
-               const LambertShading& shading,
-               double noise,
-               bool lit_rim_only) {
-  Settled out;
-  Circle from = c;
-  for (int pass = 0; pass < kUnderLightPasses; ++pass) {
-    const double contrast = lit_rim_only ? -1.0 : UnlitContrastShare(smooth, from, shading);
-    const bool unlit = contrast >= kMinUnlitContrastShare;
-    const auto next = PlaceOnce(search, smooth, from, shading.direction, noise, unlit);
-    if (!next ||
-        std::hypot(next->circle.cx_px - c.cx_px, next->circle.cy_px - c.cy_px) > kUnderLightBandPx)
-      break;
-    out.sphere = next;
-    out.marginal_unlit_rims |= unlit && contrast < kMarginalUnlitContrastShare;
-    const double moved = std::max({std::abs(next->circle.cx_px - from.cx_px),
-                                   std::abs(next->circle.cy_px - from.cy_px),
-                                   std::abs(next->circle.radius_px - from.radius_px)});
-    from = next->circle;
-    if (moved < kUnderLightSettledPx) break;
-  }
-  return out;
-}
-
-// The squared Mahalanobis distance of a from b under b's covariance.
-double SquaredDistance(const DetectedSphere& a, const DetectedSphere& b) {
-  const Eigen::Vector3d d(a.circle.cx_px - b.circle.cx_px,
-                          a.circle.cy_px - b.circle.cy_px,
-                          a.circle.radius_px - b.circle.radius_px);
-  return d.dot(b.circle_covariance.ldlt().solve(d));
-}
-}  // namespace
-
-std::optional<DetectedSphere> PlaceUnderLight(const cv::Mat1f& search,
-                                              const cv::Mat1f& smooth,
-                                              const Circle& c,
-                                              const LambertShading& shading,
-                                              double noise,
-                                              const ShadingMisfit& misfit) {
-  const Settled placed = Settle(search, smooth, c, shading, noise, /*lit_rim_only=*/false);
-  if (!placed.sphere || !placed.marginal_unlit_rims) return placed.sphere;
-  const Settled lit = Settle(search, smooth, c, shading, noise, /*lit_rim_only=*/true);
-  if (lit.sphere && SquaredDistance(*placed.sphere, *lit.sphere) > kMaxUnlitDisagreement &&
-      misfit(lit.sphere->circle) < misfit(placed.sphere->circle))
-    return lit.sphere;
-  return placed.sphere;
 }
 
 // Wide search first (a guess may be off by a pixel of a downscaled copy, or

@@ -6,11 +6,11 @@
 
 #include <Eigen/Core>
 #include <cmath>
-#include <functional>
 #include <opencv2/core.hpp>
 #include <optional>
 #include <vector>
 
+#include "ctfit/detect/circle_fit.h"
 #include "ctfit/detect/edge_model.h"
 #include "ctfit/detect/light_estimate.h"
 #include "ctfit/detect/sphere_detector.h"
@@ -57,8 +57,8 @@ struct RadialSearch {
   // passes KeepStrongEdges. Elsewhere the model places the strongest peak,
   // as without the light.
   const Eigen::Vector3d* light = nullptr;
-  // False: the light's unlit rims show no step here (PlaceUnderLight), and
-  // their rays offer no edge.
+  // False: the rays whose rim the light leaves unlit offer no edge (where
+  // those rims show no step, or for the lit rim alone: rim_under_light.h).
   bool unlit_rims = true;
 };
 // The model's window: samples within this of its centre, px.
@@ -102,44 +102,26 @@ std::optional<DetectedSphere> Refine(const cv::Mat1f& search,
                                      double min_first_support = 0.0,
                                      const Eigen::Vector3d* light = nullptr,
                                      double* noise_out = nullptr);
-// A refined circle's rim placed again under the light of its shading
-// (RadialSearch::light), in one search of kUnderLightBandPx from `c`,
-// `noise` the refinement's (Refine's noise_out). Only for a circle already
-// accepted as a sphere: with every ray's edge sought over the band, a circle
-// on texture would find a tidier rim than it has. The unlit rims count only
-// where the backdrop kBackdropOffsetPx beyond them differs from the unlit
-// side's level (the shading's at its terminator) by kMinUnlitContrastShare
-// of the shading's amplitude: a black backdrop without ambient light shows
-// no unlit rim, and the model would take the terminator's kink for one.
-// Repeated from each pass's circle (at most kUnderLightPasses, until it moves
-// less than kUnderLightSettledPx). Nothing if the first pass's fit fails or
-// leaves the band.
-inline constexpr double kUnderLightBandPx = 2.0;
-inline constexpr int kUnderLightPasses = 4;
-inline constexpr double kUnderLightSettledPx = 0.02;
-inline constexpr double kBackdropOffsetPx = 3.0;
-inline constexpr double kMinUnlitContrastShare = 0.01;
-// The unlit side's level is extrapolated from the lit side, and a circle a
-// few tenths of a pixel off tilts it: a black backdrop's unlit rims without
-// ambient light then show a contrast of 2-3% (r 20, l_z 0.97), and the
-// terminator's kink is taken for the rim. So a placement that used unlit
-// rims of a contrast below kMarginalUnlitContrastShare is checked against
-// the lit rim's alone: where the two differ by more than
-// kMaxUnlitDisagreement (squared Mahalanobis distance under the lit rim's
-// covariance), the one whose normals explain the shading better (`misfit`,
-// lower is better) is taken. Above that contrast the unlit rims are trusted:
-// the lit rim alone is no safe check on a bright backdrop, where its arc's
-// ends are rims as dark as the backdrop, and a half circle is set mostly
-// by its ends.
-inline constexpr double kMarginalUnlitContrastShare = 0.05;
-inline constexpr double kMaxUnlitDisagreement = 9.0;
-using ShadingMisfit = std::function<double(const Circle&)>;
-std::optional<DetectedSphere> PlaceUnderLight(const cv::Mat1f& search,
-                                              const cv::Mat1f& smooth,
-                                              const Circle& c,
-                                              const LambertShading& shading,
-                                              double noise,
-                                              const ShadingMisfit& misfit);
+// Shared with rim_under_light.cc.
+// (x, y) in image coordinates, pixel centres at +0.5; clamped at the border.
+double Bilinear(const cv::Mat1f& m, double x, double y);
+// Ray k of `rays`, radians: the rays are spread evenly, half a step off 0.
+double RayAngle(int k, int rays);
+// The distance, px, from the circle to the terminator on the ray through
+// `point` (0 where the rim there is lit, or the light is behind the sphere).
+double TerminatorGapPx(const Circle& c, const Eigen::Vector3d& light, const Eigen::Vector2d& point);
+double MedianInPlace(std::vector<double>* v);
+// A circle fit as a detection: its covariance with kDetectionFloorPx, support
+// over `rays`.
+DetectedSphere FromFit(const CircleFit& fit, int rays);
+// Drops the terminator's edges (OnTerminator), judged against the circle of
+// the lit rim alone: a circle through both the rim and a terminator near it
+// lies between them, and would take the terminator's edges for the rim's.
+void DropTerminatorEdges(const Circle& c,
+                         const Eigen::Vector3d& light,
+                         bool consensus,
+                         EdgeScan* scan);
+
 std::vector<double> CoarseBands(double radius);
 // Refine without a model through CoarseBands on levels.Level(1). A circle of
 // more than kLevelRadiusPx is refined so first on the level that brings it

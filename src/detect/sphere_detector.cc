@@ -14,6 +14,7 @@
 #include "luminance_maps.h"
 #include "proposals.h"
 #include "radial_refine.h"
+#include "rim_under_light.h"
 
 namespace ctfit {
 using namespace detect_internal;
@@ -117,17 +118,20 @@ void PlaceRimUnderLight(const Image& image,
                         int y0,
                         double noise,
                         DetectedSphere* sphere) {
-  const std::optional<LambertShading> lit = ShadingLambert(image, sphere->circle);
-  if (!lit) return;
+  const std::optional<LambertShading> shading = ShadingLambert(image, sphere->circle);
+  if (!shading) return;
   const Circle& c = sphere->circle;
-  // The Lambert fit's RMS residual on a circle's normals: where two
-  // placements disagree, the one the shading supports.
-  const auto misfit = [&](const Circle& local) {
-    const auto s = ShadingLambert(image, {local.cx_px + x0, local.cy_px + y0, local.radius_px});
-    return s ? s->rms : INFINITY;
+  // Where two placements disagree, the one whose normals the shading
+  // clearly supports better (kMinShadingPreferenceZ) on one set of pixels.
+  const auto better = [&](const Circle& a, const Circle& b) {
+    const auto compared = CompareLambertFits(image,
+                                             {a.cx_px + x0, a.cy_px + y0, a.radius_px},
+                                             {b.cx_px + x0, b.cy_px + y0, b.radius_px},
+                                             shading->direction);
+    return compared && compared->z < -kMinShadingPreferenceZ;
   };
   const auto placed = PlaceUnderLight(
-      search, smooth, {c.cx_px - x0, c.cy_px - y0, c.radius_px}, *lit, noise, misfit);
+      search, smooth, {c.cx_px - x0, c.cy_px - y0, c.radius_px}, *shading, noise, better);
   if (!placed) return;
   sphere->circle = {placed->circle.cx_px + x0, placed->circle.cy_px + y0, placed->circle.radius_px};
   // The wider of the refinement's covariance and the placement's (by trace:
@@ -334,6 +338,8 @@ void DetectOptions::Check() const {
   }
   if (max_spheres < 1 || hough_max_side < 64) throw std::invalid_argument("bad detection options");
   if (!(min_confidence_extra >= 0 && min_confidence_extra <= 1))
+    throw std::invalid_argument("bad detection options");
+  if (!(min_clean_support >= 0 && min_clean_support <= 1 && max_weak_residual_px >= 0))
     throw std::invalid_argument("bad detection options");
   if (!(min_confidence >= 0 && min_confidence <= 1)) {
     throw std::invalid_argument("min_confidence " + std::to_string(min_confidence) +

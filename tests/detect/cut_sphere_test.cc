@@ -2,6 +2,8 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdint>
+#include <cstdio>
 #include <string>
 
 #include "../support/test_scenes.h"
@@ -58,7 +60,8 @@ bool Near(const Circle& a, const Circle& b) {
 // most of the lit rim: what shows is a lune bounded by a short arc of the rim
 // and by the terminator. A smaller circle through both was reported (10 of
 // these 36 renders, confidence 0.72-0.86, 5-28 px off). Such a sphere may be
-// missed, but nothing else may be reported in its place.
+// missed, but nothing else may be reported in its place; the 5 found (where
+// the border cuts least or the light is nearest the view) must stay found.
 TEST(CutSphere, OnBlackWithoutAmbientNoSmallerCircleIsReported) {
   uint32_t seed = 0;
   int found = 0;
@@ -74,6 +77,7 @@ TEST(CutSphere, OnBlackWithoutAmbientNoSmallerCircleIsReported) {
         }
       }
   std::printf("cut spheres on black without ambient light: %d of 36 found\n", found);
+  EXPECT_GE(found, 5);
 }
 
 // With ambient light the unlit rim shows, and the same cut spheres are found.

@@ -351,24 +351,27 @@ TEST(SphereDetector, AnUnlitRimOnABrighterBackdropDoesNotBiasTheCircle) {
 }
 
 // A small sphere (r 20) on black without ambient light, lit from near the
-// view: the unlit crescent is at most r (1 - l_z) = 0.6 px wide and shows
-// nothing, but a circle a few tenths of a pixel off extrapolates an unlit
-// level 2-3% of the shading's amplitude above the backdrop, takes the unlit
-// rims for a step, and places them on the terminator (circles were up to
-// 0.38 px off, 3.6 sigma; 93% of coordinates within 2 sigma). With ambient
-// light the crescent is a real step, and the same check must keep it.
+// view: the unlit crescent is at most r (1 - l_z) wide (0.6 px at l_z 0.97,
+// 2 px at 0.9) and shows nothing, but a circle a few tenths of a pixel off
+// extrapolates an unlit level 2-3% of the shading's amplitude above the
+// backdrop, takes the unlit rims for a step, and places them on the
+// terminator (circles were up to 0.38 px off, 3.6 sigma; 93% of coordinates
+// within 2 sigma). With ambient light, or on a dim backdrop, the crescent is
+// a real step, and the check that catches the first case must keep it.
 TEST(SphereDetector, ASmallSphereOnBlackIsNotPulledToItsTerminator) {
   std::mt19937 rng(47);
   CircleTally tally;
   uint32_t scene = 100;
-  for (const double ambient : {0.0, 0.01})
+  for (const auto& [backdrop, ambient] :
+       {std::pair{0.0, 0.0}, std::pair{0.0, 0.01}, std::pair{0.03, 0.0}})
     for (const double lz : {0.97, 0.9})
       for (const double azimuth_deg : {10.0, 55.0, 100.0, 145.0, 190.0, 235.0, 280.0, 325.0})
         for (const double noise : {0.0, 0.004}) {
-          CheckNearViewCircle({20.0, lz, azimuth_deg, noise, 0.0, ambient}, ++scene, rng, &tally);
+          CheckNearViewCircle(
+              {20.0, lz, azimuth_deg, noise, backdrop, ambient}, ++scene, rng, &tally);
           if (HasFatalFailure()) return;
         }
-  std::printf("small spheres on black: worst %.3f px, %d of %d coordinates within 2 sigma\n",
+  std::printf("small spheres: worst %.3f px, %d of %d coordinates within 2 sigma\n",
               tally.worst,
               tally.within_two,
               tally.coordinates);

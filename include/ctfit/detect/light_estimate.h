@@ -50,10 +50,28 @@ std::optional<Eigen::Vector3d> ShadingLightDirection(const Image& image, const C
 struct LambertShading {
   Eigen::Vector3d direction{0.0, 0.0, 1.0};
   double terminator = 0.0, amplitude = 0.0;
-  // RMS residual of the pixels the fit used (lit, the highlight left out),
-  // luminance units: how well the circle's normals explain the shading.
-  double rms = 0.0;
 };
 std::optional<LambertShading> ShadingLambert(const Image& image, const Circle& circle);
+
+// How well two circles' normals explain the same shading: least-squares fits
+// luminance ~ a + b.n on one set of pixels, on a grid of about
+// kShadingLightPixels, within 0.95 of both radii, unsaturated, lit under
+// `light` (unit, toward it) on both circles' normals (n.l > 0.15), the
+// highlight left out of both alike (the brightest 1%, and the pixels either
+// fit puts more than 4 robust sigmas above its prediction). One set, since
+// fits that each picked their own pixels and outliers could trim a wrong
+// circle's worst residuals. Nothing where fewer than 16 pixels qualify.
+struct LambertComparison {
+  double first_rms = 0.0, second_rms = 0.0;  // luminance units
+  // The mean of the pixels' paired differences of squared residuals (first's
+  // less second's) over its standard error: negative where the first circle
+  // explains the shading better. Neighbouring pixels' residuals are
+  // correlated, so it overstates the significance: a screen, not a test.
+  double z = 0.0;
+};
+std::optional<LambertComparison> CompareLambertFits(const Image& image,
+                                                    const Circle& first,
+                                                    const Circle& second,
+                                                    const Eigen::Vector3d& light);
 
 }  // namespace ctfit

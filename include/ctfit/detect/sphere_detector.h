@@ -55,15 +55,6 @@ struct DetectOptions {
   int hough_max_side = 480;
   double min_support = 0.3;  // share of rays with an edge on the circle
   double max_residual_px = 1.0;
-  // A circle whose rim shows on fewer than min_clean_support of its rays must
-  // fit it within max_weak_residual_px. A sphere on black without ambient
-  // light, cut by the picture's border on its lit side, shows a lune bounded
-  // by a short arc of its rim and its terminator; a smaller circle through
-  // both gathers 30-38% support at 0.5-1.0 px (renders, r 60), while real
-  // spheres at under 50% support fit within 0.37 px (the UW chrome ball: 40%
-  // at 0.32 px, 45% at 0.37 px; docs/conventions.md).
-  double min_clean_support = 0.4;
-  double max_weak_residual_px = 0.5;
   // The same for every sphere after the best one, unless its shading test
   // gives at least min_confidence_extra: a sphere lit from the side against
   // a dark backdrop loses its rim along the terminator, which raises its
@@ -72,6 +63,16 @@ struct DetectOptions {
   double min_support_extra = 0.5;
   double max_residual_extra_px = 0.75;
   double min_confidence_extra = 0.8;
+  // A circle whose rim shows on fewer than min_clean_support of its rays must
+  // fit it within max_weak_residual_px. A sphere on black without ambient
+  // light, cut by the picture's border on its lit side, shows a lune bounded
+  // by a short arc of its rim and its terminator; a smaller circle through
+  // both gathered 30-38% support at 0.51-0.97 px (renders, r 60). No sphere
+  // of the real captures (DiLiGenT, UW) shows under 40%; the nearest, the UW
+  // chrome ball at 40% and 45%, fit within 0.32 and 0.37 px
+  // (docs/conventions.md, Detection).
+  double min_clean_support = 0.4;
+  double max_weak_residual_px = 0.5;
   // Candidates whose shading test (sphere_evidence.h) gives less are not
   // spheres; kDefaultMinConfidence is chosen from data (docs/conventions.md).
   double min_confidence = kDefaultMinConfidence;

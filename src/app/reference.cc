@@ -248,7 +248,7 @@ std::vector<DetectedSphere> ChooseMeasuredSpheres(const FitJobOptions& job,
                                                   const ReferenceMeasurement& reference,
                                                   const ChoiceLog& log) {
   SphereChoice choice{
-      job.circle, capture.mask_path, job.sphere, capture.mask_image, job.min_confidence};
+      job.circle, capture.mask_path, job.sphere, capture.mask_image, job.min_confidence, {}};
   const bool automatic = job.circle.empty() && capture.mask_path.empty() && job.sphere == 0;
   for (const DetectedSphere& r : reference.circles) choice.exclude.push_back(r.circle);
   std::vector<DetectedSphere> circles;

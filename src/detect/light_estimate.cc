@@ -255,12 +255,20 @@ SharedPixels SharedLitPixels(const Image& image,
   const double smaller = std::min(first.radius_px, second.radius_px);
   const int step =
       std::max(1, int(std::lround(0.95 * smaller * std::sqrt(M_PI / kShadingLightPixels))));
-  const double reach = 0.95 * smaller;
   SharedPixels out;
-  const int x0 = std::max(0, int(std::floor(first.cx_px - reach)));
-  const int x1 = std::min(image.width - 1, int(std::ceil(first.cx_px + reach)));
-  const int y0 = std::max(0, int(std::floor(first.cy_px - reach)));
-  const int y1 = std::min(image.height - 1, int(std::ceil(first.cy_px + reach)));
+  // Both circles' boxes intersected, the grid anchored to the image: the same
+  // pixels whichever circle comes first.
+  const auto first_at = [step](int from) { return (from + step - 1) / step * step; };
+  int x0 = 0, x1 = image.width - 1, y0 = 0, y1 = image.height - 1;
+  for (const Circle* c : {&first, &second}) {
+    const double reach = 0.95 * c->radius_px;
+    x0 = std::max(x0, int(std::floor(c->cx_px - reach)));
+    x1 = std::min(x1, int(std::ceil(c->cx_px + reach)));
+    y0 = std::max(y0, int(std::floor(c->cy_px - reach)));
+    y1 = std::min(y1, int(std::ceil(c->cy_px + reach)));
+  }
+  x0 = first_at(x0);
+  y0 = first_at(y0);
   for (int row = y0; row <= y1; row += step) {
     for (int col = x0; col <= x1; col += step) {
       const double x = col + 0.5, y = row + 0.5;
@@ -280,6 +288,22 @@ SharedPixels SharedLitPixels(const Image& image,
   return out;
 }
 
+// Lambert fits for both circles' normals on the pixels marked `use`, with
+// their residuals' robust spreads; false where either is degenerate.
+bool FitBoth(const std::vector<ShadedPixel>* const sets[2],
+             const std::vector<uint8_t>& use,
+             ShadingFit fits[2]) {
+  for (int j = 0; j < 2; ++j) {
+    if (!FitLambert(*sets[j], use, &fits[j].a, &fits[j].b)) return false;
+    std::vector<double> residuals;
+    for (size_t i = 0; i < use.size(); ++i)
+      if (use[i]) residuals.push_back(std::abs(fits[j].Excess((*sets[j])[i])));
+    std::nth_element(residuals.begin(), residuals.begin() + residuals.size() / 2, residuals.end());
+    fits[j].spread = 1.4826 * residuals[residuals.size() / 2];
+  }
+  return true;
+}
+
 }  // namespace
 
 std::optional<LambertComparison> CompareLambertFits(const Image& image,
@@ -291,33 +315,27 @@ std::optional<LambertComparison> CompareLambertFits(const Image& image,
   const std::vector<ShadedPixel>& on_second = shared.on_second;
   if (on_first.size() < 16) return std::nullopt;
   // The highlight left out of both fits alike: the brightest 1%, and the
-  // pixels either fit puts far above its Lambert prediction (as FitShading
-  // marks them), until the marks settle.
+  // pixels both fits put far above their Lambert predictions (as FitShading
+  // marks them), until the marks settle. Both: a pixel only one fit misses
+  // is evidence against that circle's normals, not highlight.
   const double bright = BrightLevel(on_first);
   std::vector<uint8_t> use(on_first.size());
   for (size_t i = 0; i < on_first.size(); ++i) use[i] = on_first[i].y < bright;
-  ShadingFit fits[2];
   const std::vector<ShadedPixel>* sets[2] = {&on_first, &on_second};
-  for (int round = 0; round < 8; ++round) {
-    for (int j = 0; j < 2; ++j) {
-      if (!FitLambert(*sets[j], use, &fits[j].a, &fits[j].b)) return std::nullopt;
-      std::vector<double> residuals;
-      for (size_t i = 0; i < use.size(); ++i)
-        if (use[i]) residuals.push_back(std::abs(fits[j].Excess((*sets[j])[i])));
-      std::nth_element(
-          residuals.begin(), residuals.begin() + residuals.size() / 2, residuals.end());
-      fits[j].spread = 1.4826 * residuals[residuals.size() / 2];
-    }
-    size_t changed = 0;
+  ShadingFit fits[2];
+  bool current = false;  // the fits are of the present marks
+  for (int round = 0; round < 8 && !current; ++round) {
+    if (!FitBoth(sets, use, fits)) return std::nullopt;
+    current = true;
     for (size_t i = 0; i < use.size(); ++i) {
-      bool keep = on_first[i].y < bright;
-      for (int j = 0; j < 2; ++j)
-        keep = keep && fits[j].Excess((*sets[j])[i]) <= 4.0 * fits[j].spread + 1e-6;
-      changed += keep != bool(use[i]);
+      const bool above_both = fits[0].Excess(on_first[i]) > 4.0 * fits[0].spread + 1e-6 &&
+                              fits[1].Excess(on_second[i]) > 4.0 * fits[1].spread + 1e-6;
+      const bool keep = on_first[i].y < bright && !above_both;
+      current = current && keep == bool(use[i]);
       use[i] = keep;
     }
-    if (changed == 0) break;
   }
+  if (!current && !FitBoth(sets, use, fits)) return std::nullopt;
   // Per pixel d = r_first^2 - r_second^2: the paired difference of the two
   // fits' squared residuals, whose mean over its standard error is the z.
   double sums[2] = {0.0, 0.0}, sum_d = 0.0, sum_dd = 0.0;
@@ -337,8 +355,9 @@ std::optional<LambertComparison> CompareLambertFits(const Image& image,
   out.first_rms = std::sqrt(sums[0] / double(n));
   out.second_rms = std::sqrt(sums[1] / double(n));
   const double mean = sum_d / double(n);
-  const double variance = std::max(0.0, sum_dd / double(n) - mean * mean) / double(n - 1);
-  out.z = variance > 0 ? mean / std::sqrt(variance) : 0.0;
+  const double squared_error =
+      std::max(0.0, sum_dd / double(n) - mean * mean) / double(n - 1);  // of the mean
+  out.z = squared_error > 0 ? mean / std::sqrt(squared_error) : 0.0;
   return out;
 }
 

@@ -56,11 +56,8 @@ RayLayout LayoutFor(const Circle& c, const RadialSearch& search) {
 
 }  // namespace
 
-// Ray k of `rays`, radians: the rays are spread evenly, half a step off 0.
 double RayAngle(int k, int rays) { return 2 * M_PI * (k + 0.5) / rays; }
 
-// The distance, px, from the circle to the terminator on the ray through
-// `point` (0 where the rim there is lit, or the light is behind the sphere).
 double TerminatorGapPx(const Circle& c,
                        const Eigen::Vector3d& light,
                        const Eigen::Vector2d& point) {
@@ -265,14 +262,10 @@ class RayScanner {
   std::vector<double> away_derivatives_;
 };
 
-}  // namespace
-
 double MedianInPlace(std::vector<double>* v) {
   std::nth_element(v->begin(), v->begin() + v->size() / 2, v->end());
   return (*v)[v->size() / 2];
 }
-
-namespace {
 
 // Keeps the edges that stand out: above the derivative's noise and not
 // negligible next to this sphere's strong edges.

@@ -12,7 +12,6 @@
 
 #include "ctfit/detect/circle_fit.h"
 #include "ctfit/detect/edge_model.h"
-#include "ctfit/detect/light_estimate.h"
 #include "ctfit/detect/sphere_detector.h"
 #include "luminance_maps.h"
 
@@ -110,7 +109,6 @@ double RayAngle(int k, int rays);
 // The distance, px, from the circle to the terminator on the ray through
 // `point` (0 where the rim there is lit, or the light is behind the sphere).
 double TerminatorGapPx(const Circle& c, const Eigen::Vector3d& light, const Eigen::Vector2d& point);
-double MedianInPlace(std::vector<double>* v);
 // A circle fit as a detection: its covariance with kDetectionFloorPx, support
 // over `rays`.
 DetectedSphere FromFit(const CircleFit& fit, int rays);

@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "ctfit/detect/circle_fit.h"
+#include "ctfit/util/median.h"
 
 namespace ctfit::detect_internal {
 namespace {
@@ -39,7 +40,7 @@ UnlitContrast MeasureUnlitContrast(const cv::Mat1f& smooth,
       backdrop.push_back(Bilinear(smooth, beyond.x(), beyond.y()));
   }
   if (int(backdrop.size()) >= kMinBackdropSamples)
-    out.share = std::abs(MedianInPlace(&backdrop) - shading.terminator) / shading.amplitude;
+    out.share = std::abs(Median(backdrop) - shading.terminator) / shading.amplitude;
   return out;
 }
 

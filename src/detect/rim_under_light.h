@@ -53,7 +53,7 @@ inline constexpr int kMinBackdropSamples = 5;
 // trusted: on a bright backdrop the lit rim alone is no check, since its
 // arc's ends are rims as dark as the backdrop and a half circle is set
 // mostly by its ends (and at 5% the check took the lit rim's circle on the
-// dim backdrop, 0.25 px off, where the unlit rims had it within 0.13 px).
+// dim backdrop, 0.24-0.25 px off, where the unlit rims had it within 0.13 px).
 inline constexpr double kMarginalUnlitContrastShare = 0.03;
 inline constexpr double kMaxUnlitDisagreement = 9.0;
 

@@ -339,8 +339,14 @@ void DetectOptions::Check() const {
   if (max_spheres < 1 || hough_max_side < 64) throw std::invalid_argument("bad detection options");
   if (!(min_confidence_extra >= 0 && min_confidence_extra <= 1))
     throw std::invalid_argument("bad detection options");
-  if (!(min_clean_support >= 0 && min_clean_support <= 1 && max_weak_residual_px >= 0))
-    throw std::invalid_argument("bad detection options");
+  if (!(min_clean_support >= 0 && min_clean_support <= 1)) {
+    throw std::invalid_argument("min_clean_support " + std::to_string(min_clean_support) +
+                                " is outside [0, 1]");
+  }
+  if (!(max_weak_residual_px >= 0)) {
+    throw std::invalid_argument("max_weak_residual_px " + std::to_string(max_weak_residual_px) +
+                                " is negative");
+  }
   if (!(min_confidence >= 0 && min_confidence <= 1)) {
     throw std::invalid_argument("min_confidence " + std::to_string(min_confidence) +
                                 " is outside [0, 1]");

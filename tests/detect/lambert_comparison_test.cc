@@ -2,6 +2,7 @@
 // shading.
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <cstdio>
 
 #include "../support/test_scenes.h"
@@ -13,8 +14,9 @@ namespace {
 
 // A glossy sphere (its highlight must be left out of both fits alike) with
 // pixel noise: the true circle's normals explain the shading better than
-// those of a circle 0.4 px off, by far more than the screen's 3, whichever
-// way round they are given; a circle against itself is a tie.
+// those of a circle 0.4 px off, by far more than the screen's 3, and the
+// comparison is the same whichever way round they are given; a circle
+// against itself is a tie.
 TEST(CompareLambertFits, TheTrueCircleExplainsTheShadingBetter) {
   RenderOptions o;
   o.width = o.height = 120;
@@ -31,7 +33,10 @@ TEST(CompareLambertFits, TheTrueCircleExplainsTheShadingBetter) {
   ASSERT_TRUE(forward && backward && same);
   EXPECT_LT(forward->first_rms, forward->second_rms);
   EXPECT_LT(forward->z, -3.0);
-  EXPECT_GT(backward->z, 3.0);
+  // The same pixels and marks whichever circle comes first.
+  EXPECT_DOUBLE_EQ(backward->first_rms, forward->second_rms);
+  EXPECT_DOUBLE_EQ(backward->second_rms, forward->first_rms);
+  EXPECT_NEAR(backward->z, -forward->z, 1e-9 * std::abs(forward->z));
   EXPECT_DOUBLE_EQ(same->first_rms, same->second_rms);
   EXPECT_EQ(same->z, 0.0);
   // The true circle's residual is the noise's (0.004 per channel, less in
@@ -43,8 +48,8 @@ TEST(CompareLambertFits, TheTrueCircleExplainsTheShadingBetter) {
               forward->z);
 }
 
-// Too few pixels lit on both: nothing.
-TEST(CompareLambertFits, NothingWithoutSharedLitPixels) {
+// Circles that share no pixels: nothing.
+TEST(CompareLambertFits, NothingWithoutSharedPixels) {
   RenderOptions o;
   o.width = o.height = 60;
   o.circle = {30.0, 30.0, 20.0};

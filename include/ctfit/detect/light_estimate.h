@@ -55,12 +55,14 @@ std::optional<LambertShading> ShadingLambert(const Image& image, const Circle& c
 
 // How well two circles' normals explain the same shading: least-squares fits
 // luminance ~ a + b.n on one set of pixels, on a grid of about
-// kShadingLightPixels, within 0.95 of both radii, unsaturated, lit under
-// `light` (unit, toward it) on both circles' normals (n.l > 0.15), the
-// highlight left out of both alike (the brightest 1%, and the pixels either
-// fit puts more than 4 robust sigmas above its prediction). One set, since
-// fits that each picked their own pixels and outliers could trim a wrong
-// circle's worst residuals. Nothing where fewer than 16 pixels qualify.
+// kShadingLightPixels anchored to the image, within 0.95 of both radii,
+// unsaturated, lit under `light` (unit, toward it) on both circles' normals
+// (n.l > 0.15), the highlight left out of both alike (the brightest 1%, and
+// the pixels both fits put more than 4 robust sigmas above their
+// predictions). One set, since fits that each picked their own pixels and
+// outliers could trim a wrong circle's worst residuals. The same pixels
+// whichever circle comes first. Nothing where fewer than 16 pixels qualify
+// or a fit is degenerate.
 struct LambertComparison {
   double first_rms = 0.0, second_rms = 0.0;  // luminance units
   // The mean of the pixels' paired differences of squared residuals (first's

@@ -6,10 +6,12 @@
 #include <algorithm>
 #include <cmath>
 #include <optional>
+#include <utility>
 #include <vector>
 
 #include "ctfit/detect/highlight.h"
 #include "ctfit/image/color.h"
+#include "ctfit/util/median.h"
 
 namespace ctfit {
 namespace {
@@ -44,6 +46,12 @@ bool FitLambert(const std::vector<ShadedPixel>& pixels,
   return true;
 }
 
+// The spacing, px, of a square grid that puts about kShadingLightPixels on
+// the disc of radius 0.95 r.
+int ShadingGridStep(double radius_px) {
+  return std::max(1, int(std::lround(0.95 * radius_px * std::sqrt(M_PI / kShadingLightPixels))));
+}
+
 // The disc's pixels within 0.95 of the radius (where the normals are
 // trusted), unsaturated and finite, every step-th pixel in each direction.
 std::vector<ShadedPixel> ShadedPixels(const Image& image, const Circle& circle, int step) {
@@ -76,6 +84,8 @@ struct ShadingFit {
 
   // How far a pixel lies above the Lambert prediction.
   double Excess(const ShadedPixel& p) const { return p.y - a - b.dot(p.n); }
+  // Far above it, by more than 4 of the residuals' spreads: the highlight's.
+  bool FarAbove(const ShadedPixel& p) const { return Excess(p) > 4.0 * spread + 1e-6; }
 };
 
 // The 99th percentile of the luminance: at and above it a pixel is taken for
@@ -97,6 +107,11 @@ Eigen::Vector3d LuminanceWeightedNormal(const std::vector<ShadedPixel>& pixels) 
   return l.norm() > 0 ? l.normalized() : Eigen::Vector3d(0, 0, 1);
 }
 
+// The median of absolute residuals as a Gaussian sigma (the MAD's 1.4826).
+double RobustSigma(std::vector<double> absolute_residuals) {
+  return 1.4826 * Median(std::move(absolute_residuals));
+}
+
 // The spread (MAD, as a Gaussian sigma) of the Lambert residuals where
 // n.next > 0.15; nothing if no pixel is lit there.
 std::optional<double> ResidualSpread(const std::vector<ShadedPixel>& pixels,
@@ -107,8 +122,7 @@ std::optional<double> ResidualSpread(const std::vector<ShadedPixel>& pixels,
     if (p.n.dot(next) > 0.15) residuals.push_back(std::abs(fit.Excess(p)));
   }
   if (residuals.empty()) return std::nullopt;
-  std::nth_element(residuals.begin(), residuals.begin() + residuals.size() / 2, residuals.end());
-  return 1.4826 * residuals[residuals.size() / 2];
+  return RobustSigma(std::move(residuals));
 }
 
 // A specular lobe sits above the Lambert fit: marks the pixels whose excess
@@ -120,8 +134,7 @@ size_t MarkOutliers(const std::vector<ShadedPixel>& pixels,
                     std::vector<uint8_t>* outlier) {
   size_t changed = 0;
   for (size_t i = 0; i < pixels.size(); ++i) {
-    const bool is_outlier =
-        fit.Excess(pixels[i]) > 4.0 * fit.spread + 1e-6 || pixels[i].y >= bright;
+    const bool is_outlier = fit.FarAbove(pixels[i]) || pixels[i].y >= bright;
     changed += is_outlier != bool((*outlier)[i]);
     (*outlier)[i] = is_outlier;
   }
@@ -225,10 +238,8 @@ LightEstimate EstimateLightDirection(const Image& image, const Circle& circle) {
 }
 
 std::optional<LambertShading> ShadingLambert(const Image& image, const Circle& circle) {
-  // About kShadingLightPixels on a square grid over the disc of radius 0.95 r.
-  const double spacing = 0.95 * circle.radius_px * std::sqrt(M_PI / kShadingLightPixels);
   const std::vector<ShadedPixel> pixels =
-      ShadedPixels(image, circle, std::max(1, int(std::lround(spacing))));
+      ShadedPixels(image, circle, ShadingGridStep(circle.radius_px));
   if (pixels.size() < 16) return std::nullopt;
   const ShadingFit fit = FitShading(pixels);
   if (!fit.have_fit || !(fit.spread <= kMaxShadingSpread * fit.b.norm())) return std::nullopt;
@@ -252,9 +263,7 @@ SharedPixels SharedLitPixels(const Image& image,
                              const Circle& first,
                              const Circle& second,
                              const Eigen::Vector3d& light) {
-  const double smaller = std::min(first.radius_px, second.radius_px);
-  const int step =
-      std::max(1, int(std::lround(0.95 * smaller * std::sqrt(M_PI / kShadingLightPixels))));
+  const int step = ShadingGridStep(std::min(first.radius_px, second.radius_px));
   SharedPixels out;
   // Both circles' boxes intersected, the grid anchored to the image: the same
   // pixels whichever circle comes first.
@@ -298,8 +307,7 @@ bool FitBoth(const std::vector<ShadedPixel>* const sets[2],
     std::vector<double> residuals;
     for (size_t i = 0; i < use.size(); ++i)
       if (use[i]) residuals.push_back(std::abs(fits[j].Excess((*sets[j])[i])));
-    std::nth_element(residuals.begin(), residuals.begin() + residuals.size() / 2, residuals.end());
-    fits[j].spread = 1.4826 * residuals[residuals.size() / 2];
+    fits[j].spread = RobustSigma(std::move(residuals));
   }
   return true;
 }
@@ -328,8 +336,7 @@ std::optional<LambertComparison> CompareLambertFits(const Image& image,
     if (!FitBoth(sets, use, fits)) return std::nullopt;
     current = true;
     for (size_t i = 0; i < use.size(); ++i) {
-      const bool above_both = fits[0].Excess(on_first[i]) > 4.0 * fits[0].spread + 1e-6 &&
-                              fits[1].Excess(on_second[i]) > 4.0 * fits[1].spread + 1e-6;
+      const bool above_both = fits[0].FarAbove(on_first[i]) && fits[1].FarAbove(on_second[i]);
       const bool keep = on_first[i].y < bright && !above_both;
       current = current && keep == bool(use[i]);
       use[i] = keep;

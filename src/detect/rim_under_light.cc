@@ -64,7 +64,9 @@ std::optional<DetectedSphere> PlaceOnce(const cv::Mat1f& search,
   return FromFit(*fit, scan.rays);
 }
 
-// PlaceOnce repeated from each pass's circle.
+// PlaceOnce repeated from each pass's circle; each pass keeps within the
+// band of its own start (PlaceOnce), and the passes together within the band
+// of `c`.
 std::optional<DetectedSphere> Settle(const cv::Mat1f& search,
                                      const cv::Mat1f& smooth,
                                      const Circle& c,

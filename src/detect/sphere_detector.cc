@@ -120,20 +120,23 @@ void PlaceRimUnderLight(const Image& image,
                         DetectedSphere* sphere) {
   const std::optional<LambertShading> shading = ShadingLambert(image, sphere->circle);
   if (!shading) return;
-  const Circle& c = sphere->circle;
+  // `search` and `smooth`'s coordinates from the image's, and back.
+  const auto local = [&](const Circle& c) {
+    return Circle{c.cx_px - x0, c.cy_px - y0, c.radius_px};
+  };
+  const auto in_image = [&](const Circle& c) {
+    return Circle{c.cx_px + x0, c.cy_px + y0, c.radius_px};
+  };
   // Where two placements disagree, the one whose normals the shading
   // clearly supports better (kMinShadingPreferenceZ) on one set of pixels.
   const auto better = [&](const Circle& a, const Circle& b) {
-    const auto compared = CompareLambertFits(image,
-                                             {a.cx_px + x0, a.cy_px + y0, a.radius_px},
-                                             {b.cx_px + x0, b.cy_px + y0, b.radius_px},
-                                             shading->direction);
+    const auto compared = CompareLambertFits(image, in_image(a), in_image(b), shading->direction);
     return compared && compared->z < -kMinShadingPreferenceZ;
   };
-  const auto placed = PlaceUnderLight(
-      search, smooth, {c.cx_px - x0, c.cy_px - y0, c.radius_px}, *shading, noise, better);
+  const auto placed =
+      PlaceUnderLight(search, smooth, local(sphere->circle), *shading, noise, better);
   if (!placed) return;
-  sphere->circle = {placed->circle.cx_px + x0, placed->circle.cy_px + y0, placed->circle.radius_px};
+  sphere->circle = in_image(placed->circle);
   // The wider of the refinement's covariance and the placement's (by trace:
   // either is a covariance, an element-wise maximum need not be).
   if (placed->circle_covariance.trace() > sphere->circle_covariance.trace())
@@ -163,8 +166,7 @@ std::optional<DetectedSphere> RefineAtFullResolution(const Image& image,
   // The light from the shading on the guess's normals (good to a few
   // degrees with the circle a pixel off): where it leaves the rim unlit,
   // the terminator's edges are told from the rim's (OnTerminator).
-  const std::optional<LambertShading> shading = ShadingLambert(image, guess);
-  const Eigen::Vector3d* light = shading ? &shading->direction : nullptr;
+  const std::optional<Eigen::Vector3d> light = ShadingLightDirection(image, guess);
   double noise = 0.0;
   auto refined = Refine(ring.search,
                         ring.smooth,
@@ -173,7 +175,7 @@ std::optional<DetectedSphere> RefineAtFullResolution(const Image& image,
                         &ProfileEdgeModel(),
                         first_peaks,
                         0.0,
-                        light,
+                        light ? &*light : nullptr,
                         &noise);
   if (!refined) return std::nullopt;
   const double support = double(refined->edge_points) / refined->rays;
@@ -182,7 +184,7 @@ std::optional<DetectedSphere> RefineAtFullResolution(const Image& image,
     return std::nullopt;
   refined->circle.cx_px += ring.x0;
   refined->circle.cy_px += ring.y0;
-  if (shading)
+  if (light)
     PlaceRimUnderLight(image, ring.search, ring.smooth, ring.x0, ring.y0, noise, &*refined);
   return refined;
 }
@@ -359,20 +361,13 @@ std::optional<DetectedSphere> RefineSphere(const Image& image, const Circle& gue
   std::vector<double> bands = CoarseBands(guess.radius_px);
   bands.push_back(2.0);
   const cv::Mat1f lum = BlockLuminance(image, cv::Rect(0, 0, image.width, image.height), 1);
-  const std::optional<LambertShading> shading = ShadingLambert(image, guess);
+  const std::optional<Eigen::Vector3d> light = ShadingLightDirection(image, guess);
   const cv::Mat1f search = Smooth(LogLuminance(lum, std::max(1e-6, Percentile(lum, 0.995))));
   const cv::Mat1f smooth = Smooth(lum);
   double noise = 0.0;
-  auto refined = Refine(search,
-                        smooth,
-                        guess,
-                        bands,
-                        &model,
-                        1,
-                        0.0,
-                        shading ? &shading->direction : nullptr,
-                        &noise);
-  if (refined && shading) PlaceRimUnderLight(image, search, smooth, 0, 0, noise, &*refined);
+  auto refined =
+      Refine(search, smooth, guess, bands, &model, 1, 0.0, light ? &*light : nullptr, &noise);
+  if (refined && light) PlaceRimUnderLight(image, search, smooth, 0, 0, noise, &*refined);
   if (refined) refined->confidence = SphereShadingEvidence(image, refined->circle).confidence;
   return refined;
 }

@@ -129,9 +129,6 @@ class FootprintRule {
         p_(material.ToVector()),
         shade_sum_(
             VisitModel(material.model, [](auto model) { return &ShadeSum<decltype(model)>; })) {
-    // The specular term's peak (at n = h), which bounds its curvature.
-    const Eigen::Vector3d h = (l_ + kViewDirection).normalized();
-    specular_peak_ = (Shade(h) - material.ambient - material.kd * std::max(h.dot(l_), 0.0)).sum();
     // The half vector as ComputeShadingCosines forms it, once for all normals.
     const Eigen::Vector3d l_plus_v = l_ + kViewDirection;
     const double norm2 = l_plus_v.squaredNorm();
@@ -140,6 +137,9 @@ class FootprintRule {
       half_ = l_plus_v / std::sqrt(norm2);
       v_dot_h_ = kViewDirection.dot(half_);
     }
+    // The specular term's peak (at n = h), which bounds its curvature.
+    const Eigen::Vector3d h = half_defined_ ? half_ : l_plus_v.normalized();
+    specular_peak_ = (Shade(h) - material.ambient - material.kd * std::max(h.dot(l_), 0.0)).sum();
     // Beckmann's D rises with the angle while tan^2 < 2 m^2 - 1 (SpecularCeiling).
     peak_angle_ = std::atan(std::sqrt(std::max(0.0, 2.0 * material.m * material.m - 1.0)));
     // F(c) for c >= c_i, from the top down: at the pixel the Fresnel cosine is

@@ -297,6 +297,17 @@ void CheckNearViewCircle(const NearViewScene& s,
   }
 }
 
+// Prints the tally as `what` and asks `share` of its coordinates within 2
+// sigma.
+void ExpectWithinTwoSigma(const char* what, const CircleTally& tally, double share) {
+  std::printf("%s: worst %.3f px, %d of %d coordinates within 2 sigma\n",
+              what,
+              tally.worst,
+              tally.within_two,
+              tally.coordinates);
+  EXPECT_GE(tally.within_two, share * tally.coordinates) << what;
+}
+
 // Light a little off the view, no ambient, a black backdrop: the unlit
 // side's rim shows no edge, and the terminator runs 1-20 px inside it, so
 // close that a circle through both fits them about as well as the rim
@@ -316,10 +327,7 @@ TEST(SphereDetector, TerminatorNearTheRimDoesNotBiasTheCircle) {
           CheckNearViewCircle({r, lz, azimuth_deg, noise, 0.0, 0.0}, ++scene, rng, &tally);
           if (HasFatalFailure()) return;
         }
-  std::printf("side-lit circles: %d of %d coordinates within 2 sigma\n",
-              tally.within_two,
-              tally.coordinates);
-  EXPECT_GE(tally.within_two, 0.9 * tally.coordinates);
+  ExpectWithinTwoSigma("side-lit circles", tally, 0.9);
 }
 
 // The same light near the view on backdrops brighter than the sphere's unlit
@@ -342,12 +350,7 @@ TEST(SphereDetector, AnUnlitRimOnABrighterBackdropDoesNotBiasTheCircle) {
                 {r, lz, azimuth_deg, noise, backdrop, ambient}, ++scene, rng, &tally);
             if (HasFatalFailure()) return;
           }
-  std::printf(
-      "unlit rims on brighter backdrops: worst %.3f px, %d of %d coordinates within 2 sigma\n",
-      tally.worst,
-      tally.within_two,
-      tally.coordinates);
-  EXPECT_GE(tally.within_two, 0.95 * tally.coordinates);
+  ExpectWithinTwoSigma("unlit rims on brighter backdrops", tally, 0.95);
 }
 
 // A small sphere (r 20) on black without ambient light, lit from near the
@@ -371,11 +374,7 @@ TEST(SphereDetector, ASmallSphereOnBlackIsNotPulledToItsTerminator) {
               {20.0, lz, azimuth_deg, noise, backdrop, ambient}, ++scene, rng, &tally);
           if (HasFatalFailure()) return;
         }
-  std::printf("small spheres: worst %.3f px, %d of %d coordinates within 2 sigma\n",
-              tally.worst,
-              tally.within_two,
-              tally.coordinates);
-  EXPECT_GE(tally.within_two, 0.95 * tally.coordinates);
+  ExpectWithinTwoSigma("small spheres", tally, 0.95);
 }
 
 // Hand-worked: a circle of radius 10 at the origin, the light (0.6, 0, 0.8)
